@@ -1,0 +1,63 @@
+"""One exception tree for the whole package.
+
+Every error BrainNav raises on purpose derives from :class:`BrainNavError`, so callers (and the
+CLI, which maps them to exit codes) can tell a known failure from a bug.
+"""
+
+from __future__ import annotations
+
+
+class BrainNavError(Exception):
+    """Base of every error BrainNav raises on purpose."""
+
+    #: Process exit code the CLI uses for this kind of failure.
+    exit_code: int = 1
+
+
+class UsageError(BrainNavError):
+    """Bad input from the user: an argument, an instruction, a name that does not exist."""
+
+    exit_code = 2
+
+
+class ConfigError(UsageError):
+    """A configuration, scene or task file that cannot be read or fails validation."""
+
+
+class SceneError(ConfigError):
+    """A scene file or scene description that is invalid."""
+
+
+class UnknownSceneError(UsageError):
+    """A scene name that is neither built in, a file, nor ``random:<seed>``."""
+
+    def __init__(self, name: str, valid: list[str]) -> None:
+        self.name = name
+        self.valid = valid
+        super().__init__(
+            f"unknown scene {name!r}; valid scenes: {', '.join(valid)}, random:<seed> "
+            "or a path to a .yaml scene file"
+        )
+
+
+class MissingDependencyError(BrainNavError):
+    """An optional dependency is not installed; the message names the extra to install."""
+
+    def __init__(self, package: str, extra: str) -> None:
+        self.package = package
+        self.extra = extra
+        super().__init__(
+            f"{package} is not installed; install it with: pip install 'brainnav[{extra}]'"
+        )
+
+
+class SimulatorError(BrainNavError):
+    """The embedded simulator failed (model compilation, rendering context)."""
+
+
+class RobotError(BrainNavError):
+    """A robot (simulated or real) failed to capture or move."""
+
+
+class RobotConnectionError(RobotError):
+    """A robot stopped answering or could not be reached."""

@@ -1,0 +1,53 @@
+"""Settings of the simulated robot and its camera."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+# AgileX Limo Pro body: 322 mm long, 220 mm wide, 251 mm tall.
+ROBOT_LENGTH = 0.322
+ROBOT_WIDTH = 0.220
+ROBOT_HEIGHT = 0.251
+#: Radius the body sweeps when turning in place: the occupancy grid inflates obstacles by it.
+ROBOT_TURN_RADIUS = math.hypot(ROBOT_LENGTH, ROBOT_WIDTH) / 2
+#: Orbbec DaBai colour camera: 71 degrees horizontal field of view.
+DABAI_HFOV = 71.0
+CAMERA_HEIGHT = 0.23  # the DaBai sits on the top plate, just under the body's full height
+CHASSIS_LIFT = 0.005  # keep the body off the floor so the floor never counts as a contact
+
+
+@dataclass(frozen=True, slots=True)
+class SimConfig:
+    """How the simulated robot looks, moves and senses."""
+
+    width: int = 640
+    height: int = 480
+    hfov: float = DABAI_HFOV
+    camera_height: float = CAMERA_HEIGHT
+    capture_mode: Literal["rig", "turn"] = "rig"  # four fixed cameras, or turn in place
+    step_length: float = 0.5  # metres per forward / backward macro action
+    linear_speed: float = 0.5  # m/s while executing a move
+    angular_speed: float = 90.0  # degrees per second while turning
+    translation_substep: float = 0.02  # metres between collision checks
+    rotation_substep: float = 3.0  # degrees between collision checks
+    depth: bool = False  # render depth with every view
+    segmentation: bool = False  # render per-pixel instance segmentation with every view
+    odometry_translation_noise: float = 0.0  # std of the relative error of each move
+    odometry_rotation_noise: float = 0.0  # std, degrees, of the error of each turn
+    max_sighting_range: float = 15.0  # objects farther than this are not listed in a view
+
+    def __post_init__(self) -> None:
+        if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
+            raise ValueError(f"image size {self.width}x{self.height} is out of range")
+        if not 1.0 <= self.hfov <= 170.0:
+            raise ValueError(f"horizontal field of view {self.hfov} is out of range")
+        if self.step_length <= 0 or self.linear_speed <= 0 or self.angular_speed <= 0:
+            raise ValueError("step length and speeds must be positive")
+
+    @property
+    def vfov(self) -> float:
+        """Vertical field of view in degrees for the configured aspect ratio."""
+        half = math.radians(self.hfov / 2)
+        return math.degrees(2 * math.atan(math.tan(half) * self.height / self.width))

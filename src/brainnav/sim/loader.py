@@ -1,0 +1,82 @@
+"""Find and load scenes: built-in names, ``random:<seed>``, or a YAML file."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import ValidationError
+
+from brainnav.errors import SceneError, UnknownSceneError
+from brainnav.sim.schema import SceneSpec
+
+RANDOM_PREFIX = "random:"
+
+
+def builtin_scenes() -> list[str]:
+    """Names of the scenes shipped with the package, sorted."""
+    folder = resources.files("brainnav.sim") / "scenes"
+    return sorted(entry.name[:-5] for entry in folder.iterdir() if entry.name.endswith(".yaml"))
+
+
+def format_validation_error(source: str, error: ValidationError) -> str:
+    lines = [f"{source}: invalid scene"]
+    for problem in error.errors():
+        where = ".".join(str(part) for part in problem["loc"]) or "(top level)"
+        lines.append(f"  {where}: {problem['msg']}")
+    return "\n".join(lines)
+
+
+def parse_scene(data: Any, source: str) -> SceneSpec:
+    """Validate a scene given as parsed YAML; errors name the source, the field and the reason."""
+    if not isinstance(data, dict):
+        raise SceneError(f"{source}: a scene must be a mapping, got {type(data).__name__}")
+    try:
+        return SceneSpec.model_validate(data)
+    except ValidationError as error:
+        raise SceneError(format_validation_error(source, error)) from None
+
+
+def load_scene_file(path: str | Path) -> SceneSpec:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise SceneError(f"{path}: cannot read scene file: {error.strerror}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
+        raise SceneError(f"{path}: not valid YAML{where}: {error}") from None
+    return parse_scene(data, str(path))
+
+
+@lru_cache(maxsize=64)
+def _builtin(name: str) -> SceneSpec:
+    resource = resources.files("brainnav.sim") / "scenes" / f"{name}.yaml"
+    data = yaml.safe_load(resource.read_text(encoding="utf-8"))
+    return parse_scene(data, f"built-in scene {name}")
+
+
+def load_scene(name: str | Path) -> SceneSpec:
+    """A scene by built-in name, ``random:<seed>``, or path to a YAML file."""
+    text = str(name)
+    if text.startswith(RANDOM_PREFIX):
+        from brainnav.sim.procedural import generate_scene
+
+        seed_text = text[len(RANDOM_PREFIX):]
+        try:
+            seed = int(seed_text)
+        except ValueError:
+            raise SceneError(f"{text}: the seed after 'random:' must be an integer") from None
+        return generate_scene(seed)
+    if text in builtin_scenes():
+        return _builtin(text)
+    path = Path(text)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return load_scene_file(path)
+    raise UnknownSceneError(text, builtin_scenes())

@@ -1,0 +1,110 @@
+"""Offscreen rendering: RGB, and depth plus segmentation from one extra pass.
+
+MuJoCo's own ``Renderer`` spends one full pass per output; here depth and segmentation come
+from a single segmentation pass (the depth buffer of an ID-colour pass is exact), so a view
+with everything costs two passes, not three.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from brainnav.errors import SimulatorError
+from brainnav.sim._mujoco import mujoco
+
+
+class OffscreenRenderer:
+    """Renders named cameras of one model at a fixed size."""
+
+    def __init__(self, model: Any, width: int, height: int, geomgroup: tuple[int, ...]) -> None:
+        self._model = model
+        self.width = width
+        self.height = height
+        try:
+            from mujoco import gl_context
+
+            self._gl = gl_context.GLContext(width, height)
+            self._gl.make_current()
+            self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100.value)
+        except Exception as error:  # the GL backends raise many unrelated types
+            raise SimulatorError(
+                f"cannot open an offscreen rendering context ({error}); set MUJOCO_GL to egl "
+                "or osmesa (apt-get install libosmesa6)"
+            ) from error
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._context)
+        self._context.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR
+        self._scene = mujoco.MjvScene(model, maxgeom=max(1000, model.ngeom * 2))
+        self._option = mujoco.MjvOption()
+        self._option.geomgroup[:] = geomgroup
+        self._camera = mujoco.MjvCamera()
+        self._camera.type = mujoco.mjtCamera.mjCAMERA_FIXED.value
+        self._rect = mujoco.MjrRect(0, 0, width, height)
+        self._rgb = np.empty((height, width, 3), dtype=np.uint8)
+        self._depth = np.empty((height, width), dtype=np.float32)
+        extent = model.stat.extent
+        self._near = float(model.vis.map.znear * extent)
+        self._far = float(model.vis.map.zfar * extent)
+
+    def _update(self, data: Any, camera_id: int) -> None:
+        self._camera.fixedcamid = camera_id
+        mujoco.mjv_updateScene(self._model, data, self._option, None, self._camera,
+                               mujoco.mjtCatBit.mjCAT_ALL.value, self._scene)
+
+    def rgb(self, data: Any, camera_id: int) -> np.ndarray:
+        self._update(data, camera_id)
+        return self._draw()
+
+    def render_camera(self, data: Any, camera: Any) -> np.ndarray:
+        """RGB from any ``MjvCamera`` (a free third-person camera, say)."""
+        mujoco.mjv_updateScene(self._model, data, self._option, None, camera,
+                               mujoco.mjtCatBit.mjCAT_ALL.value, self._scene)
+        return self._draw()
+
+    def _draw(self) -> np.ndarray:
+        self._gl.make_current()
+        mujoco.mjr_render(self._rect, self._scene, self._context)
+        mujoco.mjr_readPixels(self._rgb, None, self._rect, self._context)
+        return np.flipud(self._rgb).copy()
+
+    def depth_and_geoms(self, data: Any, camera_id: int) -> tuple[np.ndarray, np.ndarray]:
+        """Metric depth (H, W) and the geom id seen at each pixel (H, W; -1 where none)."""
+        self._gl.make_current()
+        self._update(data, camera_id)
+        flags = self._scene.flags
+        segment, idcolor = mujoco.mjtRndFlag.mjRND_SEGMENT, mujoco.mjtRndFlag.mjRND_IDCOLOR
+        flags[segment] = flags[idcolor] = 1
+        try:
+            mujoco.mjr_render(self._rect, self._scene, self._context)
+            mujoco.mjr_readPixels(self._rgb, self._depth, self._rect, self._context)
+        finally:
+            flags[segment] = flags[idcolor] = 0
+        code = (self._rgb[..., 0].astype(np.int64) + (self._rgb[..., 1].astype(np.int64) << 8)
+                + (self._rgb[..., 2].astype(np.int64) << 16))
+        ngeom = self._scene.ngeom
+        table = np.full(ngeom + 2, -1, dtype=np.int32)
+        for index in range(ngeom):
+            geom = self._scene.geoms[index]
+            if geom.segid >= 0 and geom.objtype == mujoco.mjtObj.mjOBJ_GEOM.value:
+                table[geom.segid + 1] = geom.objid
+        geoms = table[np.clip(code, 0, ngeom + 1)]
+        # reversed-Z depth buffer (0 = far) to metres: undo the perspective projection
+        near, far = self._near, self._far
+        c_coef = 0.5 * (far + near) / (far - near) - 0.5
+        d_coef = far * near / (far - near)
+        raw = self._depth.astype(np.float64)
+        metric = np.where(raw > 0, d_coef / (raw + c_coef), np.inf)  # nothing drawn: infinitely far
+        return np.flipud(metric.astype(np.float32)).copy(), np.flipud(geoms).copy()
+
+    def close(self) -> None:
+        if getattr(self, "_gl", None) is not None:
+            self._context.free()
+            self._gl.free()
+            self._gl = None
+
+    def __del__(self) -> None:  # a renderer left open would leak its GL context
+        try:
+            self.close()
+        except Exception:
+            pass
