@@ -66,13 +66,12 @@ def load_scene(name: str | Path) -> SceneSpec:
     """A scene by built-in name, ``random:<seed>``, or path to a YAML file."""
     text = str(name)
     if text.startswith(RANDOM_PREFIX):
-        from brainnav.sim.procedural import generate_scene
-
-        seed_text = text[len(RANDOM_PREFIX):]
         try:
-            seed = int(seed_text)
+            seed = int(text[len(RANDOM_PREFIX):])
         except ValueError:
             raise SceneError(f"{text}: the seed after 'random:' must be an integer") from None
+        from brainnav.sim.procedural import generate_scene
+
         return generate_scene(seed)
     if text in builtin_scenes():
         return _builtin(text)

@@ -51,7 +51,7 @@ def _hull(obj: PlacedObject) -> str:
     w, d, h = obj.size
     return (
         f'<geom name="{obj.id}/hull" type="box" pos="0 {obj.footprint_offset:.4g} {h / 2:.4g}" '
-        f'size="{_f((w / 2, d / 2, max(h, 0.02) / 2))}" rgba="1 0 0 0" group="{GROUP_HULL}" '
+        f'size="{_f((w / 2, d / 2, max(h, 0.02) / 2))}" rgba="1 0 0 0.3" group="{GROUP_HULL}" '
         'contype="1" conaffinity="1"/>'
     )
 
@@ -79,7 +79,7 @@ def _robot(config: SimConfig) -> str:
         '<joint name="robot_y" type="slide" axis="0 1 0"/>',
         '<joint name="robot_yaw" type="hinge" axis="0 0 1"/>',
         f'<geom name="{ROBOT_HULL}" type="box" pos="0 0 {hh + CHASSIS_LIFT:.4g}" '
-        f'size="{hw:.4g} {hl:.4g} {hh:.4g}" rgba="1 0 0 0" group="{GROUP_HULL}" '
+        f'size="{hw:.4g} {hl:.4g} {hh:.4g}" rgba="1 0 0 0.3" group="{GROUP_HULL}" '
         'contype="1" conaffinity="1" mass="4"/>',
         f'<geom type="box" pos="0 0 0.12" size="{hw - 0.03:.4g} {hl:.4g} 0.06" '
         f'rgba="{_rgba("dark_grey")}" group="{GROUP_ROBOT}" contype="0" conaffinity="0"/>',

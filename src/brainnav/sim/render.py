@@ -7,6 +7,7 @@ with everything costs two passes, not three.
 
 from __future__ import annotations
 
+import contextlib
 from typing import Any
 
 import numpy as np
@@ -104,7 +105,5 @@ class OffscreenRenderer:
             self._gl = None
 
     def __del__(self) -> None:  # a renderer left open would leak its GL context
-        try:
+        with contextlib.suppress(Exception):
             self.close()
-        except Exception:
-            pass

@@ -1,0 +1,5 @@
+import sys
+
+from brainnav.cli import main
+
+sys.exit(main())

@@ -1,0 +1,114 @@
+"""The Gymnasium environment ``BrainNav/Sim-v0``.
+
+Actions are the paper's macro actions (``brainnav.types.ACTIONS`` gives the order). The
+observation holds the four views and the odometry pose (x, y in metres, heading in degrees).
+With a ``goal`` (an object id, or a category such as ``trash_can``), reward is the decrease of
+the straight-line distance to the goal each step, plus 10 for stopping within ``success_radius``;
+without one, reward is always 0 and the episode ends at ``stop`` or ``max_steps``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from brainnav.errors import UsageError
+from brainnav.sim.config import SimConfig
+from brainnav.sim.layout import PlacedObject
+from brainnav.sim.schema import SceneSpec
+from brainnav.sim.sightings import footprint_distance
+from brainnav.types import ACTIONS, Direction, MacroAction, Observation
+
+
+class BrainNavSimEnv(gym.Env[dict[str, np.ndarray], int]):
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 4}
+
+    def __init__(self, scene: str | Path | SceneSpec = "lab", width: int = 320, height: int = 240,
+                 goal: str | None = None, success_radius: float = 1.0, max_steps: int = 25,
+                 render_mode: str | None = None, **config: Any) -> None:
+        from brainnav.sim.world import SimWorld
+
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise UsageError(f"render_mode must be one of {self.metadata['render_modes']}")
+        self.render_mode = render_mode
+        self.world = SimWorld(scene, SimConfig(width=width, height=height, **config))
+        self.goal = self._resolve_goal(goal) if goal else None
+        self.success_radius = success_radius
+        self.max_steps = max_steps
+        image = spaces.Box(0, 255, shape=(height, width, 3), dtype=np.uint8)
+        self.observation_space = spaces.Dict(
+            {d.label: image for d in Direction}
+            | {"pose": spaces.Box(np.array([-1e3, -1e3, 0.0], dtype=np.float32),
+                                  np.array([1e3, 1e3, 360.0], dtype=np.float32),
+                                  dtype=np.float32)}
+        )
+        self.action_space = spaces.Discrete(len(ACTIONS))
+        self._last: Observation | None = None
+        self._distance = 0.0
+
+    def _resolve_goal(self, goal: str) -> PlacedObject:
+        layout = self.world.layout
+        for obj in layout.objects:
+            if obj.id == goal:
+                return obj
+        matches = layout.find(category=goal)
+        if not matches:
+            raise UsageError(f"goal {goal!r} is neither an object id nor a category in the scene")
+        start = self.world.true_pose
+        return min(matches, key=lambda o: footprint_distance(o, start.x, start.y))
+
+    def _goal_distance(self) -> float:
+        if self.goal is None:
+            return 0.0
+        pose = self.world.true_pose
+        return footprint_distance(self.goal, pose.x, pose.y)
+
+    def _observe(self) -> dict[str, np.ndarray]:
+        self._last = self.world.capture()
+        obs: dict[str, np.ndarray] = {v.direction.label: v.rgb for v in self._last.views}
+        pose = self._last.pose
+        obs["pose"] = np.array([pose.x, pose.y, pose.heading], dtype=np.float32)
+        return obs
+
+    def _info(self, collided: bool = False) -> dict[str, Any]:
+        pose = self.world.true_pose
+        return {"true_pose": pose.to_dict(), "collided": collided, "steps": self.world.steps,
+                "time": self.world.time, "goal_distance": self._goal_distance()}
+
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[dict[str, np.ndarray], dict]:
+        super().reset(seed=seed)
+        # one seed drives everything random in the world (odometry drift)
+        world_seed = int(self.np_random.integers(0, 2**31 - 1))
+        self.world.reset(world_seed)
+        self._distance = self._goal_distance()
+        return self._observe(), self._info()
+
+    def step(self, action: int) -> tuple[dict[str, np.ndarray], float, bool, bool, dict]:
+        if not self.action_space.contains(action):
+            raise UsageError(f"action {action!r} is not in {self.action_space}")
+        macro = ACTIONS[int(action)]
+        result = self.world.execute(macro)
+        distance = self._goal_distance()
+        reward = float(self._distance - distance) if self.goal is not None else 0.0
+        self._distance = distance
+        terminated = macro is MacroAction.STOP
+        if terminated and self.goal is not None and distance <= self.success_radius:
+            reward += 10.0
+        truncated = not terminated and self.world.steps >= self.max_steps
+        return self._observe(), reward, terminated, truncated, self._info(result.collided)
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode != "rgb_array":
+            return None
+        if self._last is None:
+            self._observe()
+        assert self._last is not None
+        return self._last.view(Direction.FRONT).rgb
+
+    def close(self) -> None:
+        self.world.close()

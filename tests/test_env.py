@@ -1,0 +1,59 @@
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import brainnav  # noqa: F401  (registers BrainNav/Sim-v0)
+from brainnav.errors import UsageError
+from brainnav.types import ACTIONS, MacroAction
+
+
+def test_registered_and_passes_the_checker(box_room) -> None:
+    env = gym.make("BrainNav/Sim-v0", scene=box_room, width=48, height=36)
+    try:
+        check_env(env.unwrapped, skip_render_check=False)
+        assert env.observation_space["front"].shape == (36, 48, 3)
+        assert env.action_space.n == len(ACTIONS)
+    finally:
+        env.close()
+
+
+def test_reset_is_deterministic_given_the_seed(box_room) -> None:
+    env = gym.make("BrainNav/Sim-v0", scene=box_room, width=48, height=36,
+                   odometry_translation_noise=0.1)
+    forward = ACTIONS.index(MacroAction.FORWARD)
+    try:
+        runs = []
+        for _ in range(2):
+            env.reset(seed=3)
+            obs, *_ = env.step(forward)
+            runs.append(obs)
+        assert np.array_equal(runs[0]["pose"], runs[1]["pose"])
+        assert np.array_equal(runs[0]["front"], runs[1]["front"])
+    finally:
+        env.close()
+
+
+def test_goal_reward_and_stop(box_room) -> None:
+    env = gym.make("BrainNav/Sim-v0", scene=box_room, width=32, height=24, goal="box",
+                   max_steps=3)
+    try:
+        _, info = env.reset(seed=0)
+        assert info["goal_distance"] == pytest.approx(1.0, abs=0.01)
+        _, reward, terminated, truncated, info = env.step(ACTIONS.index(MacroAction.FORWARD))
+        assert reward == pytest.approx(0.5, abs=0.01) and not terminated
+        _, reward, terminated, _, _ = env.step(ACTIONS.index(MacroAction.STOP))
+        assert terminated and reward == pytest.approx(10.0)  # stopped within 1 m of the box
+        env.reset(seed=0)
+        for _ in range(3):
+            *_, terminated, truncated, _ = env.step(ACTIONS.index(MacroAction.TURN_LEFT))
+        assert truncated and not terminated
+    finally:
+        env.close()
+
+
+def test_unknown_goal_is_a_usage_error(box_room) -> None:
+    with pytest.raises(UsageError, match="goal 'unicorn'"):
+        gym.make("BrainNav/Sim-v0", scene=box_room, width=32, height=24, goal="unicorn")
