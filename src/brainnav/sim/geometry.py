@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from collections import OrderedDict
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from scipy import ndimage, sparse
@@ -30,8 +30,8 @@ from brainnav.sim.config import ROBOT_HEIGHT, ROBOT_TURN_RADIUS
 from brainnav.sim.layout import Layout, PlacedObject, find_objects
 
 __all__ = [
-    "Geometry",
     "GeodesicResult",
+    "Geometry",
     "OccupancyGrid",
     "distance_field",
     "geodesic_distance",
@@ -210,7 +210,6 @@ def _graph(grid: OccupancyGrid) -> _Graph:
     if cached is not None:
         return cached
     free = grid.free
-    rows, cols = free.shape
     node_of = np.full(free.shape, -1, dtype=np.int64)
     cells = np.argwhere(free)
     node_of[cells[:, 0], cells[:, 1]] = np.arange(len(cells))
@@ -266,26 +265,29 @@ def _snap(grid: OccupancyGrid, graph: _Graph, xy: tuple[float, float] | np.ndarr
 
 
 def line_of_sight(grid: OccupancyGrid, a: np.ndarray, b: np.ndarray) -> bool:
-    """Whether every cell along the segment a-b is free (sampled at a third of a cell)."""
+    """Whether every cell along the segment a-b is free (sampled every half cell)."""
     return bool(_visible_from(grid, np.asarray(a, dtype=float),
                               np.asarray(b, dtype=float)[None, :])[0])
 
 
 def _visible_from(grid: OccupancyGrid, a: np.ndarray, targets: np.ndarray) -> np.ndarray:
-    """For each target point (N, 2), whether the segment from ``a`` to it stays in free cells."""
+    """For each target point (N, 2), whether the segment from ``a`` to it stays in free cells.
+
+    Segments are sampled every half cell, in cell units on the flattened grid (this is the
+    planner's hot loop)."""
     if len(targets) == 0:
         return np.zeros(0, dtype=bool)
-    step = grid.resolution / 3
-    lengths = np.linalg.norm(targets - a, axis=1)
-    samples = max(int(math.ceil(float(lengths.max()) / step)), 1) + 1
-    t = np.linspace(0.0, 1.0, samples)
-    points = a[None, None, :] + t[None, :, None] * (targets - a)[:, None, :]  # (N, S, 2)
-    cols = np.floor((points[..., 0] - grid.origin[0]) / grid.resolution).astype(np.int64)
-    rows = np.floor((points[..., 1] - grid.origin[1]) / grid.resolution).astype(np.int64)
+    origin = np.asarray(grid.origin)
+    start = (np.asarray(a, dtype=float) - origin) / grid.resolution  # in cells, (x, y)
+    delta = (np.asarray(targets, dtype=float) - origin) / grid.resolution - start
+    samples = max(math.ceil(float(np.abs(delta).max()) * 2), 1) + 1
+    t = np.linspace(0.0, 1.0, samples, dtype=np.float32)[None, :]
+    cols = np.floor(start[0] + t * delta[:, :1].astype(np.float32)).astype(np.int32)
+    rows = np.floor(start[1] + t * delta[:, 1:].astype(np.float32)).astype(np.int32)
     n_rows, n_cols = grid.blocked.shape
     inside = (rows >= 0) & (rows < n_rows) & (cols >= 0) & (cols < n_cols)
-    free = np.zeros(rows.shape, dtype=bool)
-    free[inside] = ~grid.blocked[rows[inside], cols[inside]]
+    flat = np.where(inside, rows * n_cols + cols, 0)
+    free = inside & ~grid.blocked.ravel()[flat]
     return free.all(axis=1)
 
 
@@ -417,7 +419,7 @@ def object_goal_cells(grid: OccupancyGrid, obj: PlacedObject, radius: float = 1.
     mask = near & ~grid.blocked[r0:r1, c0:c1]
     if boundary_only:
         mask &= ~ndimage.binary_erosion(mask, border_value=0)
-    return np.argwhere(mask) + [r0, c0]
+    return np.argwhere(mask) + np.array([r0, c0])
 
 
 def _nearest_visible(grid: OccupancyGrid, origin: np.ndarray, candidates: np.ndarray,
@@ -481,8 +483,8 @@ def geodesic_to_object(grid: OccupancyGrid, start_xy: tuple[float, float] | np.n
 class Geometry:
     """A layout with its occupancy grid and graph, built once (use :meth:`for_layout`)."""
 
-    _instances: OrderedDict[int, Geometry] = OrderedDict()
-    _MAX_INSTANCES = 16
+    _instances: ClassVar[OrderedDict[int, Geometry]] = OrderedDict()
+    _MAX_INSTANCES: ClassVar[int] = 16
 
     def __init__(self, layout: Layout, resolution: float = 0.05,
                  inflation: float = ROBOT_TURN_RADIUS) -> None:
