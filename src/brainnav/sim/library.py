@@ -84,6 +84,15 @@ def _box(x: float, y: float, z: float, sx: float, sy: float, sz: float, rgba: RG
     return Prim("box", (x, y, z), (sx / 2, sy / 2, sz / 2), rgba, (0.0, 0.0, yaw))
 
 
+def _euler_z_to(dx: float, dy: float, dz: float) -> tuple[float, float, float]:
+    """MuJoCo xyz Euler angles (degrees) turning a primitive's local z axis onto (dx, dy, dz)."""
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+    dx, dy, dz = dx / norm, dy / norm, dz / norm
+    b = math.asin(max(-1.0, min(1.0, dx)))
+    a = math.atan2(-dy, dz)
+    return (math.degrees(a), math.degrees(b), 0.0)
+
+
 def chair(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
     w, d, h = size
     seat_h = h * 0.52
@@ -126,7 +135,7 @@ def table(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
 
 
 def trash_can(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
-    """An open cylinder: a ring of staves, a dark bottom and a rim, so the opening shows."""
+    """An open bin: a ring of staves, a dark bottom, a thick darker rim and a foot band."""
     w, _, h = size
     radius = w / 2
     staves = 20
@@ -136,34 +145,60 @@ def trash_can(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
         angle = 2 * math.pi * index / staves
         prims.append(_box(radius * math.cos(angle), radius * math.sin(angle), h / 2, 0.015,
                           stave_w, h, rgba, yaw=math.degrees(angle)))
-    # a darker rim ring at the top marks the open mouth
+    # a thick darker rim at the top marks the open mouth, a dark band the foot
+    rim = _shade(rgba, 0.55)
     for index in range(staves):
         angle = 2 * math.pi * (index + 0.5) / staves
-        prims.append(_box(radius * math.cos(angle), radius * math.sin(angle), h - 0.01, 0.025,
-                          stave_w, 0.02, _shade(rgba, 0.6), yaw=math.degrees(angle)))
+        prims.append(_box((radius + 0.006) * math.cos(angle), (radius + 0.006) * math.sin(angle),
+                          h - 0.025, 0.03, stave_w, 0.05, rim, yaw=math.degrees(angle)))
+    prims.append(Prim("cylinder", (0, 0, 0.02), (radius + 0.008, 0.02), _shade(rgba, 0.45)))
     return prims
 
 
 def plant(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
-    """A pot of green plants: a terracotta pot, soil and clustered foliage."""
+    """A pot of green plants: a terracotta pot with a rim, soil, a leafy bush and long leaves."""
     w, _, h = size
     pot_h = h * 0.3
     pot_r = w * 0.3
+    foliage = h - pot_h
+    pot = _c("terracotta")
     prims = [
-        Prim("cylinder", (0, 0, pot_h / 2), (pot_r, pot_h / 2), _c("terracotta")),
-        Prim("cylinder", (0, 0, pot_h), (pot_r * 1.1, 0.02), _shade(_c("terracotta"), 0.8)),
-        Prim("cylinder", (0, 0, pot_h + 0.01), (pot_r * 0.95, 0.012), _c("brown")),
-        Prim("capsule", (0, 0, pot_h + (h - pot_h) * 0.3), (0.02, (h - pot_h) * 0.3),
-             _c("dark_green")),
+        Prim("cylinder", (0, 0, pot_h * 0.3), (pot_r * 0.82, pot_h * 0.3), _shade(pot, 0.92)),
+        Prim("cylinder", (0, 0, pot_h * 0.72), (pot_r * 0.95, pot_h * 0.25), pot),
+        Prim("cylinder", (0, 0, pot_h - 0.025), (pot_r * 1.1, 0.03), _shade(pot, 0.8)),
+        Prim("cylinder", (0, 0, pot_h + 0.006), (pot_r * 0.98, 0.01), _c("brown")),
     ]
-    leaves = [(0, 0, 0.75, 0.45), (0.5, 0.2, 0.5, 0.33), (-0.45, 0.25, 0.55, 0.33),
-              (0.1, -0.5, 0.5, 0.33), (-0.2, -0.35, 0.85, 0.3), (0.3, 0.4, 0.88, 0.28)]
-    for fx, fy, fz, fr in leaves:
-        r = fr * w * 0.5
-        shade = 1.0 + 0.25 * fx
-        prims.append(Prim("ellipsoid", (fx * w * 0.35, fy * w * 0.35,
-                                        pot_h + (h - pot_h) * fz), (r, r, r * 1.3),
-                          _shade(rgba, shade)))
+    leaf = rgba
+    dark = _shade(rgba, 0.7)
+    light = _shade(rgba, 1.25)
+    # a bushy crown: a core, a low ring and a high ring of leaf clusters, a top tuft
+    prims.append(Prim("ellipsoid", (0, 0, pot_h + foliage * 0.45),
+                      (w * 0.3, w * 0.3, foliage * 0.32), dark))
+    for index in range(6):
+        angle = 2 * math.pi * index / 6
+        r = w * 0.26
+        prims.append(Prim("ellipsoid", (r * math.cos(angle), r * math.sin(angle),
+                                        pot_h + foliage * 0.3),
+                          (w * 0.2, w * 0.2, foliage * 0.17), leaf if index % 2 else light))
+    for index in range(5):
+        angle = 2 * math.pi * (index + 0.5) / 5
+        r = w * 0.2
+        prims.append(Prim("ellipsoid", (r * math.cos(angle), r * math.sin(angle),
+                                        pot_h + foliage * 0.62),
+                          (w * 0.17, w * 0.17, foliage * 0.16), light if index % 2 else leaf))
+    prims.append(Prim("ellipsoid", (0, 0, pot_h + foliage * 0.86),
+                      (w * 0.14, w * 0.14, foliage * 0.14), leaf))
+    # long leaves fanning out of the crown give the silhouette its leafy edge
+    for index in range(8):
+        angle = 2 * math.pi * (index + 0.25) / 8
+        tilt = math.radians(55 if index % 2 else 35)
+        dx, dy = math.sin(tilt) * math.cos(angle), math.sin(tilt) * math.sin(angle)
+        dz = math.cos(tilt)
+        length = foliage * (0.3 if index % 2 else 0.36)
+        base = pot_h + foliage * (0.35 if index % 2 else 0.55)
+        prims.append(Prim("ellipsoid", (dx * length, dy * length, base + dz * length),
+                          (w * 0.07, w * 0.025, length), dark if index % 2 else leaf,
+                          _euler_z_to(dx, dy, dz)))
     return prims
 
 
@@ -215,7 +250,7 @@ def box(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
 
 def window(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
     """A window on a wall: frame, sill, four glass panes, facing +y (into the room)."""
-    w, d, h = size
+    w, _, h = size
     sill_z = 0.8
     glass_h = h - sill_z
     frame = rgba
@@ -232,7 +267,7 @@ def window(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
 
 def door(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
     """A closed door on a wall: frame, leaf, handle and a small window, facing +y."""
-    w, d, h = size
+    w, _, h = size
     frame = _c("white")
     prims = [
         _box(0, 0.02, h / 2, w - 0.1, 0.04, h - 0.05, rgba),  # leaf
@@ -248,17 +283,30 @@ def door(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
 
 
 def staircase(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
-    """Stairs rising away from the front (+y faces the bottom step), with a railing."""
+    """Stairs rising away from the front (+y faces the bottom step), with railings.
+
+    Each step has a dark nosing and a yellow anti-slip strip at its edge, the sides are closed
+    by darker stringers, and a rail on posts runs up each side.
+    """
     w, d, h = size
     steps = 8
     run = d / steps
     rise = h / steps
     prims: list[Prim] = []
+    side = _shade(rgba, 0.7)
     for index in range(steps):
         top = rise * (index + 1)
         y = d / 2 - run * (index + 0.5)
-        prims.append(_box(0, y, top / 2, w, run, top, rgba if index % 2 else _shade(rgba, 0.85)))
-        prims.append(_box(0, y + run / 2 - 0.015, top + 0.005, w, 0.03, 0.01, _c("dark_grey")))
+        prims.append(_box(0, y, top / 2, w - 0.06, run, top,
+                          rgba if index % 2 else _shade(rgba, 0.88)))
+        prims.append(_box(0, y + run / 2 - 0.02, top + 0.004, w - 0.06, 0.04, 0.008,
+                          _c("yellow")))
+        prims.append(_box(0, y + run / 2 + 0.002, top - 0.02, w - 0.06, 0.004, 0.04,
+                          _c("dark_grey")))
+        # the stringers: a darker side panel on each side of every step
+        for sx in (-1, 1):
+            prims.append(_box(sx * (w / 2 - 0.015), y, (top + 0.06) / 2, 0.03, run, top + 0.06,
+                              side))
     for sx in (-1, 1):
         for index in range(0, steps, 2):
             y = d / 2 - run * (index + 0.5)
@@ -273,31 +321,61 @@ def staircase(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
 
 def person(size: tuple[float, float, float], rgba: RGBA,
            trousers: RGBA | None = None) -> list[Prim]:
-    """A standing person facing +y: legs in trousers, a shirt, arms, head and hair."""
+    """A standing person facing +y: shoes, trousers, a belt, a shirt with sleeves, bare
+    forearms and hands, a neck, a head with hair, eyes and a nose."""
     w, d, h = size
     legs = trousers or _c("blue")
-    leg_h = h * 0.47
-    torso_h = h * 0.33
-    head_r = h * 0.065
+    skin = _c("skin")
+    hair = (0.16, 0.11, 0.07, 1.0)
+    shoe_h = h * 0.04
+    leg_h = h * 0.47  # the hips
+    shoulder_z = h * 0.8
+    head_r = h * 0.068
+    head_z = h - head_r
+    leg_r = w * 0.13
+    leg_x = w * 0.18
+    torso_w = w * 0.72
+    torso_d = d * 0.7
+    arm_r = w * 0.1
+    arm_x = torso_w / 2 + arm_r * 0.9
     prims: list[Prim] = []
     for sx in (-1, 1):
-        prims.append(Prim("capsule", (sx * w * 0.17, 0, leg_h / 2), (w * 0.11, leg_h / 2 - 0.05),
-                          legs))
-        prims.append(_box(sx * w * 0.17, 0.04, 0.03, w * 0.2, d * 0.55, 0.06, _c("black")))
-        prims.append(Prim("capsule", (sx * w * 0.46, 0, leg_h + torso_h * 0.55),
-                          (w * 0.08, torso_h * 0.42), rgba))
-        prims.append(Prim("sphere", (sx * w * 0.46, 0, leg_h + torso_h * 0.05), (w * 0.08,),
-                          _c("skin")))
-    prims.append(Prim("ellipsoid", (0, 0, leg_h + torso_h / 2), (w * 0.36, d * 0.4, torso_h / 2),
-                      rgba))
-    prims.append(Prim("cylinder", (0, 0, leg_h + torso_h + 0.03), (0.05, 0.04), _c("skin")))
-    head_z = h - head_r
-    prims.append(Prim("sphere", (0, 0, head_z), (head_r,), _c("skin")))
-    prims.append(Prim("ellipsoid", (0, -head_r * 0.2, head_z + head_r * 0.35),
-                      (head_r * 1.05, head_r * 1.05, head_r * 0.7), _c("black")))
+        prims.append(_box(sx * leg_x, d * 0.12, shoe_h / 2, w * 0.2, d * 0.85, shoe_h,
+                          _c("black")))
+        half = (leg_h - shoe_h) / 2
+        prims.append(Prim("capsule", (sx * leg_x, 0, shoe_h + half),
+                          (leg_r, max(half - leg_r * 0.6, 0.01)), legs))
+        # a short sleeve, then the forearm and a hand
+        elbow_z = h * 0.63
+        prims.append(Prim("capsule", (sx * arm_x, 0, (shoulder_z + elbow_z) / 2),
+                          (arm_r, (shoulder_z - elbow_z) / 2 - arm_r * 0.3), rgba))
+        wrist_z = h * 0.5
+        prims.append(Prim("capsule", (sx * arm_x, d * 0.05, (elbow_z + wrist_z) / 2),
+                          (arm_r * 0.8, (elbow_z - wrist_z) / 2), skin))
+        prims.append(Prim("sphere", (sx * arm_x, d * 0.05, wrist_z - arm_r * 0.6),
+                          (arm_r * 0.95,), skin))
+    prims.append(_box(0, 0, leg_h - h * 0.02, torso_w * 0.95, torso_d * 0.95, h * 0.09, legs))
+    prims.append(_box(0, 0, leg_h + h * 0.025, torso_w * 0.97, torso_d * 0.97, h * 0.025,
+                      _c("black")))
+    torso_bottom = leg_h + h * 0.035
+    torso_top = shoulder_z
+    prims.append(_box(0, 0, (torso_bottom + torso_top) / 2, torso_w, torso_d,
+                      torso_top - torso_bottom, rgba))
+    # rounded shoulders and a collar
+    prims.append(Prim("capsule", (0, 0, shoulder_z), (torso_d * 0.5, torso_w / 2 - torso_d * 0.3),
+                      rgba, (0, 90, 0)))
+    neck_z = shoulder_z + (head_z - head_r - shoulder_z) / 2 + 0.01
+    prims.append(Prim("cylinder", (0, 0, neck_z), (w * 0.09, (head_z - head_r - shoulder_z) / 2
+                                                   + 0.03), skin))
+    prims.append(Prim("ellipsoid", (0, 0, head_z), (head_r * 0.9, head_r, head_r * 1.05), skin))
+    prims.append(Prim("ellipsoid", (0, -head_r * 0.15, head_z + head_r * 0.3),
+                      (head_r * 0.97, head_r * 0.95, head_r * 0.85), hair))
     for sx in (-1, 1):
-        prims.append(Prim("sphere", (sx * head_r * 0.35, head_r * 0.9, head_z + head_r * 0.1),
+        prims.append(Prim("sphere", (sx * head_r * 0.35, head_r * 0.9, head_z + head_r * 0.05),
                           (head_r * 0.12,), _c("black")))
+        prims.append(Prim("sphere", (sx * head_r * 0.9, 0, head_z), (head_r * 0.2,), skin))
+    prims.append(Prim("sphere", (0, head_r * 1.0, head_z - head_r * 0.2), (head_r * 0.14,),
+                      _shade(skin, 0.9)))
     return prims
 
 
@@ -337,33 +415,98 @@ def bookshelf(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
 
 
 def backpack(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
+    """A backpack standing upright: a body with rounded top corners, a front pocket with a zip,
+    shoulder straps at the back (-y) and a carry loop on top."""
     w, d, h = size
-    return [
-        Prim("ellipsoid", (0, 0, h / 2), (w / 2, d / 2, h / 2), rgba),
-        Prim("ellipsoid", (0, d * 0.35, h * 0.35), (w * 0.38, d * 0.25, h * 0.22),
-             _shade(rgba, 0.85)),
-        _box(0, -d * 0.45, h * 0.55, w * 0.5, 0.02, h * 0.6, _c("black")),
+    r = w * 0.3
+    body_d = d * 0.8
+    dark = _shade(rgba, 0.72)
+    strap = _c("black")
+    prims = [
+        _box(0, 0, (h - r) / 2, w, body_d, h - r, rgba),
+        _box(0, 0, h - r / 2, w - 2 * r, body_d, r, rgba),
+        _box(0, body_d / 2 + d * 0.08, h * 0.28, w * 0.74, d * 0.16, h * 0.4, dark),  # pocket
+        _box(0, body_d / 2 + d * 0.165, h * 0.42, w * 0.6, 0.006, 0.014, strap),  # its zip
+        Prim("capsule", (0, -d * 0.1, h + 0.005), (0.014, w * 0.12), strap, (0, 90, 0)),
+        _box(0, 0, 0.015, w * 1.02, body_d * 1.02, 0.03, strap),  # the base
     ]
+    for sx in (-1, 1):
+        prims.append(Prim("cylinder", (sx * (w / 2 - r), 0, h - r), (r, body_d / 2), rgba,
+                          (90, 0, 0)))
+        prims.append(Prim("capsule", (sx * w * 0.22, -body_d / 2 - 0.02, h * 0.5),
+                          (0.022, h * 0.3), strap))
+        # webbing straps down the front, over the pocket
+        prims.append(_box(sx * w * 0.2, body_d / 2 + d * 0.17, h * 0.5, 0.025, 0.008, h * 0.62,
+                          strap))
+    return prims
 
 
 def sofa(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
+    """A sofa facing +y: short legs, a base, seat and back cushions, rounded arms."""
     w, d, h = size
+    leg_h = 0.08
     seat_h = h * 0.5
-    return [
-        _box(0, 0.05, seat_h / 2, w, d - 0.1, seat_h, rgba),
-        _box(0, -d / 2 + 0.1, h / 2, w, 0.2, h, _shade(rgba, 0.9)),
-        _box(-w / 2 + 0.08, 0, seat_h * 1.25, 0.16, d, seat_h * 0.5, _shade(rgba, 0.9)),
-        _box(w / 2 - 0.08, 0, seat_h * 1.25, 0.16, d, seat_h * 0.5, _shade(rgba, 0.9)),
-    ]
+    arm_w = min(0.2, w * 0.12)
+    arm_h = h * 0.72
+    back_d = min(0.22, d * 0.26)
+    frame = _shade(rgba, 0.8)
+    cushion = rgba
+    seats = 3 if w >= 1.5 else 2
+    inner = w - 2 * arm_w
+    pitch = inner / seats
+    prims = [_box(0, 0, leg_h + (seat_h - 0.14 - leg_h) / 2, w, d, seat_h - 0.14 - leg_h, frame),
+             _box(0, -d / 2 + back_d / 2, leg_h + (h - leg_h) / 2, w, back_d, h - leg_h, frame)]
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            prims.append(Prim("cylinder", (sx * (w / 2 - 0.06), sy * (d / 2 - 0.06), leg_h / 2),
+                              (0.025, leg_h / 2), _c("black")))
+        prims.append(_box(sx * (w / 2 - arm_w / 2), 0, leg_h + (arm_h - leg_h) / 2, arm_w, d,
+                          arm_h - leg_h, frame))
+        prims.append(Prim("capsule", (sx * (w / 2 - arm_w / 2), 0, arm_h), (arm_w / 2, d / 2 -
+                                                                           arm_w / 2), frame,
+                          (90, 0, 0)))
+    seat_depth = d - back_d - 0.02
+    for index in range(seats):
+        x = -inner / 2 + pitch * (index + 0.5)
+        prims.append(_box(x, d / 2 - seat_depth / 2, seat_h - 0.07, pitch - 0.03, seat_depth,
+                          0.14, cushion))
+        prims.append(_box(x, -d / 2 + back_d + 0.07, seat_h + (h - 0.05 - seat_h) / 2,
+                          pitch - 0.03, 0.14, h - 0.05 - seat_h, cushion))
+    return prims
 
 
 def whiteboard(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
-    w, d, h = size
-    return [
-        _box(0, 0.015, h - 0.6, w, 0.02, 1.0, _c("white")),
-        _box(0, 0.03, h - 1.12, w, 0.06, 0.04, _c("metal")),
-        _box(0, 0.02, h - 0.6, w + 0.04, 0.01, 1.04, rgba),
+    """A whiteboard on a wall, facing +y: a white surface in a frame of the main colour, a pen
+    tray with markers, and some writing on it."""
+    w, _, h = size
+    board_h = min(1.0, h * 0.55)
+    zc = h - 0.2 - board_h / 2
+    bottom = zc - board_h / 2
+    surface = (0.99, 0.99, 0.99, 1.0)
+    frame = rgba
+    prims = [
+        _box(0, 0.012, zc, w, 0.02, board_h, surface),
+        _box(0, 0.02, zc + board_h / 2 + 0.02, w + 0.08, 0.04, 0.04, frame),
+        _box(0, 0.02, bottom - 0.02, w + 0.08, 0.04, 0.04, frame),
+        _box(-w / 2 - 0.02, 0.02, zc, 0.04, 0.04, board_h + 0.08, frame),
+        _box(w / 2 + 0.02, 0.02, zc, 0.04, 0.04, board_h + 0.08, frame),
+        _box(0, 0.05, bottom - 0.05, w * 0.8, 0.07, 0.02, frame),  # pen tray
     ]
+    for index, colour in enumerate(("red", "blue", "black")):
+        prims.append(Prim("capsule", (-w * 0.2 + index * 0.12, 0.06, bottom - 0.03),
+                          (0.01, 0.05), _c(colour), (0, 90, 0)))
+    # writing: lines of "text", an underlined title and a boxed diagram
+    ink = _c("blue")
+    prims.append(_box(-w * 0.22, 0.024, zc + board_h * 0.34, w * 0.36, 0.004, 0.03, ink))
+    prims.append(_box(-w * 0.22, 0.024, zc + board_h * 0.27, w * 0.4, 0.004, 0.008, _c("red")))
+    for row in range(3):
+        prims.append(_box(-w * 0.25 + 0.02 * row, 0.024, zc + board_h * (0.12 - 0.14 * row),
+                          w * (0.36 - 0.05 * row), 0.004, 0.02, _c("dark_grey")))
+    prims.append(_box(w * 0.25, 0.024, zc + board_h * 0.2, w * 0.22, 0.004, 0.012, ink))
+    prims.append(_box(w * 0.25, 0.024, zc - board_h * 0.2, w * 0.22, 0.004, 0.012, ink))
+    prims.append(_box(w * 0.14, 0.024, zc, 0.012, 0.004, board_h * 0.4, ink))
+    prims.append(_box(w * 0.36, 0.024, zc, 0.012, 0.004, board_h * 0.4, ink))
+    return prims
 
 
 def _row_builder(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
@@ -412,6 +555,9 @@ def build_prims(category: str, size: tuple[float, float, float], colour: str,
     kind = CATEGORIES[category]
     rgba = COLOURS[colour]
     if category == "chair_row":
+        # a row of one would be drawn as a bench: without a count, seat one chair per 0.5 m
+        if count <= 1:
+            count = max(2, round(size[0] / 0.5))
         return chair_row(size, rgba, count)
     return kind.build(size, rgba)
 
