@@ -1,0 +1,1 @@
+"""The Prefrontal Decision Center: reading instructions and choosing actions."""

@@ -1,0 +1,270 @@
+"""Words for the things the robot can find: categories, their synonyms, colours, names.
+
+Everything here is data (dicts) plus longest-match lookup, so the rule decision centre, the
+instruction parser and perceivers that return free text ("blue plastic bin") all ground words
+to the same canonical category names, which are exactly the simulator's
+(:data:`brainnav.sim.library.CATEGORIES`).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from brainnav.sim.library import CATEGORIES
+
+#: Canonical category -> the words and phrases that name it (singular; plurals are derived).
+CATEGORY_SYNONYMS: dict[str, tuple[str, ...]] = {
+    "chair": ("chair", "seat", "stool", "office chair", "armchair"),
+    "chair_row": ("chair row", "row of chairs", "chairs in a row", "line of chairs",
+                  "row of seats", "seats in a row", "line of seats", "chairs lined up"),
+    "table": ("table", "desk", "work table", "workbench"),
+    "trash_can": ("trash can", "trash bin", "trashcan", "bin", "garbage can", "garbage bin",
+                  "rubbish bin", "waste basket", "wastebasket", "waste bin", "dustbin",
+                  "recycling bin", "litter bin", "trash"),
+    "plant": ("plant", "pot of green plants", "pot of plants", "potted plant", "green plant",
+              "greenery", "houseplant", "pot plant"),
+    "flowerpot": ("flowerpot", "flower pot", "vase", "potted flowers", "pot of flowers",
+                  "plant pot", "pot", "flowers"),
+    "cabinet": ("cabinet", "cupboard", "locker", "filing cabinet", "file cabinet", "wardrobe"),
+    "box": ("box", "carton", "package", "cardboard box", "parcel", "crate"),
+    "window": ("window",),
+    "door": ("door", "doorway", "entrance", "exit", "gate"),
+    "staircase": ("staircase", "stairs", "stairway", "steps", "stairwell", "flight of stairs",
+                  "flight of steps"),
+    "person": ("person", "people", "man", "woman", "human", "someone", "somebody",
+               "pedestrian", "guy", "lady", "boy", "girl", "individual"),
+    "intersection": ("intersection", "crossing", "junction", "crossroads", "crossroad",
+                     "center of the lab", "centre of the lab", "center of the laboratory",
+                     "centre of the laboratory", "middle of the lab",
+                     "middle of the laboratory", "lab center", "lab centre"),
+    "bookshelf": ("bookshelf", "shelf", "bookcase", "book shelf", "shelves", "bookshelves"),
+    "backpack": ("backpack", "bag", "rucksack", "schoolbag", "knapsack"),
+    "sofa": ("sofa", "couch", "settee"),
+    "whiteboard": ("whiteboard", "board", "white board", "blackboard"),
+}
+
+#: Irregular plurals (regular ones get "s"/"es" automatically).
+_IRREGULAR_PLURALS: dict[str, str] = {
+    "man": "men", "woman": "women", "person": "persons", "shelf": "shelves",
+    "bookshelf": "bookshelves", "book shelf": "book shelves",
+}
+
+#: Words that name one particular object: phrase -> (category, name the scene gives it).
+NAMES: dict[str, tuple[str, str]] = {
+    "main door": ("door", "main door"),
+    "main entrance": ("door", "main door"),
+    "main exit": ("door", "main door"),
+    # the front door of a building is its main door
+    "front door": ("door", "main door"),
+}
+
+#: Colour words -> the simulator's colour keys (:data:`brainnav.sim.library.COLOURS`).
+COLOUR_WORDS: dict[str, str] = {
+    "white": "white", "light grey": "light_grey", "light gray": "light_grey",
+    "grey": "grey", "gray": "grey", "silver": "metal",
+    "dark grey": "dark_grey", "dark gray": "dark_grey", "charcoal": "dark_grey",
+    "black": "black", "red": "red", "crimson": "red", "scarlet": "red",
+    "orange": "orange", "yellow": "yellow", "green": "green", "light green": "green",
+    "dark green": "dark_green", "blue": "blue", "dark blue": "blue", "navy": "blue",
+    "navy blue": "blue", "light blue": "light_blue", "sky blue": "light_blue",
+    "cyan": "light_blue", "purple": "purple", "violet": "purple", "pink": "pink",
+    "brown": "brown", "wood": "wood", "wooden": "wood", "beige": "beige", "tan": "beige",
+    "cardboard": "cardboard", "terracotta": "terracotta", "metal": "metal",
+    "metallic": "metal", "steel": "metal", "glass": "glass",
+}
+
+#: Human words for each category (what a prompt or a log line calls it).
+_DESCRIPTIONS: dict[str, str] = {
+    "chair_row": "row of chairs",
+    "trash_can": "trash can",
+    "plant": "pot of green plants",
+    "intersection": "intersection",
+}
+
+_TOKEN = re.compile(r"[a-z0-9]+(?:'[a-z]+)?")
+# "steps" names a staircase only as "the steps" / "flight of steps", never as a count of paces
+_STEP_OK_BEFORE = frozenset({"the", "of", "those"})
+_MOTION_AFTER = frozenset({"forward", "forwards", "ahead", "back", "backward", "backwards",
+                           "left", "right", "straight", "to"})
+
+
+def _plurals(phrase: str) -> list[str]:
+    """Plural forms of a phrase (the last word is pluralised)."""
+    if phrase in _IRREGULAR_PLURALS:
+        return [_IRREGULAR_PLURALS[phrase]]
+    head, _, last = phrase.rpartition(" ")
+    if last.endswith(("s", "x", "ch", "sh")):
+        forms = [last + "es"]
+    elif last.endswith("y") and last[-2:-1] not in "aeiou":
+        forms = [last[:-1] + "ies"]
+    else:
+        forms = [last + "s"]
+    return [f"{head} {f}" if head else f for f in forms]
+
+
+def _build_phrases() -> dict[str, str]:
+    phrases: dict[str, str] = {}
+    for category, words in CATEGORY_SYNONYMS.items():
+        phrases[category.replace("_", " ")] = category
+        for word in words:
+            phrases.setdefault(word, category)
+            # phrases that already contain a plural ("row of chairs") are not pluralised again
+            if " of " not in word and " in " not in word and not word.endswith("s"):
+                for plural in _plurals(word):
+                    phrases.setdefault(plural, category)
+    return phrases
+
+
+#: Every phrase (singular and plural) -> canonical category.
+PHRASES: dict[str, str] = _build_phrases()
+_MAX_WORDS = max(len(p.split()) for p in (*PHRASES, *NAMES, *COLOUR_WORDS))
+
+
+@dataclass(frozen=True, slots=True)
+class Mention:
+    """A category (or named object) found in a text, with its character span."""
+
+    start: int
+    end: int
+    category: str
+    name: str | None
+    phrase: str  # the words as matched, lower case
+
+
+def _tokens(text: str) -> list[tuple[int, int, str]]:
+    """(start, end, word) for each word, possessive "'s" dropped from the word."""
+    out = []
+    for m in _TOKEN.finditer(text.lower()):
+        word = m.group()
+        if word.endswith("'s"):
+            word = word[:-2]
+        out.append((m.start(), m.end(), word))
+    return out
+
+
+def find_mentions(text: str) -> list[Mention]:
+    """Every category or named object in ``text``, left to right, longest phrase first.
+
+    Spans index into ``text``. "steps" counts as a staircase only as "the steps" and not when
+    a direction follows ("the steps forward"), so "follow these steps" and "two steps" are not
+    staircases.
+    """
+    toks = _tokens(text)
+    words = [t[2] for t in toks]
+    found: list[Mention] = []
+    i = 0
+    while i < len(toks):
+        hit: Mention | None = None
+        for n in range(min(_MAX_WORDS, len(toks) - i), 0, -1):
+            phrase = " ".join(words[i:i + n])
+            if phrase in NAMES:
+                category, name = NAMES[phrase]
+            elif phrase in PHRASES:
+                category, name = PHRASES[phrase], None
+            else:
+                continue
+            if phrase == "steps":
+                before = words[i - 1] if i else ""
+                after = words[i + n] if i + n < len(words) else ""
+                if before not in _STEP_OK_BEFORE or after in _MOTION_AFTER:
+                    continue
+            hit = Mention(toks[i][0], toks[i + n - 1][1], category, name, phrase)
+            i += n
+            break
+        if hit is None:
+            i += 1
+        else:
+            found.append(hit)
+    return found
+
+
+# words after which a second mention describes the first ("table with a flowerpot")
+_QUALIFIERS = frozenset({"with", "where", "that", "which", "on", "near", "next", "beside",
+                         "by", "under", "behind", "at", "holding", "containing", "having",
+                         "against", "in", "from", "of"})
+
+
+def category_of(phrase: str) -> str | None:
+    """The canonical category a phrase names, or None.
+
+    Longest match wins ("row of chairs" is a chair row, not a chair); a canonical name is its
+    own category; with several nouns the head noun wins: "office chair" is a chair, "table with
+    a flowerpot" is a table, "plant pot" is a flowerpot.
+    """
+    text = phrase.strip().lower().replace("_", " ").replace("-", " ")
+    if not text:
+        return None
+    if text in NAMES:
+        return NAMES[text][0]
+    if text in PHRASES:
+        return PHRASES[text]
+    mentions = find_mentions(text)
+    if not mentions:
+        return None
+    # drop mentions that only qualify an earlier one
+    head = [mentions[0]]
+    for m in mentions[1:]:
+        gap = set(_TOKEN.findall(text[head[-1].end:m.start]))
+        if gap & _QUALIFIERS:
+            break
+        head.append(m)
+    # in a compound noun ("chair cabinet") the last noun is the head
+    return head[-1].category
+
+
+def colour_of(word: str) -> str | None:
+    """The simulator colour key a colour word names ("gray" -> "grey", "wooden" -> "wood").
+
+    A longer text is searched for its first colour phrase ("a light blue bin" -> light_blue).
+    """
+    text = " ".join(_TOKEN.findall(word.strip().lower().replace("_", " ").replace("-", " ")))
+    if text in COLOUR_WORDS:
+        return COLOUR_WORDS[text]
+    words = text.split()
+    for i in range(len(words)):
+        for n in (2, 1):  # "light blue" before "blue"
+            key = " ".join(words[i:i + n])
+            if i + n <= len(words) and key in COLOUR_WORDS:
+                return COLOUR_WORDS[key]
+    return None
+
+
+def matches_category(perceived: str, wanted: str) -> bool:
+    """Whether a perceived category or free-text label counts as a ``wanted`` category.
+
+    Both sides go through the synonyms, so "blue plastic bin" matches "trash_can" and
+    "office chair" matches "chair"; a kind counts as its parent the way the simulator's
+    library says (a chair row is a chair, a flowerpot is a plant).
+    """
+    have = category_of(perceived)
+    want = category_of(wanted)
+    if have is None or want is None:
+        return False
+    if have == want:
+        return True
+    kind = CATEGORIES.get(have)
+    return kind is not None and want in kind.kind_of
+
+
+def describe_category(category: str) -> str:
+    """Human words for a category: "trash_can" -> "trash can", "chair_row" -> "row of chairs"."""
+    return _DESCRIPTIONS.get(category, category.replace("_", " "))
+
+
+#: The canonical categories, in the simulator's order.
+CATEGORY_NAMES: tuple[str, ...] = tuple(CATEGORIES)
+
+__all__ = [
+    "CATEGORY_NAMES",
+    "CATEGORY_SYNONYMS",
+    "COLOUR_WORDS",
+    "NAMES",
+    "PHRASES",
+    "Mention",
+    "category_of",
+    "colour_of",
+    "describe_category",
+    "find_mentions",
+    "matches_category",
+]
