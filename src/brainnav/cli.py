@@ -52,6 +52,97 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def _print_step(step: int, decision, report, pose) -> None:  # type: ignore[no-untyped-def]
+    actions = ", ".join(a.value for a in report.actions) or "-"
+    bump = "  (blocked)" if report.collided else ""
+    what = decision.action.describe() if decision is not None else "replay"
+    thought = f"  {decision.thought[:90]}" if decision is not None else ""
+    print(f"step {step:>2}  at ({pose.x:5.2f}, {pose.y:5.2f}) {pose.heading:5.1f}°  "
+          f"{what:<28} [{actions}]{bump}{thought}", flush=True)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    import json
+
+    from brainnav.runner import RunOptions, run_episode
+
+    options = RunOptions(
+        scene=args.scene, task=args.task, brain=args.brain, robot=args.robot,
+        max_steps=args.max_steps, seed=args.seed,
+        memory_path=Path(args.memory) if args.memory else None,
+        use_memory_store=not args.no_experience, out=Path(args.out) if args.out else None,
+        without=frozenset(args.without), map_mode=args.map_mode,
+        relative_only=args.relative_only, width=args.width, height=args.height,
+        capture_mode=args.capture_mode)
+    summary = run_episode(args.instruction, options,
+                          on_step=None if args.json else _print_step)
+    if args.json:
+        print(json.dumps(summary.to_dict()))
+        return 0
+    print(f"\n{summary.reason}: {summary.steps} steps, {summary.path_length:.2f} m travelled, "
+          f"{summary.decision_calls} decision calls, {summary.collisions} collisions"
+          + (", reused a stored experience" if summary.reused_experience else ""))
+    if summary.success is not None:
+        verdict = "SUCCESS" if summary.success else "FAILURE"
+        print(f"{verdict}: navigation error {summary.navigation_error:.2f} m")
+    print(f"episode log and report: {summary.run_dir}/report.html")
+    return 0
+
+
+def _cmd_tasks(args: argparse.Namespace) -> int:
+    from brainnav.tasks import BUILTIN_TASKS
+
+    for task in BUILTIN_TASKS:
+        print(f"{task.id:<11} {task.scene:<10} {task.category:<16} {task.instruction}")
+    return 0
+
+
+def _cmd_memory(args: argparse.Namespace) -> int:
+    from brainnav.memory import ExperienceStore
+
+    store = ExperienceStore(Path(args.memory) if args.memory else None)
+    try:
+        if args.memory_command == "clear":
+            print(f"removed {store.clear()} stored experiences from {store.path}")
+            return 0
+        experiences = store.all()
+        print(f"{len(experiences)} stored experiences in {store.path}")
+        for e in experiences:
+            print(f"{e.id:>4}  {e.environment:<24} start {e.start:<16} {len(e.cells) - 1:>3} "
+                  f"moves  used {e.uses}x  {e.instruction}")
+        return 0
+    finally:
+        store.close()
+
+
+def _add_run(commands: argparse._SubParsersAction) -> None:
+    run = commands.add_parser("run", help="run one navigation episode")
+    run.add_argument("instruction", nargs="?", help="what to do, in words")
+    run.add_argument("--task", help="a built-in task id (see `brainnav tasks`)")
+    run.add_argument("--scene", default="lab", help="simulator scene (default lab)")
+    run.add_argument("--robot", default="sim", help="robot to drive (default sim)")
+    run.add_argument("--brain", default="rule", help="decision brain (offline: rule)")
+    run.add_argument("--max-steps", type=int, default=None,
+                     help="step budget (default the task's, else 25)")
+    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--memory", help="experience database (default under the data directory)")
+    run.add_argument("--no-experience", action="store_true",
+                     help="neither reuse nor store experience")
+    run.add_argument("--out", help="run folder (default runs/<id>)")
+    run.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    run.add_argument("--without", action="append", default=[],
+                     choices=["memory", "mapping", "perception", "decision", "motion"],
+                     help="ablation: run without a module (repeatable)")
+    run.add_argument("--map-mode", choices=["dual", "coordinate", "topological"],
+                     default="dual", help="keep both maps (default) or only one")
+    run.add_argument("--relative-only", action="store_true",
+                     help="ablation: backtrack with relative orientation only")
+    run.add_argument("--width", type=int, default=320)
+    run.add_argument("--height", type=int, default=240)
+    run.add_argument("--capture-mode", choices=["rig", "turn"], default="rig")
+    run.set_defaults(handler=_cmd_run)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="brainnav",
@@ -74,6 +165,14 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--capture-mode", choices=["rig", "turn"], default="rig",
                         help="four fixed cameras (default) or turning in place")
     render.set_defaults(handler=_cmd_render)
+
+    _add_run(commands)
+    tasks = commands.add_parser("tasks", help="list the built-in tasks")
+    tasks.set_defaults(handler=_cmd_tasks)
+    memory = commands.add_parser("memory", help="list or clear stored experiences")
+    memory.add_argument("memory_command", choices=["list", "clear"])
+    memory.add_argument("--memory", help="experience database (default under the data directory)")
+    memory.set_defaults(handler=_cmd_memory)
     return parser
 
 

@@ -192,3 +192,119 @@ class MotionResult:
     distance_moved: float = 0.0  # metres actually travelled (ground truth)
     angle_turned: float = 0.0  # degrees actually turned (ground truth, clockwise)
     duration: float = 0.0  # simulated or wall seconds the motion took
+    true_pose: Pose | None = None  # ground truth after the action, where known (simulator)
+
+
+# --------------------------------------------------------------------------- perception
+@dataclass(frozen=True, slots=True)
+class PerceivedObject:
+    """One object a perceiver reports in a view (a vision model fills the same fields)."""
+
+    category: str  # canonical category, e.g. "trash_can" (see brainnav.vocabulary)
+    colour: str | None = None
+    name: str | None = None  # e.g. "main door"
+    distance: float | None = None  # metres, None when the perceiver cannot tell
+    bearing: float = 0.0  # degrees from the view's centre, clockwise positive
+    label: str = ""  # free text as perceived ("blue plastic bin")
+
+
+@dataclass(frozen=True, slots=True)
+class ViewPerception:
+    """What one of the four views shows: objects, whether the way is walkable and how far."""
+
+    direction: Direction
+    heading: float  # absolute heading (odometry frame) of the view's centre
+    objects: tuple[PerceivedObject, ...]
+    walkable: bool
+    free_distance: float  # metres the robot could drive along the view
+    description: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Perception:
+    """The Visual Cortex Perception Engine's output for one observation."""
+
+    views: tuple[ViewPerception, ...]
+
+    def view(self, direction: Direction) -> ViewPerception:
+        return self.views[int(direction)]
+
+
+# ----------------------------------------------------------------------------- decisions
+class SubgoalKind(Enum):
+    REACH = "reach"  # go to an object
+    BETWEEN = "between"  # go to the middle of two objects
+    FOLLOW = "follow"  # find a person and follow them
+    MOTIONS = "motions"  # carry out literal motion commands ("move forward, turn left")
+
+
+@dataclass(frozen=True, slots=True)
+class TargetSpec:
+    """An object the instruction refers to, as words grounded to the vocabulary."""
+
+    category: str
+    colour: str | None = None
+    name: str | None = None  # a proper name to match ("main door")
+    relation: str | None = None  # where, relative to the start: "left_front", "right", ...
+    near: str | None = None  # a category it stands with ("the table where the flowerpot is")
+    text: str = ""  # the phrase it came from
+
+    def describe(self) -> str:
+        words = [self.colour.replace("_", " ") if self.colour else "",
+                 self.name or self.category.replace("_", " ")]
+        text = " ".join(w for w in words if w)
+        if self.relation:
+            text += f" on the {self.relation.replace('_', ' ')}"
+        if self.near:
+            text += f" with the {self.near.replace('_', ' ')}"
+        return text
+
+
+@dataclass(frozen=True, slots=True)
+class Subgoal:
+    kind: SubgoalKind
+    text: str  # the clause of the instruction
+    targets: tuple[TargetSpec, ...] = ()
+    motions: tuple[MacroAction, ...] = ()
+    hints: tuple[str, ...] = ()  # "turn_left", "turn_right", "avoid_obstacle", "corridor", ...
+
+    def describe(self) -> str:
+        if self.kind is SubgoalKind.MOTIONS:
+            return "do: " + ", ".join(m.value.replace("_", " ") for m in self.motions)
+        if self.kind is SubgoalKind.BETWEEN:
+            return "go between " + " and ".join(t.describe() for t in self.targets)
+        if self.kind is SubgoalKind.FOLLOW:
+            return "find and follow " + self.targets[0].describe()
+        return "go to " + self.targets[0].describe()
+
+
+class ActionKind(Enum):
+    MOVE = "move"  # to an adjacent candidate place (relative orientation)
+    BACKTRACK = "backtrack"  # along a shortest path to a known place (absolute orientation)
+    MACRO = "macro"  # literal macro actions
+    STOP = "stop"
+
+
+@dataclass(frozen=True, slots=True)
+class Action:
+    kind: ActionKind
+    place: int | None = None  # target place id for MOVE / BACKTRACK
+    path: tuple[int, ...] = ()  # place ids from the current place to the target (BACKTRACK)
+
+    def describe(self) -> str:
+        if self.kind is ActionKind.MOVE:
+            return f"move to place {self.place}"
+        if self.kind is ActionKind.BACKTRACK:
+            return f"backtrack to place {self.place} via {list(self.path)}"
+        return self.kind.value
+
+
+@dataclass(frozen=True, slots=True)
+class Decision:
+    """The Prefrontal Decision Center's output: the same shape for the rule planner and a model."""
+
+    thought: str
+    plan: tuple[str, ...]
+    action: Action
+    commands: tuple[MacroAction, ...]  # the motion commands it expects the action to take
+    subgoal_index: int = 0

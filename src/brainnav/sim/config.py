@@ -32,6 +32,7 @@ class SimConfig:
     angular_speed: float = 90.0  # degrees per second while turning
     translation_substep: float = 0.02  # metres between collision checks
     rotation_substep: float = 3.0  # degrees between collision checks
+    stop_duration: float = 1.0  # seconds a "stop" holds the robot still (the world moves on)
     depth: bool = False  # render depth with every view
     segmentation: bool = False  # render per-pixel instance segmentation with every view
     odometry_translation_noise: float = 0.0  # std of the relative error of each move

@@ -1,7 +1,8 @@
 """Write a resolved layout as a MuJoCo model (MJCF XML).
 
 Geom groups: 0 object visuals, 1 walls, 2 the robot's own body (hidden from its cameras),
-3 collision hulls (never drawn), 5 floor and ceiling. Only walls, hulls and the robot collide.
+3 collision hulls (never drawn), 4 the ceiling (hidden from above), 5 the floor.
+Only walls, hulls and the robot collide.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from brainnav.sim.layout import Layout, PlacedObject
 from brainnav.sim.library import COLOURS, Prim, build_prims, person
 from brainnav.types import Direction
 
-GROUP_OBJECT, GROUP_WALL, GROUP_ROBOT, GROUP_HULL, GROUP_FLOOR = 0, 1, 2, 3, 5
+GROUP_OBJECT, GROUP_WALL, GROUP_ROBOT, GROUP_HULL, GROUP_CEILING, GROUP_FLOOR = 0, 1, 2, 3, 4, 5
 PARKED_Z = -50.0  # dynamic bodies wait out of sight, far under the floor
 ROBOT_BODY = "robot"
 ROBOT_HULL = "robot_hull"
@@ -154,7 +155,7 @@ def build_mjcf(layout: Layout, config: SimConfig, dynamic: Iterable[tuple[Placed
     <geom name="floor" type="plane" pos="{cx:.4g} {cy:.4g} 0" size="{half_x:.4g} {half_y:.4g} 0.1"
       material="floor" group="{GROUP_FLOOR}" contype="0" conaffinity="0"/>
     <geom name="ceiling" type="box" pos="{cx:.4g} {cy:.4g} {spec.wall_height + 0.01:.4g}"
-      size="{half_x:.4g} {half_y:.4g} 0.01" material="ceiling" group="{GROUP_FLOOR}"
+      size="{half_x:.4g} {half_y:.4g} 0.01" material="ceiling" group="{GROUP_CEILING}"
       contype="0" conaffinity="0"/>
     {"".join(walls)}
     {"".join(objects)}

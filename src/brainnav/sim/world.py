@@ -36,7 +36,7 @@ from brainnav.types import (
     heading_vector,
 )
 
-_CAMERA_GROUPS = (1, 1, 0, 0, 0, 1)  # objects, walls, floor/ceiling; not the robot nor hulls
+_CAMERA_GROUPS = (1, 1, 0, 0, 1, 1)  # objects, walls, ceiling, floor; not the robot nor hulls
 _FREE_SPACE_GROUPS = np.array([0, 1, 0, 1, 0, 0], dtype=np.uint8)  # walls and hulls
 
 
@@ -204,17 +204,22 @@ class SimWorld:
         self._sync_movers()
 
     # ---------------------------------------------------------------------------- motion
-    def execute(self, action: MacroAction) -> MotionResult:
-        """Carry out one macro action over simulated time, stopping at the first contact."""
+    def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
+        """Carry out one macro action over simulated time, stopping at the first contact.
+
+        ``distance`` overrides the step length of a forward or backward move (the motion unit
+        uses it to back out of a blocked move).
+        """
         start_time = self.time
+        length = self.config.step_length if distance is None else distance
         before = self._true
         hit: str | None = None
         if action.turn:
             hit = self._turn(action.turn)
         if hit is None and action.translation:
-            hit = self._translate(action.translation * self.config.step_length)
+            hit = self._translate(action.translation * length)
         if action is MacroAction.STOP:
-            self._advance_time(0.1)
+            self._advance_time(self.config.stop_duration)
         after = self._true
         moved = before.distance_to(after)
         turned = heading_difference(after.heading, before.heading)

@@ -1,0 +1,102 @@
+"""The rule planner's belief about free space, and A* over it.
+
+The dual map gives places and their connections; perception's free distances say more (a view
+free for 2 m frees two cells ahead). Unknown ways are assumed open at a higher cost, so the
+planner heads for goals through unexplored space and re-plans when it learns otherwise.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections.abc import Iterable
+
+from brainnav.mapping.coordinates import Cell
+
+_STEPS: tuple[Cell, ...] = ((0, 1), (1, 0), (0, -1), (-1, 0))
+UNKNOWN_COST = 1.4
+#: How far from the known cells a plan may wander through unknown space.
+SEARCH_MARGIN = 8
+
+
+def _edge(a: Cell, b: Cell) -> tuple[Cell, Cell]:
+    return (a, b) if a <= b else (b, a)
+
+
+class FreeSpaceBelief:
+    def __init__(self) -> None:
+        self.edges: dict[tuple[Cell, Cell], bool] = {}  # True free, False blocked
+        self.blocked_cells: set[Cell] = set()
+        self.known: set[Cell] = set()
+
+    def set_edge(self, a: Cell, b: Cell, free: bool, *, force: bool = False) -> None:
+        key = _edge(a, b)
+        if not force and self.edges.get(key) is False and free:
+            return  # a way seen or felt blocked stays blocked until a move proves otherwise
+        self.edges[key] = free
+        self.known.update((a, b))
+
+    def observe_ray(self, origin: Cell, step: Cell, free_distance: float, step_length: float,
+                    max_cells: int = 8) -> None:
+        """A view free for ``free_distance`` metres frees that many cells, then blocks one."""
+        cell = origin
+        for k in range(max_cells):
+            nxt = (cell[0] + step[0], cell[1] + step[1])
+            if (k + 1) * step_length <= free_distance + 1e-6:
+                self.set_edge(cell, nxt, True)
+            else:
+                self.set_edge(cell, nxt, False)
+                return
+            cell = nxt
+
+    def cost(self, a: Cell, b: Cell) -> float | None:
+        if b in self.blocked_cells:
+            return None
+        state = self.edges.get(_edge(a, b))
+        if state is None:
+            return UNKNOWN_COST
+        return 1.0 if state else None
+
+    def plan(self, start: Cell, goals: Iterable[Cell], limit: int = 20000) -> list[Cell] | None:
+        """Cheapest 4-connected path from start to any goal cell (A*), or None."""
+        goal_set = set(goals)
+        if not goal_set:
+            return None
+        if start in goal_set:
+            return [start]
+        cells = self.known | goal_set | {start}
+        xs = [c[0] for c in cells]
+        ys = [c[1] for c in cells]
+        box = (min(xs) - SEARCH_MARGIN, max(xs) + SEARCH_MARGIN,
+               min(ys) - SEARCH_MARGIN, max(ys) + SEARCH_MARGIN)
+        goal_list = list(goal_set)
+
+        def heuristic(cell: Cell) -> float:
+            return min(abs(cell[0] - g[0]) + abs(cell[1] - g[1]) for g in goal_list)
+
+        frontier = [(heuristic(start), 0.0, start)]
+        came: dict[Cell, Cell | None] = {start: None}
+        best = {start: 0.0}
+        while frontier and limit > 0:
+            limit -= 1
+            _, spent, cell = heapq.heappop(frontier)
+            if cell in goal_set:
+                path = [cell]
+                while (parent := came[path[-1]]) is not None:
+                    path.append(parent)
+                return path[::-1]
+            if spent > best.get(cell, math.inf):
+                continue
+            for dx, dy in _STEPS:
+                nxt = (cell[0] + dx, cell[1] + dy)
+                if not (box[0] <= nxt[0] <= box[1] and box[2] <= nxt[1] <= box[3]):
+                    continue
+                step_cost = self.cost(cell, nxt)
+                if step_cost is None:
+                    continue
+                total = spent + step_cost
+                if total < best.get(nxt, math.inf):
+                    best[nxt] = total
+                    came[nxt] = cell
+                    heapq.heappush(frontier, (total + heuristic(nxt), total, nxt))
+        return None

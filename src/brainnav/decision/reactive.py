@@ -1,0 +1,62 @@
+"""The ``--without decision`` ablation: no planning, no subgoals, no map reasoning.
+
+It heads for whichever object the instruction mentions that is in sight (by bearing, one step
+at a time), stops when one is close, and otherwise wanders to a seeded-random walkable place:
+the "fragmented navigation strategy" the paper reports for BrainNav without its PDC.
+"""
+
+from __future__ import annotations
+
+import random
+
+from brainnav.decision.base import DecisionContext
+from brainnav.decision.instruction import parse_instruction
+from brainnav.types import (
+    Action,
+    ActionKind,
+    Decision,
+    MacroAction,
+    Subgoal,
+    heading_difference,
+)
+from brainnav.vocabulary import matches_category
+
+_TURNS = ((), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
+
+
+class ReactiveDecisionCenter:
+    name = "reactive"
+
+    def __init__(self, seed: int = 0, stop_distance: float = 0.75) -> None:
+        self.calls = 0
+        self._random = random.Random(seed)
+        self._stop_distance = stop_distance
+        self._words: set[str] = set()
+
+    def plan(self, instruction: str) -> tuple[Subgoal, ...]:
+        subgoals = parse_instruction(instruction)
+        self._words = {t.category for s in subgoals for t in s.targets}
+        return subgoals
+
+    def decide(self, context: DecisionContext) -> Decision:
+        self.calls += 1
+        sightings = [(view.heading + obj.bearing, obj.distance or 99.0)
+                     for view in context.perception.views for obj in view.objects
+                     if any(matches_category(obj.category, w) for w in self._words)]
+        options = [c for c in context.map.candidates if c.walkable]
+        if sightings:
+            heading, distance = min(sightings, key=lambda s: s[1])
+            if distance <= self._stop_distance:
+                return Decision("Something the instruction mentions is right here.", (),
+                                Action(ActionKind.STOP), (MacroAction.STOP,))
+            if options:
+                best = min(options, key=lambda c: abs(heading_difference(c.heading, heading)))
+                return self._move(best, f"I see it {distance:.1f} m away and step towards it.")
+        if not options:
+            return Decision("Nothing is walkable; I turn around.", (), Action(ActionKind.MACRO),
+                            (MacroAction.TURN_AROUND,))
+        return self._move(self._random.choice(options), "I wander.")
+
+    def _move(self, candidate, thought: str) -> Decision:  # type: ignore[no-untyped-def]
+        commands = (*_TURNS[int(candidate.direction)], MacroAction.FORWARD)
+        return Decision(thought, (), Action(ActionKind.MOVE, candidate.place), commands)

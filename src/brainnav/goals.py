@@ -1,0 +1,90 @@
+"""Task goals in the scene frame, and whether an episode reached them.
+
+A goal is an object (success: stop within ``radius`` of its footprint), a point, a walking
+person (within ``radius`` of where the person is when the robot stops), or a motion sequence
+(the literal commands carried out, ending within ``radius`` of the expected end point).
+Everything here works on logged values, so metrics can be recomputed from episode logs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from brainnav.sim.geometry import rectangle_distance
+
+PERSON_RADIUS = 0.25  # metres from a person's centre to the edge of their body
+GoalKind = Literal["object", "point", "person", "motions"]
+
+
+@dataclass(frozen=True, slots=True)
+class Goal:
+    kind: GoalKind
+    label: str
+    x: float  # for an object, the footprint centre; for a person, where they start
+    y: float
+    radius: float = 1.0
+    object_id: str | None = None
+    footprints: tuple[tuple[tuple[float, float], ...], ...] = ()  # any of these objects
+    actions: tuple[str, ...] = ()  # for motion goals
+
+    def distance(self, x: float, y: float,
+                 dynamic: dict[str, Sequence[float]] | None = None) -> float:
+        """Metres from a point to the goal (the footprint's nearest point for an object)."""
+        if self.kind == "person" and dynamic and self.object_id in dynamic:
+            px, py = dynamic[self.object_id][:2]
+            # to the person's body, not their centre, as for any other object
+            return max(0.0, math.hypot(x - px, y - py) - PERSON_RADIUS)
+        if self.footprints:
+            point = np.array([[x, y]])
+            return min(float(rectangle_distance(point, np.array(f))[0]) for f in self.footprints)
+        return math.hypot(x - self.x, y - self.y)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind, "label": self.label, "x": self.x, "y": self.y,
+                "radius": self.radius, "object_id": self.object_id,
+                "footprints": [[list(p) for p in f] for f in self.footprints],
+                "actions": list(self.actions)}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Goal:
+        return cls(kind=data["kind"], label=data["label"], x=data["x"], y=data["y"],
+                   radius=data.get("radius", 1.0), object_id=data.get("object_id"),
+                   footprints=tuple(tuple(tuple(p) for p in f)
+                                    for f in data.get("footprints", ())),
+                   actions=tuple(data.get("actions", ())))
+
+
+@dataclass(frozen=True, slots=True)
+class Outcome:
+    success: bool
+    navigation_error: float
+    reached: tuple[bool, ...] = field(default=())  # each goal, in order
+
+
+def judge(goals: Sequence[Goal], positions: Sequence[tuple[float, float]], stopped: bool,
+          actions: Sequence[str] = (),
+          dynamic: Sequence[dict[str, Sequence[float]]] | None = None) -> Outcome:
+    """Success: every goal reached in order (within its radius at some point of the path, each
+    after the previous one), the robot chose to stop, and it stopped within the last goal's
+    radius. ``dynamic`` gives the positions of moving goals at each path point."""
+    if not goals or not positions:
+        return Outcome(False, math.inf)
+    moving = dynamic or [{}] * len(positions)
+    reached: list[bool] = []
+    cursor = 0
+    for goal in goals:
+        hit = next((i for i in range(cursor, len(positions))
+                    if goal.distance(*positions[i], moving[i]) <= goal.radius), None)
+        reached.append(hit is not None)
+        cursor = hit if hit is not None else len(positions)
+    last = goals[-1]
+    error = last.distance(*positions[-1], moving[-1])
+    success = all(reached) and stopped and error <= last.radius
+    if last.kind == "motions":
+        success = success and tuple(actions) == last.actions
+    return Outcome(success, error, tuple(reached))

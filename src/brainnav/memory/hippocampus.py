@@ -1,0 +1,131 @@
+"""The action history H_t, recall of what was seen where, and backtracking paths."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from brainnav.mapping import DualMap
+from brainnav.types import MacroAction, PerceivedObject, Perception, Pose, heading_vector
+from brainnav.vocabulary import matches_category
+
+#: Two sightings of the same kind of object closer than this are one object.
+SAME_OBJECT_RADIUS = 0.9
+
+
+@dataclass(frozen=True, slots=True)
+class StepMemory:
+    """One entry of H_t: the actions a decision cycle took (it may hold several)."""
+
+    step: int
+    place: int
+    actions: tuple[MacroAction, ...]
+    collided: bool = False
+
+
+@dataclass(slots=True)
+class RememberedObject:
+    category: str
+    colour: str | None
+    name: str | None
+    position: tuple[float, float] | None  # odometry frame; None without the coordinate map
+    place: int  # where it was last seen from
+    heading: float  # absolute heading it was last seen at, from that place
+    distance: float | None
+    last_step: int
+    times_seen: int = 1
+
+    def describe(self) -> str:
+        words = " ".join(w for w in ((self.colour or "").replace("_", " "),
+                                     self.category.replace("_", " ")) if w)
+        if self.name:
+            words += f" ({self.name})"
+        where = f" at ({self.position[0]:.1f}, {self.position[1]:.1f})" if self.position else ""
+        return f"{words}{where}, seen from place {self.place} at step {self.last_step}"
+
+
+@dataclass(frozen=True, slots=True)
+class Recall:
+    """What memory offers the decision centre at a step."""
+
+    path: tuple[int, ...]
+    objects: tuple[RememberedObject, ...]
+    text: str
+
+
+@dataclass
+class Memory:
+    """History, object memory and recall. ``enabled=False`` is the ``--without memory`` ablation:
+    nothing is kept from one step to the next."""
+
+    enabled: bool = True
+    use_positions: bool = True
+    history: list[StepMemory] = field(default_factory=list)
+    trajectory: list[int] = field(default_factory=list)
+    objects: list[RememberedObject] = field(default_factory=list)
+
+    def observe(self, step: int, place: int, pose: Pose, perception: Perception) -> None:
+        """Store what the views at a place showed."""
+        if not self.enabled:
+            self.objects = []
+        if not self.trajectory or self.trajectory[-1] != place:
+            self.trajectory.append(place)
+        if not self.enabled:
+            self.trajectory = self.trajectory[-1:]
+        for view in perception.views:
+            for obj in view.objects:
+                self._remember(step, place, pose, view.heading + obj.bearing, obj)
+
+    def _remember(self, step: int, place: int, pose: Pose, heading: float,
+                  obj: PerceivedObject) -> None:
+        position = None
+        if self.use_positions and obj.distance is not None:
+            dx, dy = heading_vector(heading)
+            position = (pose.x + dx * obj.distance, pose.y + dy * obj.distance)
+        for known in self.objects:
+            if (known.category, known.colour, known.name) != (obj.category, obj.colour, obj.name):
+                continue
+            same = (position is None or known.position is None
+                    or math.dist(position, known.position) <= SAME_OBJECT_RADIUS)
+            if same:
+                # the newest sighting is the closest to where the object is now (people walk)
+                known.position, known.place, known.heading = position, place, heading
+                known.distance, known.last_step = obj.distance, step
+                known.times_seen += 1
+                return
+        self.objects.append(RememberedObject(obj.category, obj.colour, obj.name, position, place,
+                                             heading, obj.distance, step))
+
+    def record(self, step: int, place: int, actions: tuple[MacroAction, ...],
+               collided: bool) -> None:
+        entry = StepMemory(step, place, actions, collided)
+        self.history = [*self.history, entry] if self.enabled else [entry]
+
+    def find(self, category: str, colour: str | None = None,
+             name: str | None = None) -> list[RememberedObject]:
+        return [o for o in self.objects
+                if matches_category(o.category, category)
+                and (colour is None or o.colour == colour)
+                and (name is None or (o.name is not None and name.lower() in o.name.lower()))]
+
+    def recall(self, place: int) -> Recall:
+        here = [o for o in self.objects if o.place == place]
+        lines = [f"Path so far: Place {' '.join(map(str, self.trajectory))}"]
+        if self.history:
+            lines.append("History: " + "; ".join(
+                f"step {h.step}: {', '.join(a.value for a in h.actions) or 'none'}"
+                + (" (blocked)" if h.collided else "") for h in self.history[-8:]))
+        if here:
+            lines.append(f"Seen from place {place}: " + "; ".join(o.describe() for o in here[:8]))
+        others = [o for o in self.objects if o.place != place]
+        if others:
+            lines.append("Remembered elsewhere: " + "; ".join(o.describe() for o in others[:8]))
+        return Recall(tuple(self.trajectory), tuple(self.objects), "\n".join(lines))
+
+    def backtrack_path(self, spatial_map: DualMap, origin: int, target: int) -> list[int] | None:
+        """The fewest-steps path on the topological map to the place the decision chose."""
+        return spatial_map.shortest_path(origin, target)
+
+    def revisits(self) -> int:
+        """How many times the trajectory came back to a place it had left."""
+        return len(self.trajectory) - len(set(self.trajectory))

@@ -1,0 +1,145 @@
+"""Turn decisions into macro actions on a robot.
+
+Normal moves use relative orientation (the decision says "turn right, forward"). Following a
+backtracking path or replaying a stored experience uses absolute orientation, as the paper
+describes: dx, dy to the next place give its absolute heading; the robot turns by the difference
+to its own heading, then moves. A blocked move backs out to the place it left, so the robot is
+always at a place of the map.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+from brainnav.mapping import MapState
+from brainnav.robots.base import Robot
+from brainnav.types import (
+    ActionKind,
+    Decision,
+    MacroAction,
+    MotionResult,
+    heading_difference,
+    heading_of,
+)
+
+log = logging.getLogger(__name__)
+
+#: Relative moves of the four candidate directions: front, right, back, left.
+DIRECTION_TURNS: tuple[tuple[MacroAction, ...], ...] = (
+    (), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
+
+
+def turn_actions(degrees: float) -> tuple[MacroAction, ...]:
+    """Macro turns for a heading change, snapped to quarter turns."""
+    quarter = round(heading_difference(degrees, 0.0) / 90.0) % 4
+    return DIRECTION_TURNS[quarter]
+
+
+@dataclass
+class MotionReport:
+    results: list[MotionResult] = field(default_factory=list)
+    legs: list[tuple[int, int, bool]] = field(default_factory=list)  # origin, target, arrived
+    note: str = ""
+
+    @property
+    def collided(self) -> bool:
+        return any(r.collided for r in self.results)
+
+    @property
+    def actions(self) -> tuple[MacroAction, ...]:
+        return tuple(r.action for r in self.results)
+
+
+class MotionUnit:
+    """Executes decisions on a robot. ``enabled=False`` is the ``--without motion`` ablation;
+    ``relative_only=True`` follows backtracking paths by replaying remembered relative moves
+    instead of absolute headings."""
+
+    def __init__(self, robot: Robot, enabled: bool = True, relative_only: bool = False) -> None:
+        self.robot = robot
+        self.enabled = enabled
+        self.relative_only = relative_only
+        self._relative_moves: dict[tuple[int, int], tuple[MacroAction, ...]] = {}
+        self._heading = 0.0  # odometry heading, kept current from every motion result
+
+    def execute(self, decision: Decision, state: MapState) -> MotionReport:
+        report = MotionReport()
+        self._heading = state.heading
+        if not self.enabled:
+            report.note = "motion unit disabled: nothing executed"
+            return report
+        action = decision.action
+        if action.kind is ActionKind.STOP:
+            # the episode ends here: command zero velocity, no stationary wait
+            self.robot.stop()
+            report.results.append(MotionResult(MacroAction.STOP, state.pose))
+        elif action.kind is ActionKind.MACRO:
+            for command in decision.commands:
+                self._run(command, report)
+        elif action.kind is ActionKind.MOVE:
+            assert action.place is not None
+            arrived = self._leg(decision.commands, report)
+            report.legs.append((state.current, action.place, arrived))
+            if arrived:
+                self._relative_moves[(state.current, action.place)] = decision.commands
+        else:
+            self.follow_path(list(action.path), state, report)
+        return report
+
+    def _run(self, command: MacroAction, report: MotionReport) -> MotionResult:
+        result = self.robot.execute(command)
+        report.results.append(result)
+        if result.collided and command.translation and result.distance_moved > 1e-3:
+            # back out of a blocked move so the robot stands at the place it left
+            undo = MacroAction.BACKWARD if command.translation > 0 else MacroAction.FORWARD
+            report.results.append(self.robot.execute(undo, distance=result.distance_moved))
+        self._heading = report.results[-1].pose.heading
+        return result
+
+    def _leg(self, commands: Sequence[MacroAction], report: MotionReport) -> bool:
+        """Run the commands of one move; True if its translation went the whole way."""
+        for command in commands:
+            result = self._run(command, report)
+            if result.collided:
+                return False
+        return True
+
+    def follow_path(self, path: list[int], state: MapState, report: MotionReport,
+                    final_heading: float | None = None) -> bool:
+        """Walk a path of places (the first is the current one); False if it was blocked."""
+        self._heading = state.heading
+        positions = {p.id: p.position for p in state.places}
+        for origin, target in itertools.pairwise(path):
+            commands = self._leg_commands(origin, target, positions)
+            if commands is None:
+                report.note = f"no way to orient from place {origin} to place {target}"
+                return False
+            arrived = self._leg(commands, report)
+            report.legs.append((origin, target, arrived))
+            if not arrived:
+                report.note = f"the way from place {origin} to place {target} is blocked"
+                return False
+        if final_heading is not None:
+            for command in turn_actions(final_heading - self._heading):
+                self._run(command, report)
+        return True
+
+    def _leg_commands(self, origin: int, target: int,
+                      positions: dict[int, tuple[float, float] | None]) -> \
+            tuple[MacroAction, ...] | None:
+        if self.relative_only:
+            if (origin, target) in self._relative_moves:
+                return self._relative_moves[(origin, target)]
+            if (target, origin) in self._relative_moves:
+                return (MacroAction.TURN_AROUND, MacroAction.FORWARD)
+            return None
+        a, b = positions.get(origin), positions.get(target)
+        if a is None or b is None or math.dist(a, b) < 1e-6:
+            return None
+        # absolute orientation: the heading of (dx, dy), minus the heading the robot has now
+        heading = heading_of(b[0] - a[0], b[1] - a[1])
+        return (*turn_actions(heading - self._heading), MacroAction.FORWARD)

@@ -1,0 +1,72 @@
+"""Offline perceivers: the simulator's ground truth, and a blind one for the ablation."""
+
+from __future__ import annotations
+
+import math
+
+from brainnav.perception.base import describe_view
+from brainnav.types import (
+    Direction,
+    Observation,
+    PerceivedObject,
+    Perception,
+    ViewPerception,
+)
+
+#: Objects with less of them visible than this are not reported (a sliver at the image edge).
+MIN_VISIBLE_FRACTION = 0.1
+
+
+class GroundTruthPerceiver:
+    """What a perfect vision model would say, read from the simulator's per-view object lists.
+
+    It reports categories, colours, names, distances and bearings, never the simulator's object
+    ids, so a decision centre built on it works unchanged on a vision model's output.
+    """
+
+    name = "ground-truth"
+
+    def __init__(self, step_length: float = 0.5, min_visible: float = MIN_VISIBLE_FRACTION,
+                 max_range: float = 10.0) -> None:
+        self.step_length = step_length
+        self.min_visible = min_visible
+        self.max_range = max_range
+
+    def perceive(self, observation: Observation) -> Perception:
+        views = []
+        for view in observation.views:
+            objects = tuple(
+                PerceivedObject(category=s.category, colour=s.colour, name=s.name,
+                                distance=s.distance, bearing=s.bearing)
+                for s in view.objects
+                if s.visible_fraction >= self.min_visible and s.distance <= self.max_range
+            )
+            free = view.free_distance if math.isfinite(view.free_distance) else self.max_range
+            walkable = free >= self.step_length * 0.98
+            partial = ViewPerception(direction=view.direction, heading=view.heading,
+                                     objects=objects, walkable=walkable, free_distance=free)
+            views.append(ViewPerception(direction=view.direction, heading=view.heading,
+                                        objects=objects, walkable=walkable, free_distance=free,
+                                        description=describe_view(partial)))
+        return Perception(views=tuple(views))
+
+
+class BlindPerceiver:
+    """The ``--without perception`` ablation: no objects, no free-space knowledge.
+
+    Every way is reported walkable for one step, so the robot moves on guesses and learns of
+    obstacles only by bumping into them.
+    """
+
+    name = "blind"
+
+    def __init__(self, step_length: float = 0.5) -> None:
+        self.step_length = step_length
+
+    def perceive(self, observation: Observation) -> Perception:
+        return Perception(views=tuple(
+            ViewPerception(direction=Direction(i), heading=view.heading, objects=(),
+                           walkable=True, free_distance=self.step_length,
+                           description=f"{Direction(i).label}: no perception")
+            for i, view in enumerate(observation.views)
+        ))

@@ -1,0 +1,1 @@
+"""Episode logs, HTML reports and map drawings."""

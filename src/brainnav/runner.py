@@ -1,0 +1,164 @@
+"""Compose an agent from options and run one episode: what ``brainnav run`` does.
+
+This is where the five modules meet their configuration: the brain, the ablations, the map
+mode, the robot, the task and its goals, the run folder and the reports.
+"""
+
+from __future__ import annotations
+
+import logging
+import secrets
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+from brainnav.agent import Agent, EpisodeSummary, StepCallback
+from brainnav.decision.base import DecisionCenter
+from brainnav.decision.reactive import ReactiveDecisionCenter
+from brainnav.decision.rule import RuleDecisionCenter
+from brainnav.errors import UsageError
+from brainnav.goals import Goal
+from brainnav.mapping import DualMap
+from brainnav.memory import ExperienceStore, Memory
+from brainnav.motion import MotionUnit
+from brainnav.perception import BlindPerceiver, GroundTruthPerceiver, Perceiver
+from brainnav.report.log import EpisodeLog
+from brainnav.robots.base import Robot
+from brainnav.tasks import Task, builtin_task, match_task, resolve_goals
+
+log = logging.getLogger(__name__)
+
+MODULES = ("memory", "mapping", "perception", "decision", "motion")
+MapMode = Literal["dual", "coordinate", "topological"]
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    scene: str = "lab"
+    task: str | None = None
+    brain: str = "rule"
+    robot: str = "sim"
+    max_steps: int | None = None
+    seed: int = 0
+    memory_path: Path | None = None  # None: the user's data directory
+    use_memory_store: bool = True
+    out: Path | None = None
+    without: frozenset[str] = field(default_factory=frozenset)
+    map_mode: MapMode = "dual"
+    relative_only: bool = False
+    width: int = 320
+    height: int = 240
+    capture_mode: Literal["rig", "turn"] = "rig"
+    reports: bool = True
+
+    def __post_init__(self) -> None:
+        unknown = set(self.without) - set(MODULES)
+        if unknown:
+            raise UsageError(f"--without takes {', '.join(MODULES)}; got {', '.join(unknown)}")
+        if self.brain not in ("rule",):
+            raise UsageError(f"unknown brain {self.brain!r}; offline brains: rule")
+        if self.max_steps is not None and self.max_steps < 1:
+            raise UsageError("--max-steps must be at least 1")
+
+
+def new_run_dir(base: Path = Path("runs")) -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    return base / f"{stamp}-{secrets.token_hex(3)}"
+
+
+def resolve_task(instruction: str | None, options: RunOptions) -> tuple[str, str, Task | None]:
+    """(instruction, scene, task): a task id gives all three; text + scene may match a task."""
+    if options.task is not None:
+        task = builtin_task(options.task)
+        if instruction and instruction.strip() and instruction.strip() != task.instruction:
+            raise UsageError("give either an instruction or --task, not both")
+        return task.instruction, task.scene, task
+    if instruction is None or not instruction.strip():
+        raise UsageError("the instruction is empty; say where to go, e.g. "
+                         "brainnav run \"Find a blue trash can\"")
+    return instruction, options.scene, match_task(instruction, options.scene)
+
+
+def make_robot(options: RunOptions, scene: str) -> Robot:
+    if options.robot != "sim":
+        raise UsageError(f"unknown robot {options.robot!r}; available: sim")
+    from brainnav.robots.sim import SimRobot
+    from brainnav.sim.config import SimConfig
+
+    config = SimConfig(width=options.width, height=options.height,
+                       capture_mode=options.capture_mode)
+    return SimRobot(scene, config, seed=options.seed)
+
+
+def make_decision(options: RunOptions) -> DecisionCenter:
+    if "decision" in options.without:
+        return ReactiveDecisionCenter(seed=options.seed)
+    return RuleDecisionCenter()
+
+
+def make_perceiver(options: RunOptions, step_length: float) -> Perceiver:
+    if "perception" in options.without:
+        return BlindPerceiver(step_length)
+    return GroundTruthPerceiver(step_length)
+
+
+def build_agent(robot: Robot, options: RunOptions, episode_log: EpisodeLog,
+                goals: Iterable[Goal] = (), max_steps: int = 25,
+                on_step: StepCallback | None = None, header: dict | None = None) -> Agent:
+    without = options.without
+    no_mapping = "mapping" in without
+    spatial_map = DualMap(robot.step_length,
+                          use_coordinates=not no_mapping and options.map_mode != "topological",
+                          use_topology=not no_mapping and options.map_mode != "coordinate")
+    memory = Memory(enabled="memory" not in without, use_positions=spatial_map.use_coordinates)
+    store = None
+    if options.use_memory_store and "memory" not in without:
+        store = ExperienceStore(options.memory_path)
+    return Agent(robot, make_perceiver(options, robot.step_length), spatial_map, memory,
+                 make_decision(options),
+                 MotionUnit(robot, enabled="motion" not in without,
+                            relative_only=options.relative_only),
+                 episode_log, experience=store, goals=tuple(goals), max_steps=max_steps,
+                 header=header, forget_map=no_mapping, on_step=on_step)
+
+
+def run_episode(instruction: str | None, options: RunOptions,
+                on_step: StepCallback | None = None) -> EpisodeSummary:
+    text, scene, task = resolve_task(instruction, options)
+    # parse before opening anything: a bad instruction is reported at once
+    make_decision(options).plan(text)
+    run_dir = options.out or new_run_dir()
+    robot = make_robot(options, scene)
+    with robot, EpisodeLog(run_dir) as episode_log:
+        goals: tuple[Goal, ...] = ()
+        layout = getattr(getattr(robot, "world", None), "layout", None)
+        if task is not None and layout is not None:
+            goals = resolve_goals(task, layout)
+        max_steps = options.max_steps or (task.max_steps if task else 25)
+        header = {"scene": scene if options.robot == "sim" else None, "brain": options.brain,
+                  "task": task.id if task else None, "category": task.category if task else None,
+                  "seed": options.seed, "max_steps": max_steps,
+                  "without": sorted(options.without), "map_mode": options.map_mode,
+                  "relative_only": options.relative_only}
+        agent = build_agent(robot, options, episode_log, goals, max_steps, on_step, header)
+        try:
+            summary = agent.run(text)
+        finally:
+            if options.reports:
+                _write_reports(Path(run_dir))
+    return summary
+
+
+def _write_reports(run_dir: Path) -> None:
+    from brainnav.report.html import write_report
+    from brainnav.report.log import read_log
+    from brainnav.report.maps import draw_episode_map, layout_for
+
+    try:
+        records = read_log(run_dir)
+        draw_episode_map(records, run_dir / "map.png", layout_for(records))
+        write_report(run_dir)
+    except Exception as error:  # a report must never hide the episode's own outcome
+        log.error("could not write the reports of %s: %s", run_dir, error)

@@ -1,0 +1,137 @@
+"""Built-in tasks: the paper's ten appendix instructions and its case study, with goals.
+
+A task names a scene, an instruction, the paper's category and its goals, given as scene object
+ids; :func:`resolve_goals` turns them into :class:`brainnav.goals.Goal` values in the scene
+frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from brainnav.errors import ConfigError, UsageError
+from brainnav.goals import Goal
+from brainnav.sim.layout import Layout
+
+CATEGORIES = ("targeted-search", "path", "multi-step", "avoidance", "multi-target",
+              "interaction")
+
+
+@dataclass(frozen=True, slots=True)
+class Task:
+    id: str
+    scene: str
+    category: str
+    instruction: str
+    goals: tuple[dict[str, Any], ...]  # {"object": id} | {"category": c} | {"between": [a, b]}
+    #                                    | {"person": id} | {"motions": [...]} ; optional radius
+    max_steps: int = 25
+    note: str = ""
+
+
+BUILTIN_TASKS: tuple[Task, ...] = (
+    Task("paper-1", "lab", "targeted-search", "Find a blue trash can.",
+         ({"object": "trash-can"},)),
+    Task("paper-2", "lab", "targeted-search",
+         "Walk toward the table where the flowerpot is placed.", ({"object": "table"},)),
+    Task("paper-3", "lab", "path", "Walk to the cabinet on the left front side.",
+         ({"object": "cabinet-left"},)),
+    Task("paper-4", "lab", "path", "Move in between the box and the chair.",
+         ({"between": ["box", "chair-box"]},)),
+    Task("paper-5", "corridor", "multi-target",
+         "Walk down the hallway to the blue trash bin, then look for a pot of green plants, "
+         "and finally stop by the staircase.",
+         ({"object": "trash-bin"}, {"object": "plant"}, {"object": "staircase"})),
+    Task("paper-6", "lab", "multi-target",
+         "First walk to the side of the window, then proceed to a chair.",
+         ({"object": "window"}, {"category": "chair"})),
+    Task("paper-7", "corridor", "multi-step",
+         "Proceed along the corridor, pass by a room, then turn right and enter the "
+         "laboratory's main door.", ({"object": "lab-main-door"},)),
+    Task("paper-8", "open-area", "multi-step",
+         "Follow these steps: move forward, move backward, turn left, turn right, and stop.",
+         ({"motions": ["forward", "backward", "turn_left", "turn_right", "stop"]},)),
+    Task("paper-9", "lab", "avoidance",
+         "Turn left to avoid the obstacle in order to find the blue trash can.",
+         ({"object": "trash-can"},), note="a box appears on the way after the first step"),
+    Task("paper-10", "open-area", "interaction", "Find a person and follow them.",
+         ({"person": "person"},), max_steps=30),
+    Task("case-study", "lab", "multi-step",
+         "First move to the intersection at the center of the lab, then turn right to a row "
+         "of chairs, and finally go to the door.",
+         ({"object": "intersection"}, {"object": "chair-row"}, {"object": "main-door"})),
+)
+
+
+def builtin_task(task_id: str) -> Task:
+    for task in BUILTIN_TASKS:
+        if task.id == task_id:
+            return task
+    raise UsageError(f"unknown task {task_id!r}; built-in tasks: "
+                     f"{', '.join(t.id for t in BUILTIN_TASKS)}")
+
+
+def _normalise(text: str) -> str:
+    return " ".join(text.lower().replace(",", " ").rstrip(" .!?").split())
+
+
+def match_task(instruction: str, scene: str) -> Task | None:
+    """The built-in task with this instruction (case, spaces, end punctuation aside) and scene."""
+    wanted = _normalise(instruction)
+    return next((t for t in BUILTIN_TASKS
+                 if t.scene == scene and _normalise(t.instruction) == wanted), None)
+
+
+def _footprint(layout: Layout, object_id: str, task: str) -> tuple[tuple[float, float], ...]:
+    try:
+        obj = layout.object(object_id)
+    except KeyError:
+        raise ConfigError(f"task {task}: scene {layout.spec.name!r} has no object "
+                          f"{object_id!r}") from None
+    return tuple((float(x), float(y)) for x, y in obj.footprint())
+
+
+def resolve_goal(spec: dict[str, Any], layout: Layout, task: str,
+                 start: tuple[float, float]) -> Goal:
+    radius = float(spec.get("radius", 1.0))
+    if "object" in spec:
+        footprint = _footprint(layout, spec["object"], task)
+        obj = layout.object(spec["object"])
+        cx, cy = np.mean(footprint, axis=0)
+        return Goal("object", obj.name or obj.describe(), float(cx), float(cy), radius,
+                    obj.id, (footprint,))
+    if "category" in spec:
+        objects = layout.find(category=spec["category"])
+        if not objects:
+            raise ConfigError(f"task {task}: scene {layout.spec.name!r} has no "
+                              f"{spec['category']}")
+        footprints = tuple(_footprint(layout, o.id, task) for o in objects)
+        cx, cy = np.mean([np.mean(f, axis=0) for f in footprints], axis=0)
+        return Goal("object", f"any {spec['category']}", float(cx), float(cy), radius, None,
+                    footprints)
+    if "between" in spec:
+        a, b = (np.mean(_footprint(layout, i, task), axis=0) for i in spec["between"])
+        mid = (a + b) / 2
+        return Goal("point", f"between {spec['between'][0]} and {spec['between'][1]}",
+                    float(mid[0]), float(mid[1]), radius)
+    if "person" in spec:
+        person = next((p for p in layout.spec.persons if p.id == spec["person"]), None)
+        if person is None:
+            raise ConfigError(f"task {task}: scene {layout.spec.name!r} has no person "
+                              f"{spec['person']!r}")
+        x, y = person.waypoints[0]
+        return Goal("person", person.name or person.id, x, y, radius, person.id)
+    if "motions" in spec:
+        # the paper's "forward, backward, turn left, turn right, stop" ends where it began
+        return Goal("motions", "the commanded motions", start[0], start[1], radius,
+                    actions=tuple(spec["motions"]))
+    raise ConfigError(f"task {task}: a goal needs one of object, category, between, person, "
+                      f"motions; got {sorted(spec)}")
+
+
+def resolve_goals(task: Task, layout: Layout) -> tuple[Goal, ...]:
+    start = (layout.spec.start.x, layout.spec.start.y)
+    return tuple(resolve_goal(spec, layout, task.id, start) for spec in task.goals)

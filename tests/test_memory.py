@@ -1,0 +1,85 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import networkx as nx
+import pytest
+
+from brainnav.errors import ConfigError
+from brainnav.mapping import DualMap
+from brainnav.memory import ExperienceStore, Memory
+from brainnav.types import Direction, MacroAction, PerceivedObject, Perception, Pose, ViewPerception
+
+
+def _views(objects_front: tuple[PerceivedObject, ...] = ()) -> Perception:
+    return Perception(tuple(ViewPerception(Direction(i), 90.0 * i,
+                                           objects_front if i == 0 else (), True, 3.0)
+                            for i in range(4)))
+
+
+def test_recall_knows_what_was_seen_where_and_the_path() -> None:
+    memory = Memory()
+    bin_ = PerceivedObject("trash_can", "blue", None, 2.0, 0.0)
+    memory.observe(0, 0, Pose(0, 0, 0), _views((bin_,)))
+    memory.record(0, 0, (MacroAction.TURN_RIGHT, MacroAction.FORWARD), False)
+    memory.observe(1, 2, Pose(0.5, 0, 90), _views())
+    recall = memory.recall(2)
+    assert recall.path == (0, 2)
+    found = memory.find("trash_can", "blue")
+    assert len(found) == 1 and found[0].position == pytest.approx((0.0, 2.0))
+    assert found[0].place == 0
+    assert "Path so far: Place 0 2" in recall.text
+    assert "step 0: turn_right, forward" in recall.text
+    # seeing the same bin again from elsewhere updates it rather than adding a second one
+    memory.observe(2, 3, Pose(0, 1, 0), _views((PerceivedObject("trash_can", "blue", None,
+                                                                1.02, 0.0),)))
+    assert len(memory.find("trash_can")) == 1 and memory.find("trash_can")[0].times_seen == 2
+
+
+def test_without_memory_nothing_is_kept() -> None:
+    memory = Memory(enabled=False)
+    memory.observe(0, 0, Pose(0, 0, 0), _views((PerceivedObject("box", None, None, 1.0),)))
+    memory.record(0, 0, (MacroAction.FORWARD,), False)
+    memory.observe(1, 1, Pose(0, 0.5, 0), _views())
+    assert memory.find("box") == [] and memory.recall(1).path == (1,)
+
+
+def test_backtracking_takes_a_shortest_path() -> None:
+    spatial = DualMap(step_length=0.5)
+    # walk a 3 x 3 square ring of places clockwise, then ask the way back to the start
+    poses = [Pose(0, 0, 0), Pose(0, 0.5, 0), Pose(0, 1.0, 90), Pose(0.5, 1.0, 90),
+             Pose(1.0, 1.0, 180), Pose(1.0, 0.5, 180), Pose(1.0, 0.0, 270), Pose(0.5, 0.0, 270)]
+    previous = None
+    for pose in poses:
+        state = spatial.update(pose, _views())
+        if previous is not None:
+            spatial.record_move(previous, state.current, arrived=True)
+        previous = state.current
+    memory = Memory()
+    path = memory.backtrack_path(spatial, state.current, 0)
+    assert path is not None and path[0] == state.current and path[-1] == 0
+    assert len(path) - 1 == nx.shortest_path_length(spatial.walkable_graph(), state.current, 0)
+    assert len(path) == 2  # (0.5, 0) is next to the start: one step, not seven
+
+
+def test_experience_store_round_trip(tmp_path: Path) -> None:
+    store = ExperienceStore(tmp_path / "mem.sqlite")
+    start = Pose(0.0, 0.2, 0.0)
+    assert store.lookup("Find a blue trash can.", "sim:lab:x", start, 0.5) is None
+    store.store("Find a blue trash can.", "sim:lab:x", start, 0.5, [(0, 0), (0, 1)], 0.0)
+    # case, spaces and end punctuation do not matter; environment and start do
+    found = store.lookup("  find a BLUE trash can ", "sim:lab:x", Pose(0.01, 0.21, 1.0), 0.5)
+    assert found is not None and found.cells == ((0, 0), (0, 1))
+    assert store.lookup("Find a blue trash can.", "sim:corridor:y", start, 0.5) is None
+    assert store.lookup("Find a blue trash can.", "sim:lab:x", Pose(1, 0, 0), 0.5) is None
+    assert store.lookup("Find a blue trash can.", "sim:lab:x", start, 0.4) is None
+    store.mark_used(found)
+    assert store.all()[0].uses == 1
+    assert store.clear() == 1 and store.all() == []
+
+
+def test_unopenable_store_is_a_config_error(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    with pytest.raises(ConfigError, match="cannot open the experience memory"):
+        ExperienceStore(blocker / "mem.sqlite")
