@@ -210,7 +210,8 @@ class Agent:
     def _replay(self, experience: Any) -> tuple[bool, bool]:
         """Walk a stored trajectory with absolute orientation, with no decision calls.
 
-        Returns (reused, stopped). A blocked replay hands over to normal reasoning."""
+        Returns (reused, stopped). A blocked replay hands over to normal reasoning, and does
+        not count as reuse."""
         self.log.event(self._step, "replay", f"reusing experience {experience.id}: "
                        f"{len(experience.cells) - 1} moves, no reasoning")
         observation, perception, state = self._sense()
@@ -229,7 +230,7 @@ class Agent:
         if not arrived:
             self.log.event(self._step, "replay", "the stored path is blocked or does not start "
                            f"here ({report.note or 'different start place'}); reasoning instead")
-            return True, False
+            return False, False
         if self.experience is not None:
             self.experience.mark_used(experience)
         # sense once at the end so the maps hold the goal place, then stop

@@ -130,6 +130,8 @@ def run_episode(instruction: str | None, options: RunOptions,
     # parse before opening anything: a bad instruction is reported at once
     make_decision(options).plan(text)
     run_dir = options.out or new_run_dir()
+    if (Path(run_dir) / "episode.jsonl").exists():
+        raise UsageError(f"{run_dir} already holds an episode; choose another --out")
     robot = make_robot(options, scene)
     with robot, EpisodeLog(run_dir) as episode_log:
         goals: tuple[Goal, ...] = ()

@@ -237,8 +237,10 @@ class SimWorld:
         steps = max(1, math.ceil(abs(distance) / self.config.translation_substep))
         increment = distance / steps
         dt = abs(increment) / self.config.linear_speed
-        for _ in range(steps):
-            candidate = self._true.moved(increment)
+        origin = self._true
+        for index in range(1, steps + 1):
+            # from the origin each time, so sub-steps do not pile up rounding errors
+            candidate = origin.moved(increment * index)
             self._set_robot(candidate)
             self._advance_time(dt)
             hit = self._contact()
@@ -252,8 +254,9 @@ class SimWorld:
         steps = max(1, math.ceil(abs(degrees) / self.config.rotation_substep))
         increment = degrees / steps
         dt = abs(increment) / self.config.angular_speed
-        for _ in range(steps):
-            candidate = Pose(self._true.x, self._true.y, self._true.heading + increment)
+        origin = self._true
+        for index in range(1, steps + 1):
+            candidate = Pose(origin.x, origin.y, origin.heading + increment * index)
             self._set_robot(candidate)
             self._advance_time(dt)
             hit = self._contact()

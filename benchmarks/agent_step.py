@@ -1,0 +1,144 @@
+"""The agent's own time per step, early and late in a long exploration.
+
+Runs the full BrainNav loop (ground-truth perception, dual map, memory, rule decision centre,
+motion unit) on a synthetic robot that costs nothing: a 60 x 60 m open hall with scattered
+pillars and no trash can, so "Find a blue trash can" explores for all of its 200 steps. The
+robot's own time (capture, moves) is excluded, and so is writing the episode log, which is
+reported separately. Prints medians over windows of steps around step 1 and step 200.
+
+    python benchmarks/agent_step.py [--steps 200] [--window 10]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from brainnav.report.log import EpisodeLog
+from brainnav.robots.base import Robot
+from brainnav.runner import RunOptions, build_agent
+from brainnav.types import (
+    Direction,
+    MacroAction,
+    MotionResult,
+    ObjectSighting,
+    Observation,
+    Pose,
+    View,
+    heading_vector,
+)
+
+IMAGE = np.zeros((8, 8, 3), dtype=np.uint8)
+
+
+class HallRobot(Robot):
+    """A point robot in a big hall: pillars every few metres, free distances by ray marching."""
+
+    name = "hall"
+
+    def __init__(self, seed: int = 0) -> None:
+        rng = np.random.default_rng(seed)
+        self.pillars = {(int(x), int(y)) for x, y in rng.integers(-60, 60, size=(500, 2))}
+        self.pillars -= {(0, 0), (0, 1), (1, 0), (-1, 0), (0, -1)}
+        self.pose = Pose(0, 0, 0)
+        self.time_in_robot = 0.0
+
+    def _blocked(self, x: float, y: float) -> bool:
+        cell = (round(x / self.step_length), round(y / self.step_length))
+        return cell in self.pillars or max(abs(cell[0]), abs(cell[1])) > 60
+
+    def _free(self, heading: float) -> float:
+        dx, dy = heading_vector(heading)
+        for k in range(1, 9):
+            if self._blocked(self.pose.x + dx * k * self.step_length,
+                             self.pose.y + dy * k * self.step_length):
+                return (k - 1) * self.step_length + 0.2
+        return 8 * self.step_length
+
+    def capture(self) -> Observation:
+        begin = time.perf_counter()
+        views = tuple(
+            View(direction=d, heading=self.pose.heading + d.offset, rgb=IMAGE,
+                 objects=(ObjectSighting("p", "box", "brown", None, 1.5, 10.0, 0.5),),
+                 free_distance=self._free(self.pose.heading + d.offset))
+            for d in Direction)
+        self.time_in_robot += time.perf_counter() - begin
+        return Observation(views=views, pose=self.pose)
+
+    def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
+        begin = time.perf_counter()
+        length = self.step_length if distance is None else distance
+        turned = self.pose.moved(0, action.turn)
+        ahead = turned.moved(length * action.translation)
+        blocked = action.translation != 0 and self._blocked(ahead.x, ahead.y)
+        self.pose = turned if blocked else ahead
+        self.time_in_robot += time.perf_counter() - begin
+        return MotionResult(action, self.pose, collided=blocked,
+                            distance_moved=0.0 if blocked else length * abs(action.translation))
+
+    def stop(self) -> None:
+        pass
+
+
+def run(steps: int) -> tuple[list[float], list[float]]:
+    robot = HallRobot()
+    agent_ms: list[float] = []
+    log_ms: list[float] = []
+    with tempfile.TemporaryDirectory() as folder:
+        options = RunOptions(use_memory_store=False, reports=False)
+        episode_log = EpisodeLog(Path(folder))
+        original_write = episode_log.write
+        log_time = [0.0]
+
+        def timed_write(*args, **kwargs):  # type: ignore[no-untyped-def]
+            begin = time.perf_counter()
+            original_write(*args, **kwargs)
+            log_time[0] += time.perf_counter() - begin
+
+        episode_log.write = timed_write  # type: ignore[method-assign]
+        marks = {"t": time.perf_counter(), "robot": 0.0, "log": 0.0}
+
+        def on_step(step, decision, report, pose) -> None:  # type: ignore[no-untyped-def]
+            now = time.perf_counter()
+            total = now - marks["t"]
+            robot_time = robot.time_in_robot - marks["robot"]
+            written = log_time[0] - marks["log"]
+            agent_ms.append((total - robot_time - written) * 1e3)
+            log_ms.append(written * 1e3)
+            marks.update(t=time.perf_counter(), robot=robot.time_in_robot, log=log_time[0])
+
+        agent = build_agent(robot, options, episode_log, max_steps=steps, on_step=on_step)
+        summary = agent.run("Find a blue trash can.")
+        episode_log.close()
+    assert summary.steps == steps, f"exploration ended early: {summary.reason}"
+    print(f"explored {len(agent.map.graph)} places, {agent.map.graph.number_of_edges()} "
+          f"connections, {summary.path_length:.0f} m in {steps} steps")
+    return agent_ms, log_ms
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=200)
+    parser.add_argument("--window", type=int, default=10)
+    args = parser.parse_args()
+    agent_ms, log_ms = run(args.steps)
+    w = args.window
+    early = statistics.median(agent_ms[1:1 + w])  # step 0 pays for imports and set-up
+    late = statistics.median(agent_ms[-w:])
+    print(f"agent time per step (ms, median of {w} steps; robot and log excluded)")
+    print(f"  around step 1:   {early:6.2f}")
+    print(f"  around step {args.steps}: {late:6.2f}")
+    print(f"  growth:          {late / early:6.2f}x")
+    print(f"  overall median:  {statistics.median(agent_ms):6.2f}   "
+          f"max {max(agent_ms):.2f}   mean {sum(agent_ms) / len(agent_ms):.2f}")
+    print(f"episode log write per step (ms): early {statistics.median(log_ms[1:1 + w]):.2f}, "
+          f"late {statistics.median(log_ms[-w:]):.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,172 @@
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from brainnav.errors import RobotConnectionError
+from brainnav.memory import ExperienceStore
+from brainnav.report.log import read_log
+from brainnav.robots.sim import SimRobot
+from brainnav.runner import RunOptions, run_episode
+from brainnav.tasks import BUILTIN_TASKS
+from brainnav.types import Observation
+
+FAST = {"width": 64, "height": 48}
+
+
+@pytest.mark.parametrize("task", [t.id for t in BUILTIN_TASKS])
+def test_every_builtin_task_reaches_its_goal(task: str, tmp_path: Path) -> None:
+    summary = run_episode(None, RunOptions(task=task, out=tmp_path / task,
+                                           use_memory_store=False, reports=False, **FAST))
+    assert summary.success, summary
+    assert summary.stopped and summary.navigation_error is not None
+    assert summary.navigation_error <= 1.0
+    records = read_log(tmp_path / task)
+    assert records[0]["type"] == "episode" and records[-1]["type"] == "summary"
+    steps = [r for r in records if r["type"] == "step"]
+    assert len(steps) == summary.steps and all(s["decision"] for s in steps)
+
+
+def test_second_identical_run_replays_without_reasoning(tmp_path: Path) -> None:
+    options = dict(task="case-study", memory_path=tmp_path / "memory.sqlite", reports=False,
+                   **FAST)
+    first = run_episode(None, RunOptions(out=tmp_path / "first", **options))
+    assert first.success and not first.reused_experience and first.decision_calls > 0
+    assert len(ExperienceStore(tmp_path / "memory.sqlite").all()) == 1
+    second = run_episode(None, RunOptions(out=tmp_path / "second", **options))
+    assert second.reused_experience and second.decision_calls == 0
+    assert second.success and second.navigation_error == pytest.approx(
+        first.navigation_error, abs=0.05)
+    records = read_log(tmp_path / "second")
+    assert any(r["type"] == "event" and r["kind"] == "replay" for r in records)
+    steps = [r for r in records if r["type"] == "step"]
+    assert all(s["reused_experience"] and s["decision"] is None for s in steps)
+    # the maps stay consistent: the replayed places are visited places of the map
+    final_map = steps[-1]["map"]
+    visited = {p["id"] for p in final_map["places"] if p["visited"]}
+    assert final_map["current"] in visited and len(visited) >= 2
+
+
+def test_a_blocked_stored_path_falls_back_to_reasoning(tmp_path: Path) -> None:
+    memory = tmp_path / "memory.sqlite"
+    robot = SimRobot("lab")
+    store = ExperienceStore(memory)
+    # a "memory" that walks south into the lab's wall
+    store.store("Find a blue trash can.", robot.environment_signature(), robot.ground_truth(),
+                0.5, [(0, 0), (0, -1), (0, -2), (0, -3)], 180.0)
+    robot.close()
+    summary = run_episode("Find a blue trash can.",
+                          RunOptions(memory_path=memory, out=tmp_path / "run", reports=False,
+                                     **FAST))
+    assert not summary.reused_experience and summary.decision_calls > 0 and summary.success
+    events = [r for r in read_log(tmp_path / "run") if r["type"] == "event"]
+    assert any("reasoning instead" in e["message"] for e in events)
+
+
+class _FailingRobot(SimRobot):
+    def __init__(self, fail_at: int, error: BaseException) -> None:
+        super().__init__("lab")
+        self.fail_at, self.error, self.captures = fail_at, error, 0
+
+    def capture(self) -> Observation:
+        self.captures += 1
+        if self.captures == self.fail_at:
+            raise self.error
+        return super().capture()
+
+
+@pytest.mark.parametrize(("error", "reason"), [
+    (KeyboardInterrupt(), "interrupted"),
+    (RobotConnectionError("the robot stopped answering"), "error: the robot stopped answering"),
+])
+def test_interruptions_and_errors_stop_the_robot_and_keep_the_log(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, error: BaseException,
+        reason: str) -> None:
+    robot = _FailingRobot(3, error)
+    monkeypatch.setattr("brainnav.runner.make_robot", lambda options, scene: robot)
+    with pytest.raises(type(error)):
+        run_episode("Find a blue trash can.", RunOptions(out=tmp_path, use_memory_store=False,
+                                                         **FAST))
+    assert robot.stops >= 1
+    records = read_log(tmp_path)
+    assert [r["step"] for r in records if r["type"] == "step"] == [0, 1]
+    assert records[-1]["type"] == "summary" and records[-1]["reason"] == reason
+    assert any(r["type"] == "event" for r in records)
+    assert (tmp_path / "report.html").exists()  # the report is written even so
+
+
+def test_a_killed_run_keeps_its_log(tmp_path: Path) -> None:
+    out = tmp_path / "killed"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "brainnav", "run", "--task", "paper-5", "--out", str(out),
+         "--no-experience", "--width", "64", "--height", "48"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            log = out / "episode.jsonl"
+            if log.exists() and log.read_text().count('"type": "step"') >= 3:
+                break
+            time.sleep(0.05)
+        os.kill(process.pid, signal.SIGKILL)
+    finally:
+        process.wait(timeout=30)
+    records = read_log(out)
+    steps = [r for r in records if r["type"] == "step"]
+    assert records[0]["type"] == "episode" and len(steps) >= 3
+    for step in steps:
+        for image in step["images"].values():
+            assert (out / image).stat().st_size > 0
+
+
+def _run_cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "brainnav", *args], capture_output=True,
+                          text=True, check=False)
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["run", ""], "the instruction is empty"),
+    (["run", "   "], "the instruction is empty"),
+    (["run", "Find a blue trash can", "--scene", "moonbase"], "unknown scene 'moonbase'"),
+    (["run", "--task", "paper-99"], "unknown task 'paper-99'"),
+    (["run", "Go to the moon"], "moon"),
+    (["run", "Find a chair", "--max-steps", "0"], "--max-steps"),
+])
+def test_bad_input_exits_2_with_a_clear_message(tmp_path: Path, args: list[str],
+                                                 message: str) -> None:
+    done = _run_cli(*args, "--out", str(tmp_path / "run"), "--no-experience")
+    assert done.returncode == 2, done.stderr
+    assert message in done.stderr
+    assert not (tmp_path / "run").exists()  # refused before anything was opened
+
+
+def test_run_json_summary_and_text_matching_a_task(tmp_path: Path) -> None:
+    done = _run_cli("run", "walk to the cabinet on the left front side", "--json", "--out",
+                    str(tmp_path / "run"), "--no-experience", "--width", "64", "--height", "48")
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    for key in ("success", "navigation_error", "steps", "path_length", "reused_experience",
+                "decision_calls", "run_dir"):
+        assert key in summary
+    assert summary["success"] is True  # the text matched paper-3, so its goal is known
+    assert (tmp_path / "run" / "report.html").exists()
+    assert (tmp_path / "run" / "map.png").exists()
+
+
+def test_tasks_and_memory_commands(tmp_path: Path) -> None:
+    listed = _run_cli("tasks")
+    assert listed.returncode == 0 and len(listed.stdout.splitlines()) == len(BUILTIN_TASKS)
+    memory = str(tmp_path / "m.sqlite")
+    ExperienceStore(memory).store("x", "env", None, 0.5, [(0, 0), (0, 1)], 0.0)
+    shown = _run_cli("memory", "list", "--memory", memory)
+    assert "1 stored experiences" in shown.stdout and " x" in shown.stdout
+    cleared = _run_cli("memory", "clear", "--memory", memory)
+    assert "removed 1" in cleared.stdout
+    assert "0 stored" in _run_cli("memory", "list", "--memory", memory).stdout

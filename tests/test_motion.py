@@ -1,0 +1,127 @@
+from __future__ import annotations
+
+import pytest
+
+from brainnav.mapping import MapState, PlaceInfo
+from brainnav.motion import MotionUnit, turn_actions
+from brainnav.robots.base import Robot
+from brainnav.types import (
+    Action,
+    ActionKind,
+    Decision,
+    MacroAction,
+    MotionResult,
+    Observation,
+    Pose,
+)
+
+F, B, L, R, A, S = (MacroAction.FORWARD, MacroAction.BACKWARD, MacroAction.TURN_LEFT,
+                    MacroAction.TURN_RIGHT, MacroAction.TURN_AROUND, MacroAction.STOP)
+
+
+class FakeRobot(Robot):
+    """A point robot on an open floor; moves listed in ``blocked_after`` stop half way."""
+
+    name = "fake"
+
+    def __init__(self, pose: Pose = Pose(0, 0, 0), blocked: set[int] | None = None) -> None:
+        self.pose = pose
+        self.commands: list[tuple[MacroAction, float | None]] = []
+        self.blocked = blocked or set()  # indexes of commands that collide
+        self.stops = 0
+
+    def capture(self) -> Observation:
+        return Observation(views=(), pose=self.pose)
+
+    def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
+        index = len(self.commands)
+        self.commands.append((action, distance))
+        length = self.step_length if distance is None else distance
+        if index in self.blocked:
+            self.pose = self.pose.moved(length / 2 * action.translation)
+            return MotionResult(action, self.pose, collided=True, obstacle="wall",
+                                distance_moved=length / 2)
+        self.pose = self.pose.moved(0, action.turn).moved(length * action.translation)
+        return MotionResult(action, self.pose, distance_moved=length * abs(action.translation),
+                            angle_turned=action.turn)
+
+    def stop(self) -> None:
+        self.stops += 1
+
+
+def _state(current: int, heading: float, places: dict[int, tuple[float, float]]) -> MapState:
+    return MapState(current=current, heading=heading, candidates=(),
+                    places=tuple(PlaceInfo(p, xy, True) for p, xy in places.items()), edges=(),
+                    has_coordinates=True, has_topology=True, pose=Pose(*places[current],
+                                                                          heading))
+
+
+def _decision(kind: ActionKind, commands: tuple = (), place: int | None = None,
+              path: tuple = ()) -> Decision:
+    return Decision("test", (), Action(kind, place, path), commands)
+
+
+def test_turn_actions_snap_to_quarters() -> None:
+    assert turn_actions(0) == () and turn_actions(88) == (R,) and turn_actions(-90) == (L,)
+    assert turn_actions(180) == (A,) and turn_actions(270) == (L,) and turn_actions(-181) == (A,)
+
+
+def test_relative_move_runs_the_decision_commands() -> None:
+    robot = FakeRobot()
+    unit = MotionUnit(robot)
+    report = unit.execute(_decision(ActionKind.MOVE, (R, F), place=2),
+                          _state(0, 0.0, {0: (0, 0), 2: (0.5, 0)}))
+    assert [c for c, _ in robot.commands] == [R, F]
+    assert report.legs == [(0, 2, True)] and not report.collided
+    assert robot.pose.x == pytest.approx(0.5)
+
+
+def test_blocked_move_backs_out_to_the_place_it_left() -> None:
+    robot = FakeRobot(blocked={0})
+    report = MotionUnit(robot).execute(_decision(ActionKind.MOVE, (F,), place=1),
+                                       _state(0, 0.0, {0: (0, 0), 1: (0, 0.5)}))
+    assert report.collided and report.legs == [(0, 1, False)]
+    assert robot.commands == [(F, None), (B, pytest.approx(0.25))]
+    assert robot.pose.y == pytest.approx(0.0)
+
+
+def test_backtracking_uses_absolute_orientation() -> None:
+    # the robot faces east (90); the path goes north, then west: dx, dy -> absolute heading,
+    # turn by the difference to the current heading, then forward
+    robot = FakeRobot(Pose(0, 0, 90))
+    places = {0: (0.0, 0.0), 1: (0.0, 0.5), 2: (-0.5, 0.5)}
+    report = MotionUnit(robot).execute(_decision(ActionKind.BACKTRACK, place=2, path=(0, 1, 2)),
+                                       _state(0, 90.0, places))
+    assert [c for c, _ in robot.commands] == [L, F, L, F]
+    assert report.legs == [(0, 1, True), (1, 2, True)]
+    assert (robot.pose.x, robot.pose.y) == pytest.approx((-0.5, 0.5))
+
+
+def test_blocked_backtrack_stops_following_the_path() -> None:
+    robot = FakeRobot(Pose(0, 0, 0), blocked={0})
+    report = MotionUnit(robot).execute(
+        _decision(ActionKind.BACKTRACK, place=2, path=(0, 1, 2)),
+        _state(0, 0.0, {0: (0, 0), 1: (0, 0.5), 2: (0, 1.0)}))
+    assert report.legs == [(0, 1, False)] and "blocked" in report.note
+
+
+def test_relative_only_replays_remembered_moves() -> None:
+    robot = FakeRobot()
+    unit = MotionUnit(robot, relative_only=True)
+    places = {0: (0, 0), 1: (0.5, 0)}
+    unit.execute(_decision(ActionKind.MOVE, (R, F), place=1), _state(0, 0.0, places))
+    robot.commands.clear()
+    # going back is "turn around, forward" whatever the absolute heading really is
+    unit.execute(_decision(ActionKind.BACKTRACK, place=0, path=(1, 0)), _state(1, 90.0, places))
+    assert [c for c, _ in robot.commands] == [A, F]
+
+
+def test_stop_and_disabled_motion() -> None:
+    robot = FakeRobot()
+    report = MotionUnit(robot).execute(_decision(ActionKind.STOP, (S,)),
+                                       _state(0, 0.0, {0: (0, 0)}))
+    assert robot.stops == 1 and report.actions == (S,) and robot.commands == []
+    idle = FakeRobot()
+    report = MotionUnit(idle, enabled=False).execute(_decision(ActionKind.MOVE, (F,), place=1),
+                                                     _state(0, 0.0, {0: (0, 0)}))
+    assert idle.commands == [] and "disabled" in report.note
