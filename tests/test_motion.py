@@ -24,8 +24,8 @@ class FakeRobot(Robot):
 
     name = "fake"
 
-    def __init__(self, pose: Pose = Pose(0, 0, 0), blocked: set[int] | None = None) -> None:
-        self.pose = pose
+    def __init__(self, pose: Pose | None = None, blocked: set[int] | None = None) -> None:
+        self.pose = pose or Pose(0, 0, 0)
         self.commands: list[tuple[MacroAction, float | None]] = []
         self.blocked = blocked or set()  # indexes of commands that collide
         self.stops = 0
