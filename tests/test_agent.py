@@ -170,3 +170,28 @@ def test_tasks_and_memory_commands(tmp_path: Path) -> None:
     cleared = _run_cli("memory", "clear", "--memory", memory)
     assert "removed 1" in cleared.stdout
     assert "0 stored" in _run_cli("memory", "list", "--memory", memory).stdout
+
+
+@pytest.mark.parametrize(("task", "paraphrase"), [
+    ("paper-1", "Please locate the blue bin"),
+    ("paper-3", "Head to the cupboard at the front left"),
+    ("paper-4", "Go and stand between the chair and the box"),
+    ("paper-6", "Go to the window side first and then to a seat"),
+])
+def test_paraphrases_reach_the_same_goal(task: str, paraphrase: str, tmp_path: Path) -> None:
+    from brainnav.goals import judge
+    from brainnav.sim.layout import resolve
+    from brainnav.sim.loader import load_scene
+    from brainnav.tasks import builtin_task, resolve_goals
+
+    paper = builtin_task(task)
+    summary = run_episode(paraphrase, RunOptions(scene=paper.scene, out=tmp_path,
+                                                 use_memory_store=False, reports=False,
+                                                 **FAST))
+    assert summary.success is None  # not a built-in task's text: no goal known to the run
+    records = read_log(tmp_path)
+    path = [(r["true_pose"]["x"], r["true_pose"]["y"]) for r in records if r["type"] == "step"]
+    last = [m for r in records if r["type"] == "step" for m in r["motion"] if m["true_pose"]]
+    path.append((last[-1]["true_pose"]["x"], last[-1]["true_pose"]["y"]))
+    goals = resolve_goals(paper, resolve(load_scene(paper.scene)))
+    assert judge(goals, path, summary.stopped).success

@@ -3,18 +3,21 @@
 Visibility is measured with rays, not extra render passes: each object carries a 3x3x3 grid
 of sample points inside its bounding box; a point counts as seen when it lies in the camera's
 frustum and the first surface on the ray towards it is the object itself (or nothing before
-the point). The visible fraction is the share of the object's points seen.
+the point). The visible fraction is the share of the object's points seen. Everything is
+vectorised over all objects at once, since this runs for every view of every step.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from brainnav.sim._mujoco import mujoco
 from brainnav.sim.config import SimConfig
+from brainnav.sim.geometry import rectangle_distance
 from brainnav.sim.layout import PlacedObject
 from brainnav.types import ObjectSighting, Pose, heading_difference, heading_of, heading_vector
 
@@ -24,18 +27,13 @@ if TYPE_CHECKING:
 _SIGHT_GROUPS = np.array([1, 1, 0, 0, 0, 0], dtype=np.uint8)  # object visuals and walls
 _GRID = np.array([-0.35, 0.0, 0.35])
 _HEIGHTS = np.array([0.15, 0.5, 0.85])
+_POINTS_PER_OBJECT = len(_GRID) ** 2 * len(_HEIGHTS)
 _OCCLUSION_TOLERANCE = 0.03  # metres
 
 
 def footprint_distance(obj: PlacedObject, x: float, y: float) -> float:
     """Distance from a point to the nearest point of an object's footprint (0 inside)."""
-    cx, cy = obj.footprint_centre()
-    fx, fy = heading_vector(obj.heading)
-    dx, dy = x - cx, y - cy
-    along_right, along_front = dx * fy - dy * fx, dx * fx + dy * fy
-    ox = max(abs(along_right) - obj.size[0] / 2, 0.0)
-    oy = max(abs(along_front) - obj.size[1] / 2, 0.0)
-    return math.hypot(ox, oy)
+    return float(rectangle_distance(np.array([[x, y]]), obj.footprint())[0])
 
 
 def sample_points(obj: PlacedObject) -> np.ndarray:
@@ -49,72 +47,92 @@ def sample_points(obj: PlacedObject) -> np.ndarray:
     return np.stack([cx + gx * fy + gy * fx, cy - gx * fx + gy * fy, gz], axis=1)
 
 
+@dataclass(frozen=True, eq=False)
+class _ObjectTable:
+    """Objects as arrays: footprint frames for distances, sample points for visibility."""
+
+    objects: tuple[PlacedObject, ...]
+    centres: np.ndarray  # (N, 2) footprint centres
+    fronts: np.ndarray  # (N, 2) unit vectors along each footprint's depth
+    halves: np.ndarray  # (N, 2) half width, half depth
+    points: np.ndarray  # (N * 27, 3)
+    instances: np.ndarray  # (N,) segmentation instance of each object
+
+    @classmethod
+    def build(cls, objects: list[PlacedObject], index: dict[str, int]) -> _ObjectTable:
+        centres = np.array([o.footprint_centre() for o in objects]).reshape(-1, 2)
+        fronts = np.array([heading_vector(o.heading) for o in objects]).reshape(-1, 2)
+        halves = np.array([(o.size[0] / 2, o.size[1] / 2) for o in objects]).reshape(-1, 2)
+        points = (np.concatenate([sample_points(o) for o in objects]) if objects
+                  else np.zeros((0, 3)))
+        instances = np.array([index[o.id] for o in objects], dtype=np.int64)
+        return cls(tuple(objects), centres, fronts, halves, points, instances)
+
+    def distances(self, x: float, y: float) -> np.ndarray:
+        rel = np.array([x, y]) - self.centres
+        along_front = np.einsum("ij,ij->i", rel, self.fronts)
+        along_right = rel[:, 0] * self.fronts[:, 1] - rel[:, 1] * self.fronts[:, 0]
+        out_x = np.maximum(np.abs(along_right) - self.halves[:, 0], 0.0)
+        out_y = np.maximum(np.abs(along_front) - self.halves[:, 1], 0.0)
+        return np.hypot(out_x, out_y)
+
+
 class SightingModel:
     def __init__(self, world: SimWorld, config: SimConfig) -> None:
         self._world = world
         self._config = config
-        self._static_points = {obj.id: sample_points(obj) for obj in world.layout.objects}
         self._index = {name: i for i, name in enumerate(world.instance_names)}
+        self._static = _ObjectTable.build(list(world.layout.objects), self._index)
         self._tan_h = math.tan(math.radians(config.hfov / 2))
         self._tan_v = math.tan(math.radians(config.vfov / 2))
 
-    def _points(self, obj: PlacedObject) -> np.ndarray:
-        if obj.dynamic:
-            return sample_points(obj)
-        return self._static_points[obj.id]
+    def _table(self) -> _ObjectTable:
+        moving = [o for o in self._world.objects() if o.dynamic]
+        if not moving:
+            return self._static
+        return _ObjectTable.build(list(self._static.objects) + moving, self._index)
 
     def sightings(self, robot: Pose, heading: float) -> tuple[ObjectSighting, ...]:
         """Objects seen by a camera at the robot's position looking along a world heading."""
         world, config = self._world, self._config
+        table = self._table()
+        if not table.objects:
+            return ()
+        distances = table.distances(robot.x, robot.y)
         camera = np.array([robot.x, robot.y, config.camera_height])
         fx, fy = heading_vector(heading)
-        forward, right = np.array([fx, fy, 0.0]), np.array([fy, -fx, 0.0])
-        candidates: list[tuple[PlacedObject, np.ndarray, float]] = []
-        for obj in world.objects():
-            distance = footprint_distance(obj, robot.x, robot.y)
-            if distance > config.max_sighting_range:
-                continue
-            vectors = self._points(obj) - camera
-            depth = vectors @ forward
-            safe = np.where(depth > 1e-6, depth, 1.0)
-            inside = ((depth > 1e-6) & (np.abs(vectors @ right / safe) <= self._tan_h)
-                      & (np.abs(vectors[:, 2] / safe) <= self._tan_v))
-            if inside.any():
-                candidates.append((obj, vectors[inside], distance))
-        if not candidates:
+        vectors = table.points - camera
+        depth = vectors[:, 0] * fx + vectors[:, 1] * fy
+        safe = np.where(depth > 1e-6, depth, 1.0)
+        sideways = (vectors[:, 0] * fy - vectors[:, 1] * fx) / safe
+        owner = np.repeat(np.arange(len(table.objects)), _POINTS_PER_OBJECT)
+        inside = ((depth > 1e-6) & (np.abs(sideways) <= self._tan_h)
+                  & (np.abs(vectors[:, 2] / safe) <= self._tan_v)
+                  & (distances[owner] <= config.max_sighting_range))
+        if not inside.any():
             return ()
-        vectors = np.concatenate([vec for _, vec, _ in candidates])
-        lengths = np.linalg.norm(vectors, axis=1)
-        directions = (vectors / lengths[:, None]).ravel()
+        rays, owners = vectors[inside], owner[inside]
+        lengths = np.linalg.norm(rays, axis=1)
         count = len(lengths)
         geomid = np.zeros(count, dtype=np.int32)
         hits = np.zeros(count, dtype=np.float64)
-        mujoco.mj_multiRay(world.model, world.data, camera, directions, _SIGHT_GROUPS, 1,
-                           world._robot_body, geomid, hits, None, count,
+        mujoco.mj_multiRay(world.model, world.data, camera, (rays / lengths[:, None]).ravel(),
+                           _SIGHT_GROUPS, 1, world._robot_body, geomid, hits, None, count,
                            config.max_sighting_range + 5.0)
-        instances = np.where(geomid >= 0, world.geom_instance[np.maximum(geomid, 0)], -1)
+        hit_instance = np.where(geomid >= 0, world.geom_instance[np.maximum(geomid, 0)], -1)
+        seen = ((hits < 0) | (hit_instance == table.instances[owners])
+                | (hits >= lengths - _OCCLUSION_TOLERANCE))
+        visible = np.bincount(owners[seen], minlength=len(table.objects))
         sightings = []
-        cursor = 0
-        for obj, vec, distance in candidates:
-            n = len(vec)
-            hit, length, inst = hits[cursor:cursor + n], lengths[cursor:cursor + n], \
-                instances[cursor:cursor + n]
-            cursor += n
-            seen = (hit < 0) | (inst == self._index[obj.id]) | (
-                hit >= length - _OCCLUSION_TOLERANCE)
-            visible = int(seen.sum())
-            if visible == 0:
-                continue
-            cx, cy = obj.footprint_centre()
+        for index in np.flatnonzero(visible):
+            obj = table.objects[index]
+            cx, cy = table.centres[index]
             sightings.append(ObjectSighting(
-                object_id=obj.id,
-                category=obj.category,
-                colour=obj.colour,
-                name=obj.name,
-                distance=round(distance, 3),
+                object_id=obj.id, category=obj.category, colour=obj.colour, name=obj.name,
+                distance=round(float(distances[index]), 3),
                 bearing=round(heading_difference(heading_of(cx - robot.x, cy - robot.y),
                                                  heading), 2),
-                visible_fraction=round(visible / len(_GRID) ** 2 / len(_HEIGHTS), 3),
+                visible_fraction=round(int(visible[index]) / _POINTS_PER_OBJECT, 3),
             ))
         sightings.sort(key=lambda s: s.distance)
         return tuple(sightings)

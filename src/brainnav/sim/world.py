@@ -9,6 +9,7 @@ apart; only odometry is handed to the agent.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -236,27 +237,24 @@ class SimWorld:
     def _translate(self, distance: float) -> str | None:
         steps = max(1, math.ceil(abs(distance) / self.config.translation_substep))
         increment = distance / steps
-        dt = abs(increment) / self.config.linear_speed
-        origin = self._true
-        for index in range(1, steps + 1):
-            # from the origin each time, so sub-steps do not pile up rounding errors
-            candidate = origin.moved(increment * index)
-            self._set_robot(candidate)
-            self._advance_time(dt)
-            hit = self._contact()
-            if hit is not None:
-                self._set_robot(self._true)
-                return hit
-            self._true = candidate
-        return None
+        return self._sweep(steps, abs(increment) / self.config.linear_speed,
+                           lambda origin, index: origin.moved(increment * index))
 
     def _turn(self, degrees: float) -> str | None:
         steps = max(1, math.ceil(abs(degrees) / self.config.rotation_substep))
         increment = degrees / steps
-        dt = abs(increment) / self.config.angular_speed
+        return self._sweep(steps, abs(increment) / self.config.angular_speed,
+                           lambda origin, index: Pose(origin.x, origin.y,
+                                                      origin.heading + increment * index))
+
+    def _sweep(self, steps: int, dt: float, pose_at: Callable[[Pose, int], Pose]) -> str | None:
+        """Move through ``steps`` sub-poses, checking contacts at each; stop before a contact.
+
+        Each sub-pose is computed from the origin, so sub-steps do not pile up rounding errors.
+        """
         origin = self._true
         for index in range(1, steps + 1):
-            candidate = Pose(origin.x, origin.y, origin.heading + increment * index)
+            candidate = pose_at(origin, index)
             self._set_robot(candidate)
             self._advance_time(dt)
             hit = self._contact()
