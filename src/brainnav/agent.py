@@ -192,7 +192,7 @@ class Agent:
             pose=observation.pose.to_dict(),
             true_pose=self._true_before.to_dict() if self._true_before else None,
             images=images, perception=[_plain(v) for v in perception.views],
-            map=_map_record(state), recall=recall,
+            map=state, recall=recall,
             decision=_plain(decision) if decision else None, motion=motion,
             motion_note=report.note, reused_experience=reused,
             dynamic=self.robot.ground_truth_objects(), timings=timings, model_calls=[])
@@ -278,16 +278,3 @@ class Agent:
 
 def _plain(value: Any) -> Any:
     return to_jsonable(value)
-
-
-def _map_record(state: MapState) -> dict[str, Any]:
-    return {
-        "current": state.current,
-        "heading": state.heading,
-        "places": [{"id": p.id, "x": p.position[0] if p.position else None,
-                    "y": p.position[1] if p.position else None, "visited": p.visited}
-                   for p in state.places],
-        "edges": [list(e) for e in state.edges],
-        "candidates": [{"direction": c.direction.label, "place": c.place, "walkable": c.walkable,
-                        "heading": c.heading} for c in state.candidates],
-    }

@@ -62,12 +62,14 @@ class RuleDecisionCenter:
         self._motion_cursor = 0
         self._followed = 0
         self._belief = FreeSpaceBelief()
+        self._learned: dict[tuple[int, int], str] = {}  # map edges already in the belief
 
     # ----------------------------------------------------------------------- step 0
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         self._subgoals = parse_instruction(instruction)
         self._index = self._motion_cursor = self._followed = 0
         self._belief = FreeSpaceBelief()
+        self._learned = {}
         return self._subgoals
 
     # -------------------------------------------------------------------- each step
@@ -107,8 +109,13 @@ class RuleDecisionCenter:
         state, step = context.map, context.step_length
         if not state.has_coordinates:
             return
-        positions = {p.id: p.position for p in state.places}
+        positions: dict[int, tuple[float, float] | None] | None = None
         for a, b, kind in state.edges:
+            if self._learned.get((a, b)) == kind:
+                continue  # only what changed since the last step
+            self._learned[(a, b)] = kind
+            if positions is None:
+                positions = {p.id: p.position for p in state.places}
             pa, pb = positions.get(a), positions.get(b)
             if pa is None or pb is None:
                 continue

@@ -87,6 +87,8 @@ class DualMap:
         self._candidates: tuple[Candidate, ...] = ()
         self._heading = 0.0
         self._pose = Pose(0.0, 0.0, 0.0)
+        self._places: dict[int, PlaceInfo] = {}  # the graph's nodes as snapshots take them
+        self._edges: dict[tuple[int, int], tuple[int, int, str]] = {}
 
     # --------------------------------------------------------------------------- ids
     def _new_id(self) -> int:
@@ -130,7 +132,7 @@ class DualMap:
         self._current = current
         self._heading = pose.heading
         self._pose = pose
-        self._node(current)["visited"] = True
+        self._visit(current)
         candidates = []
         for view, heading in zip(perception.views, candidate_headings(pose.heading), strict=True):
             place = self._place_for(pose, heading)
@@ -146,7 +148,12 @@ class DualMap:
     def _node(self, place: int) -> dict:
         if place not in self.graph:
             self.graph.add_node(place, visited=False, position=self.position(place))
+            self._places[place] = PlaceInfo(place, self.position(place), False)
         return self.graph.nodes[place]
+
+    def _visit(self, place: int) -> None:
+        self._node(place)["visited"] = True
+        self._places[place] = PlaceInfo(place, self.position(place), True)
 
     def _connect(self, a: int, b: int, kind: str, collision: bool = False) -> None:
         """Latest evidence wins, except that seeing a way open neither downgrades a move made
@@ -157,6 +164,8 @@ class DualMap:
                                               and existing["kind"] == "motion")):
             return
         self.graph.add_edge(a, b, kind=kind, collision=collision)
+        key = (a, b) if (a, b) in self._edges or (b, a) not in self._edges else (b, a)
+        self._edges[key] = (*key, kind)
 
     def record_move(self, origin: int, target: int, arrived: bool) -> None:
         """Tell the map how a move from ``origin`` towards ``target`` went."""
@@ -170,6 +179,8 @@ class DualMap:
     def forget(self) -> None:
         """Drop everything between steps (the ``--without mapping`` ablation)."""
         self.graph.clear()
+        self._places.clear()
+        self._edges.clear()
         self.coordinates = CoordinateMap(self.step_length)
 
     # ----------------------------------------------------------------------- queries
@@ -209,10 +220,9 @@ class DualMap:
 
     def state(self) -> MapState:
         assert self._current is not None, "update() the map before asking for its state"
-        places = tuple(PlaceInfo(p, self.position(p), bool(d.get("visited")))
-                       for p, d in sorted(self.graph.nodes(data=True)))
-        edges = tuple((a, b, d["kind"]) for a, b, d in self.graph.edges(data=True))
+        # kept up to date as places and connections change, so a snapshot is a cheap copy
         return MapState(current=self._current, heading=self._heading,
-                        candidates=self._candidates, places=places, edges=edges,
+                        candidates=self._candidates, places=tuple(self._places.values()),
+                        edges=tuple(self._edges.values()),
                         has_coordinates=self.use_coordinates, has_topology=self.use_topology,
                         pose=self._pose)

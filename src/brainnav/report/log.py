@@ -14,8 +14,10 @@ clockwise positive):
   started_at (ISO time)
 - step: step, time (robot seconds), place (id), pose (odometry), true_pose (or null), images
   {view: relative path}, perception [view dicts: direction, heading, walkable, free_distance,
-  description, objects [category, colour, name, distance, bearing, label]], map {places [id, x,
-  y, heading_to (list), visited], edges [[a, b, kind]], current}, recall (text), decision
+  description, objects [category, colour, name, distance, bearing, label]], map {current,
+  heading, pose, candidates [direction (0-3 = front, right, back, left), place, heading,
+  walkable, free_distance, visited, position], places [id, position [x, y] or null, visited],
+  edges [[a, b, kind]], has_coordinates, has_topology}, recall (text), decision
   {thought, plan, action {kind, place, path}, commands, subgoal_index} or null, motion [{action,
   collided, obstacle, distance_moved, angle_turned, pose, true_pose}], reused_experience (bool),
   model_calls (list of call records, empty offline)
@@ -41,8 +43,20 @@ LOG_NAME = "episode.jsonl"
 IMAGE_DIR = "images"
 
 
+_PLAIN = (str, int, bool, type(None))
+
+
 def to_jsonable(value: Any) -> Any:
     """Dataclasses, enums, tuples, numpy scalars and non-finite floats as plain JSON values."""
+    kind = type(value)
+    if kind in _PLAIN:  # the common case first: logs are mostly numbers and words
+        return value
+    if kind is float:
+        return value if math.isfinite(value) else to_jsonable_float(value)
+    if kind is dict:
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if kind is list or kind is tuple:
+        return [to_jsonable(v) for v in value]
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {f.name: to_jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)
                 if not isinstance(getattr(value, f.name), np.ndarray)}
@@ -54,11 +68,18 @@ def to_jsonable(value: Any) -> Any:
         return [to_jsonable(v) for v in value]
     if isinstance(value, np.generic):
         return to_jsonable(value.item())
-    if isinstance(value, float) and not math.isfinite(value):
-        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, float):
+        return to_jsonable_float(float(value))
     if isinstance(value, Path):
         return str(value)
     return value
+
+
+def to_jsonable_float(value: float) -> float | str | None:
+    """JSON has no infinities: they are written as strings, NaN as null."""
+    if math.isfinite(value):
+        return value
+    return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
 
 
 class EpisodeLog:
