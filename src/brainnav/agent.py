@@ -152,7 +152,8 @@ class Agent:
             step=self._step, instruction=instruction, subgoals=subgoals, pose=observation.pose,
             perception=perception, map=state, recall=recall,
             steps_left=self.max_steps - self._step, step_length=self.robot.step_length,
-            last_collided=bool(self.memory.history and self.memory.history[-1].collided))
+            last_collided=bool(self.memory.history and self.memory.history[-1].collided),
+            observation=observation)
         decision = self.decision.decide(context)
         decided = time.perf_counter()
         report = self.motion.execute(decision, state)

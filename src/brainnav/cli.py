@@ -19,6 +19,34 @@ log = logging.getLogger("brainnav")
 
 Handler = Callable[[argparse.Namespace], int]
 
+#: Modules adding their own sub-commands with ``register(commands)``; each imports its heavy
+#: packages inside its handlers, so building the parser stays cheap.
+COMMAND_MODULES: tuple[str, ...] = (
+    "brainnav.commands.eval",
+    "brainnav.commands.models",
+    "brainnav.commands.robots",
+)
+# A command module may also define RUN_OPTIONS (functions adding options to `brainnav run`,
+# such as a robot's port) and RUN_EXTRAS (functions turning those into RunOptions.extras).
+
+
+def run_extras(args: argparse.Namespace) -> dict:
+    extras: dict = {}
+    for hook in getattr(args, "extras_hooks", ()):
+        extras.update(hook(args))
+    return extras
+
+
+def _load_command_modules() -> list:
+    import importlib
+    import importlib.util
+
+    modules = []
+    for name in COMMAND_MODULES:
+        if importlib.util.find_spec(name) is not None:  # a module not written yet is skipped
+            modules.append(importlib.import_module(name))
+    return modules
+
 
 def _cmd_scenes(args: argparse.Namespace) -> int:
     from brainnav.sim.loader import builtin_scenes, load_scene
@@ -67,7 +95,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from brainnav.runner import RunOptions, run_episode
 
     options = RunOptions(
-        scene=args.scene, task=args.task, brain=args.brain, robot=args.robot,
+        scene=args.scene, task=args.task, agent=args.agent, brain=args.brain,
+        perception=args.perception, decision=args.decision, robot=args.robot,
+        hallucination=args.hallucination, extras=run_extras(args),
         max_steps=args.max_steps, seed=args.seed,
         memory_path=Path(args.memory) if args.memory else None,
         use_memory_store=not args.no_experience, out=Path(args.out) if args.out else None,
@@ -115,13 +145,19 @@ def _cmd_memory(args: argparse.Namespace) -> int:
         store.close()
 
 
-def _add_run(commands: argparse._SubParsersAction) -> None:
+def _add_run(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="run one navigation episode")
     run.add_argument("instruction", nargs="?", help="what to do, in words")
     run.add_argument("--task", help="a built-in task id (see `brainnav tasks`)")
     run.add_argument("--scene", default="lab", help="simulator scene (default lab)")
     run.add_argument("--robot", default="sim", help="robot to drive (default sim)")
-    run.add_argument("--brain", default="rule", help="decision brain (offline: rule)")
+    run.add_argument("--brain", default="rule",
+                     help="perception + decision pair (offline: rule)")
+    run.add_argument("--agent", default="brainnav", help="brainnav, or a baseline")
+    run.add_argument("--perception", help="override the brain's perceiver (e.g. ground-truth)")
+    run.add_argument("--decision", help="override the brain's decision centre (e.g. rule)")
+    run.add_argument("--hallucination", type=float, default=0.0,
+                     help="perception noise level emulating a vision model's errors (0 = none)")
     run.add_argument("--max-steps", type=int, default=None,
                      help="step budget (default the task's, else 25)")
     run.add_argument("--seed", type=int, default=0)
@@ -141,6 +177,7 @@ def _add_run(commands: argparse._SubParsersAction) -> None:
     run.add_argument("--height", type=int, default=240)
     run.add_argument("--capture-mode", choices=["rig", "turn"], default="rig")
     run.set_defaults(handler=_cmd_run)
+    return run
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -152,6 +189,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"brainnav {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    command_modules = _load_command_modules()
 
     scenes = commands.add_parser("scenes", help="list the built-in scenes")
     scenes.set_defaults(handler=_cmd_scenes)
@@ -166,13 +204,20 @@ def build_parser() -> argparse.ArgumentParser:
                         help="four fixed cameras (default) or turning in place")
     render.set_defaults(handler=_cmd_render)
 
-    _add_run(commands)
+    run = _add_run(commands)
+    for module in command_modules:
+        for add_options in getattr(module, "RUN_OPTIONS", ()):
+            add_options(run)
+    run.set_defaults(extras_hooks=tuple(hook for module in command_modules
+                                        for hook in getattr(module, "RUN_EXTRAS", ())))
     tasks = commands.add_parser("tasks", help="list the built-in tasks")
     tasks.set_defaults(handler=_cmd_tasks)
     memory = commands.add_parser("memory", help="list or clear stored experiences")
     memory.add_argument("memory_command", choices=["list", "clear"])
     memory.add_argument("--memory", help="experience database (default under the data directory)")
     memory.set_defaults(handler=_cmd_memory)
+    for module in command_modules:
+        module.register(commands)
     return parser
 
 

@@ -9,21 +9,21 @@ from __future__ import annotations
 import logging
 import secrets
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 from brainnav.agent import Agent, EpisodeSummary, StepCallback
 from brainnav.decision.base import DecisionCenter
-from brainnav.decision.reactive import ReactiveDecisionCenter
-from brainnav.decision.rule import RuleDecisionCenter
+from brainnav.decision.instruction import parse_instruction
 from brainnav.errors import UsageError
 from brainnav.goals import Goal
 from brainnav.mapping import DualMap
 from brainnav.memory import ExperienceStore, Memory
 from brainnav.motion import MotionUnit
-from brainnav.perception import BlindPerceiver, GroundTruthPerceiver, Perceiver
+from brainnav.perception import Perceiver
+from brainnav.registry import AGENTS, BRAINS, DECISIONS, PERCEIVERS, ROBOTS, Components, load
 from brainnav.report.log import EpisodeLog
 from brainnav.robots.base import Robot
 from brainnav.tasks import Task, builtin_task, match_task, resolve_goals
@@ -38,7 +38,10 @@ MapMode = Literal["dual", "coordinate", "topological"]
 class RunOptions:
     scene: str = "lab"
     task: str | None = None
-    brain: str = "rule"
+    agent: str = "brainnav"  # a composition: brainnav, or a baseline (see registry.AGENTS)
+    brain: str = "rule"  # shorthand for a perception + decision pair (see registry.BRAINS)
+    perception: str | None = None  # overrides the brain's perceiver
+    decision: str | None = None  # overrides the brain's decision centre
     robot: str = "sim"
     max_steps: int | None = None
     seed: int = 0
@@ -51,16 +54,41 @@ class RunOptions:
     width: int = 320
     height: int = 240
     capture_mode: Literal["rig", "turn"] = "rig"
+    hallucination: float = 0.0  # perception noise level, 0 = none (see perception.noise)
     reports: bool = True
+    #: implementation-specific settings: robot port and camera, model record/replay folders...
+    extras: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         unknown = set(self.without) - set(MODULES)
         if unknown:
             raise UsageError(f"--without takes {', '.join(MODULES)}; got {', '.join(unknown)}")
-        if self.brain not in ("rule",):
-            raise UsageError(f"unknown brain {self.brain!r}; offline brains: rule")
+        for value, table, what in ((self.agent, AGENTS, "agent"), (self.brain, BRAINS, "brain"),
+                                   (self.robot, ROBOTS, "robot")):
+            if value not in table:
+                raise UsageError(f"unknown {what} {value!r}; one of {', '.join(sorted(table))}")
+        if self.perception is not None and self.perception not in PERCEIVERS:
+            raise UsageError(f"unknown perception {self.perception!r}; one of "
+                             f"{', '.join(sorted(PERCEIVERS))}")
+        if self.decision is not None and self.decision not in DECISIONS:
+            raise UsageError(f"unknown decision {self.decision!r}; one of "
+                             f"{', '.join(sorted(DECISIONS))}")
         if self.max_steps is not None and self.max_steps < 1:
             raise UsageError("--max-steps must be at least 1")
+        if self.hallucination < 0:
+            raise UsageError("--hallucination must be 0 or more")
+
+    def component_names(self) -> tuple[str, str]:
+        """(perceiver, decision centre) after the agent, the brain, overrides and ablations."""
+        perception, decision = BRAINS[self.brain]
+        preset_perception, preset_decision = AGENTS[self.agent]
+        perception = self.perception or preset_perception or perception
+        decision = self.decision or preset_decision or decision
+        if "perception" in self.without:
+            perception = "blind"
+        if "decision" in self.without:
+            decision = "reactive"
+        return perception, decision
 
 
 def new_run_dir(base: Path = Path("runs")) -> Path:
@@ -82,31 +110,26 @@ def resolve_task(instruction: str | None, options: RunOptions) -> tuple[str, str
 
 
 def make_robot(options: RunOptions, scene: str) -> Robot:
-    if options.robot != "sim":
-        raise UsageError(f"unknown robot {options.robot!r}; available: sim")
-    from brainnav.robots.sim import SimRobot
-    from brainnav.sim.config import SimConfig
-
-    config = SimConfig(width=options.width, height=options.height,
-                       capture_mode=options.capture_mode)
-    return SimRobot(scene, config, seed=options.seed)
+    robot: Robot = load(ROBOTS, options.robot, "robot")(Components(options, scene=scene))
+    return robot
 
 
-def make_decision(options: RunOptions) -> DecisionCenter:
-    if "decision" in options.without:
-        return ReactiveDecisionCenter(seed=options.seed)
-    return RuleDecisionCenter()
+def make_decision(components: Components) -> DecisionCenter:
+    _, name = components.options.component_names()
+    decision: DecisionCenter = load(DECISIONS, name, "decision centre")(components)
+    return decision
 
 
-def make_perceiver(options: RunOptions, step_length: float) -> Perceiver:
-    if "perception" in options.without:
-        return BlindPerceiver(step_length)
-    return GroundTruthPerceiver(step_length)
+def make_perceiver(components: Components) -> Perceiver:
+    name, _ = components.options.component_names()
+    perceiver: Perceiver = load(PERCEIVERS, name, "perceiver")(components)
+    return perceiver
 
 
 def build_agent(robot: Robot, options: RunOptions, episode_log: EpisodeLog,
                 goals: Iterable[Goal] = (), max_steps: int = 25,
-                on_step: StepCallback | None = None, header: dict | None = None) -> Agent:
+                on_step: StepCallback | None = None, header: dict | None = None,
+                scene: str | None = None) -> Agent:
     without = options.without
     no_mapping = "mapping" in without
     spatial_map = DualMap(robot.step_length,
@@ -116,8 +139,11 @@ def build_agent(robot: Robot, options: RunOptions, episode_log: EpisodeLog,
     store = None
     if options.use_memory_store and "memory" not in without:
         store = ExperienceStore(options.memory_path)
-    return Agent(robot, make_perceiver(options, robot.step_length), spatial_map, memory,
-                 make_decision(options),
+    layout = getattr(getattr(robot, "world", None), "layout", None)
+    components = Components(options, scene=scene, robot=robot, goals=tuple(goals),
+                            layout=layout)
+    return Agent(robot, make_perceiver(components), spatial_map, memory,
+                 make_decision(components),
                  MotionUnit(robot, enabled="motion" not in without,
                             relative_only=options.relative_only),
                  episode_log, experience=store, goals=tuple(goals), max_steps=max_steps,
@@ -128,7 +154,7 @@ def run_episode(instruction: str | None, options: RunOptions,
                 on_step: StepCallback | None = None) -> EpisodeSummary:
     text, scene, task = resolve_task(instruction, options)
     # parse before opening anything: a bad instruction is reported at once
-    make_decision(options).plan(text)
+    parse_instruction(text)
     run_dir = options.out or new_run_dir()
     if (Path(run_dir) / "episode.jsonl").exists():
         raise UsageError(f"{run_dir} already holds an episode; choose another --out")
@@ -139,12 +165,16 @@ def run_episode(instruction: str | None, options: RunOptions,
         if task is not None and layout is not None:
             goals = resolve_goals(task, layout)
         max_steps = options.max_steps or (task.max_steps if task else 25)
+        perception, decision = options.component_names()
         header = {"scene": scene if options.robot == "sim" else None, "brain": options.brain,
+                  "agent": options.agent, "perception": perception, "decision": decision,
+                  "hallucination": options.hallucination,
                   "task": task.id if task else None, "category": task.category if task else None,
                   "seed": options.seed, "max_steps": max_steps,
                   "without": sorted(options.without), "map_mode": options.map_mode,
                   "relative_only": options.relative_only}
-        agent = build_agent(robot, options, episode_log, goals, max_steps, on_step, header)
+        agent = build_agent(robot, options, episode_log, goals, max_steps, on_step, header,
+                            scene=scene)
         try:
             summary = agent.run(text)
         finally:

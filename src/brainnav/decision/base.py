@@ -7,7 +7,7 @@ from typing import Protocol
 
 from brainnav.mapping import MapState
 from brainnav.memory import Recall
-from brainnav.types import Decision, Perception, Pose, Subgoal
+from brainnav.types import Decision, Observation, Perception, Pose, Subgoal
 
 
 @dataclass(frozen=True, slots=True)
@@ -24,6 +24,8 @@ class DecisionContext:
     steps_left: int
     step_length: float
     last_collided: bool = False
+    #: the raw views, for decision centres that look at images themselves (MapGPT)
+    observation: Observation | None = None
 
 
 class DecisionCenter(Protocol):

@@ -11,6 +11,7 @@ import random
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
+from brainnav.registry import Components
 from brainnav.types import (
     Action,
     ActionKind,
@@ -60,3 +61,7 @@ class ReactiveDecisionCenter:
     def _move(self, candidate, thought: str) -> Decision:  # type: ignore[no-untyped-def]
         commands = (*_TURNS[int(candidate.direction)], MacroAction.FORWARD)
         return Decision(thought, (), Action(ActionKind.MOVE, candidate.place), commands)
+
+
+def from_components(components: Components) -> ReactiveDecisionCenter:
+    return ReactiveDecisionCenter(seed=components.options.seed)

@@ -18,19 +18,18 @@ from brainnav.decision.instruction import parse_instruction
 from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell, quarter
 from brainnav.memory import RememberedObject
+from brainnav.registry import Components
 from brainnav.types import (
     Action,
     ActionKind,
     Decision,
     Direction,
     MacroAction,
-    Pose,
     Subgoal,
     SubgoalKind,
     TargetSpec,
     heading_difference,
     heading_of,
-    heading_vector,
 )
 from brainnav.vocabulary import matches_category
 
@@ -363,6 +362,5 @@ class RuleDecisionCenter:
         return None
 
 
-def facing_position(pose: Pose, distance: float) -> tuple[float, float]:
-    dx, dy = heading_vector(pose.heading)
-    return pose.x + dx * distance, pose.y + dy * distance
+def from_components(components: Components) -> RuleDecisionCenter:
+    return RuleDecisionCenter()

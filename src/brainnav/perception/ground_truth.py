@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 from brainnav.perception.base import describe_view
+from brainnav.registry import Components
 from brainnav.types import (
     Direction,
     Observation,
@@ -70,3 +71,13 @@ class BlindPerceiver:
                            description=f"{Direction(i).label}: no perception")
             for i, view in enumerate(observation.views)
         ))
+
+
+def from_components(components: Components) -> GroundTruthPerceiver:
+    robot = components.robot
+    return GroundTruthPerceiver(robot.step_length if robot else 0.5)
+
+
+def blind_from_components(components: Components) -> BlindPerceiver:
+    robot = components.robot
+    return BlindPerceiver(robot.step_length if robot else 0.5)

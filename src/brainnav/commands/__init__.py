@@ -1,0 +1,1 @@
+"""Sub-commands of ``brainnav`` that live beside their feature (see ``cli.COMMAND_MODULES``)."""
