@@ -36,23 +36,37 @@ class Components:
 
 ROBOTS: dict[str, str] = {
     "sim": "brainnav.robots.sim:from_components",
+    "limo": "brainnav.robots.limo:from_components",
+    "ros2": "brainnav.robots.ros2:from_components",
 }
 PERCEIVERS: dict[str, str] = {
     "ground-truth": "brainnav.perception.ground_truth:from_components",
+    "free-space": "brainnav.perception.ground_truth:free_space_from_components",
     "blind": "brainnav.perception.ground_truth:blind_from_components",
+    "vlm": "brainnav.perception.vlm:from_components",
 }
 DECISIONS: dict[str, str] = {
     "rule": "brainnav.decision.rule:from_components",
     "reactive": "brainnav.decision.reactive:from_components",
+    "llm": "brainnav.decision.llm:from_components",
+    "mapgpt": "brainnav.baselines.mapgpt:from_components",
+    "oracle": "brainnav.baselines.oracle:from_components",
+    "random": "brainnav.baselines.random_walk:from_components",
 }
 
 #: A brain is a (perceiver, decision centre) pair; ``--perception``/``--decision`` mix them.
 BRAINS: dict[str, tuple[str, str]] = {
     "rule": ("ground-truth", "rule"),
+    "llm": ("vlm", "llm"),
 }
 #: An agent is a composition; None keeps what the brain chose. Baselines add themselves here.
 AGENTS: dict[str, tuple[str | None, str | None]] = {
     "brainnav": (None, None),
+    # MapGPT is a single expert: images go straight to its model, the simulator's navigation
+    # graph (free space) gives its options, and there is no separate perception step
+    "mapgpt": ("free-space", "mapgpt"),
+    "oracle": ("ground-truth", "oracle"),
+    "random": ("free-space", "random"),
 }
 
 

@@ -121,8 +121,14 @@ def make_decision(components: Components) -> DecisionCenter:
 
 
 def make_perceiver(components: Components) -> Perceiver:
-    name, _ = components.options.component_names()
+    options = components.options
+    name, _ = options.component_names()
     perceiver: Perceiver = load(PERCEIVERS, name, "perceiver")(components)
+    if options.hallucination > 0:
+        from brainnav.perception.noise import NoisyPerceiver
+
+        # the same seed as the robot's: the same episode hallucinates the same things
+        perceiver = NoisyPerceiver(perceiver, options.hallucination, seed=options.seed)
     return perceiver
 
 

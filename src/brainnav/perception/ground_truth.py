@@ -52,6 +52,23 @@ class GroundTruthPerceiver:
         return Perception(views=tuple(views))
 
 
+class FreeSpacePerceiver(GroundTruthPerceiver):
+    """Only which ways are walkable and how far, no objects: what a simulator's navigation
+    graph hands a single-expert agent such as MapGPT, which looks at the images itself."""
+
+    name = "free-space"
+
+    def perceive(self, observation: Observation) -> Perception:
+        full = super().perceive(observation)
+        views = []
+        for view in full.views:
+            bare = ViewPerception(view.direction, view.heading, (), view.walkable,
+                                  view.free_distance)
+            views.append(ViewPerception(view.direction, view.heading, (), view.walkable,
+                                        view.free_distance, describe_view(bare)))
+        return Perception(tuple(views))
+
+
 class BlindPerceiver:
     """The ``--without perception`` ablation: no objects, no free-space knowledge.
 
@@ -76,6 +93,11 @@ class BlindPerceiver:
 def from_components(components: Components) -> GroundTruthPerceiver:
     robot = components.robot
     return GroundTruthPerceiver(robot.step_length if robot else 0.5)
+
+
+def free_space_from_components(components: Components) -> FreeSpacePerceiver:
+    robot = components.robot
+    return FreeSpacePerceiver(robot.step_length if robot else 0.5)
 
 
 def blind_from_components(components: Components) -> BlindPerceiver:
