@@ -242,6 +242,22 @@ def _draw_goals(axes: Axes, goals: Iterable[Any]) -> list[Point]:
     return points
 
 
+def _draw_movers(axes: Axes, steps: list[dict[str, Any]]) -> list[Point]:
+    """Where walking persons and appeared obstacles were at the end (scene frame)."""
+    movers = (steps[-1].get("dynamic") or {}) if steps else {}
+    points: list[Point] = []
+    for name, xy in movers.items():
+        if not isinstance(xy, list | tuple) or len(xy) < 2:
+            continue
+        x, y = float(xy[0]), float(xy[1])
+        axes.plot([x], [y], marker="X", markersize=10, color="darkorange", zorder=7,
+                  label="_nolegend_" if points else "moving thing (at the end)")
+        axes.annotate(str(name), (x, y), xytext=(6, 6), textcoords="offset points",
+                      fontsize=7, color="darkorange", zorder=8)
+        points.append((x, y))
+    return points
+
+
 def _legend(axes: Axes) -> None:
     handles, labels = axes.get_legend_handles_labels()
     # the pose arrows are patches without labels: stand-ins give them a legend entry
@@ -300,6 +316,7 @@ def draw_episode_map(records: list[dict[str, Any]], out_path: Path,
     points += _draw_trajectories(axes, steps, frame)
     if frame.in_scene:
         points += _draw_goals(axes, header.get("goals") or [])
+        points += _draw_movers(axes, steps)
     _fit(axes, points, layout)
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")

@@ -98,7 +98,7 @@ class Area(_Strict):
     """A named region with no geometry (a corridor, a room, an intersection) for grounding."""
 
     name: str
-    category: str
+    category: Literal["room", "corridor", "open_area", "region"]
     x: Metres  # south-west corner
     y: Metres
     width: Positive
