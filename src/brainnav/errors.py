@@ -61,3 +61,26 @@ class RobotError(BrainNavError):
 
 class RobotConnectionError(RobotError):
     """A robot stopped answering or could not be reached."""
+
+
+class ModelError(BrainNavError):
+    """A model endpoint (vision or language) could not give a usable answer."""
+
+
+class ModelUnavailableError(ModelError):
+    """The endpoint did not answer: connection refused, timeouts, 429 or 5xx after every retry,
+    or a request that a replayed recording does not hold."""
+
+
+class ModelReplyError(ModelError):
+    """The model answered, but every reply broke the schema or chose an invalid option.
+
+    ``attempts`` holds (reply text, what was wrong with it) for each try, oldest first."""
+
+    def __init__(self, message: str, attempts: list[tuple[str, str]] | None = None) -> None:
+        self.attempts = list(attempts or [])
+        super().__init__(message)
+
+
+class ModelConfigError(ConfigError):
+    """Model settings that cannot work: no API key for a hosted endpoint, a bad config file."""
