@@ -264,6 +264,30 @@ class SimWorld:
             self._true = candidate
         return None
 
+    def drive(self, linear: float, angular: float, dt: float) -> str | None:
+        """Drive at a velocity for ``dt`` seconds, stopping at the first contact.
+
+        ``linear`` is m/s forward, ``angular`` rad/s counter-clockwise (a ROS Twist), so a
+        velocity stream such as ``/cmd_vel`` can be integrated. Returns what was hit, if
+        anything. Odometry follows the motion exactly (no odometry noise here).
+        """
+        if linear == 0.0 and angular == 0.0:
+            self._advance_time(dt)
+            return None
+        rate = -math.degrees(angular)  # clockwise degrees per second
+        cfg = self.config
+        steps = max(1, math.ceil(max(abs(linear) * dt / cfg.translation_substep,
+                                     abs(rate) * dt / cfg.rotation_substep)))
+        sub = dt / steps
+        before = self._true
+        poses = [before]
+        for _ in range(steps):  # midpoint rule: half the turn, the move, the other half
+            poses.append(poses[-1].moved(linear * sub, rate * sub / 2).moved(0.0, rate * sub / 2))
+        hit = self._sweep(steps, sub, lambda origin, index: poses[index])
+        self._odometry = self._true.relative_to(before).in_world(self._odometry)
+        self._check_triggers()
+        return hit
+
     def _update_odometry(self, distance: float, turned: float) -> None:
         cfg = self.config
         if cfg.odometry_rotation_noise and turned:

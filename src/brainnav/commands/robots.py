@@ -1,0 +1,175 @@
+"""Robot commands: ``brainnav robot check``, ``brainnav sim serve --ros2``, and the robot
+options of ``brainnav run`` (``--port``, ``--camera``, speeds, ROS topics).
+
+Robot settings travel in ``RunOptions.extras["robot"]``; each robot keeps the keys it knows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+from brainnav.errors import UsageError
+
+#: (flag, key, type, help) of every robot option, shared by `run` and `robot check`.
+_ROBOT_OPTIONS: tuple[tuple[str, str, Any, str], ...] = (
+    ("--port", "port", str, "Limo serial port (default /dev/ttyTHS1)"),
+    ("--baud", "baud", int, "Limo serial baud rate (default 460800)"),
+    ("--camera", "camera", str, "Limo camera: index, /dev/videoN, or synthetic (default 0)"),
+    ("--step-length", "step_length", float, "metres per forward move on a real robot"),
+    ("--linear-speed", "linear_speed", float, "cruising speed of real-robot moves, m/s"),
+    ("--angular-speed", "angular_speed", float, "cruising speed of real-robot turns, rad/s"),
+    ("--max-linear", "max_linear", float, "hard clamp on any linear velocity sent, m/s"),
+    ("--max-angular", "max_angular", float, "hard clamp on any angular velocity sent, rad/s"),
+    ("--watchdog-timeout", "watchdog_timeout", float,
+     "seconds without a command while moving before the motors are zeroed"),
+    ("--yaw-source", "yaw_source", str, "Limo heading from imu (default) or wheels"),
+    ("--cmd-vel-topic", "cmd_vel_topic", str, "ROS 2 velocity topic (default /cmd_vel)"),
+    ("--odom-topic", "odom_topic", str, "ROS 2 odometry topic (default odom)"),
+    ("--image-topic", "image_topic", str,
+     "ROS 2 camera topic (default /camera/color/image_raw)"),
+    ("--image-qos", "image_qos", str, "camera QoS: best_effort (default) or reliable"),
+    ("--ground-truth-topic", "ground_truth_topic", str,
+     "ROS 2 PoseStamped with the true pose, for evaluation"),
+    ("--topic-timeout", "topic_timeout", float,
+     "seconds of silence on odometry or the camera before the episode ends"),
+)
+
+
+def add_robot_options(parser: argparse.ArgumentParser) -> None:
+    group = parser.add_argument_group("real robots (limo, ros2)")
+    for flag, key, kind, text in _ROBOT_OPTIONS:
+        group.add_argument(flag, dest=f"robot_{key}", type=kind, default=None, help=text)
+    group.add_argument("--sim-topics", dest="robot_sim", action="store_true", default=None,
+                       help="ros2: also read `brainnav sim serve --ros2`'s ground truth, scene "
+                       "and sightings (for the offline brains)")
+
+
+def robot_extras(args: argparse.Namespace) -> dict[str, Any]:
+    settings = {key: getattr(args, f"robot_{key}", None) for _, key, _, _ in _ROBOT_OPTIONS}
+    settings["sim"] = getattr(args, "robot_sim", None)
+    return {"robot": {k: v for k, v in settings.items() if v is not None}}
+
+
+RUN_OPTIONS = (add_robot_options,)
+RUN_EXTRAS = (robot_extras,)
+
+
+# ------------------------------------------------------------------------- robot check
+def _open_robot(kind: str, settings: dict[str, Any]) -> Any:
+    if kind == "limo":
+        from brainnav.robots.limo import LimoConfig, LimoRobot
+
+        return LimoRobot(LimoConfig.from_settings(settings))
+    if kind == "ros2":
+        from brainnav.robots.ros2 import Ros2Config, Ros2Robot
+
+        return Ros2Robot(Ros2Config.from_settings(settings))
+    raise UsageError(f"robot check takes --robot limo or ros2, not {kind!r}")
+
+
+def _camera_report(robot: Any) -> str:
+    if robot.name == "limo":
+        from brainnav.robots.camera import measure_rate
+
+        (width, height), fps = measure_rate(robot.camera, 10)
+        return f"{width}x{height} at {fps:.1f} frames/s"
+    begin = time.monotonic()
+    message = robot._fresh_image(begin)
+    time.sleep(1.0)
+    return f"{message.width}x{message.height} at {robot.rates()['image']:.1f} frames/s"
+
+
+def _odometry_rate(robot: Any) -> float:
+    if robot.name == "ros2":
+        time.sleep(1.0)
+        return float(robot.rates()["odom"])
+    before = robot.driver.counts["odometry"]
+    time.sleep(1.0)
+    return float(robot.driver.counts["odometry"] - before)
+
+
+def _check_move(robot: Any, degrees: float) -> None:
+    from brainnav.robots.safety import turn_by
+    from brainnav.types import heading_difference
+
+    true_before = robot.ground_truth()
+    there = turn_by(robot, degrees, robot.tuning)
+    true_there = robot.ground_truth()
+    back = turn_by(robot, -degrees, robot.tuning)
+    if true_before is not None and true_there is not None:
+        true_turn = heading_difference(true_there.heading, true_before.heading)
+        print(f"truth:     the simulator says the turn was {true_turn:+.1f} deg")
+    print(f"move:      turned {there.achieved:+.1f} deg (asked {degrees:+.1f}) in "
+          f"{there.duration:.1f} s, back {back.achieved:+.1f} deg; heading error after the "
+          f"round trip {there.achieved + back.achieved:+.2f} deg"
+          + ("  (BLOCKED)" if there.blocked or back.blocked else ""))
+
+
+def _cmd_robot_check(args: argparse.Namespace) -> int:
+    settings = robot_extras(args)["robot"]
+    begin = time.monotonic()
+    with _open_robot(args.robot, settings) as robot:
+        print(f"connection: {robot.name} answered in {time.monotonic() - begin:.2f} s")
+        if robot.name == "limo":
+            time.sleep(0.2)  # the system frame (battery) comes ten times a second
+            system = robot.driver.system
+            battery = f"{system.battery_voltage:.1f} V" if system else "no system frame yet"
+            errors = ", ".join(system.errors) if system and system.errors else "none"
+            print(f"battery:   {battery}; chassis errors: {errors}")
+        print(f"odometry:  {_odometry_rate(robot):.1f} messages/s; pose {robot.pose()}")
+        print(f"camera:    {_camera_report(robot)}")
+        if args.move:
+            _check_move(robot, args.angle)
+    return 0
+
+
+# --------------------------------------------------------------------------- sim serve
+def _cmd_sim_serve(args: argparse.Namespace) -> int:
+    if not args.ros2:
+        raise UsageError("brainnav sim serve needs a transport: --ros2")
+    from brainnav.sim.loader import load_scene
+    from brainnav.sim.ros2_server import ServeConfig, serve
+
+    load_scene(args.scene)  # an unknown scene is a usage error before ROS starts
+    config = ServeConfig(scene=args.scene, width=args.width, height=args.height,
+                         rate=args.rate, camera_rate=args.camera_rate, seed=args.seed,
+                         cmd_vel_topic=args.cmd_vel_topic, odom_topic=args.odom_topic,
+                         image_topic=args.image_topic)
+    server = serve(config, args.duration)
+    print(f"served {server.images} images; {server.contacts} contacts")
+    return 0
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    robot = commands.add_parser("robot", help="real-robot tools")
+    robot_commands = robot.add_subparsers(dest="robot_command", metavar="COMMAND",
+                                          required=True)
+    check = robot_commands.add_parser(
+        "check", help="check a robot: connection, battery, camera and odometry rates")
+    check.add_argument("--robot", required=True, choices=["limo", "ros2"])
+    check.add_argument("--move", action="store_true",
+                       help="also turn a little and back, and report the angle achieved")
+    check.add_argument("--angle", type=float, default=30.0,
+                       help="degrees of the --move test turn (default 30)")
+    add_robot_options(check)
+    check.set_defaults(handler=_cmd_robot_check)
+
+    sim = commands.add_parser("sim", help="simulator services")
+    sim_commands = sim.add_subparsers(dest="sim_command", metavar="COMMAND", required=True)
+    serve = sim_commands.add_parser(
+        "serve", help="serve the simulator as a robot (ROS 2: /cmd_vel in, odom and camera out)")
+    serve.add_argument("--ros2", action="store_true", help="serve over ROS 2")
+    serve.add_argument("--scene", default="lab", help="scene to serve (default lab)")
+    serve.add_argument("--width", type=int, default=320)
+    serve.add_argument("--height", type=int, default=240)
+    serve.add_argument("--rate", type=float, default=50.0, help="odometry rate, Hz")
+    serve.add_argument("--camera-rate", type=float, default=10.0, help="image rate, Hz")
+    serve.add_argument("--seed", type=int, default=None)
+    serve.add_argument("--duration", type=float, default=None,
+                       help="stop after this many seconds (default: until Ctrl-C)")
+    serve.add_argument("--cmd-vel-topic", default="/cmd_vel")
+    serve.add_argument("--odom-topic", default="odom")
+    serve.add_argument("--image-topic", default="/camera/color/image_raw")
+    serve.set_defaults(handler=_cmd_sim_serve)

@@ -1,0 +1,323 @@
+"""The AgileX Limo Pro driven directly over its serial port.
+
+``pylimo`` speaks the same protocol but cannot be used as shipped: it opens the port in its
+constructor and starts a non-daemon thread that busy-loops forever, so a process using it
+never exits. :class:`LimoDriver` is a small replacement built on
+:mod:`brainnav.robots.limo_protocol` (whose frames the tests check against pylimo's): a daemon
+reader thread, partial-frame resynchronisation, feedback timestamps, and a clean close.
+
+Conventions: the chassis speaks ROS units (m/s, rad/s counter-clockwise, IMU yaw
+counter-clockwise in degrees); the robot reports BrainNav poses (heading clockwise, 0 = the
+facing when the robot connected).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from dataclasses import dataclass, fields
+from typing import Any, Literal
+
+from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageError
+from brainnav.registry import Components
+from brainnav.robots import limo_protocol as proto
+from brainnav.robots.base import Robot
+from brainnav.robots.camera import Camera, open_camera
+from brainnav.robots.safety import (
+    MotionTuning,
+    MotorGuard,
+    SpeedLimits,
+    capture_turning,
+    execute_macro,
+    require_fresh,
+)
+from brainnav.types import Direction, MacroAction, MotionResult, Observation, Pose, View
+
+log = logging.getLogger(__name__)
+
+DEFAULT_PORT = "/dev/ttyTHS1"  # the Jetson's UART wired to the chassis
+DEFAULT_BAUD = 460800
+WHEEL_TRACK = 0.172  # metres between left and right wheels (pylimo's value)
+
+
+@dataclass(frozen=True)
+class LimoConfig:
+    port: str = DEFAULT_PORT
+    baud: int = DEFAULT_BAUD
+    camera: str | int | None = 0  # index, device path, or "synthetic"
+    width: int = 640
+    height: int = 480
+    step_length: float = 0.5  # metres per forward move
+    linear_speed: float = 0.3  # m/s cruising
+    angular_speed: float = 1.0  # rad/s cruising
+    max_linear: float = 0.6  # m/s: hard clamp on anything sent
+    max_angular: float = 2.0  # rad/s (pylimo clamps at 2.47)
+    turn_tolerance: float = 0.5  # degrees
+    move_tolerance: float = 0.005  # metres
+    watchdog_timeout: float = 0.5  # s without a command while moving: motors to zero
+    feedback_timeout: float = 1.0  # s without chassis feedback: connection lost
+    connect_timeout: float = 2.0  # s to wait for the first feedback
+    yaw_source: Literal["imu", "wheels"] = "imu"
+    imu_yaw_sign: float = 1.0  # +1: the IMU yaw is counter-clockwise positive (REP 103)
+    wheel_track: float = WHEEL_TRACK
+    odometry_scale: float = 0.001  # metres per wheel odometry unit (millimetres)
+
+    def __post_init__(self) -> None:
+        if self.step_length <= 0 or self.linear_speed <= 0 or self.angular_speed <= 0:
+            raise UsageError("step length and speeds must be positive")
+        if self.yaw_source not in ("imu", "wheels"):
+            raise UsageError("yaw_source is imu or wheels")
+
+    def tuning(self) -> MotionTuning:
+        return MotionTuning(linear_speed=min(self.linear_speed, self.max_linear),
+                            angular_speed=min(self.angular_speed, self.max_angular),
+                            turn_tolerance=self.turn_tolerance,
+                            move_tolerance=self.move_tolerance)
+
+    @classmethod
+    def from_settings(cls, settings: dict[str, Any]) -> LimoConfig:
+        """Keep only the keys this robot knows (the CLI passes every robot option)."""
+        known = {f.name for f in fields(cls)}
+        return cls(**{k: v for k, v in settings.items() if k in known and v is not None})
+
+
+@dataclass
+class _Odometer:
+    """Integrates wheel odometry into a pose; the heading comes from the IMU or the wheels."""
+
+    config: LimoConfig
+    x: float = 0.0
+    y: float = 0.0
+    heading: float = 0.0  # clockwise degrees from the facing at connection
+    _wheels: tuple[int, int] | None = None
+    _yaw0: float | None = None
+    _yaw_last: float = 0.0
+    _yaw_turned: float = 0.0  # unwrapped counter-clockwise degrees since connection
+
+    def on_imu(self, yaw: float) -> None:
+        yaw *= self.config.imu_yaw_sign
+        if self._yaw0 is None:
+            self._yaw0 = self._yaw_last = yaw
+        step = (yaw - self._yaw_last + 180.0) % 360.0 - 180.0  # the IMU wraps at +-180
+        self._yaw_last = yaw
+        self._yaw_turned += step
+        if self.config.yaw_source == "imu":
+            self.heading = -self._yaw_turned
+
+    def on_wheels(self, left: int, right: int) -> None:
+        if self._wheels is None:
+            self._wheels = (left, right)
+            return
+        scale = self.config.odometry_scale
+        dl, dr = (left - self._wheels[0]) * scale, (right - self._wheels[1]) * scale
+        self._wheels = (left, right)
+        before = self.heading
+        if self.config.yaw_source == "wheels":
+            self.heading -= math.degrees((dr - dl) / self.config.wheel_track)
+        mid = math.radians((before + self.heading) / 2)  # the arc's mean heading
+        distance = (dl + dr) / 2
+        self.x += distance * math.sin(mid)
+        self.y += distance * math.cos(mid)
+
+    @property
+    def pose(self) -> Pose:
+        return Pose(self.x, self.y, self.heading)
+
+
+class LimoDriver:
+    """The chassis over serial: a reader thread keeps the latest feedback with timestamps."""
+
+    def __init__(self, config: LimoConfig) -> None:
+        self.config = config
+        self._serial: Any = None
+        self._parser = proto.FrameParser()
+        self._odometer = _Odometer(config)
+        self._lock = threading.Lock()
+        self._closing = threading.Event()
+        self._reader: threading.Thread | None = None
+        self.error: str | None = None
+        self.system: proto.SystemState | None = None
+        self.motion: proto.MotionState | None = None
+        self.last_feedback: float | None = None
+        self.counts: dict[str, int] = {"odometry": 0, "imu": 0, "system": 0, "motion": 0}
+
+    def open(self) -> None:
+        try:
+            import serial
+        except ImportError as error:
+            raise MissingDependencyError("pyserial", "limo") from error
+        try:
+            self._serial = serial.Serial(self.config.port, self.config.baud, timeout=0.05)
+        except (serial.SerialException, OSError) as error:
+            raise RobotConnectionError(
+                f"cannot open the Limo serial port {self.config.port}: {error} (is the user "
+                "in the dialout group? is the limo_base ROS driver holding the port?)"
+            ) from error
+        self._reader = threading.Thread(target=self._read_loop, name="limo-serial",
+                                        daemon=True)
+        self._reader.start()
+        self._write(proto.enable_command_mode())
+        self._wait_for_feedback()
+
+    def _wait_for_feedback(self) -> None:
+        deadline = time.monotonic() + self.config.connect_timeout
+        while time.monotonic() < deadline:
+            if self.error:
+                break
+            if self.last_feedback is not None and self.counts["odometry"]:
+                return
+            time.sleep(0.01)
+        self.close()
+        raise RobotConnectionError(
+            self.error or f"no odometry from the Limo chassis on {self.config.port} within "
+            f"{self.config.connect_timeout:.1f} s: is it switched on and the port right?")
+
+    def _read_loop(self) -> None:
+        while not self._closing.is_set():
+            try:
+                chunk = self._serial.read(max(1, self._serial.in_waiting))
+            except Exception as error:  # pyserial raises SerialException or OSError (EIO)
+                if not self._closing.is_set():
+                    self.error = f"the Limo serial link {self.config.port} failed: {error}"
+                    log.error("%s", self.error)
+                return
+            for message_id, data in self._parser.feed(chunk):
+                self._apply(message_id, data)
+
+    def _apply(self, message_id: int, data: bytes) -> None:
+        feedback = proto.decode(message_id, data)
+        if feedback is None:
+            return
+        with self._lock:
+            self.last_feedback = time.monotonic()
+            if isinstance(feedback, proto.WheelOdometry):
+                self._odometer.on_wheels(feedback.left, feedback.right)
+                self.counts["odometry"] += 1
+            elif isinstance(feedback, proto.ImuEuler):
+                self._odometer.on_imu(feedback.yaw)
+                self.counts["imu"] += 1
+            elif isinstance(feedback, proto.SystemState):
+                self.system = feedback
+                self.counts["system"] += 1
+            else:
+                self.motion = feedback
+                self.counts["motion"] += 1
+
+    def _write(self, frame: bytes) -> None:
+        if self._serial is None:
+            raise RobotConnectionError("the Limo serial port is not open")
+        try:
+            self._serial.write(frame)
+            self._serial.flush()
+        except Exception as error:
+            self.error = f"cannot write to the Limo serial link {self.config.port}: {error}"
+            raise RobotConnectionError(self.error) from error
+
+    def send_motion(self, linear: float, angular: float) -> None:
+        self._write(proto.motion_command(linear, angular))
+
+    def check(self) -> None:
+        """Raise RobotConnectionError when the link failed or the feedback went silent."""
+        if self.error:
+            raise RobotConnectionError(self.error)
+        require_fresh(self.last_feedback, self.config.feedback_timeout, "Limo chassis feedback")
+
+    @property
+    def pose(self) -> Pose:
+        with self._lock:
+            return self._odometer.pose
+
+    def close(self) -> None:
+        self._closing.set()
+        if self._reader is not None and self._reader is not threading.current_thread():
+            self._reader.join(timeout=1.0)
+        if self._serial is not None:
+            try:
+                self._serial.close()
+            except Exception:  # closing a port whose device vanished
+                log.debug("closing the serial port failed", exc_info=True)
+
+
+class LimoRobot(Robot):
+    """A Limo Pro: serial chassis, UVC camera, four views by turning in place."""
+
+    name = "limo"
+
+    def __init__(self, config: LimoConfig | None = None, camera: Camera | None = None) -> None:
+        self.config = config or LimoConfig()
+        self.step_length = self.config.step_length
+        self.tuning = self.config.tuning()
+        self.driver = LimoDriver(self.config)
+        self.driver.open()
+        self.guard = MotorGuard(self.driver.send_motion,
+                                SpeedLimits(self.config.max_linear, self.config.max_angular),
+                                self.config.watchdog_timeout)
+        try:
+            self.camera = camera or open_camera(self.config.camera, self.config.width,
+                                                self.config.height)
+        except BaseException:
+            self.close()
+            raise
+        self._begin = time.monotonic()
+        self._closed = False
+
+    # the Chassis protocol of the closed loops
+    def command(self, linear: float, angular: float) -> None:
+        self.driver.check()
+        self.guard.command(linear, angular)
+
+    def pose(self) -> Pose:
+        try:
+            self.driver.check()
+        except RobotConnectionError:
+            self.stop()
+            raise
+        return self.driver.pose
+
+    @property
+    def battery_voltage(self) -> float | None:
+        system = self.driver.system
+        return system.battery_voltage if system else None
+
+    def capture(self) -> Observation:
+        def grab(direction: Direction, heading: float) -> View:
+            return View(direction=direction, heading=heading, rgb=self.camera.read())
+
+        views, pose = capture_turning(self, grab, self.tuning)
+        return Observation(views=views, pose=pose, time=time.monotonic() - self._begin)
+
+    def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
+        return execute_macro(self, action, distance, self.step_length, self.tuning)
+
+    def stop(self) -> None:
+        try:
+            self.guard.stop()
+        except RobotConnectionError as error:  # nothing more can be done over a dead link
+            log.error("could not stop the Limo: %s", error)
+
+    def close(self) -> None:
+        if getattr(self, "_closed", False):
+            return
+        self._closed = True
+        guard = getattr(self, "guard", None)
+        if guard is not None:
+            try:
+                guard.close()
+            except RobotConnectionError as error:
+                log.error("could not stop the Limo at close: %s", error)
+        camera = getattr(self, "camera", None)
+        if camera is not None:
+            camera.close()
+        self.driver.close()
+
+    def environment_signature(self) -> str:
+        return f"limo:{self.config.port}"
+
+
+def from_components(components: Components) -> LimoRobot:
+    options = components.options
+    settings = {"width": options.width, "height": options.height,
+                **options.extras.get("robot", {})}
+    return LimoRobot(LimoConfig.from_settings(settings))

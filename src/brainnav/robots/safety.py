@@ -1,0 +1,360 @@
+"""Safety and closed-loop motion shared by every real robot.
+
+Every velocity a real robot receives goes through a :class:`MotorGuard`: it clamps speeds,
+feeds a :class:`Watchdog` that zeroes the motors when commands stop coming (a hung model call,
+a crashed loop), and sends zero at interpreter exit. The closed-loop turns and moves below
+drive a :class:`Chassis` on its odometry and give up with a clear error when its feedback
+goes silent, so no motion is ever open-ended.
+"""
+
+from __future__ import annotations
+
+import atexit
+import logging
+import math
+import threading
+import time
+import weakref
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+from brainnav.errors import RobotConnectionError, RobotError, UsageError
+from brainnav.types import (
+    Direction,
+    MacroAction,
+    MotionResult,
+    Pose,
+    View,
+    heading_difference,
+    heading_vector,
+    normalize_heading,
+)
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True, slots=True)
+class SpeedLimits:
+    """Largest speeds ever sent, whatever the caller asks for."""
+
+    max_linear: float = 0.5  # m/s (the Limo Pro tops out at 1 m/s)
+    max_angular: float = 1.5  # rad/s
+
+    def __post_init__(self) -> None:
+        if self.max_linear <= 0 or self.max_angular <= 0:
+            raise UsageError("speed limits must be positive")
+
+    def clamp(self, linear: float, angular: float) -> tuple[float, float]:
+        if not (math.isfinite(linear) and math.isfinite(angular)):
+            return 0.0, 0.0  # a NaN from a controller must never reach the motors
+        return (max(-self.max_linear, min(self.max_linear, linear)),
+                max(-self.max_angular, min(self.max_angular, angular)))
+
+
+class Watchdog:
+    """Calls ``on_timeout`` once when :meth:`feed` has not been called for ``timeout`` s.
+
+    It runs on a daemon thread so it never keeps the process alive. It only fires while
+    ``armed`` (the motors were last told to move); a robot at rest needs no keep-alive.
+    """
+
+    def __init__(self, timeout: float, on_timeout: Callable[[], None]) -> None:
+        if timeout <= 0:
+            raise UsageError("the watchdog timeout must be positive")
+        self.timeout = timeout
+        self._on_timeout = on_timeout
+        self._last = time.monotonic()
+        self._armed = False
+        self._lock = threading.Lock()
+        self._done = threading.Event()
+        self.fired = 0
+        self._thread = threading.Thread(target=self._watch, name="brainnav-watchdog",
+                                        daemon=True)
+        self._thread.start()
+
+    def feed(self, armed: bool) -> None:
+        with self._lock:
+            self._last = time.monotonic()
+            self._armed = armed
+
+    def _watch(self) -> None:
+        while not self._done.wait(min(0.05, self.timeout / 4)):
+            with self._lock:
+                late = self._armed and time.monotonic() - self._last > self.timeout
+                if late:
+                    self._armed = False
+            if late:
+                self.fired += 1
+                log.warning("no motion command for %.2f s: stopping the motors", self.timeout)
+                try:
+                    self._on_timeout()
+                except Exception:  # the watchdog must survive a dead connection
+                    log.exception("the watchdog could not stop the motors")
+
+    def close(self) -> None:
+        self._done.set()
+        if self._thread is not threading.current_thread():
+            self._thread.join(timeout=1.0)
+
+
+class MotorGuard:
+    """The only way velocities reach a real robot: clamp, watchdog, zero at exit.
+
+    ``send(linear, angular)`` is the robot's raw command (m/s forward, rad/s
+    counter-clockwise, as in a ROS Twist).
+    """
+
+    def __init__(self, send: Callable[[float, float], None], limits: SpeedLimits,
+                 watchdog_timeout: float = 0.5) -> None:
+        self._send = send
+        self.limits = limits
+        self._lock = threading.Lock()
+        self.last_command: tuple[float, float] = (0.0, 0.0)
+        self.closed = False
+        self.watchdog = Watchdog(watchdog_timeout, self._zero_from_watchdog)
+        # a weak reference: the exit hook must not keep a forgotten robot alive
+        ref = weakref.ref(self)
+        self._exit_hook = lambda: _stop_at_exit(ref)
+        atexit.register(self._exit_hook)
+
+    def command(self, linear: float, angular: float) -> tuple[float, float]:
+        """Send a clamped velocity; returns what was actually sent."""
+        linear, angular = self.limits.clamp(linear, angular)
+        with self._lock:
+            if self.closed:
+                raise RobotError("the robot is closed; no more motion commands")
+            self._send(linear, angular)
+            self.last_command = (linear, angular)
+        self.watchdog.feed(armed=linear != 0.0 or angular != 0.0)
+        return linear, angular
+
+    def stop(self) -> None:
+        """Zero velocity, always safe to call (also after close, where it does nothing)."""
+        with self._lock:
+            if self.closed:
+                return
+            self._send(0.0, 0.0)
+            self.last_command = (0.0, 0.0)
+        self.watchdog.feed(armed=False)
+
+    def _zero_from_watchdog(self) -> None:
+        self.stop()
+
+    def close(self) -> None:
+        """Stop, then refuse further commands. Idempotent."""
+        if self.closed:
+            return
+        try:
+            self.stop()
+        finally:
+            with self._lock:
+                self.closed = True
+            self.watchdog.close()
+            atexit.unregister(self._exit_hook)
+
+
+def _stop_at_exit(ref: weakref.ref[MotorGuard]) -> None:
+    guard = ref()
+    if guard is not None and not guard.closed:
+        try:
+            guard.close()
+        except Exception:  # at exit the connection may already be gone; nothing to raise to
+            log.exception("could not stop the motors at exit")
+
+
+# -------------------------------------------------------------------- closed-loop motion
+class Chassis(Protocol):
+    """What closed-loop motion needs from a robot."""
+
+    def command(self, linear: float, angular: float) -> None:
+        """Velocity: m/s forward, rad/s counter-clockwise."""
+
+    def pose(self) -> Pose:
+        """Latest odometry pose (heading degrees, clockwise); raises when feedback is stale."""
+
+
+@dataclass(frozen=True, slots=True)
+class MotionTuning:
+    """Speeds and tolerances of the closed loops."""
+
+    linear_speed: float = 0.3  # m/s cruising
+    angular_speed: float = 1.0  # rad/s cruising
+    min_linear: float = 0.05  # m/s, slowest useful speed near the target
+    min_angular: float = 0.25  # rad/s
+    linear_gain: float = 3.0  # 1/s: speed = gain x remaining distance, then clamped
+    angular_gain: float = 4.0  # 1/s
+    heading_gain: float = 2.0  # 1/s, keeps a forward move straight
+    move_tolerance: float = 0.005  # metres
+    turn_tolerance: float = 0.5  # degrees
+    period: float = 0.02  # s between control updates
+    stall_time: float = 1.0  # s without progress while commanded: blocked
+    settle_time: float = 0.1  # s at zero after a motion before the pose is read
+
+
+@dataclass(frozen=True, slots=True)
+class LoopResult:
+    achieved: float  # degrees turned (clockwise) or metres moved along the start heading
+    blocked: bool
+    duration: float
+    pose: Pose
+
+
+def _speed(remaining: float, gain: float, low: float, high: float) -> float:
+    return math.copysign(max(low, min(high, gain * abs(remaining))), remaining)
+
+
+class _Progress:
+    """Detects a stall: no progress of ``minimum`` within ``window`` seconds."""
+
+    def __init__(self, window: float, minimum: float) -> None:
+        self.window, self.minimum = window, minimum
+        self._best = 0.0
+        self._since = time.monotonic()
+
+    def stalled(self, achieved: float) -> bool:
+        now = time.monotonic()
+        if abs(achieved) > self._best + self.minimum:
+            self._best, self._since = abs(achieved), now
+        return now - self._since > self.window
+
+
+def turn_by(chassis: Chassis, degrees: float, tuning: MotionTuning,
+            timeout: float | None = None) -> LoopResult:
+    """Turn in place by ``degrees`` (clockwise positive) on odometry heading."""
+    start = time.monotonic()
+    limit = timeout or 4.0 + 3.0 * math.radians(abs(degrees)) / tuning.angular_speed
+    origin = chassis.pose()
+    turned, last = 0.0, origin.heading
+    progress = _Progress(tuning.stall_time, 2.0)
+    blocked = False
+    try:
+        while True:
+            pose = chassis.pose()
+            turned += heading_difference(pose.heading, last)  # unwrapped: 180 deg turns work
+            last = pose.heading
+            remaining = degrees - turned
+            if abs(remaining) <= tuning.turn_tolerance:
+                break
+            if progress.stalled(turned) or time.monotonic() - start > limit:
+                blocked = True
+                break
+            rate = _speed(math.radians(remaining), tuning.angular_gain, tuning.min_angular,
+                          tuning.angular_speed)
+            chassis.command(0.0, -rate)  # clockwise heading = negative ROS yaw rate
+            time.sleep(tuning.period)
+    finally:
+        _halt(chassis)
+    pose = _settle(chassis, tuning)
+    turned += heading_difference(pose.heading, last)
+    return LoopResult(turned, blocked, time.monotonic() - start, pose)
+
+
+def move_by(chassis: Chassis, distance: float, tuning: MotionTuning,
+            timeout: float | None = None) -> LoopResult:
+    """Drive ``distance`` metres (negative: backwards) along the current heading."""
+    start = time.monotonic()
+    limit = timeout or 4.0 + 3.0 * abs(distance) / tuning.linear_speed
+    origin = chassis.pose()
+    fx, fy = heading_vector(origin.heading)
+    progress = _Progress(tuning.stall_time, 0.01)
+    blocked = False
+    try:
+        while True:
+            pose = chassis.pose()
+            along = (pose.x - origin.x) * fx + (pose.y - origin.y) * fy
+            remaining = distance - along
+            if abs(remaining) <= tuning.move_tolerance:
+                break
+            if progress.stalled(along) or time.monotonic() - start > limit:
+                blocked = True
+                break
+            speed = _speed(remaining, tuning.linear_gain, tuning.min_linear,
+                           tuning.linear_speed)
+            # hold the start heading: steer back against drift (clockwise error -> CCW rate)
+            error = heading_difference(origin.heading, pose.heading)
+            chassis.command(speed, -tuning.heading_gain * math.radians(error))
+            time.sleep(tuning.period)
+    finally:
+        _halt(chassis)
+    pose = _settle(chassis, tuning)
+    along = (pose.x - origin.x) * fx + (pose.y - origin.y) * fy
+    return LoopResult(along, blocked, time.monotonic() - start, pose)
+
+
+def _halt(chassis: Chassis) -> None:
+    try:
+        chassis.command(0.0, 0.0)
+    except Exception:  # a dead link must not mask the error that ended the loop
+        log.exception("could not command zero velocity")
+
+
+def _settle(chassis: Chassis, tuning: MotionTuning) -> Pose:
+    time.sleep(tuning.settle_time)
+    return chassis.pose()
+
+
+def require_fresh(last: float | None, timeout: float, what: str) -> None:
+    """Raise RobotConnectionError when ``what`` last arrived (monotonic) too long ago."""
+    if last is None:
+        raise RobotConnectionError(f"no {what} received yet")
+    age = time.monotonic() - last
+    if age > timeout:
+        raise RobotConnectionError(f"{what} went silent: nothing for {age:.1f} s "
+                                   f"(limit {timeout:.1f} s); the robot was stopped")
+
+
+# ------------------------------------------------------------------ macro actions, views
+def turn_to(chassis: Chassis, heading: float, tuning: MotionTuning) -> LoopResult:
+    """Turn to an absolute odometry heading; aiming at absolute headings keeps the errors of
+    successive turns from adding up."""
+    return turn_by(chassis, heading_difference(heading, chassis.pose().heading), tuning)
+
+
+def capture_turning(chassis: Chassis, grab: Callable[[Direction, float], View],
+                    tuning: MotionTuning) -> tuple[tuple[View, ...], Pose]:
+    """The paper's capture: a view, then a clockwise quarter turn, four times, back to front.
+
+    ``grab(direction, heading)`` takes one picture once the robot is still. Returns the views
+    and the pose at the end (facing the front again).
+    """
+    origin = chassis.pose()
+    views = []
+    for direction in Direction:
+        if direction is not Direction.FRONT:
+            result = turn_to(chassis, origin.heading + direction.offset, tuning)
+            if result.blocked:
+                log.warning("the turn to the %s view was blocked; the view may be off",
+                            direction.label)
+        views.append(grab(direction, normalize_heading(origin.heading + direction.offset)))
+    back = turn_to(chassis, origin.heading, tuning)
+    if back.blocked:
+        log.warning("the turn back to the front was blocked")
+    return tuple(views), back.pose
+
+
+def execute_macro(chassis: Chassis, action: MacroAction, distance: float | None,
+                  step_length: float, tuning: MotionTuning,
+                  truth: Callable[[], Pose | None] | None = None) -> MotionResult:
+    """One macro action, closed loop: the turn, then the move; a stall counts as blocked."""
+    begin = time.monotonic()
+    true_before = truth() if truth else None
+    turned, moved, blocked = 0.0, 0.0, False
+    if action.turn:
+        result = turn_by(chassis, action.turn, tuning)
+        turned, blocked = result.achieved, result.blocked
+    if not blocked and action.translation:
+        length = step_length if distance is None else distance
+        result = move_by(chassis, action.translation * length, tuning)
+        moved, blocked = result.achieved, result.blocked
+    if action is MacroAction.STOP:
+        chassis.command(0.0, 0.0)
+    pose = chassis.pose()
+    true_after = truth() if truth else None
+    travelled = abs(moved)
+    if true_before is not None and true_after is not None:
+        travelled = true_before.distance_to(true_after)
+    return MotionResult(action=action, pose=pose, collided=blocked,
+                        obstacle="unknown" if blocked else None, distance_moved=travelled,
+                        angle_turned=turned, duration=time.monotonic() - begin,
+                        true_pose=true_after)

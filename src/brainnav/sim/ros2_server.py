@@ -1,0 +1,209 @@
+"""``brainnav sim serve --ros2``: the embedded simulator as a ROS 2 robot.
+
+It behaves like the Limo's ROS 2 driver: it subscribes ``/cmd_vel`` (geometry_msgs/Twist),
+integrates it in real time with collisions (:meth:`SimWorld.drive`), and publishes ``odom``
+(nav_msgs/Odometry, REP 103, anchored at the start pose) and the front camera on
+``/camera/color/image_raw`` (sensor_msgs/Image rgb8, best effort). A velocity older than
+``cmd_timeout`` is dropped, as a real driver's safety timeout does.
+
+For evaluation and offline brains it adds side topics a real robot does not have:
+``/brainnav_sim/ground_truth`` (geometry_msgs/PoseStamped, scene frame as ENU: x east, y north,
+yaw counter-clockwise from east), ``/brainnav_sim/scene`` (std_msgs/String, latched: the scene
+name) and ``/brainnav_sim/sightings`` (std_msgs/String, JSON: the objects in the camera image
+and the free distance ahead, stamped like the image they belong to).
+
+Everything (rendering included) runs on the main thread: MuJoCo's GL context is per thread.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import signal
+import time
+from dataclasses import asdict, dataclass
+from types import FrameType
+from typing import Any
+
+from brainnav.errors import MissingDependencyError
+from brainnav.robots.ros2 import SIM_GROUND_TRUTH, SIM_SCENE, SIM_SIGHTINGS, ros_from_pose
+from brainnav.types import Direction, View
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class ServeConfig:
+    scene: str = "lab"
+    width: int = 320
+    height: int = 240
+    rate: float = 50.0  # Hz: velocity integration and odometry
+    camera_rate: float = 10.0  # Hz: camera images
+    cmd_timeout: float = 0.5  # s: an older velocity command is dropped
+    cmd_vel_topic: str = "/cmd_vel"
+    odom_topic: str = "odom"
+    image_topic: str = "/camera/color/image_raw"
+    node_name: str = "brainnav_sim"
+    domain_id: int | None = None
+    seed: int | None = None
+
+
+def _quaternion(message: Any, yaw: float) -> None:
+    message.x, message.y = 0.0, 0.0
+    message.z, message.w = math.sin(yaw / 2), math.cos(yaw / 2)
+
+
+def _stamp_key(stamp: Any) -> list[int]:
+    return [int(stamp.sec), int(stamp.nanosec)]
+
+
+class SimRos2Server:
+    """One scene, one ROS 2 node. Call :meth:`spin`, then :meth:`close`."""
+
+    def __init__(self, config: ServeConfig | None = None) -> None:
+        self.config = cfg = config or ServeConfig()
+        try:
+            import rclpy
+            from rclpy.signals import SignalHandlerOptions
+        except ImportError as error:
+            raise MissingDependencyError("rclpy", "ros2") from error
+        from brainnav.sim.config import SimConfig
+        from brainnav.sim.world import SimWorld
+
+        self.world = SimWorld(cfg.scene, SimConfig(width=cfg.width, height=cfg.height),
+                              seed=cfg.seed)
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=cfg.domain_id,
+                   signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node(cfg.node_name, context=self.context)
+        self._command = (0.0, 0.0, -math.inf)  # linear, angular, monotonic arrival
+        self._last_tick = time.monotonic()
+        self.contacts = 0
+        self._touching: str | None = None
+        self.images = 0
+        self._create_endpoints()
+
+    def _create_endpoints(self) -> None:
+        from geometry_msgs.msg import PoseStamped, Twist
+        from nav_msgs.msg import Odometry
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from sensor_msgs.msg import Image
+        from std_msgs.msg import String
+
+        cfg, node = self.config, self.node
+        self._types = {"odom": Odometry, "image": Image, "pose": PoseStamped, "text": String}
+        node.create_subscription(Twist, cfg.cmd_vel_topic, self._on_cmd_vel, 10)
+        best_effort = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self._odom = node.create_publisher(Odometry, cfg.odom_topic, 10)
+        self._image = node.create_publisher(Image, cfg.image_topic, best_effort)
+        self._truth = node.create_publisher(PoseStamped, SIM_GROUND_TRUTH, 10)
+        self._sightings = node.create_publisher(String, SIM_SIGHTINGS, 10)
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        scene = node.create_publisher(String, SIM_SCENE, latched)
+        scene.publish(String(data=cfg.scene))
+        node.create_timer(1.0 / cfg.rate, self._tick)
+        node.create_timer(1.0 / cfg.camera_rate, self._publish_camera)
+
+    def _on_cmd_vel(self, message: Any) -> None:
+        self._command = (float(message.linear.x), float(message.angular.z), time.monotonic())
+
+    # --------------------------------------------------------------------------- motion
+    def _tick(self) -> None:
+        now = time.monotonic()
+        dt = min(now - self._last_tick, 0.1)  # a stalled loop must not teleport the robot
+        self._last_tick = now
+        linear, angular, when = self._command
+        if now - when > self.config.cmd_timeout:
+            linear = angular = 0.0
+        hit = self.world.drive(linear, angular, dt)
+        if hit is not None and hit != self._touching:
+            self.contacts += 1
+            log.info("the robot touched %s", hit)
+        self._touching = hit
+        moving = hit is None
+        self._publish_odometry(linear if moving else 0.0, angular if moving else 0.0)
+
+    def _publish_odometry(self, linear: float, angular: float) -> None:
+        stamp = self.node.get_clock().now().to_msg()
+        odom = self._types["odom"]()
+        odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, "odom", "base_link"
+        x, y, yaw = ros_from_pose(self.world.odometry)
+        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
+        _quaternion(odom.pose.pose.orientation, yaw)
+        odom.twist.twist.linear.x, odom.twist.twist.angular.z = linear, angular
+        self._odom.publish(odom)
+        truth = self._types["pose"]()
+        truth.header.stamp, truth.header.frame_id = stamp, "map"
+        pose = self.world.true_pose
+        truth.pose.position.x, truth.pose.position.y = pose.x, pose.y
+        _quaternion(truth.pose.orientation, math.radians(90.0 - pose.heading))
+        self._truth.publish(truth)
+
+    # --------------------------------------------------------------------------- camera
+    def _front_view(self) -> View:
+        from brainnav.sim._mujoco import mujoco
+
+        world = self.world
+        mujoco.mj_kinematics(world.model, world.data)
+        mujoco.mj_camlight(world.model, world.data)
+        # the world's own view code: picture, objects in view and free distance together
+        return world._view(Direction.FRONT, Direction.FRONT)
+
+    def _publish_camera(self) -> None:
+        view = self._front_view()
+        stamp = self.node.get_clock().now().to_msg()
+        image = self._types["image"]()
+        image.header.stamp, image.header.frame_id = stamp, "camera_color_optical_frame"
+        image.height, image.width = view.rgb.shape[:2]
+        image.encoding, image.is_bigendian, image.step = "rgb8", 0, image.width * 3
+        image.data = view.rgb.tobytes()
+        sightings = {"stamp": _stamp_key(stamp), "free_distance": view.free_distance,
+                     "objects": [asdict(s) for s in view.objects]}
+        # the sightings go first, so they are there when the robot picks the image
+        self._sightings.publish(self._types["text"](data=json.dumps(sightings)))
+        self._image.publish(image)
+        self.images += 1
+
+    # ---------------------------------------------------------------------------- loop
+    def spin(self, duration: float | None = None) -> None:
+        """Serve until Ctrl-C, SIGTERM or ``duration`` seconds."""
+        from rclpy.executors import SingleThreadedExecutor
+
+        executor = SingleThreadedExecutor(context=self.context)
+        executor.add_node(self.node)
+        end = math.inf if duration is None else time.monotonic() + duration
+        previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+        try:
+            while time.monotonic() < end and self.context.ok():
+                executor.spin_once(timeout_sec=0.05)
+        except KeyboardInterrupt:
+            log.info("interrupted: shutting the simulator down")
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+            executor.shutdown(timeout_sec=1.0)
+
+    def close(self) -> None:
+        try:
+            self.node.destroy_node()
+        finally:
+            self.context.try_shutdown()
+            self.world.close()
+
+
+def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt
+
+
+def serve(config: ServeConfig, duration: float | None = None) -> SimRos2Server:
+    """Run a server until interrupted; returns it closed (its counters stay readable)."""
+    server = SimRos2Server(config)
+    try:
+        print(f"serving scene {config.scene!r} as a ROS 2 robot: {config.cmd_vel_topic} in; "
+              f"{config.odom_topic}, {config.image_topic} ({config.width}x{config.height}), "
+              f"{SIM_GROUND_TRUTH} out. Ctrl-C stops.", flush=True)
+        server.spin(duration)
+    finally:
+        server.close()
+    return server
