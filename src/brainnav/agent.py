@@ -43,6 +43,10 @@ class EpisodeSummary:
     navigation_error: float | None
     reached: tuple[bool, ...] = ()
     subgoals: tuple[str, ...] = ()
+    model_calls: int = 0  # logical model calls (each step record lists its own)
+    prompt_tokens: int = 0
+    completion_tokens: int = 0
+    model_cost_usd: float = 0.0  # 0 when no price is configured for the model
 
     def to_dict(self) -> dict[str, Any]:
         data = {f: getattr(self, f) for f in self.__slots__}  # type: ignore[attr-defined]
@@ -61,6 +65,8 @@ class _Trace:
     actions: list[str] = field(default_factory=list)
     collisions: int = 0
     length: float = 0.0  # metres actually travelled (ground truth from the robot)
+    model: dict[str, float] = field(default_factory=lambda: dict.fromkeys(
+        ("calls", "prompt_tokens", "completion_tokens", "cost_usd"), 0.0))
 
 
 StepCallback = Callable[[int, Decision | None, MotionReport, Pose], None]
@@ -119,6 +125,7 @@ class Agent:
             raise
         finally:
             self._safe_stop()
+            self._log_unrecorded_calls()
             summary = self._summarise(instruction, subgoals, stopped, reason, reused)
             self.log.write("summary", **summary.to_dict())
             if summary.success or (summary.success is None and stopped):
@@ -196,10 +203,33 @@ class Agent:
             map=state, recall=recall,
             decision=_plain(decision) if decision else None, motion=motion,
             motion_note=report.note, reused_experience=reused,
-            dynamic=self.robot.ground_truth_objects(), timings=timings, model_calls=[])
+            dynamic=self.robot.ground_truth_objects(), timings=timings,
+            model_calls=self._model_calls())
         if self.on_step is not None:
             self.on_step(self._step, decision, report, observation.pose)
         self._step += 1
+
+    def _model_calls(self) -> list[dict[str, Any]]:
+        """Call records (tokens, latency, cost) of model-backed modules since the last step."""
+        calls: list[dict[str, Any]] = []
+        for component in (self.perceiver, self.decision):
+            drain = getattr(component, "drain_calls", None)
+            if drain is not None:
+                calls.extend(drain())
+        totals = self._trace.model
+        for call in calls:
+            totals["calls"] += 1
+            totals["prompt_tokens"] += call.get("prompt_tokens") or 0
+            totals["completion_tokens"] += call.get("completion_tokens") or 0
+            totals["cost_usd"] += call.get("cost_usd") or 0.0
+        return calls
+
+    def _log_unrecorded_calls(self) -> None:
+        """Calls of a step that failed before its record was written still count."""
+        for call in self._model_calls():
+            self.log.event(self._step, "model", f"{call.get('purpose')}: "
+                           f"{call.get('error') or 'answered'} ({call.get('requests')} requests, "
+                           f"{call.get('prompt_tokens')}+{call.get('completion_tokens')} tokens)")
 
     # -------------------------------------------------------------- experience reuse
     def _lookup(self, instruction: str, start: Pose | None) -> Any:
@@ -274,7 +304,11 @@ class Agent:
             success=outcome.success if outcome else None,
             navigation_error=round(outcome.navigation_error, 3) if outcome else None,
             reached=outcome.reached if outcome else (),
-            subgoals=tuple(s.describe() for s in subgoals))
+            subgoals=tuple(s.describe() for s in subgoals),
+            model_calls=int(trace.model["calls"]),
+            prompt_tokens=int(trace.model["prompt_tokens"]),
+            completion_tokens=int(trace.model["completion_tokens"]),
+            model_cost_usd=round(trace.model["cost_usd"], 6))
 
 
 def _plain(value: Any) -> Any:

@@ -255,7 +255,7 @@ class LlmDecisionCenter:
     def _frontier(self, options: Options) -> str:
         fresh = sorted((p for p in options.paths if p in options.unvisited),
                        key=lambda p: (len(options.paths[p]), p))[:self.limits.frontier]
-        return ", ".join(f"Place {p} ({len(options.paths[p]) - 1} steps)" for p in fresh) or \
+        return ", ".join(f"Place {p} ({_steps(len(options.paths[p]) - 1)})" for p in fresh) or \
             "none"
 
     def _perception_text(self, context: DecisionContext) -> str:
@@ -292,7 +292,7 @@ class LlmDecisionCenter:
                      key=lambda p: (len(options.paths[p]), p))[:self.limits.backtracks]
         for place in far:
             path = options.paths[place]
-            lines.append(f"- backtrack to Place {place}: {len(path) - 1} steps via "
+            lines.append(f"- backtrack to Place {place}: {_steps(len(path) - 1)} via "
                          f"{' -> '.join(map(str, path))} (any mapped place may be named)")
         lines.append("- macro: literal motion commands the instruction spells out")
         lines.append("- stop: the instruction is complete")
@@ -301,3 +301,7 @@ class LlmDecisionCenter:
 
 def from_components(components: Components) -> LlmDecisionCenter:
     return LlmDecisionCenter(client_for(components.options.extras, "decision"))
+
+
+def _steps(count: int) -> str:
+    return f"{count} step" if count == 1 else f"{count} steps"
