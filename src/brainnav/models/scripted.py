@@ -18,6 +18,7 @@ Replies in a list answer requests in order and the last one repeats. A reply::
     content: '{"place": ${place}}'   # the text; ${name} is filled from `capture`
     json: {...}                      # or an object, sent as its JSON text
     capture: 'Place (?P<place>\\d+) \\(front'   # named groups searched in the request text
+                                     #   (a list: the first pattern that matches)
     status: 429                      # answer with this HTTP error instead
     delay: 2.5                       # wait this long first (a client timeout)
     usage: {prompt_tokens: 10, completion_tokens: 5}   # default: the offline estimate
@@ -144,7 +145,7 @@ class ScriptedServer:
         return f"http://127.0.0.1:{self.port}/v1"
 
     def start(self) -> ScriptedServer:
-        self._thread = threading.Thread(target=self._httpd.serve_forever, daemon=True,
+        self._thread = threading.Thread(target=self._httpd.serve_forever, args=(0.05,), daemon=True,
                                         name="scripted-model-server")
         self._thread.start()
         return self
@@ -201,13 +202,18 @@ class ScriptedServer:
         return None
 
 
-def _fill(content: str, capture: str | None, text: str) -> str:
+def _fill(content: str, capture: str | list[str] | None, text: str) -> str:
+    """The content with ${name} filled from the first capture pattern found in the text."""
     if not capture:
         return content
-    found = re.search(capture, text)
-    if found is None:  # visible in the log as a reply that breaks the schema
-        return f"scripted: capture {capture!r} did not match the request"
-    return Template(content).safe_substitute(found.groupdict())
+    patterns = [capture] if isinstance(capture, str) else list(capture)
+    for pattern in patterns:
+        found = re.search(pattern, text)
+        if found is not None:
+            return Template(content).safe_substitute(found.groupdict())
+    # visible in the log as a reply that breaks the schema
+    return f"scripted: no capture of {patterns!r} matched the request"
+
 
 
 def _error(message: str) -> dict[str, Any]:
