@@ -96,8 +96,12 @@ def new_run_dir(base: Path = Path("runs")) -> Path:
     return base / f"{stamp}-{secrets.token_hex(3)}"
 
 
-def resolve_task(instruction: str | None, options: RunOptions) -> tuple[str, str, Task | None]:
-    """(instruction, scene, task): a task id gives all three; text + scene may match a task."""
+def resolve_task(instruction: str | None, options: RunOptions,
+                 task: Task | None = None) -> tuple[str, str, Task | None]:
+    """(instruction, scene, task): a task (or task id) gives all three; text + scene may match
+    a built-in task."""
+    if task is not None:
+        return task.instruction, task.scene, task
     if options.task is not None:
         task = builtin_task(options.task)
         if instruction and instruction.strip() and instruction.strip() != task.instruction:
@@ -156,14 +160,40 @@ def build_agent(robot: Robot, options: RunOptions, episode_log: EpisodeLog,
                  header=header, forget_map=no_mapping, on_step=on_step)
 
 
+SCENE_FILE = "scene.yaml"  # a task's modified scene, kept beside its episode log
+
+
+def _scene_for_run(task: Task | None, scene: str, run_dir: Path) -> str:
+    """The scene to open: the task's modified copy (start pose, events) written to the run
+    folder, so the log names a scene that reproduces the episode, or the scene as named."""
+    if task is None or not task.changes_scene:
+        return scene
+    import yaml
+
+    from brainnav.sim.loader import load_scene
+    from brainnav.tasks import scene_for_task
+
+    spec = scene_for_task(task, load_scene(scene))
+    path = run_dir / SCENE_FILE
+    run_dir.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False),
+                    encoding="utf-8")
+    return str(path.resolve())
+
+
 def run_episode(instruction: str | None, options: RunOptions,
-                on_step: StepCallback | None = None) -> EpisodeSummary:
-    text, scene, task = resolve_task(instruction, options)
+                on_step: StepCallback | None = None, task: Task | None = None
+                ) -> EpisodeSummary:
+    """Run one episode; ``task`` (a :class:`Task`, e.g. from a task file) overrides
+    ``options.task`` and the instruction."""
+    text, scene, task = resolve_task(instruction, options, task)
     # parse before opening anything: a bad instruction is reported at once
     parse_instruction(text)
-    run_dir = options.out or new_run_dir()
-    if (Path(run_dir) / "episode.jsonl").exists():
+    run_dir = Path(options.out or new_run_dir())
+    if (run_dir / "episode.jsonl").exists():
         raise UsageError(f"{run_dir} already holds an episode; choose another --out")
+    if options.robot == "sim":
+        scene = _scene_for_run(task, scene, run_dir)
     robot = make_robot(options, scene)
     with robot, EpisodeLog(run_dir) as episode_log:
         goals: tuple[Goal, ...] = ()
@@ -176,6 +206,7 @@ def run_episode(instruction: str | None, options: RunOptions,
                   "agent": options.agent, "perception": perception, "decision": decision,
                   "hallucination": options.hallucination,
                   "task": task.id if task else None, "category": task.category if task else None,
+                  "task_scene": task.scene if task else None,
                   "seed": options.seed, "max_steps": max_steps,
                   "without": sorted(options.without), "map_mode": options.map_mode,
                   "relative_only": options.relative_only}
@@ -185,7 +216,7 @@ def run_episode(instruction: str | None, options: RunOptions,
             summary = agent.run(text)
         finally:
             if options.reports:
-                _write_reports(Path(run_dir))
+                _write_reports(run_dir)
     return summary
 
 

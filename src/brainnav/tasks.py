@@ -2,7 +2,9 @@
 
 A task names a scene, an instruction, the paper's category and its goals, given as scene object
 ids; :func:`resolve_goals` turns them into :class:`brainnav.goals.Goal` values in the scene
-frame.
+frame. A task may also move the start pose and add dynamic events (an obstacle placed on the
+way, a walking person); :func:`scene_for_task` applies them to the scene's spec. Task files
+and suites live in :mod:`brainnav.eval.taskfile` and :mod:`brainnav.eval.suites`.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ import numpy as np
 from brainnav.errors import ConfigError, UsageError
 from brainnav.goals import Goal
 from brainnav.sim.layout import Layout
+from brainnav.sim.schema import DynamicObstacle, Person, SceneSpec, Start
+from brainnav.types import MacroAction, Pose
 
 CATEGORIES = ("targeted-search", "path", "multi-step", "avoidance", "multi-target",
               "interaction")
@@ -30,6 +34,15 @@ class Task:
     #                                    | {"person": id} | {"motions": [...]} ; optional radius
     max_steps: int = 25
     note: str = ""
+    #: (x, y, heading) in the scene frame, replacing the scene's start; None keeps it
+    start: tuple[float, float, float] | None = None
+    #: {"obstacle": DynamicObstacle fields} | {"person": Person fields}, added to the scene
+    events: tuple[dict[str, Any], ...] = ()
+    source: str = ""  # "file:line" of a task read from a task file, for error messages
+
+    @property
+    def changes_scene(self) -> bool:
+        return self.start is not None or bool(self.events)
 
 
 BUILTIN_TASKS: tuple[Task, ...] = (
@@ -95,7 +108,7 @@ def _footprint(layout: Layout, object_id: str, task: str) -> tuple[tuple[float, 
 
 
 def resolve_goal(spec: dict[str, Any], layout: Layout, task: str,
-                 start: tuple[float, float]) -> Goal:
+                 start: tuple[float, float, float]) -> Goal:
     radius = float(spec.get("radius", 1.0))
     if "object" in spec:
         footprint = _footprint(layout, spec["object"], task)
@@ -124,14 +137,49 @@ def resolve_goal(spec: dict[str, Any], layout: Layout, task: str,
                               f"{spec['person']!r}")
         x, y = person.waypoints[0]
         return Goal("person", person.name or person.id, x, y, radius, person.id)
+    if "point" in spec:
+        x, y = (float(v) for v in spec["point"])
+        return Goal("point", spec.get("label") or f"the point ({x:.2f}, {y:.2f})", x, y, radius)
     if "motions" in spec:
-        # the paper's "forward, backward, turn left, turn right, stop" ends where it began
-        return Goal("motions", "the commanded motions", start[0], start[1], radius,
+        # the paper's "forward, backward, turn left, turn right, stop" ends where it began;
+        # any other sequence ends where its moves lead from the start pose
+        end = motions_end(Pose(*start), spec["motions"], float(spec.get("step_length", 0.5)))
+        return Goal("motions", "the commanded motions", end.x, end.y, radius,
                     actions=tuple(spec["motions"]))
-    raise ConfigError(f"task {task}: a goal needs one of object, category, between, person, "
-                      f"motions; got {sorted(spec)}")
+    raise ConfigError(f"task {task}: a goal needs one of object, category, between, point, "
+                      f"person, motions; got {sorted(spec)}")
+
+
+def motions_end(start: Pose, motions: list[str] | tuple[str, ...], step_length: float = 0.5
+                ) -> Pose:
+    """Where literal macro actions lead from ``start`` if nothing blocks them."""
+    pose = start
+    for name in motions:
+        action = MacroAction.parse(name)
+        pose = pose.moved(action.translation * step_length, action.turn)
+    return pose
 
 
 def resolve_goals(task: Task, layout: Layout) -> tuple[Goal, ...]:
-    start = (layout.spec.start.x, layout.spec.start.y)
-    return tuple(resolve_goal(spec, layout, task.id, start) for spec in task.goals)
+    start = layout.spec.start
+    pose = (start.x, start.y, start.heading)
+    return tuple(resolve_goal(spec, layout, task.id, pose) for spec in task.goals)
+
+
+def scene_for_task(task: Task, spec: SceneSpec) -> SceneSpec:
+    """The scene's spec with the task's start pose and events applied (a validated copy)."""
+    if not task.changes_scene:
+        return spec
+    update: dict[str, Any] = {}
+    if task.start is not None:
+        x, y, heading = task.start
+        update["start"] = Start(x=x, y=y, heading=heading)
+    obstacles = [DynamicObstacle.model_validate(e["obstacle"]) for e in task.events
+                 if "obstacle" in e]
+    persons = [Person.model_validate(e["person"]) for e in task.events if "person" in e]
+    if obstacles:
+        update["dynamic_obstacles"] = (*spec.dynamic_obstacles, *obstacles)
+    if persons:
+        update["persons"] = (*spec.persons, *persons)
+    # model_copy skips validation: validate again so duplicate ids are caught here
+    return SceneSpec.model_validate(spec.model_copy(update=update).model_dump())

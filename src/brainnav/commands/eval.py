@@ -1,0 +1,74 @@
+"""``brainnav eval``: the paper's tables from one command, at any scale."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _cmd_eval(args: argparse.Namespace) -> int:
+    from brainnav.eval.agents import resolve_agents
+    from brainnav.eval.report import write_reports
+    from brainnav.eval.run import EvalSettings, Progress, evaluate, plan_jobs
+    from brainnav.eval.suites import check_tasks, load_suite
+
+    if args.trials < 1:
+        from brainnav.errors import UsageError
+
+        raise UsageError("--trials must be at least 1")
+    tasks = load_suite(args.suite)
+    if args.limit:
+        tasks = tasks[:args.limit]
+    check_tasks(tasks)
+    agents, notes = resolve_agents(args.agents)
+    for note in notes:
+        print(f"note: {note}", file=sys.stderr)
+    out = Path(args.out)
+    settings = EvalSettings(brain=args.brain, hallucination=args.hallucination,
+                            width=args.width, height=args.height, seed=args.seed,
+                            reports=args.reports, max_steps=args.max_steps)
+    jobs = plan_jobs(tasks, agents, args.trials, out, settings)
+    print(f"{len(tasks)} tasks x {len(agents)} agents x {args.trials} trials = {len(jobs)} "
+          f"episodes -> {out}", file=sys.stderr)
+    result = evaluate(jobs, workers=args.workers, executor=args.executor,
+                      address=args.address, progress=Progress(len(jobs)))
+    notes = [*notes, f"suite {args.suite}: {len(tasks)} tasks, {args.trials} trials, "
+             f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}"]
+    write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {args.suite}",
+                  notes=notes, plots=not args.no_plots)
+    print(f"ran {result.ran} episodes ({result.skipped} already done) in "
+          f"{result.seconds:.1f} s", file=sys.stderr)
+    print((out / "summary.md").read_text(encoding="utf-8"))
+    return 0
+
+
+def register(commands: argparse._SubParsersAction) -> None:
+    parser = commands.add_parser(
+        "eval", help="evaluate agents on a task suite and write the paper's tables")
+    parser.add_argument("--suite", default="paper",
+                        help="paper, generated:N, builtin, or a task file (.yaml/.jsonl)")
+    parser.add_argument("--agents", default="brainnav,oracle",
+                        help="comma-separated: brainnav, an ablation (no-memory, no-mapping, "
+                        "coordinate-only, topological-only, relative-only, blind, "
+                        "no-decision, no-motion), mapgpt, oracle, random; or all, "
+                        "ablations, baselines")
+    parser.add_argument("--trials", type=int, default=1, help="repeats of each task")
+    parser.add_argument("--workers", type=int, default=1, help="parallel episodes")
+    parser.add_argument("--executor", choices=["serial", "process", "ray"], default=None,
+                        help="default: serial for 1 worker, else a process pool")
+    parser.add_argument("--address", help="Ray cluster address (with --executor ray)")
+    parser.add_argument("--out", default="results", help="output folder (resumable)")
+    parser.add_argument("--brain", default="rule", help="BrainNav's brain (rule offline)")
+    parser.add_argument("--hallucination", type=float, default=0.0,
+                        help="perception noise level emulating a vision model's errors")
+    parser.add_argument("--seed", type=int, default=0, help="base seed of every episode")
+    parser.add_argument("--max-steps", type=int, default=None,
+                        help="step budget for every task (default each task's own)")
+    parser.add_argument("--limit", type=int, default=None, help="only the first N tasks")
+    parser.add_argument("--width", type=int, default=160)
+    parser.add_argument("--height", type=int, default=120)
+    parser.add_argument("--reports", action="store_true",
+                        help="also write each episode's map.png and report.html")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.set_defaults(handler=_cmd_eval)

@@ -1,0 +1,186 @@
+"""The ``generated:N`` suite: N seeded tasks per category over procedural scenes.
+
+Task i of every category uses scene ``random:<i>`` (so N scenes serve 6N tasks); when a scene
+does not fit a category's template (no object to name unambiguously, no free room for a
+walker) the next seeds are tried, ``i + N``, ``i + 2N``... Every goal is checked reachable
+from the start on the simulator's occupancy grid. Generation is deterministic in N and i.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from brainnav.errors import SceneError
+from brainnav.sim.geometry import Geometry
+from brainnav.sim.layout import Layout, PlacedObject, resolve
+from brainnav.sim.loader import load_scene
+from brainnav.tasks import CATEGORIES, Task, motions_end
+from brainnav.types import Pose
+
+#: Categories a generated instruction may name (what the rule parser and vocabulary know).
+NAMEABLE = ("trash_can", "chair", "table", "cabinet", "plant", "bookshelf", "sofa", "box",
+            "door", "window")
+_TRIES = 6
+_RELATION_WORDS = {"left_front": "left front", "right_front": "right front"}
+Template = Callable[[str, Layout, np.random.Generator], Task | None]
+
+
+@functools.lru_cache(maxsize=256)
+def _layout(scene: str) -> Layout:
+    return resolve(load_scene(scene))
+
+
+def _words(obj: PlacedObject, with_colour: bool = True) -> str:
+    noun = obj.category.replace("_", " ")
+    return f"{obj.colour.replace('_', ' ')} {noun}" if with_colour else noun
+
+
+def _unique(layout: Layout, rng: np.random.Generator, exclude: frozenset[str] = frozenset()
+            ) -> PlacedObject | None:
+    """A reachable object that its colour and category name unambiguously."""
+    geometry = Geometry.for_layout(layout)
+    start = (layout.spec.start.x, layout.spec.start.y)
+    options = [o for o in layout.objects if o.category in NAMEABLE and o.id not in exclude
+               and len(layout.find(category=o.category, colour=o.colour)) == 1
+               and geometry.object_reachable(start, o, 0.9)]
+    if not options:
+        return None
+    return options[int(rng.integers(len(options)))]
+
+
+def _targeted(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None:
+    obj = _unique(layout, rng)
+    if obj is None:
+        return None
+    return Task("", scene, "targeted-search", f"Find the {_words(obj)}.",
+                ({"object": obj.id},))
+
+
+def _bearing(layout: Layout, obj: PlacedObject) -> float:
+    start = layout.spec.start
+    return Pose(start.x, start.y, start.heading).bearing_to(obj.x, obj.y)
+
+
+def _path(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None:
+    """"Walk to the <thing> on the left front side": the relation as seen from the start."""
+    for _ in range(_TRIES):
+        obj = _unique(layout, rng)
+        if obj is None:
+            return None
+        bearing = _bearing(layout, obj)
+        relation = ("left_front" if -85 <= bearing <= -15 else
+                    "right_front" if 15 <= bearing <= 85 else None)
+        if relation is not None:
+            return Task("", scene, "path", f"Walk to the {_words(obj)} on the "
+                        f"{_RELATION_WORDS[relation]} side.", ({"object": obj.id},))
+    return None
+
+
+_MOVES = ("forward", "backward", "turn_left", "turn_right")
+_SAID = {"forward": "move forward", "backward": "move backward", "turn_left": "turn left",
+         "turn_right": "turn right"}
+
+
+def _multi_step(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None:
+    """Literal motions whose moves stay on free ground."""
+    geometry = Geometry.for_layout(layout)
+    spec = layout.spec.start
+    for _ in range(_TRIES):
+        moves = [_MOVES[int(rng.integers(len(_MOVES)))] for _ in range(int(rng.integers(3, 6)))]
+        pose, ok = Pose(spec.x, spec.y, spec.heading), True
+        for move in moves:
+            pose = motions_end(pose, [move])
+            ok = ok and geometry.is_free(pose.x, pose.y)
+        if ok and "forward" in moves:
+            said = ", ".join(_SAID[m] for m in moves)
+            return Task("", scene, "multi-step", f"Follow these steps: {said}, and stop.",
+                        ({"motions": [*moves, "stop"]},))
+    return None
+
+
+def _avoidance(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None:
+    obj = _unique(layout, rng)
+    if obj is None:
+        return None
+    box = {"obstacle": {"id": "event-box", "category": "box", "colour": "brown",
+                        "size": [0.5, 0.4, 0.5], "ahead": 1.0, "trigger": {"step": 2}}}
+    return Task("", scene, "avoidance", f"Avoid the obstacle and find the {_words(obj)}.",
+                ({"object": obj.id},), events=(box,))
+
+
+def _multi_target(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None:
+    first = _unique(layout, rng)
+    second = _unique(layout, rng, frozenset({first.id})) if first else None
+    if first is None or second is None or first.category == second.category:
+        return None
+    return Task("", scene, "multi-target", f"First walk to the {_words(first)}, then go to "
+                f"the {_words(second)}.", ({"object": first.id}, {"object": second.id}),
+                max_steps=40)
+
+
+def _walker_loop(layout: Layout, rng: np.random.Generator) -> list[list[float]] | None:
+    """A free square loop 2-3 m from the start that the person can walk round."""
+    geometry = Geometry.for_layout(layout)
+    spec = layout.spec.start
+    start = Pose(spec.x, spec.y, spec.heading)
+    for _ in range(20):
+        centre = start.moved(float(rng.uniform(2.0, 3.0)), float(rng.uniform(-60, 60)))
+        half = float(rng.uniform(0.5, 0.8))
+        corners = [(centre.x + sx * half, centre.y + sy * half)
+                   for sx, sy in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+        if all(geometry.is_free(x, y) and geometry.reachable((start.x, start.y), (x, y))
+               for x, y in corners) and all(
+                math.isclose(geometry.geodesic_distance(a, b), math.dist(a, b), rel_tol=0.05)
+                for a, b in zip(corners, corners[1:] + corners[:1], strict=True)):
+            return [[round(x, 2), round(y, 2)] for x, y in corners]
+    return None
+
+
+def _interaction(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None:
+    loop = _walker_loop(layout, rng)
+    if loop is None:
+        return None
+    walker = {"person": {"id": "walker", "name": "person in a red shirt", "shirt": "red",
+                         "waypoints": loop, "speed": 0.3}}
+    return Task("", scene, "interaction", "Find a person and follow them.",
+                ({"person": "walker"},), max_steps=30, events=(walker,))
+
+
+TEMPLATES: dict[str, Template] = {
+    "targeted-search": _targeted, "path": _path, "multi-step": _multi_step,
+    "avoidance": _avoidance, "multi-target": _multi_target, "interaction": _interaction,
+}
+assert set(TEMPLATES) == set(CATEGORIES)
+
+
+def _one(category: str, index: int, count: int) -> Task:
+    for attempt in range(_TRIES * 4):
+        seed = index + attempt * count
+        scene = f"random:{seed}"
+        try:
+            layout = _layout(scene)
+        except SceneError:
+            continue
+        rng = np.random.default_rng([seed, CATEGORIES.index(category)])
+        task = TEMPLATES[category](scene, layout, rng)
+        if task is not None:
+            from dataclasses import replace
+
+            return replace(task, id=f"gen-{category}-{index:03d}")
+    raise SceneError(f"generated:{count}: no procedural scene fits a {category} task "
+                     f"(task {index})")
+
+
+@functools.lru_cache(maxsize=8)
+def _generated(count: int) -> tuple[Task, ...]:
+    return tuple(_one(category, index, count) for category in CATEGORIES
+                 for index in range(count))
+
+
+def generated_suite(count: int) -> list[Task]:
+    """``count`` tasks per category (6 * count in all), deterministic in ``count``."""
+    return list(_generated(count))

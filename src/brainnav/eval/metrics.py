@@ -1,0 +1,262 @@
+"""Navigation metrics, computed from positions and from episode logs (see docs/metrics.md).
+
+The first group are plain functions over NumPy arrays of positions in metres (``(N, 2)``
+paths, ``(2,)`` goals) with Euclidean distances, as R2R and habitat-lab define them. The second
+group reads one episode folder (``episode.jsonl``, written by :class:`brainnav.agent.Agent`)
+and gives an :class:`EpisodeMetrics`; :func:`aggregate` averages a set of them. Nothing here
+reads hidden state: every figure comes from the log and the scene it names.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Hashable, Iterable, Sequence
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from brainnav.goals import PERSON_RADIUS, Goal
+
+__all__ = [
+    "EpisodeMetrics",
+    "aggregate",
+    "densify",
+    "dtw",
+    "episode_metrics",
+    "follow_success",
+    "goal_distance",
+    "navigation_error",
+    "ndtw",
+    "oracle_success",
+    "revisits",
+    "sdtw",
+    "spl",
+    "success",
+    "trajectory_length",
+]
+
+_EPS = 1e-9  # "within the radius" is inclusive; this absorbs float noise at the boundary
+
+
+def _points(path: Any) -> np.ndarray:
+    array = np.asarray(path, dtype=float)
+    return array.reshape(-1, 2) if array.size else np.zeros((0, 2))
+
+
+# ------------------------------------------------------------------ position metrics
+def navigation_error(path: Any, goal: Any) -> float:
+    """NE: metres from the path's last point to the goal; ``inf`` for an empty path."""
+    points = _points(path)
+    if len(points) == 0:
+        return math.inf
+    return float(np.linalg.norm(points[-1] - np.asarray(goal, dtype=float)))
+
+
+def trajectory_length(path: Any) -> float:
+    """TL in metres: the sum of the segment lengths (0 for fewer than two points)."""
+    points = _points(path)
+    if len(points) < 2:
+        return 0.0
+    return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
+
+
+def success(path: Any, goal: Any, radius: float = 1.0, stopped: bool = True) -> bool:
+    """SR's indicator: the agent chose to stop, within ``radius`` of the goal (inclusive)."""
+    return bool(stopped) and navigation_error(path, goal) <= radius + _EPS
+
+
+def oracle_success(path: Any, goal: Any, radius: float = 1.0) -> bool:
+    """OSR's indicator: some point of the path came within ``radius`` of the goal."""
+    points = _points(path)
+    if len(points) == 0:
+        return False
+    distances = np.linalg.norm(points - np.asarray(goal, dtype=float), axis=1)
+    return bool(distances.min() <= radius + _EPS)
+
+
+def spl(success: bool | float, shortest_length: float, path_length: float) -> float:
+    """S * l / max(p, l). A start already inside the goal region (l = p = 0) scores S."""
+    longest = max(float(path_length), float(shortest_length))
+    if not math.isfinite(shortest_length):
+        return 0.0
+    if longest <= 0:
+        return float(success)
+    return float(success) * float(shortest_length) / longest
+
+
+def dtw(path: Any, reference: Any) -> float:
+    """Dynamic time warping distance (sum of matched Euclidean distances); inf if either
+    path is empty."""
+    query, ref = _points(path), _points(reference)
+    if len(query) == 0 or len(ref) == 0:
+        return math.inf
+    cost = np.linalg.norm(query[:, None, :] - ref[None, :, :], axis=2)
+    table = np.full((len(query) + 1, len(ref) + 1), np.inf)
+    table[0, 0] = 0.0
+    for i in range(1, len(query) + 1):
+        row, previous = table[i], table[i - 1]
+        for j in range(1, len(ref) + 1):
+            row[j] = cost[i - 1, j - 1] + min(previous[j], row[j - 1], previous[j - 1])
+    return float(table[-1, -1])
+
+
+def ndtw(path: Any, reference: Any, threshold: float = 1.0) -> float:
+    """exp(-DTW(Q, R) / (|R| * threshold)); 0 when either path is empty."""
+    ref = _points(reference)
+    distance = dtw(path, ref)
+    if not math.isfinite(distance):
+        return 0.0
+    return float(math.exp(-distance / (len(ref) * threshold)))
+
+
+def sdtw(path: Any, reference: Any, goal: Any, radius: float = 1.0,
+         threshold: float = 1.0) -> float:
+    """SDTW = success * nDTW (success with ``stopped=True``: the path is taken as final)."""
+    if not success(path, goal, radius):
+        return 0.0
+    return ndtw(path, reference, threshold)
+
+
+def revisits(places: Iterable[Hashable]) -> bool:
+    """Whether a sequence of places comes back to one it had left (staying is no revisit)."""
+    seen: set[Hashable] = set()
+    previous: Hashable = object()
+    for place in places:
+        if place == previous:
+            continue
+        if place in seen:
+            return True
+        seen.add(place)
+        previous = place
+    return False
+
+
+def follow_success(path: Any, person: Any, radius: float = 1.0, follow_radius: float = 2.0,
+                   min_points: int = 3, min_share: float = 0.8, stopped: bool = True) -> bool:
+    """Interaction ("find a person and follow them"), with ``person`` the person's position at
+    each path point: the robot got within ``radius`` of the person's body, stayed within
+    ``follow_radius`` at ``min_share`` of the points from then on (at least ``min_points``
+    of them), chose to stop, and stopped within ``radius``."""
+    points, people = _points(path), _points(person)
+    if len(points) == 0 or len(points) != len(people) or not stopped:
+        return False
+    gap = np.maximum(np.linalg.norm(points - people, axis=1) - PERSON_RADIUS, 0.0)
+    close = np.flatnonzero(gap <= radius + _EPS)
+    if len(close) == 0 or gap[-1] > radius + _EPS:
+        return False
+    after = gap[close[0]:]
+    return len(after) >= min_points and float(np.mean(after <= follow_radius)) >= min_share
+
+
+def densify(path: Any, spacing: float) -> np.ndarray:
+    """The polyline resampled every ``spacing`` metres (ends kept), so DTW does not depend
+    on how finely a path was logged."""
+    points = _points(path)
+    if len(points) < 2:
+        return points
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(points, axis=0), axis=1) > 1e-6])
+    points = points[keep]
+    if len(points) < 2:
+        return points
+    segment = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    along = np.concatenate([[0.0], np.cumsum(segment)])
+    samples = np.append(np.arange(0.0, along[-1], spacing), along[-1])
+    return np.stack([np.interp(samples, along, points[:, k]) for k in (0, 1)], axis=1)
+
+
+# ------------------------------------------------------------------- per episode
+@dataclass(frozen=True)
+class EpisodeMetrics:
+    """Every figure of one episode (see docs/metrics.md). NaN where it does not apply."""
+
+    run_dir: str
+    task: str | None
+    category: str | None
+    scene: str | None
+    agent: str
+    trial: int
+    seed: int
+    hallucination: float
+    success: bool
+    oracle_success: bool
+    navigation_error: float
+    steps: int  # TL in steps (decision steps taken)
+    path_length: float  # TL in metres
+    shortest_length: float
+    spl: float
+    ndtw: float
+    sdtw: float
+    backtracked: bool
+    collisions: int
+    decision_calls: int
+    model_calls: int
+    tokens: int
+    cost: float
+    wall_time: float
+    stopped: bool
+    reason: str
+    finished: bool  # the log has its summary line
+    follow_rate: float = math.nan  # interaction: share of points near the person after contact
+    reached: tuple[bool, ...] = field(default=())
+
+    def to_dict(self) -> dict[str, Any]:
+        data = asdict(self)
+        data["reached"] = list(self.reached)
+        return data
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> EpisodeMetrics:
+        values = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
+        values["reached"] = tuple(values.get("reached", ()))
+        for key in ("navigation_error", "shortest_length", "follow_rate"):
+            if values.get(key) is None or values.get(key) in ("inf", "nan"):
+                values[key] = math.inf if values.get(key) == "inf" else math.nan
+        return cls(**values)
+
+
+def episode_metrics(run_dir: Any, trial: int = 0) -> EpisodeMetrics:
+    """Read an episode folder's log and compute its metrics."""
+    from brainnav.eval.episode import read_episode
+
+    return read_episode(run_dir).metrics(trial)
+
+
+# -------------------------------------------------------------------- aggregation
+def _mean(values: Sequence[float]) -> float:
+    finite = [v for v in values if v is not None and math.isfinite(v)]
+    return float(np.mean(finite)) if finite else math.nan
+
+
+def aggregate(rows: Sequence[EpisodeMetrics]) -> dict[str, float]:
+    """Means over episodes. SR, OSR, SPL, SDTW, BTR and BSCR in percent, as in the paper;
+    NE over the episodes with a finite error; BSCR over the episodes that backtracked."""
+    if not rows:
+        return {"episodes": 0}
+    back = [r for r in rows if r.backtracked]
+    return {
+        "episodes": len(rows),
+        "NE": _mean([r.navigation_error for r in rows]),
+        "TL_steps": _mean([r.steps for r in rows]),
+        "TL_m": _mean([r.path_length for r in rows]),
+        "SR": 100 * _mean([float(r.success) for r in rows]),
+        "OSR": 100 * _mean([float(r.oracle_success) for r in rows]),
+        "SPL": 100 * _mean([r.spl for r in rows]),
+        "nDTW": 100 * _mean([r.ndtw for r in rows]),
+        "SDTW": 100 * _mean([r.sdtw for r in rows]),
+        "BTR": 100 * len(back) / len(rows),
+        "BSCR": 100 * _mean([float(r.success) for r in back]) if back else math.nan,
+        "collisions": _mean([r.collisions for r in rows]),
+        "decision_calls": _mean([r.decision_calls for r in rows]),
+        "model_calls": _mean([r.model_calls for r in rows]),
+        "tokens": _mean([r.tokens for r in rows]),
+        "cost": float(sum(r.cost for r in rows)),
+        "wall_time": _mean([r.wall_time for r in rows]),
+    }
+
+
+def goal_distance(goal: Goal, point: Sequence[float],
+                  dynamic: dict[str, Sequence[float]] | None = None) -> float:
+    """Distance to a goal as :mod:`brainnav.goals` measures it (footprint-aware)."""
+    return goal.distance(float(point[0]), float(point[1]), dynamic)
+

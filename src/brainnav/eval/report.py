@@ -1,0 +1,220 @@
+"""The evaluation's reports: summary.md, summary.csv, summary.tex (the paper's table layouts),
+PNG plots and index.html, all written from per-episode metrics."""
+
+from __future__ import annotations
+
+import csv
+import html
+import math
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from brainnav.eval.agents import ABLATIONS, label
+from brainnav.eval.metrics import EpisodeMetrics, aggregate
+from brainnav.tasks import CATEGORIES
+
+SINGLE = ("path", "targeted-search")
+COMPLEX = ("multi-step", "avoidance", "multi-target", "interaction")
+_NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
+          "multi-step": "Multi-step", "avoidance": "Avoidance", "multi-target": "Multi-target",
+          "interaction": "Interaction"}
+_CORE = ("NE", "TL_steps", "SR", "SPL")
+CSV_FIELDS = ("agent", "category", "episodes", "NE", "TL_steps", "TL_m", "SR", "OSR", "SPL",
+              "nDTW", "SDTW", "BTR", "BSCR", "collisions", "decision_calls", "model_calls",
+              "tokens", "cost", "wall_time")
+
+Table = dict[tuple[str, str], dict[str, float]]
+
+
+def _fmt(value: float | None, digits: int = 2) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return f"{value:.{digits}f}"
+
+
+def tabulate(rows: Sequence[EpisodeMetrics], agents: Sequence[str]) -> Table:
+    """Aggregates per (agent, category) and per (agent, "all")."""
+    table: Table = {}
+    for agent in agents:
+        mine = [r for r in rows if r.agent == agent]
+        table[(agent, "all")] = aggregate(mine)
+        for category in CATEGORIES:
+            table[(agent, category)] = aggregate([r for r in mine if r.category == category])
+    return table
+
+
+# ---------------------------------------------------------------------- markdown
+def _md_table(header: list[str], lines: list[list[str]]) -> str:
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(line) + " |" for line in lines]
+    return "\n".join(out)
+
+
+def _core(cell: dict[str, float]) -> list[str]:
+    if not cell.get("episodes"):
+        return ["-"] * len(_CORE)
+    return [_fmt(cell["NE"]), _fmt(cell["TL_steps"]), _fmt(cell["SR"], 1),
+            _fmt(cell["SPL"], 1)]
+
+
+def _category_table(table: Table, agents: Sequence[str], categories: Sequence[str]) -> str:
+    header = ["Method"] + [f"{_NAMES[c]} {k}" for c in categories
+                           for k in ("NE↓", "TL↓", "SR↑", "SPL↑")]
+    lines = [[label(a)] + [v for c in categories for v in _core(table[(a, c)])]
+             for a in agents]
+    return _md_table(header, lines)
+
+
+def _overall_lines(table: Table, agents: Sequence[str]) -> list[list[str]]:
+    lines = []
+    for agent in agents:
+        c = table[(agent, "all")]
+        lines.append([label(agent), str(c.get("episodes", 0)), _fmt(c.get("NE")),
+                      _fmt(c.get("TL_steps")), _fmt(c.get("TL_m")), _fmt(c.get("SR"), 1),
+                      _fmt(c.get("OSR"), 1), _fmt(c.get("SPL"), 1), _fmt(c.get("nDTW"), 1),
+                      _fmt(c.get("SDTW"), 1), _fmt(c.get("collisions")),
+                      _fmt(c.get("decision_calls"), 1), _fmt(c.get("tokens"), 0),
+                      _fmt(c.get("cost"), 4), _fmt(c.get("wall_time"))])
+    return lines
+
+
+_OVERALL = ["Method", "episodes", "NE (m)", "TL (steps)", "TL (m)", "SR", "OSR", "SPL", "nDTW",
+            "SDTW", "collisions", "decisions", "tokens", "cost ($)", "loop time (s)"]
+
+
+def markdown(table: Table, agents: Sequence[str], title: str, notes: Sequence[str]) -> str:
+    ablations = [a for a in agents if a == "brainnav" or a in ABLATIONS]
+    parts = [f"# {title}", "", *[f"- {n}" for n in notes], "",
+             "## Single-command tasks", "", _category_table(table, agents, SINGLE), "",
+             "## Complex instruction tasks", "", _category_table(table, agents, COMPLEX), "",
+             "## Backtracking", "",
+             _md_table(["Method", "BTR", "BSCR"],
+                       [[label(a), _fmt(table[(a, "all")].get("BTR"), 1),
+                         _fmt(table[(a, "all")].get("BSCR"), 1)] for a in agents]), ""]
+    if len(ablations) > 1:
+        parts += ["## Ablations (all tasks)", "",
+                  _md_table(["Method", "SR", "SPL", "NE (m)", "TL (steps)", "BTR"],
+                            [[label(a), _fmt(table[(a, "all")].get("SR"), 1),
+                              _fmt(table[(a, "all")].get("SPL"), 1),
+                              _fmt(table[(a, "all")].get("NE")),
+                              _fmt(table[(a, "all")].get("TL_steps")),
+                              _fmt(table[(a, "all")].get("BTR"), 1)] for a in ablations]), ""]
+    parts += ["## All metrics (all tasks)", "", _md_table(_OVERALL, _overall_lines(table,
+                                                                                   agents)),
+              "", "SR, OSR, SPL, nDTW, SDTW, BTR and BSCR in percent; see docs/metrics.md.", ""]
+    return "\n".join(parts)
+
+
+# ------------------------------------------------------------------------- latex
+def _tex_escape(text: str) -> str:
+    return text.replace("&", r"\&").replace("%", r"\%").replace("_", r"\_")
+
+
+def _tex_category(table: Table, agents: Sequence[str], categories: Sequence[str],
+                  caption: str) -> str:
+    cols = "|".join("cccc" for _ in categories)
+    head = " & ".join(rf"\multicolumn{{4}}{{c{'|' if i < len(categories) - 1 else ''}}}"
+                      rf"{{\textbf{{{_NAMES[c]}}}}}" for i, c in enumerate(categories))
+    sub = " & ".join(r"NE $\downarrow$ & TL $\downarrow$ & SR $\uparrow$ & SPL $\uparrow$"
+                     for _ in categories)
+    body = [rf"{_tex_escape(label(a))} & " + " & ".join(
+        v for c in categories for v in _core(table[(a, c)])) + r" \\" for a in agents]
+    return "\n".join([r"\begin{table}[htb]", r"\centering", rf"\caption{{{caption}}}",
+                      rf"\begin{{tabular}}{{l|{cols}}}", r"\hline",
+                      rf"\textbf{{Method}} & {head} \\", r"\hline", rf" & {sub} \\", r"\hline",
+                      *body, r"\hline", r"\end{tabular}", r"\end{table}", ""])
+
+
+def _tex_simple(table: Table, agents: Sequence[str], keys: Sequence[str], caption: str) -> str:
+    body = [rf"{_tex_escape(label(a))} & " + " & ".join(
+        _fmt(table[(a, "all")].get(k), 1) for k in keys) + r" \\" for a in agents]
+    head = " & ".join(rf"\textbf{{{_tex_escape(k)}}}" for k in keys)
+    return "\n".join([r"\begin{table}[htb]", r"\centering", rf"\caption{{{caption}}}",
+                      rf"\begin{{tabular}}{{l|{'c' * len(keys)}}}", r"\hline",
+                      rf"\textbf{{Method}} & {head} \\", r"\hline", *body, r"\hline",
+                      r"\end{tabular}", r"\end{table}", ""])
+
+
+def latex(table: Table, agents: Sequence[str]) -> str:
+    ablations = [a for a in agents if a == "brainnav" or a in ABLATIONS]
+    parts = [_tex_category(table, agents, SINGLE,
+                           "Experimental results under single-command tasks."),
+             _tex_category(table, agents, COMPLEX,
+                           "Experimental results under complex instruction tasks"),
+             _tex_simple(table, agents, ("BTR", "BSCR"), "Backtracking rate and backtracking "
+                         "success correction rate comparison")]
+    if len(ablations) > 1:
+        parts.append(_tex_simple(table, ablations, ("SR", "SPL", "NE", "TL_steps"),
+                                 "Ablation study"))
+    return "\n".join(parts)
+
+
+# -------------------------------------------------------------------------- csv
+def write_csv(table: Table, agents: Sequence[str], path: Path) -> None:
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(CSV_FIELDS)
+        for agent in agents:
+            for category in ("all", *CATEGORIES):
+                cell = table[(agent, category)]
+                if not cell.get("episodes"):
+                    continue
+                writer.writerow([agent, category] + [_csv_value(cell.get(k))
+                                                     for k in CSV_FIELDS[2:]])
+
+
+def _csv_value(value: float | None) -> str:
+    if value is None or not math.isfinite(value):
+        return ""
+    return f"{value:.4f}".rstrip("0").rstrip(".") if isinstance(value, float) else str(value)
+
+
+# ------------------------------------------------------------------------- index
+def index_html(rows: Sequence[EpisodeMetrics], out: Path, plots: Sequence[Path]) -> str:
+    def link(row: EpisodeMetrics) -> str:
+        run = Path(row.run_dir)
+        target = run / "report.html" if (run / "report.html").exists() else run / "episode.jsonl"
+        try:
+            href = target.relative_to(out).as_posix()
+        except ValueError:
+            href = target.as_posix()
+        text = "report" if target.suffix == ".html" else "log"
+        return f'<a href="{html.escape(href)}">{text}</a>'
+
+    cells: list[Callable[[EpisodeMetrics], str]] = [
+        lambda r: html.escape(str(r.task)), lambda r: html.escape(str(r.category)),
+        lambda r: html.escape(r.agent), lambda r: str(r.trial),
+        lambda r: "yes" if r.success else "no", lambda r: _fmt(r.navigation_error),
+        lambda r: str(r.steps), lambda r: _fmt(r.spl), lambda r: html.escape(r.reason), link]
+    head = "".join(f"<th>{h}</th>" for h in ("task", "category", "agent", "trial", "success",
+                                             "NE (m)", "steps", "SPL", "ended", "episode"))
+    body = "\n".join("<tr>" + "".join(f"<td>{c(r)}</td>" for c in cells) + "</tr>"
+                     for r in rows)
+    images = "\n".join(f'<p><a href="{p.relative_to(out).as_posix()}">'
+                       f'<img src="{p.relative_to(out).as_posix()}" width="420"></a></p>'
+                       for p in plots)
+    return ("<!doctype html><html><head><meta charset='utf-8'><title>BrainNav evaluation"
+            "</title><style>body{font-family:sans-serif} td,th{padding:2px 8px}"
+            "tr:nth-child(even){background:#f2f2f2}</style></head><body>"
+            "<h1>BrainNav evaluation</h1><p><a href='summary.md'>summary.md</a> · "
+            "<a href='summary.csv'>summary.csv</a> · <a href='summary.tex'>summary.tex</a></p>"
+            f"{images}<table><tr>{head}</tr>\n{body}</table></body></html>\n")
+
+
+def write_reports(rows: Sequence[EpisodeMetrics], agents: Sequence[str], out: Path,
+                  title: str = "BrainNav evaluation", notes: Sequence[str] = (),
+                  plots: bool = True) -> list[Path]:
+    """Write every report into ``out``; returns the files written."""
+    out.mkdir(parents=True, exist_ok=True)
+    table = tabulate(rows, agents)
+    (out / "summary.md").write_text(markdown(table, agents, title, notes), encoding="utf-8")
+    (out / "summary.tex").write_text(latex(table, agents), encoding="utf-8")
+    write_csv(table, agents, out / "summary.csv")
+    images: list[Path] = []
+    if plots:
+        from brainnav.eval.plots import plot_rates, plot_trajectories
+
+        images = [plot_rates(table, agents, out / "sr_spl.png"),
+                  *plot_trajectories(rows, agents, out / "trajectories")]
+    (out / "index.html").write_text(index_html(rows, out, images), encoding="utf-8")
+    return [out / n for n in ("summary.md", "summary.csv", "summary.tex", "index.html")] + images

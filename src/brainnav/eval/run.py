@@ -1,0 +1,232 @@
+"""Run an evaluation: every (task, agent, trial) episode, in-process, on a process pool or
+as Ray tasks; resumable, and independent of how many workers share the work.
+
+Each episode gets its own folder ``<out>/episodes/<task>/<agent>/trial<k>`` with its log, a
+``job.json`` (what ran, with which seed) and, once finished, ``metrics.json``. An episode
+with ``metrics.json`` is done and is skipped on the next run; any other folder is the trace
+of an interrupted episode and is run again from scratch. The seed of an episode is derived
+from (task, agent, trial, base seed) alone, so the results do not depend on the order in
+which workers pick episodes up.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import shutil
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+from brainnav.errors import MissingDependencyError, UsageError
+from brainnav.eval.episode import JOB_FILE
+from brainnav.eval.metrics import EpisodeMetrics
+from brainnav.tasks import Task
+
+log = logging.getLogger(__name__)
+
+METRICS_FILE = "metrics.json"
+EPISODES_DIR = "episodes"
+
+
+@dataclass(frozen=True)
+class EvalSettings:
+    """What every episode of an evaluation shares."""
+
+    brain: str = "rule"
+    hallucination: float = 0.0
+    width: int = 160  # ground-truth perception does not depend on the image size
+    height: int = 120
+    seed: int = 0
+    reports: bool = False
+    max_steps: int | None = None
+
+
+@dataclass(frozen=True)
+class Job:
+    task: Task
+    agent: str
+    trial: int
+    seed: int
+    run_dir: str
+    settings: EvalSettings = field(default_factory=EvalSettings)
+
+    def describe(self) -> dict[str, Any]:
+        return {"task": self.task.id, "category": self.task.category, "agent": self.agent,
+                "trial": self.trial,
+                "seed": self.seed, "settings": asdict(self.settings)}
+
+
+def episode_seed(task: str, agent: str, trial: int, base: int = 0) -> int:
+    digest = hashlib.sha256(f"{task}|{agent}|{trial}|{base}".encode()).digest()
+    return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
+
+
+def _safe(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
+
+
+def plan_jobs(tasks: Iterable[Task], agents: Iterable[str], trials: int, out: Path,
+              settings: EvalSettings) -> list[Job]:
+    agents = list(agents)
+    return [Job(task, agent, trial, episode_seed(task.id, agent, trial, settings.seed),
+                str(out / EPISODES_DIR / _safe(task.id) / agent / f"trial{trial}"), settings)
+            for task in tasks for agent in agents for trial in range(trials)]
+
+
+# ---------------------------------------------------------------------- one episode
+def run_job(job: Job) -> dict[str, Any]:
+    """Run one episode and compute its metrics (in whichever process or node runs it)."""
+    from brainnav.eval.agents import overrides
+    from brainnav.eval.episode import read_episode
+    from brainnav.runner import RunOptions, run_episode
+
+    run_dir = Path(job.run_dir)
+    if run_dir.exists():
+        shutil.rmtree(run_dir)  # what an interrupted attempt left
+    run_dir.mkdir(parents=True)
+    (run_dir / JOB_FILE).write_text(json.dumps(job.describe()), encoding="utf-8")
+    s = job.settings
+    options = RunOptions(brain=s.brain, hallucination=s.hallucination, width=s.width,
+                         height=s.height, seed=job.seed, reports=s.reports, out=run_dir,
+                         max_steps=s.max_steps,
+                         # experience reuse would tie an episode to the ones before it
+                         use_memory_store=False, **overrides(job.agent))
+    try:
+        run_episode(None, options, task=job.task)
+    except Exception as error:  # a failed episode is a result too: its log says why
+        log.warning("episode %s failed: %s", run_dir, error)
+    metrics = read_episode(run_dir).metrics(job.trial).to_dict()
+    (run_dir / METRICS_FILE).write_text(json.dumps(_plain(metrics)), encoding="utf-8")
+    return metrics
+
+
+def _plain(value: Any) -> Any:
+    from brainnav.report.log import to_jsonable
+
+    return to_jsonable(value)
+
+
+def finished(job: Job) -> bool:
+    return (Path(job.run_dir) / METRICS_FILE).exists()
+
+
+def load_metrics(job: Job) -> EpisodeMetrics:
+    data = json.loads((Path(job.run_dir) / METRICS_FILE).read_text(encoding="utf-8"))
+    return EpisodeMetrics.from_dict(data)
+
+
+# ------------------------------------------------------------------------ executors
+def _serial(jobs: list[Job], workers: int, address: str | None) -> Iterator[dict[str, Any]]:
+    for job in jobs:
+        yield run_job(job)
+
+
+def _process_pool(jobs: list[Job], workers: int, address: str | None
+                  ) -> Iterator[dict[str, Any]]:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    # spawn: a fresh interpreter per worker, no rendering context inherited through fork
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        futures = [pool.submit(run_job, job) for job in jobs]
+        try:
+            for future in as_completed(futures):
+                yield future.result()
+        except BaseException:
+            for future in futures:
+                future.cancel()
+            raise
+
+
+def _ray(jobs: list[Job], workers: int, address: str | None) -> Iterator[dict[str, Any]]:
+    try:
+        import ray
+    except ImportError:
+        raise MissingDependencyError("ray", "ray") from None
+    started = not ray.is_initialized()
+    if started:
+        kwargs: dict[str, Any] = {"address": address} if address else {"num_cpus": workers}
+        ray.init(include_dashboard=False, log_to_driver=False, **kwargs)
+    try:
+        remote = ray.remote(num_cpus=1)(run_job)
+        pending = [remote.remote(job) for job in jobs]
+        while pending:
+            done, pending = ray.wait(pending, num_returns=1)
+            yield ray.get(done[0])
+    finally:
+        if started:
+            ray.shutdown()
+
+
+EXECUTORS: dict[str, Callable[[list[Job], int, str | None], Iterator[dict[str, Any]]]] = {
+    "serial": _serial, "process": _process_pool, "ray": _ray,
+}
+
+
+# ------------------------------------------------------------------------- progress
+class Progress:
+    """One stderr line: a bar, the count, the rate and the time left."""
+
+    def __init__(self, total: int, stream: TextIO | None = None, width: int = 28) -> None:
+        self.total, self.done, self.width = total, 0, width
+        self.stream = stream if stream is not None else sys.stderr
+        self.begin = time.perf_counter()
+        self._tty = getattr(self.stream, "isatty", lambda: False)()
+        self._last_print = -1.0
+
+    def advance(self, note: str = "") -> None:
+        self.done += 1
+        elapsed = time.perf_counter() - self.begin
+        # a pipe or a log file gets a line every few seconds, a terminal every update
+        if not self._tty and self.done < self.total and elapsed - self._last_print < 5:
+            return
+        self._last_print = elapsed
+        rate = self.done / elapsed if elapsed > 0 else 0.0
+        left = (self.total - self.done) / rate if rate > 0 else 0.0
+        filled = int(self.width * self.done / max(self.total, 1))
+        bar = "#" * filled + "." * (self.width - filled)
+        line = (f"[{bar}] {self.done}/{self.total} episodes  {60 * rate:.1f}/min  "
+                f"ETA {_clock(left)}  {note}")
+        self.stream.write(("\r" + line[:110].ljust(110)) if self._tty else line + "\n")
+        if self._tty and self.done >= self.total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _clock(seconds: float) -> str:
+    whole = round(seconds)
+    return f"{whole // 3600}:{whole // 60 % 60:02d}:{whole % 60:02d}"
+
+
+# ------------------------------------------------------------------------ evaluate
+@dataclass
+class EvalResult:
+    rows: list[EpisodeMetrics]
+    ran: int
+    skipped: int
+    seconds: float
+
+
+def evaluate(jobs: list[Job], workers: int = 1, executor: str | None = None,
+             address: str | None = None, progress: Progress | None = None) -> EvalResult:
+    """Run the unfinished jobs; return every job's metrics in plan order."""
+    if workers < 1:
+        raise UsageError("--workers must be at least 1")
+    name = executor or ("serial" if workers == 1 else "process")
+    if name not in EXECUTORS:
+        raise UsageError(f"unknown executor {name!r}; one of {', '.join(EXECUTORS)}")
+    todo = [job for job in jobs if not finished(job)]
+    begin = time.perf_counter()
+    if progress is not None:
+        progress.total = len(todo)
+    for metrics in EXECUTORS[name](todo, workers, address):
+        if progress is not None:
+            progress.advance(f"{metrics.get('task')} {metrics.get('agent')}")
+    rows = [load_metrics(job) for job in jobs]
+    return EvalResult(rows, len(todo), len(jobs) - len(todo), time.perf_counter() - begin)
