@@ -182,14 +182,15 @@ class MotionTuning:
     angular_speed: float = 1.0  # rad/s cruising
     min_linear: float = 0.05  # m/s, slowest useful speed near the target
     min_angular: float = 0.25  # rad/s
-    linear_gain: float = 3.0  # 1/s: speed = gain x remaining distance, then clamped
-    angular_gain: float = 4.0  # 1/s
+    linear_decel: float = 1.0  # m/s^2: speed = sqrt(2 a remaining), to stop on the target
+    angular_decel: float = 5.0  # rad/s^2
     heading_gain: float = 2.0  # 1/s, keeps a forward move straight
     move_tolerance: float = 0.005  # metres
     turn_tolerance: float = 0.5  # degrees
     period: float = 0.02  # s between control updates
     stall_time: float = 1.0  # s without progress while commanded: blocked
     settle_time: float = 0.1  # s at zero after a motion before the pose is read
+    lead: float = 0.05  # s the robot keeps going after a command (latency, motor lag)
 
 
 @dataclass(frozen=True, slots=True)
@@ -200,8 +201,11 @@ class LoopResult:
     pose: Pose
 
 
-def _speed(remaining: float, gain: float, low: float, high: float) -> float:
-    return math.copysign(max(low, min(high, gain * abs(remaining))), remaining)
+def _speed(remaining: float, decel: float, low: float, high: float) -> float:
+    """Cruise, then brake at constant deceleration: the fastest profile that still stops on
+    the target (a proportional ramp spends most of its time crawling in the tail)."""
+    return math.copysign(max(low, min(high, math.sqrt(2.0 * decel * abs(remaining)))),
+                         remaining)
 
 
 class _Progress:
@@ -225,7 +229,7 @@ def turn_by(chassis: Chassis, degrees: float, tuning: MotionTuning,
     start = time.monotonic()
     limit = timeout or 4.0 + 3.0 * math.radians(abs(degrees)) / tuning.angular_speed
     origin = chassis.pose()
-    turned, last = 0.0, origin.heading
+    turned, last, rate = 0.0, origin.heading, 0.0
     progress = _Progress(tuning.stall_time, 2.0)
     blocked = False
     try:
@@ -233,13 +237,14 @@ def turn_by(chassis: Chassis, degrees: float, tuning: MotionTuning,
             pose = chassis.pose()
             turned += heading_difference(pose.heading, last)  # unwrapped: 180 deg turns work
             last = pose.heading
-            remaining = degrees - turned
+            # aim at where the robot will be once the last command has played out
+            remaining = degrees - turned - math.degrees(rate) * tuning.lead
             if abs(remaining) <= tuning.turn_tolerance:
                 break
             if progress.stalled(turned) or time.monotonic() - start > limit:
                 blocked = True
                 break
-            rate = _speed(math.radians(remaining), tuning.angular_gain, tuning.min_angular,
+            rate = _speed(math.radians(remaining), tuning.angular_decel, tuning.min_angular,
                           tuning.angular_speed)
             chassis.command(0.0, -rate)  # clockwise heading = negative ROS yaw rate
             time.sleep(tuning.period)
@@ -258,18 +263,18 @@ def move_by(chassis: Chassis, distance: float, tuning: MotionTuning,
     origin = chassis.pose()
     fx, fy = heading_vector(origin.heading)
     progress = _Progress(tuning.stall_time, 0.01)
-    blocked = False
+    blocked, speed = False, 0.0
     try:
         while True:
             pose = chassis.pose()
             along = (pose.x - origin.x) * fx + (pose.y - origin.y) * fy
-            remaining = distance - along
+            remaining = distance - along - speed * tuning.lead
             if abs(remaining) <= tuning.move_tolerance:
                 break
             if progress.stalled(along) or time.monotonic() - start > limit:
                 blocked = True
                 break
-            speed = _speed(remaining, tuning.linear_gain, tuning.min_linear,
+            speed = _speed(remaining, tuning.linear_decel, tuning.min_linear,
                            tuning.linear_speed)
             # hold the start heading: steer back against drift (clockwise error -> CCW rate)
             error = heading_difference(origin.heading, pose.heading)
