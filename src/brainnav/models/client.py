@@ -71,6 +71,7 @@ class _Reply:
     completion_tokens: int
     latency: float
     source: str
+    requests: int  # HTTP requests it took (a replay repeats the recorded figure)
 
 
 class ModelClient:
@@ -177,6 +178,7 @@ class ModelClient:
             record.prompt_tokens += reply.prompt_tokens
             record.completion_tokens += reply.completion_tokens
             record.latency_s += reply.latency
+            record.requests += reply.requests
             if reply.source != "server":
                 record.source = reply.source
             return reply
@@ -208,21 +210,24 @@ class ModelClient:
         key = request_key(body)
         if self._replayer is not None:
             entry = self._replayer.take(key, purpose)
-            return _reply_of(entry["response"], entry["latency_s"], "replay", body)
+            return _reply_of(entry["response"], entry["latency_s"], "replay", body,
+                             entry.get("requests", 1))
         if self._cache is not None and (hit := self._cache.get(key)) is not None:
-            return _reply_of(hit["response"], 0.0, "cache", body)
-        response, latency = self._send_with_retries(body, record)
+            return _reply_of(hit["response"], 0.0, "cache", body, 0)
+        response, latency, tries = self._send_with_retries(body, record)
         if self._recorder is not None:
             if not (self._recorder.folder / "meta.json").exists():
                 self._recorder.save_meta(model=self.settings.model, structured=self._mode)
-            self._recorder.save(key, body, response, latency)
+            self._recorder.save(key, body, response, latency, tries)
         if self._cache is not None:
             self._cache.put(key, response, latency)
-        return _reply_of(response, latency, "server", body)
+        return _reply_of(response, latency, "server", body, tries)
 
     # ------------------------------------------------------------------- HTTP
     def _send_with_retries(self, body: dict[str, Any],
-                           record: CallRecord) -> tuple[dict[str, Any], float]:
+                           record: CallRecord) -> tuple[dict[str, Any], float, int]:
+        """(response, seconds the answer took, HTTP requests sent); requests that got no
+        answer are counted on the record directly."""
         import openai
 
         retryable = (openai.RateLimitError, openai.InternalServerError, openai.APITimeoutError,
@@ -235,7 +240,6 @@ class ModelClient:
                 log.warning("model request failed (%s); retry %d of %d in %.2f s",
                             _short(last, settings), attempt, settings.retries, wait)
                 time.sleep(wait)
-            record.requests += 1
             begin = time.perf_counter()
             try:
                 response = self._openai.chat.completions.create(**body)
@@ -243,8 +247,10 @@ class ModelClient:
                 last = error
                 continue
             except openai.APIStatusError as error:
+                record.requests += attempt + 1
                 raise self._status_error(error, body) from None
-            return response.model_dump(mode="json"), time.perf_counter() - begin
+            return response.model_dump(mode="json"), time.perf_counter() - begin, attempt + 1
+        record.requests += settings.retries + 1
         raise ModelUnavailableError(
             f"{settings.model} at {settings.base_url} did not answer after "
             f"{settings.retries + 1} tries: {_short(last, settings)}")
@@ -268,8 +274,8 @@ class _FormatRefused(Exception):
     """The server answered 400/422 to a response format it does not support."""
 
 
-def _reply_of(response: dict[str, Any], latency: float, source: str,
-              body: dict[str, Any]) -> _Reply:
+def _reply_of(response: dict[str, Any], latency: float, source: str, body: dict[str, Any],
+              requests: int) -> _Reply:
     choices = response.get("choices") or []
     message = (choices[0].get("message") or {}) if choices else {}
     content = message.get("content") or ""
@@ -277,7 +283,7 @@ def _reply_of(response: dict[str, Any], latency: float, source: str,
     # a server that reports no usage (some local ones) gets the offline estimate
     prompt = usage.get("prompt_tokens") or message_tokens(body["messages"])
     completion = usage.get("completion_tokens") or text_tokens(content)
-    return _Reply(content, int(prompt), int(completion), latency, source)
+    return _Reply(content, int(prompt), int(completion), latency, source, requests)
 
 
 def _count_images(messages: Messages) -> int:

@@ -35,6 +35,15 @@ def perception_reply(blocked: tuple[str, ...] = ()) -> dict[str, Any]:
         for name in ("front", "right", "back", "left")]})}
 
 
+def single_view_reply() -> dict[str, Any]:
+    """Per-view perception (``--per-view``): the view named in the request, walkable."""
+    return {"capture": r"Here is the (?P<v>[a-z]+) view",
+            "content": json.dumps(view("VIEW")).replace("VIEW", "${v}")}
+
+
+PER_VIEW_RULE = "Here is the [a-z]+ view"
+
+
 def move(direction: str, thought: str = "I head for the blue trash can.") -> dict[str, Any]:
     """Move to the candidate in ``direction``, whatever its id."""
     return {"capture": rf"move to Place (?P<p>\d+) \({direction}",
@@ -57,6 +66,7 @@ LAB_BIN_ROUTE = ("front",) * 5 + ("left", "right", "front")
 def brainnav_script(decisions: list[dict[str, Any]] | None = None) -> dict[str, Any]:
     """``--brain llm`` on task paper-1: perception sees the bin; decisions walk to it."""
     return {"rules": [
+        {"when": PER_VIEW_RULE, "replies": [single_view_reply()]},
         {"when": PERCEPTION_RULE, "replies": [perception_reply()]},
         {"when": DECISION_RULE,
          "replies": decisions or [*(move(d) for d in LAB_BIN_ROUTE), STOP]}]}

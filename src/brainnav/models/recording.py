@@ -36,9 +36,9 @@ class Recorder:
         self._lock = threading.Lock()
 
     def save(self, key: str, body: dict[str, Any], response: dict[str, Any],
-             latency: float) -> None:
+             latency: float, requests: int = 1) -> None:
         line = json.dumps({"key": key, "request": body, "response": response,
-                           "latency_s": latency}, ensure_ascii=False)
+                           "latency_s": latency, "requests": requests}, ensure_ascii=False)
         with self._lock, (self.folder / CALLS).open("a", encoding="utf-8") as out:
             out.write(line + "\n")
 

@@ -89,8 +89,9 @@ class VlmPerceiver:
     def _messages(self, views: tuple[View, ...] | list[View]) -> list[dict[str, Any]]:
         settings = self.client.settings
         labels = ", ".join(v.direction.label for v in views)
-        parts: list[dict[str, Any]] = [text_part(render("perception_user", count=len(views),
-                                                        views=labels))]
+        intro = (render("perception_view", view=labels) if len(views) == 1 else
+                 render("perception_user", count=len(views), views=labels))
+        parts: list[dict[str, Any]] = [text_part(intro)]
         for view in views:
             parts.append(text_part(f"Image {view.direction.label}:"))
             parts.append(image_part(encode_image(view.rgb, settings.image_width,
