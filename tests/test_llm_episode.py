@@ -91,7 +91,7 @@ def test_the_exact_request_shape(tmp_path: Path) -> None:
 def test_malformed_and_schema_breaking_replies_are_asked_again(tmp_path: Path) -> None:
     replies = [{"content": '{"thought": "I will move'},
                decision("fly", 1), move("front"), STOP]
-    code, records, server = run(tmp_path, with_decisions(*replies), "--max-steps", "2")
+    code, records, _ = run(tmp_path, with_decisions(*replies), "--max-steps", "2")
     first = decision_calls(records)[0]
     assert code == 0 and first["replies"] == 3
     assert "not valid JSON" in first["rejected"][0]

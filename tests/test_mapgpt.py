@@ -1,0 +1,81 @@
+"""The MapGPT baseline end to end (``--agent mapgpt``) against the scripted server."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from brainnav.cli import main
+from brainnav.models.demo import MAPGPT_STOP, mapgpt_script
+from brainnav.models.scripted import ScriptedServer
+from brainnav.report.log import read_log
+
+
+@pytest.fixture(autouse=True)
+def _offline(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-dummy-mapgpt-key")
+    monkeypatch.delenv("OPENAI_BASE_URL", raising=False)
+    monkeypatch.delenv("BRAINNAV_CONFIG", raising=False)
+    monkeypatch.setenv("XDG_CONFIG_HOME", "/nonexistent-brainnav-test")
+
+
+def run(tmp_path: Path, script: dict[str, Any], *extra: str) -> tuple[int, list[dict], list]:
+    with ScriptedServer(script) as server:
+        code = main(["run", "--task", "paper-1", "--agent", "mapgpt", "--width", "64",
+                     "--height", "48", "--no-experience", "--out", str(tmp_path / "run"),
+                     "--base-url", server.base_url, "--model-backoff", "0.01", *extra])
+    return code, read_log(tmp_path / "run"), [r["body"] for r in server.requests]
+
+
+def images(body: dict[str, Any]) -> int:
+    return sum(p["type"] == "image_url" for p in body["messages"][1]["content"])
+
+
+def test_mapgpt_episode_end_to_end(tmp_path: Path) -> None:
+    code, records, bodies = run(tmp_path, mapgpt_script(), "--mapgpt-max-images", "100")
+    summary = records[-1]
+    assert code == 0 and summary["success"] is True and summary["stopped"] is True
+    assert records[0]["perception"] == "free-space" and records[0]["decision"] == "mapgpt"
+    assert len(bodies) == summary["steps"] == summary["model_calls"] == 9
+    first, fourth = bodies[0], bodies[3]
+    assert first["response_format"]["json_schema"]["name"] == "MapGptReply"
+    text = first["messages"][1]["content"][0]["text"]
+    for part in ("Instruction: Find a blue trash can.", "History: The navigation has just begun",
+                 "Trajectory: Place 0", "Map:\nPlace 0 is connected with Places",
+                 "Previous Planning:\nNavigation has just started",
+                 "'A. go forward to Place 1 which is corresponding to Image 1'"):
+        assert part in text
+    assert "stop" not in re.search(r"Action options.*", text).group(0)  # not before step 3
+    later = fourth["messages"][1]["content"][0]["text"]
+    assert "'A. stop'" in later and "History: step 0: go forward to Place 1" in later
+    assert "Supplementary Info: Place" in later and "New Planning" not in later
+    # the image of every observed place, labelled, and more every step
+    counts = [images(b) for b in bodies]
+    assert counts == sorted(counts) and counts[-1] > counts[0] >= 3
+    labels = [p["text"] for p in first["messages"][1]["content"][1:] if p["type"] == "text"]
+    assert labels[0].startswith("Image ")
+    assert "heading" not in text and "(0.0, 0.5)" not in text  # no coordinates, no headings
+    moves = [r["decision"]["action"]["kind"] for r in records if r["type"] == "step"]
+    assert moves[-1] == "stop" and set(moves[:-1]) == {"move"}
+
+
+def test_mapgpt_stops_past_20_images_without_a_call(tmp_path: Path) -> None:
+    code, records, bodies = run(tmp_path, mapgpt_script())
+    steps = [r for r in records if r["type"] == "step"]
+    assert code == 0 and records[-1]["stopped"] is True
+    assert "Exceeded the image limit" in steps[-1]["decision"]["thought"]
+    assert steps[-1]["model_calls"] == [] and len(bodies) == len(steps) - 1
+    assert max(images(b) for b in bodies) <= 20
+
+
+def test_mapgpt_refuses_a_letter_that_is_not_an_option(tmp_path: Path) -> None:
+    script = {"rules": [{"when": "Action options", "replies": [
+        {"json": {"Thought": "t", "New Planning": "p", "Action": "Z"}}, MAPGPT_STOP,
+        MAPGPT_STOP]}]}
+    code, records, _ = run(tmp_path, script, "--max-steps", "1")
+    call = records[1]["model_calls"][0]
+    assert code == 0 and "Action Z is not an option" in call["rejected"][0]
+    assert records[1]["decision"]["action"]["kind"] == "move"  # "A" before step 3 is a move
