@@ -6,7 +6,8 @@ centre chooses among), the fewest moves into the current goal's success region; 
 move is possible where the simulator's occupancy grid (with any obstacle that has appeared)
 is free along it and perception has not reported it blocked. When the lattice offers no way
 it falls back to the walkable candidate geodesically nearest to the region. It moves on to
-the next goal once inside the current one's region and stops inside the last. A person goal is followed for a few steps before stopping. It is the ceiling
+the next goal once inside the current one's region and stops inside the last. A person goal
+is followed for a few steps before stopping. It is the ceiling
 for SPL among agents that move one step at a time on the candidate lattice.
 """
 

@@ -132,7 +132,12 @@ def _field(loc: tuple[int | str, ...]) -> str:
 def _format(source: str, line: int, record: Any, error: ValidationError) -> str:
     name = record.get("id") if isinstance(record, dict) else None
     who = f"task {name!r}: " if name else ""
-    problems = "; ".join(f"{_field(e['loc'])}: {e['msg']}" for e in error.errors())
+    errors = error.errors()
+    # an invalid goal also makes its list too short: report the goal, not the list
+    errors = [e for e in errors if not any(len(o["loc"]) > len(e["loc"])
+                                           and o["loc"][:len(e["loc"])] == e["loc"]
+                                           for o in errors)] or errors
+    problems = "; ".join(f"{_field(e['loc'])}: {e['msg']}" for e in errors)
     return f"{source}:{line}: {who}{problems}"
 
 
