@@ -256,12 +256,14 @@ def turn_by(chassis: Chassis, degrees: float, tuning: MotionTuning,
 
 
 def move_by(chassis: Chassis, distance: float, tuning: MotionTuning,
-            timeout: float | None = None) -> LoopResult:
-    """Drive ``distance`` metres (negative: backwards) along the current heading."""
+            timeout: float | None = None, heading: float | None = None) -> LoopResult:
+    """Drive ``distance`` metres (negative: backwards) along ``heading`` (default: the
+    current one), steering back to it against drift."""
     start = time.monotonic()
     limit = timeout or 4.0 + 3.0 * abs(distance) / tuning.linear_speed
     origin = chassis.pose()
-    fx, fy = heading_vector(origin.heading)
+    hold = origin.heading if heading is None else heading
+    fx, fy = heading_vector(hold)
     progress = _Progress(tuning.stall_time, 0.01)
     blocked, speed = False, 0.0
     try:
@@ -277,7 +279,7 @@ def move_by(chassis: Chassis, distance: float, tuning: MotionTuning,
             speed = _speed(remaining, tuning.linear_decel, tuning.min_linear,
                            tuning.linear_speed)
             # hold the start heading: steer back against drift (clockwise error -> CCW rate)
-            error = heading_difference(origin.heading, pose.heading)
+            error = heading_difference(hold, pose.heading)
             chassis.command(speed, -tuning.heading_gain * math.radians(error))
             time.sleep(tuning.period)
     finally:
@@ -310,6 +312,19 @@ def require_fresh(last: float | None, timeout: float, what: str) -> None:
 
 
 # ------------------------------------------------------------------ macro actions, views
+#: Headings within this many degrees of a multiple of 90 count as on the grid.
+GRID_SNAP = 20.0
+
+
+def grid_heading(heading: float) -> float:
+    """The nearest multiple of 90 degrees when ``heading`` is close to one, else itself.
+
+    The agent's maps count in quarter turns of the odometry frame; aiming every turn and move
+    at the grid keeps small turn errors from adding up over an episode."""
+    nearest = round(heading / 90.0) * 90.0
+    return normalize_heading(nearest) if abs(heading - nearest) <= GRID_SNAP else heading
+
+
 def turn_to(chassis: Chassis, heading: float, tuning: MotionTuning) -> LoopResult:
     """Turn to an absolute odometry heading; aiming at absolute headings keeps the errors of
     successive turns from adding up."""
@@ -324,6 +339,7 @@ def capture_turning(chassis: Chassis, grab: Callable[[Direction, float], View],
     and the pose at the end (facing the front again).
     """
     origin = chassis.pose()
+    origin = Pose(origin.x, origin.y, grid_heading(origin.heading))
     views = []
     for direction in Direction:
         if direction is not Direction.FRONT:
@@ -345,12 +361,17 @@ def execute_macro(chassis: Chassis, action: MacroAction, distance: float | None,
     begin = time.monotonic()
     true_before = truth() if truth else None
     turned, moved, blocked = 0.0, 0.0, False
+    current = chassis.pose().heading
+    target = normalize_heading(grid_heading(current) + action.turn)
     if action.turn:
-        result = turn_by(chassis, action.turn, tuning)
+        delta = heading_difference(target, current)
+        if action.turn > 0 and delta < -90.0:  # keep a turn-around clockwise, as asked
+            delta += 360.0
+        result = turn_by(chassis, delta, tuning)
         turned, blocked = result.achieved, result.blocked
     if not blocked and action.translation:
         length = step_length if distance is None else distance
-        result = move_by(chassis, action.translation * length, tuning)
+        result = move_by(chassis, action.translation * length, tuning, heading=target)
         moved, blocked = result.achieved, result.blocked
     if action is MacroAction.STOP:
         chassis.command(0.0, 0.0)
