@@ -74,9 +74,10 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _cmd_serve(args: argparse.Namespace) -> int:
+    from brainnav.models.demo import resolve_script
     from brainnav.models.scripted import ScriptedServer
 
-    server = ScriptedServer(args.script, port=args.port)
+    server = ScriptedServer(resolve_script(args.script), port=args.port)
     print(f"scripted OpenAI-compatible server on {server.base_url} "
           f"(model {server.script.model}); Ctrl-C stops it", flush=True)
     try:
@@ -110,7 +111,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     check.set_defaults(handler=_cmd_check)
     serve = sub.add_parser("serve-scripted", help="serve a scripted OpenAI-compatible model "
                            "on 127.0.0.1 (for dry runs and tests)")
-    serve.add_argument("script", help="YAML or JSON script of replies")
+    serve.add_argument("script", help="YAML or JSON script of replies, or demo:NAME (demo:paper-1, "
+                       "demo:paper-1-mapgpt, demo:explore)")
     serve.add_argument("--port", type=int, default=0, help="port (default: any free one)")
     serve.set_defaults(handler=_cmd_serve)
     prompts = commands.add_parser("prompts", help="show the prompt templates")
