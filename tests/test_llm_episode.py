@@ -215,3 +215,10 @@ def test_per_view_perception_and_mixing_components(tmp_path: Path) -> None:
                              "--perception", "ground-truth", name="mixed")
     assert [c["purpose"] for c in steps(records)[0]["model_calls"]] == ["decision"]
     assert records[0]["perception"] == "ground-truth" and records[0]["decision"] == "llm"
+
+
+def test_calls_are_logged_through_the_hallucination_wrapper(tmp_path: Path) -> None:
+    _, records, _ = run(tmp_path, with_decisions(STOP), "--max-steps", "1",
+                        "--hallucination", "0.2")
+    assert [c["purpose"] for c in steps(records)[0]["model_calls"]] == ["perception",
+                                                                      "decision"]

@@ -212,7 +212,9 @@ class Agent:
     def _model_calls(self) -> list[dict[str, Any]]:
         """Call records (tokens, latency, cost) of model-backed modules since the last step."""
         calls: list[dict[str, Any]] = []
-        for component in (self.perceiver, self.decision):
+        # a wrapper (the hallucination noise) keeps the model-backed perceiver as ``inner``
+        inner = getattr(self.perceiver, "inner", None)
+        for component in (self.perceiver, inner, self.decision):
             drain = getattr(component, "drain_calls", None)
             if drain is not None:
                 calls.extend(drain())
