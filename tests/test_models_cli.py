@@ -39,12 +39,14 @@ def test_models_check_on_a_text_only_server(capsys: pytest.CaptureFixture[str]) 
     with ScriptedServer(script) as server:
         code = main(["models", "check", "--base-url", server.base_url])
     out = capsys.readouterr().out
-    assert code == 1 and "images       no" in out and "json schema  no" in out
+    assert code == 0 and "images       no" in out and "json schema  no" in out
+    assert len(server.requests) == 4  # the full probe, then text, image and schema alone
 
 
 def test_models_check_with_nothing_listening(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["models", "check", "--base-url", "http://127.0.0.1:9/v1"]) == 1
-    assert "failed" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "failed" in out and "images       unknown" in out
 
 
 def test_prompts_show(capsys: pytest.CaptureFixture[str]) -> None:

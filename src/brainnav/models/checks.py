@@ -56,12 +56,13 @@ def check_endpoint(settings: ModelSettings) -> dict[str, str]:
               "latency": f"{latency:.3f} s", "answer": "ok" if ok else "failed"}
     if ok:
         return {**report, "images": f"yes (it saw: {said})", "json schema": "yes"}
-    # tell the two features apart with one more request each
+    # does it answer at all? then tell the two features apart with one request each
+    answers, _, base_said = _probe(settings, with_image=False, mode="text")
+    if not answers:
+        return {**report, "images": "unknown", "json schema": "unknown", "error": base_said}
     images, _, image_said = _probe(settings, with_image=True, mode="text")
     schema, _, _ = _probe(settings, with_image=False, mode="json_schema")
-    report["answer"] = "ok" if images or schema else "failed"
-    report["images"] = f"yes (it saw: {image_said})" if images else "no"
+    report["answer"] = "ok"
+    report["images"] = f"yes (it saw: {image_said})" if images else f"no ({image_said})"
     report["json schema"] = "yes" if schema else "no (JSON mode or text will be used)"
-    if not images and not schema:
-        report["error"] = said
     return report

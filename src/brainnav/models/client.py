@@ -253,7 +253,8 @@ class ModelClient:
         record.requests += settings.retries + 1
         raise ModelUnavailableError(
             f"{settings.model} at {settings.base_url} did not answer after "
-            f"{settings.retries + 1} tries: {_short(last, settings)}")
+            f"{settings.retries + 1} {'try' if settings.retries == 0 else 'tries'}: "
+            f"{_short(last, settings)}")
 
     def _status_error(self, error: Any, body: dict[str, Any]) -> Exception:
         status = getattr(error, "status_code", 0)
