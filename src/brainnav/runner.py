@@ -149,7 +149,7 @@ def build_agent(robot: Robot, options: RunOptions, episode_log: EpisodeLog,
     store = None
     if options.use_memory_store and "memory" not in without:
         store = ExperienceStore(options.memory_path)
-    layout = getattr(getattr(robot, "world", None), "layout", None)
+    layout = getattr(getattr(robot, "world", robot), "layout", None)  # sim, or robot.layout
     components = Components(options, scene=scene, robot=robot, goals=tuple(goals),
                             layout=layout)
     return Agent(robot, make_perceiver(components), spatial_map, memory,
@@ -197,7 +197,7 @@ def run_episode(instruction: str | None, options: RunOptions,
     robot = make_robot(options, scene)
     with robot, EpisodeLog(run_dir) as episode_log:
         goals: tuple[Goal, ...] = ()
-        layout = getattr(getattr(robot, "world", None), "layout", None)
+        layout = getattr(getattr(robot, "world", robot), "layout", None)  # sim, or robot.layout
         if task is not None and layout is not None:
             goals = resolve_goals(task, layout)
         max_steps = options.max_steps or (task.max_steps if task else 25)
