@@ -158,8 +158,7 @@ def test_run_a_lab_task_over_ros2_reaches_the_goal(server: subprocess.Popen[str]
     goals = resolve_goals(builtin_task("paper-1"), resolve(load_scene("lab")))
     outcome = judge(goals, positions, stopped=True, actions=actions)
     assert outcome.success, f"stopped {outcome.navigation_error:.2f} m from the goal"
-    if summary["success"] is not None:  # the runner read the robot's layout
-        assert summary["success"]
+    assert summary["success"], summary  # the runner judged it too, from the robot's layout
 
 
 def test_silent_odometry_stops_and_raises(server: subprocess.Popen[str], domain: int) -> None:
