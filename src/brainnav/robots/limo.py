@@ -17,7 +17,7 @@ import logging
 import math
 import threading
 import time
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Any, Literal
 
 from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageError
@@ -26,8 +26,8 @@ from brainnav.robots import limo_protocol as proto
 from brainnav.robots.base import Robot
 from brainnav.robots.camera import Camera, open_camera
 from brainnav.robots.safety import (
-    MotionTuning,
     MotorGuard,
+    RobotSettings,
     SpeedLimits,
     capture_turning,
     execute_macro,
@@ -43,7 +43,7 @@ WHEEL_TRACK = 0.172  # metres between left and right wheels (pylimo's value)
 
 
 @dataclass(frozen=True)
-class LimoConfig:
+class LimoConfig(RobotSettings):
     port: str = DEFAULT_PORT
     baud: int = DEFAULT_BAUD
     camera: str | int | None = 0  # index, device path, or "synthetic"
@@ -70,17 +70,7 @@ class LimoConfig:
         if self.yaw_source not in ("imu", "wheels"):
             raise UsageError("yaw_source is imu or wheels")
 
-    def tuning(self) -> MotionTuning:
-        return MotionTuning(linear_speed=min(self.linear_speed, self.max_linear),
-                            angular_speed=min(self.angular_speed, self.max_angular),
-                            turn_tolerance=self.turn_tolerance,
-                            move_tolerance=self.move_tolerance)
 
-    @classmethod
-    def from_settings(cls, settings: dict[str, Any]) -> LimoConfig:
-        """Keep only the keys this robot knows (the CLI passes every robot option)."""
-        known = {f.name for f in fields(cls)}
-        return cls(**{k: v for k, v in settings.items() if k in known and v is not None})
 
 
 @dataclass

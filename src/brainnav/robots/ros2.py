@@ -19,7 +19,7 @@ import logging
 import math
 import threading
 import time
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -28,8 +28,8 @@ from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageE
 from brainnav.registry import Components
 from brainnav.robots.base import Robot
 from brainnav.robots.safety import (
-    MotionTuning,
     MotorGuard,
+    RobotSettings,
     SpeedLimits,
     capture_turning,
     execute_macro,
@@ -59,7 +59,7 @@ QoS = Literal["best_effort", "reliable"]
 
 
 @dataclass(frozen=True)
-class Ros2Config:
+class Ros2Config(RobotSettings):
     cmd_vel_topic: str = "/cmd_vel"
     odom_topic: str = "odom"  # the Limo driver publishes a relative "odom"
     image_topic: str = "/camera/color/image_raw"
@@ -93,16 +93,7 @@ class Ros2Config:
     def truth_topic(self) -> str | None:
         return self.ground_truth_topic or (SIM_GROUND_TRUTH if self.sim else None)
 
-    def tuning(self) -> MotionTuning:
-        return MotionTuning(linear_speed=min(self.linear_speed, self.max_linear),
-                            angular_speed=min(self.angular_speed, self.max_angular),
-                            turn_tolerance=self.turn_tolerance,
-                            move_tolerance=self.move_tolerance)
 
-    @classmethod
-    def from_settings(cls, settings: dict[str, Any]) -> Ros2Config:
-        known = {f.name for f in fields(cls)}
-        return cls(**{k: v for k, v in settings.items() if k in known and v is not None})
 
 
 # -------------------------------------------------------------------- message conversion

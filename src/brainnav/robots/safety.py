@@ -16,8 +16,8 @@ import threading
 import time
 import weakref
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Protocol
+from dataclasses import dataclass, fields
+from typing import Any, Protocol, Self
 
 from brainnav.errors import RobotConnectionError, RobotError, UsageError
 from brainnav.types import (
@@ -191,6 +191,29 @@ class MotionTuning:
     stall_time: float = 1.0  # s without progress while commanded: blocked
     settle_time: float = 0.1  # s at zero after a motion before the pose is read
     lead: float = 0.05  # s the robot keeps going after a command (latency, motor lag)
+
+
+class RobotSettings:
+    """Shared behaviour of the real robots' settings dataclasses (speeds and tolerances)."""
+
+    linear_speed: float
+    angular_speed: float
+    max_linear: float
+    max_angular: float
+    turn_tolerance: float
+    move_tolerance: float
+
+    def tuning(self) -> MotionTuning:
+        return MotionTuning(linear_speed=min(self.linear_speed, self.max_linear),
+                            angular_speed=min(self.angular_speed, self.max_angular),
+                            turn_tolerance=self.turn_tolerance,
+                            move_tolerance=self.move_tolerance)
+
+    @classmethod
+    def from_settings(cls, settings: dict[str, Any]) -> Self:
+        """Keep only the keys this robot knows (the CLI passes every robot option)."""
+        known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
+        return cls(**{k: v for k, v in settings.items() if k in known and v is not None})
 
 
 @dataclass(frozen=True, slots=True)
