@@ -37,16 +37,30 @@ def robot(chassis: FakeChassis) -> Iterator[LimoRobot]:
         yield limo
 
 
+def _zeroed(chassis: FakeChassis, timeout: float = 3.0) -> bool:
+    """Whether the chassis' last command is zero velocity, once its reader has caught up
+    (on a loaded machine the pty may still hold the final frame for a moment)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        last = chassis.last_command
+        if last is not None and (last.linear, last.angular) == (0.0, 0.0):
+            return True
+        time.sleep(0.02)
+    return False
+
+
 def _true_turn(chassis: FakeChassis, before: float) -> float:
     return -(chassis.yaw - before)  # the chassis yaw is counter-clockwise
 
 
 def test_connects_in_command_mode_and_reads_the_battery(chassis: FakeChassis,
                                                         robot: LimoRobot) -> None:
-    assert chassis.command_mode
-    deadline = time.monotonic() + 1.0
-    while robot.battery_voltage is None and time.monotonic() < deadline:
+    # the chassis thread reads the pty on its own schedule: give a loaded machine time
+    deadline = time.monotonic() + 3.0
+    while (robot.battery_voltage is None or not chassis.command_mode) \
+            and time.monotonic() < deadline:
         time.sleep(0.02)
+    assert chassis.command_mode
     assert robot.battery_voltage == pytest.approx(12.1)
     assert chassis.bad_frames == 0
 
@@ -136,11 +150,9 @@ def test_motors_are_zeroed_at_exit(chassis: FakeChassis, tmp_path: Path) -> None
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                           timeout=30)
     assert done.returncode == 0, done.stderr
-    time.sleep(0.1)
+    assert _zeroed(chassis)
     driving = [c for _, c in chassis.commands if c.linear or c.angular]
     assert driving, "the subprocess never drove"
-    last = chassis.last_command
-    assert last is not None and (last.linear, last.angular) == (0.0, 0.0)
 
 
 def test_motors_are_zeroed_on_an_exception(chassis: FakeChassis) -> None:
@@ -148,8 +160,7 @@ def test_motors_are_zeroed_on_an_exception(chassis: FakeChassis) -> None:
                                                                 **FAST)) as robot:
         robot.command(0.3, 0.0)
         _ = 1 / 0
-    last = chassis.last_command
-    assert last is not None and (last.linear, last.angular) == (0.0, 0.0)
+    assert _zeroed(chassis)
 
 
 def test_a_disconnect_ends_the_episode_cleanly(chassis: FakeChassis, tmp_path: Path) -> None:

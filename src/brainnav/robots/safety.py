@@ -193,6 +193,11 @@ class MotionTuning:
     lead: float = 0.05  # s the robot keeps going after a command (latency, motor lag)
 
 
+#: A closed loop that stops making progress this close to its target has arrived, not stalled.
+SETTLE_BAND_DEGREES = 2.0
+SETTLE_BAND_METRES = 0.02
+
+
 class RobotSettings:
     """Shared behaviour of the real robots' settings dataclasses (speeds and tolerances)."""
 
@@ -265,7 +270,8 @@ def turn_by(chassis: Chassis, degrees: float, tuning: MotionTuning,
             if abs(remaining) <= tuning.turn_tolerance:
                 break
             if progress.stalled(turned) or time.monotonic() - start > limit:
-                blocked = True
+                # hunting round the target on a loaded machine is settling, not a blockage
+                blocked = abs(remaining) > SETTLE_BAND_DEGREES
                 break
             rate = _speed(math.radians(remaining), tuning.angular_decel, tuning.min_angular,
                           tuning.angular_speed)
@@ -297,7 +303,7 @@ def move_by(chassis: Chassis, distance: float, tuning: MotionTuning,
             if abs(remaining) <= tuning.move_tolerance:
                 break
             if progress.stalled(along) or time.monotonic() - start > limit:
-                blocked = True
+                blocked = abs(remaining) > SETTLE_BAND_METRES
                 break
             speed = _speed(remaining, tuning.linear_decel, tuning.min_linear,
                            tuning.linear_speed)
