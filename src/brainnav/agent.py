@@ -11,7 +11,7 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 from brainnav.decision.base import DecisionCenter, DecisionContext
@@ -49,7 +49,7 @@ class EpisodeSummary:
     model_cost_usd: float = 0.0  # 0 when no price is configured for the model
 
     def to_dict(self) -> dict[str, Any]:
-        data = {f: getattr(self, f) for f in self.__slots__}  # type: ignore[attr-defined]
+        data = {f.name: getattr(self, f.name) for f in fields(self)}
         data["reached"] = list(self.reached)
         data["subgoals"] = list(self.subgoals)
         return data
