@@ -22,7 +22,8 @@ def test_recall_knows_what_was_seen_where_and_the_path() -> None:
     bin_ = PerceivedObject("trash_can", "blue", None, 2.0, 0.0)
     memory.observe(0, 0, Pose(0, 0, 0), _views((bin_,)))
     memory.record(0, 0, (MacroAction.TURN_RIGHT, MacroAction.FORWARD), False)
-    memory.observe(1, 2, Pose(0.5, 0, 90), _views())
+    # from (2, 0) the bin lies 45 degrees off every view's centre: not expected in view
+    memory.observe(1, 2, Pose(2.0, 0, 90), _views())
     recall = memory.recall(2)
     assert recall.path == (0, 2)
     found = memory.find("trash_can", "blue")
@@ -34,6 +35,32 @@ def test_recall_knows_what_was_seen_where_and_the_path() -> None:
     memory.observe(2, 3, Pose(0, 1, 0), _views((PerceivedObject("trash_can", "blue", None,
                                                                 1.02, 0.0),)))
     assert len(memory.find("trash_can")) == 1 and memory.find("trash_can")[0].times_seen == 2
+
+
+def test_a_phantom_fades_when_it_is_not_where_it_should_be() -> None:
+    memory = Memory()
+    phantom = PerceivedObject("trash_can", "blue", None, 2.0, 0.0)
+    memory.observe(0, 0, Pose(0, 0, 0), _views((phantom,)))
+    assert len(memory.find("trash_can")) == 1  # seen once, not yet contradicted
+    # one step closer, looking straight at where it was: nothing there
+    memory.observe(1, 1, Pose(0, 0.5, 0), _views())
+    assert memory.find("trash_can") == [] and memory.recall(1).objects == ()
+    # a real object seen again and again survives a look that misses it
+    real = PerceivedObject("box", None, None, 2.0, 0.0)
+    memory.observe(2, 1, Pose(0, 0.5, 0), _views((real,)))
+    memory.observe(3, 1, Pose(0, 0.5, 0), _views((real,)))
+    memory.observe(4, 1, Pose(0, 0.5, 0), _views())
+    assert len(memory.find("box")) == 1
+
+
+def test_positions_average_sightings_weighted_by_nearness() -> None:
+    memory = Memory()
+    memory.observe(0, 0, Pose(0, 0, 0), _views((PerceivedObject("box", None, None, 4.0, 0.0),)))
+    memory.observe(1, 1, Pose(0, 3.0, 0), _views((PerceivedObject("box", None, None, 0.8,
+                                                                 0.0),)))
+    box = memory.find("box")[0]
+    # the far sighting said y = 4.0, the near one y = 3.8: the near one weighs 25 times more
+    assert box.position[1] == pytest.approx((4.0 / 16 + 3.8 / 0.64) / (1 / 16 + 1 / 0.64))
 
 
 def test_without_memory_nothing_is_kept() -> None:

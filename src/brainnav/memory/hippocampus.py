@@ -6,11 +6,28 @@ import math
 from dataclasses import dataclass, field
 
 from brainnav.mapping import DualMap
-from brainnav.types import MacroAction, PerceivedObject, Perception, Pose, heading_vector
+from brainnav.types import (
+    MacroAction,
+    PerceivedObject,
+    Perception,
+    Pose,
+    heading_difference,
+    heading_of,
+    heading_vector,
+)
 from brainnav.vocabulary import matches_category
 
-#: Two sightings of the same kind of object closer than this are one object.
+#: Two sightings of the same kind of object closer than this are one object (the radius grows
+#: with the distance they were seen at, as distance estimates do).
 SAME_OBJECT_RADIUS = 0.9
+#: Where memory expects to see an object again: near a view's centre, neither too close nor far,
+#: with the way to it clear (the view's free distance reaches it), so that an object hidden
+#: behind an obstacle is not taken for a hallucination.
+EXPECT_HALF_ANGLE = 20.0
+EXPECT_RANGE = (0.6, 4.0)
+EXPECT_CLEARANCE = 0.6  # metres short of the object the free distance may end
+#: Things that walk: their newest sighting is where they are, not an average of the old ones.
+MOVING_CATEGORIES = frozenset({"person"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,6 +51,14 @@ class RememberedObject:
     distance: float | None
     last_step: int
     times_seen: int = 1
+    misses: int = 0  # looks that should have shown it and did not
+    weight: float = 0.0  # evidence behind the position: sum of 1 / distance^2 of sightings
+
+    @property
+    def credible(self) -> bool:
+        """Seen more often than missed: a hallucinated phantom, seen once and then not where it
+        should be, stops counting, while a real object keeps being seen."""
+        return self.times_seen > self.misses
 
     def describe(self) -> str:
         words = " ".join(w for w in ((self.colour or "").replace("_", " "),
@@ -65,51 +90,83 @@ class Memory:
     objects: list[RememberedObject] = field(default_factory=list)
 
     def observe(self, step: int, place: int, pose: Pose, perception: Perception) -> None:
-        """Store what the views at a place showed."""
+        """Store what the views at a place showed, and what they failed to show."""
         if not self.enabled:
             self.objects = []
         if not self.trajectory or self.trajectory[-1] != place:
             self.trajectory.append(place)
         if not self.enabled:
             self.trajectory = self.trajectory[-1:]
+        confirmed: set[int] = set()
         for view in perception.views:
             for obj in view.objects:
-                self._remember(step, place, pose, view.heading + obj.bearing, obj)
+                confirmed.add(id(self._remember(step, place, pose, view.heading + obj.bearing,
+                                                obj)))
+        self._count_misses(pose, perception, confirmed)
 
     def _remember(self, step: int, place: int, pose: Pose, heading: float,
-                  obj: PerceivedObject) -> None:
+                  obj: PerceivedObject) -> RememberedObject:
         position = None
         if self.use_positions and obj.distance is not None:
             dx, dy = heading_vector(heading)
             position = (pose.x + dx * obj.distance, pose.y + dy * obj.distance)
+        weight = 1.0 / max(obj.distance or 1.0, 0.5) ** 2  # near sightings measure better
+        radius = max(SAME_OBJECT_RADIUS, 0.25 * (obj.distance or 0.0))
         for known in self.objects:
             if (known.category, known.colour, known.name) != (obj.category, obj.colour, obj.name):
                 continue
-            same = (position is None or known.position is None
-                    or math.dist(position, known.position) <= SAME_OBJECT_RADIUS)
-            if same:
-                # the newest sighting is the closest to where the object is now (people walk)
-                known.position, known.place, known.heading = position, place, heading
-                known.distance, known.last_step = obj.distance, step
-                known.times_seen += 1
-                return
-        self.objects.append(RememberedObject(obj.category, obj.colour, obj.name, position, place,
-                                             heading, obj.distance, step))
+            if (position is not None and known.position is not None
+                    and math.dist(position, known.position) > radius):
+                continue
+            if position is not None and known.position is not None \
+                    and known.category not in MOVING_CATEGORIES:
+                total = known.weight + weight
+                position = tuple((k * known.weight + p * weight) / total  # type: ignore[assignment]
+                                 for k, p in zip(known.position, position, strict=True))
+                known.weight = total
+            else:
+                known.weight = weight
+            known.position, known.place, known.heading = position, place, heading
+            known.distance, known.last_step = obj.distance, step
+            known.times_seen += 1
+            return known
+        remembered = RememberedObject(obj.category, obj.colour, obj.name, position, place,
+                                      heading, obj.distance, step, weight=weight)
+        self.objects.append(remembered)
+        return remembered
+
+    def _count_misses(self, pose: Pose, perception: Perception, confirmed: set[int]) -> None:
+        """An object that should be in plain view and is not counts a miss."""
+        for known in self.objects:
+            if id(known) in confirmed or known.position is None:
+                continue
+            dx, dy = known.position[0] - pose.x, known.position[1] - pose.y
+            if not EXPECT_RANGE[0] <= math.hypot(dx, dy) <= EXPECT_RANGE[1]:
+                continue
+            distance, bearing = math.hypot(dx, dy), heading_of(dx, dy)
+            if any(abs(heading_difference(bearing, view.heading)) <= EXPECT_HALF_ANGLE
+                   and view.free_distance >= distance - EXPECT_CLEARANCE
+                   for view in perception.views):
+                known.misses += 1
 
     def record(self, step: int, place: int, actions: tuple[MacroAction, ...],
                collided: bool) -> None:
         entry = StepMemory(step, place, actions, collided)
         self.history = [*self.history, entry] if self.enabled else [entry]
 
+    def credible_objects(self) -> list[RememberedObject]:
+        return [o for o in self.objects if o.credible]
+
     def find(self, category: str, colour: str | None = None,
              name: str | None = None) -> list[RememberedObject]:
-        return [o for o in self.objects
+        return [o for o in self.credible_objects()
                 if matches_category(o.category, category)
                 and (colour is None or o.colour == colour)
                 and (name is None or (o.name is not None and name.lower() in o.name.lower()))]
 
     def recall(self, place: int) -> Recall:
-        here = [o for o in self.objects if o.place == place]
+        objects = self.credible_objects()
+        here = [o for o in objects if o.place == place]
         lines = [f"Path so far: Place {' '.join(map(str, self.trajectory))}"]
         if self.history:
             lines.append("History: " + "; ".join(
@@ -117,10 +174,10 @@ class Memory:
                 + (" (blocked)" if h.collided else "") for h in self.history[-8:]))
         if here:
             lines.append(f"Seen from place {place}: " + "; ".join(o.describe() for o in here[:8]))
-        others = [o for o in self.objects if o.place != place]
+        others = [o for o in objects if o.place != place]
         if others:
             lines.append("Remembered elsewhere: " + "; ".join(o.describe() for o in others[:8]))
-        return Recall(tuple(self.trajectory), tuple(self.objects), "\n".join(lines))
+        return Recall(tuple(self.trajectory), tuple(objects), "\n".join(lines))
 
     def backtrack_path(self, spatial_map: DualMap, origin: int, target: int) -> list[int] | None:
         """The fewest-steps path on the topological map to the place the decision chose."""
