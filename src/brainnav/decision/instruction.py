@@ -457,26 +457,7 @@ def _analyse(norm: str, original: str, start: int, end: int) -> list[_Clause]:
     clause.hints = [h for _, h in sorted(hints + (turn_hints if mentions else []))]
 
     if mentions:
-        groups = _group_mentions(work.text, mentions)
-        if between:
-            inside = [g for g in groups if g[0].start >= between[0].start()]
-            groups = inside if len(inside) >= 2 else groups
-            if len(groups) < 2:
-                raise UsageError(
-                    f"'between' needs two objects, e.g. 'move between the box and the chair'; "
-                    f"{original[start:end].strip()!r} names {len(groups)}")
-            groups = groups[:2]
-        targets = []
-        for i, group in enumerate(groups):
-            next_start = groups[i + 1][0].start if i + 1 < len(groups) else len(work.text)
-            # a relation belongs to the target it follows (or the first target)
-            rel = next(((s, e, name) for s, e, name in relations
-                        if group[0].start <= s < next_start or (i == 0 and s < group[0].start)),
-                       None)
-            spec, ts, te = _target(work, group, rel[2] if rel else None, start)
-            if rel and rel[0] >= group[-1].end:  # "the cabinet on the left front side"
-                te = max(te, rel[1] + start)
-            targets.append(_with_text(spec, original[ts:te]))
+        targets = _targets(work, mentions, relations, between, original, start, end)
         clause.kind = "target"
         clause.targets = targets
         if between:
@@ -507,6 +488,33 @@ def _analyse(norm: str, original: str, start: int, end: int) -> list[_Clause]:
         clause.unknown = _unknown_words(work)
         clause.kind = "unknown" if clause.unknown else "empty"
     return [clause]
+
+
+def _targets(work: _Work, mentions: list[vocab.Mention], relations: list[tuple[int, int, str]],
+             between: list[re.Match[str]], original: str, start: int,
+             end: int) -> list[TargetSpec]:
+    """The clause's targets, each with the relation that belongs to it; two for "between"."""
+    groups = _group_mentions(work.text, mentions)
+    if between:
+        inside = [g for g in groups if g[0].start >= between[0].start()]
+        groups = inside if len(inside) >= 2 else groups
+        if len(groups) < 2:
+            raise UsageError(
+                f"'between' needs two objects, e.g. 'move between the box and the chair'; "
+                f"{original[start:end].strip()!r} names {len(groups)}")
+        groups = groups[:2]
+    targets = []
+    for i, group in enumerate(groups):
+        next_start = groups[i + 1][0].start if i + 1 < len(groups) else len(work.text)
+        # a relation belongs to the target it follows (or the first target)
+        rel = next(((s, e, name) for s, e, name in relations
+                    if group[0].start <= s < next_start or (i == 0 and s < group[0].start)),
+                   None)
+        spec, ts, te = _target(work, group, rel[2] if rel else None, start)
+        if rel and rel[0] >= group[-1].end:  # "the cabinet on the left front side"
+            te = max(te, rel[1] + start)
+        targets.append(_with_text(spec, original[ts:te]))
+    return targets
 
 
 def _with_text(spec: TargetSpec, text: str) -> TargetSpec:
@@ -598,98 +606,120 @@ def _dedupe(hints: list[str]) -> list[str]:
 
 
 def _build(clauses: list[_Clause]) -> list[_Draft]:
-    drafts: list[_Draft] = []
-    pending: list[_Clause] = []  # route phrases waiting for the target they lead to
-    literal = False  # after "follow these steps:" motions are carried out as said
+    return _Builder(clauses).build()
 
-    def take_pending(draft: _Draft) -> None:
-        if pending:
-            draft.hints = [h for p in pending for h in p.hints] + draft.hints
-            outer = [p.start for p in pending if not p.inline]
+
+class _Builder:
+    """Turns analysed clauses into subgoal drafts, one clause kind per method."""
+
+    def __init__(self, clauses: list[_Clause]) -> None:
+        self.clauses = clauses
+        self.drafts: list[_Draft] = []
+        self.pending: list[_Clause] = []  # route phrases waiting for the target they lead to
+        self.literal = False  # after "follow these steps:" motions are carried out as said
+
+    def build(self) -> list[_Draft]:
+        for i, clause in enumerate(self.clauses):
+            if clause.kind == "preamble":
+                self.literal = True
+            elif clause.kind == "route":
+                self.pending.append(clause)
+            elif clause.kind == "motion":
+                self._motion(i, clause)
+            elif clause.kind == "follow_ref":
+                self._follow_ref(i, clause)
+            elif clause.kind == "target":
+                self._target(i, clause)
+        self._finish()
+        for draft in self.drafts:
+            draft.hints = _dedupe(draft.hints)
+        return self.drafts
+
+    def _take_pending(self, draft: _Draft) -> None:
+        if self.pending:
+            draft.hints = [h for p in self.pending for h in p.hints] + draft.hints
+            outer = [p.start for p in self.pending if not p.inline]
             draft.start = min([draft.start, *outer])
-            pending.clear()
+            self.pending.clear()
 
-    def follows_person(index: int) -> _Draft | None:
-        prev = drafts[-1] if drafts else None
+    def _follows_person(self, index: int) -> _Draft | None:
+        prev = self.drafts[-1] if self.drafts else None
         if (prev and prev.kind is SubgoalKind.REACH and prev.clause == index - 1
                 and len(prev.targets) == 1 and prev.targets[0].category == _PERSON):
             return prev
         return None
 
-    for i, clause in enumerate(clauses):
-        if clause.kind == "preamble":
-            literal = True
-        elif clause.kind == "route":
-            pending.append(clause)
-        elif clause.kind == "motion":
-            single_turn = len(clause.motions) == 1 and clause.motions[0] in _TURNS
-            if not literal and single_turn and _leads_to_target(clauses, i):
-                # "turn right and enter the main door": the turn says where to look
-                clause.hints = [clause.motions[0].value]
-                pending.append(clause)
-                continue
-            last = drafts[-1] if drafts else None
-            if (clause.motions == [MacroAction.STOP] and not pending and last
-                    and last.kind in (SubgoalKind.REACH, SubgoalKind.BETWEEN)):
-                last.end = clause.end  # reaching a target already ends in a stop
-                continue
-            if last and last.kind is SubgoalKind.MOTIONS and not pending:
-                last.motions += clause.motions
-                last.end, last.clause = clause.end, i
-            else:
-                drafts.append(_Draft(SubgoalKind.MOTIONS, clause.start, clause.end, i,
-                                     motions=list(clause.motions)))
-        elif clause.kind == "follow_ref":
-            prev = follows_person(i)
-            if prev:  # "find a person and follow them"
-                prev.kind = SubgoalKind.FOLLOW
-                prev.end, prev.clause = clause.end, i
-                prev.hints += clause.hints
-                take_pending(prev)
-            else:
-                draft = _Draft(SubgoalKind.FOLLOW, clause.start, clause.end, i,
-                               targets=list(clause.targets), hints=list(clause.hints))
-                take_pending(draft)
-                drafts.append(draft)
-        elif clause.kind == "target":
-            kind = clause.subgoal_kind or SubgoalKind.REACH
-            prev = follows_person(i) if kind is SubgoalKind.FOLLOW else None
-            if prev:  # "find the man in red, then follow the man"
-                old, new = prev.targets[0], clause.targets[0]
-                prev.targets = [_merge_person(old, new)]
-                prev.kind = SubgoalKind.FOLLOW
-                prev.end, prev.clause = clause.end, i
-                prev.hints += clause.hints
-                continue
-            if kind is SubgoalKind.REACH:
-                for n, target in enumerate(clause.targets):
-                    draft = _Draft(kind, clause.start, clause.end, i, targets=[target],
-                                   hints=list(clause.hints) if n == 0 else [])
-                    if n == 0:
-                        take_pending(draft)
-                    drafts.append(draft)
-            else:
-                draft = _Draft(kind, clause.start, clause.end, i, targets=list(clause.targets),
-                               hints=list(clause.hints))
-                take_pending(draft)
-                drafts.append(draft)
-    if pending:
-        targets = [d for d in drafts if d.kind is not SubgoalKind.MOTIONS]
+    def _motion(self, i: int, clause: _Clause) -> None:
+        single_turn = len(clause.motions) == 1 and clause.motions[0] in _TURNS
+        if not self.literal and single_turn and _leads_to_target(self.clauses, i):
+            # "turn right and enter the main door": the turn says where to look
+            clause.hints = [clause.motions[0].value]
+            self.pending.append(clause)
+            return
+        last = self.drafts[-1] if self.drafts else None
+        if (clause.motions == [MacroAction.STOP] and not self.pending and last
+                and last.kind in (SubgoalKind.REACH, SubgoalKind.BETWEEN)):
+            last.end = clause.end  # reaching a target already ends in a stop
+            return
+        if last and last.kind is SubgoalKind.MOTIONS and not self.pending:
+            last.motions += clause.motions
+            last.end, last.clause = clause.end, i
+        else:
+            self.drafts.append(_Draft(SubgoalKind.MOTIONS, clause.start, clause.end, i,
+                                      motions=list(clause.motions)))
+
+    def _follow_ref(self, i: int, clause: _Clause) -> None:
+        prev = self._follows_person(i)
+        if prev:  # "find a person and follow them"
+            prev.kind = SubgoalKind.FOLLOW
+            prev.end, prev.clause = clause.end, i
+            prev.hints += clause.hints
+            self._take_pending(prev)
+            return
+        draft = _Draft(SubgoalKind.FOLLOW, clause.start, clause.end, i,
+                       targets=list(clause.targets), hints=list(clause.hints))
+        self._take_pending(draft)
+        self.drafts.append(draft)
+
+    def _target(self, i: int, clause: _Clause) -> None:
+        kind = clause.subgoal_kind or SubgoalKind.REACH
+        prev = self._follows_person(i) if kind is SubgoalKind.FOLLOW else None
+        if prev:  # "find the man in red, then follow the man"
+            prev.targets = [_merge_person(prev.targets[0], clause.targets[0])]
+            prev.kind = SubgoalKind.FOLLOW
+            prev.end, prev.clause = clause.end, i
+            prev.hints += clause.hints
+            return
+        if kind is not SubgoalKind.REACH:
+            draft = _Draft(kind, clause.start, clause.end, i, targets=list(clause.targets),
+                           hints=list(clause.hints))
+            self._take_pending(draft)
+            self.drafts.append(draft)
+            return
+        for n, target in enumerate(clause.targets):  # "go to the chair and the table": two
+            draft = _Draft(kind, clause.start, clause.end, i, targets=[target],
+                           hints=list(clause.hints) if n == 0 else [])
+            if n == 0:
+                self._take_pending(draft)
+            self.drafts.append(draft)
+
+    def _finish(self) -> None:
+        if not self.pending:
+            return
+        pending = self.pending
+        targets = [d for d in self.drafts if d.kind is not SubgoalKind.MOTIONS]
         if targets:
             # route words after the last target still describe the way to it
             last = targets[-1]
             last.hints += [h for p in pending for h in p.hints]
-            if last is drafts[-1]:
+            if last is self.drafts[-1]:
                 last.end = max(last.end, pending[-1].end)
-        else:
-            # nothing to reach: the route phrases' own motions are all there is to do
-            motions = [m for p in pending for m in p.motions]
-            if motions:
-                drafts.append(_Draft(SubgoalKind.MOTIONS, pending[0].start, pending[-1].end,
-                                     len(clauses), motions=motions))
-    for draft in drafts:
-        draft.hints = _dedupe(draft.hints)
-    return drafts
+            return
+        # nothing to reach: the route phrases' own motions are all there is to do
+        motions = [m for p in pending for m in p.motions]
+        if motions:
+            self.drafts.append(_Draft(SubgoalKind.MOTIONS, pending[0].start, pending[-1].end,
+                                      len(self.clauses), motions=motions))
 
 
 def _merge_person(old: TargetSpec, new: TargetSpec) -> TargetSpec:
