@@ -68,6 +68,13 @@ class _ObjectTable:
         instances = np.array([index[o.id] for o in objects], dtype=np.int64)
         return cls(tuple(objects), centres, fronts, halves, points, instances)
 
+    def plus(self, other: _ObjectTable) -> _ObjectTable:
+        """Both tables as one (static objects plus the movers of this moment)."""
+        return _ObjectTable(self.objects + other.objects,
+                            *(np.concatenate([getattr(self, name), getattr(other, name)])
+                              for name in ("centres", "fronts", "halves", "points",
+                                           "instances")))
+
     def distances(self, x: float, y: float) -> np.ndarray:
         rel = np.array([x, y]) - self.centres
         along_front = np.einsum("ij,ij->i", rel, self.fronts)
@@ -90,7 +97,8 @@ class SightingModel:
         moving = [o for o in self._world.objects() if o.dynamic]
         if not moving:
             return self._static
-        return _ObjectTable.build(list(self._static.objects) + moving, self._index)
+        # only the movers are rebuilt: the static table is made once per world
+        return self._static.plus(_ObjectTable.build(moving, self._index))
 
     def sightings(self, robot: Pose, heading: float) -> tuple[ObjectSighting, ...]:
         """Objects seen by a camera at the robot's position looking along a world heading."""

@@ -119,7 +119,7 @@ class SimWorld:
         self.geom_instance = geom_instance
 
     # ----------------------------------------------------------------------------- state
-    def reset(self, seed: int | None = None) -> Observation | None:
+    def reset(self, seed: int | None = None) -> None:
         """Put the robot back at the start, the movers at their beginnings, time at zero."""
         self._rng = np.random.default_rng(seed)
         self.time = 0.0
@@ -135,7 +135,6 @@ class SimWorld:
         self._sync_movers()
         self._check_triggers()
         mujoco.mj_forward(self.model, self.data)
-        return None
 
     @property
     def true_pose(self) -> Pose:
