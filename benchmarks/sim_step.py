@@ -16,7 +16,7 @@ import time
 
 from brainnav.sim._mujoco import mujoco
 from brainnav.sim.config import SimConfig
-from brainnav.sim.world import SimWorld
+from brainnav.sim.world import CAMERA_GROUPS, SimWorld
 from brainnav.types import Direction, MacroAction
 
 # a closed square: the robot returns to its start every 8 steps, so no run drifts into a wall
@@ -36,12 +36,16 @@ def time_steps(world: SimWorld, steps: int) -> float:
 def time_raw_renders(world: SimWorld, steps: int) -> float:
     renderer = mujoco.Renderer(world.model, world.config.height, world.config.width)
     cameras = [f"cam_{d.label}" for d in Direction]
+    # draw what the robot's cameras draw (floor and ceiling included), so the ratio compares
+    # like with like
+    option = mujoco.MjvOption()
+    option.geomgroup[:] = CAMERA_GROUPS
     try:
         mujoco.mj_forward(world.model, world.data)
         begin = time.perf_counter()
         for _ in range(steps):
             for camera in cameras:
-                renderer.update_scene(world.data, camera)
+                renderer.update_scene(world.data, camera, scene_option=option)
                 renderer.render()
         return (time.perf_counter() - begin) / steps
     finally:

@@ -37,7 +37,7 @@ from brainnav.types import (
     heading_vector,
 )
 
-_CAMERA_GROUPS = (1, 1, 0, 0, 1, 1)  # objects, walls, ceiling, floor; not the robot nor hulls
+CAMERA_GROUPS = (1, 1, 0, 0, 1, 1)  # objects, walls, ceiling, floor; not the robot nor hulls
 _FREE_SPACE_GROUPS = np.array([0, 1, 0, 1, 0, 0], dtype=np.uint8)  # walls and hulls
 
 
@@ -307,7 +307,7 @@ class SimWorld:
     def renderer(self) -> OffscreenRenderer:
         if self._renderer is None:
             self._renderer = OffscreenRenderer(self.model, self.config.width, self.config.height,
-                                               _CAMERA_GROUPS)
+                                               CAMERA_GROUPS)
         return self._renderer
 
     def capture(self) -> Observation:
