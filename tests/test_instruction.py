@@ -6,7 +6,7 @@ import time
 
 import pytest
 
-from brainnav import vocabulary as vocab
+from brainnav import ontology as vocab
 from brainnav.decision.instruction import ParsedInstruction, parse, parse_instruction
 from brainnav.errors import UsageError
 from brainnav.sim.library import CATEGORIES, COLOURS

@@ -200,7 +200,7 @@ class MotionResult:
 class PerceivedObject:
     """One object a perceiver reports in a view (a vision model fills the same fields)."""
 
-    category: str  # canonical category, e.g. "trash_can" (see brainnav.vocabulary)
+    category: str  # canonical category, e.g. "trash_can" (see brainnav.ontology)
     colour: str | None = None
     name: str | None = None  # e.g. "main door"
     distance: float | None = None  # metres, None when the perceiver cannot tell

@@ -21,7 +21,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from brainnav import vocabulary as vocab
+from brainnav import ontology as vocab
 from brainnav.errors import UsageError
 from brainnav.types import MacroAction, Subgoal, SubgoalKind, TargetSpec
 

@@ -11,6 +11,7 @@ import random
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
+from brainnav.ontology import matches_category
 from brainnav.registry import Components
 from brainnav.types import (
     Action,
@@ -20,7 +21,6 @@ from brainnav.types import (
     Subgoal,
     heading_difference,
 )
-from brainnav.vocabulary import matches_category
 
 _TURNS = ((), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
 

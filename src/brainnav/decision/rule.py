@@ -18,6 +18,7 @@ from brainnav.decision.instruction import parse_instruction
 from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell, quarter
 from brainnav.memory import RememberedObject
+from brainnav.ontology import matches_category
 from brainnav.registry import Components
 from brainnav.types import (
     Action,
@@ -31,7 +32,6 @@ from brainnav.types import (
     heading_difference,
     heading_of,
 )
-from brainnav.vocabulary import matches_category
 
 _QUARTER_STEPS: dict[int, Cell] = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}
 _TURNS = {Direction.FRONT: (), Direction.RIGHT: (MacroAction.TURN_RIGHT,),

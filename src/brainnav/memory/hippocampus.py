@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass, field
 
 from brainnav.mapping import DualMap
+from brainnav.ontology import matches_category
 from brainnav.types import (
     MacroAction,
     PerceivedObject,
@@ -15,7 +16,6 @@ from brainnav.types import (
     heading_of,
     heading_vector,
 )
-from brainnav.vocabulary import matches_category
 
 #: Two sightings of the same kind of object closer than this are one object (the radius grows
 #: with the distance they were seen at, as distance estimates do).

@@ -15,8 +15,8 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
+from brainnav.interfaces import Robot
 from brainnav.mapping import MapState
-from brainnav.robots.base import Robot
 from brainnav.types import (
     ActionKind,
     Decision,

@@ -2,17 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Protocol
+from brainnav.interfaces import Perceiver
+from brainnav.types import PerceivedObject, ViewPerception
 
-from brainnav.types import Observation, PerceivedObject, Perception, ViewPerception
-
-
-class Perceiver(Protocol):
-    """Anything that turns an observation into a :class:`Perception`."""
-
-    name: str
-
-    def perceive(self, observation: Observation) -> Perception: ...
+__all__ = ["Perceiver", "describe_object", "describe_view", "side_words"]
 
 
 def side_words(bearing: float) -> str:

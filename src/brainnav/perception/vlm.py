@@ -3,7 +3,7 @@
 One request carries the four labelled views (or, with ``per_view``, four requests in parallel,
 one view each). The model does the paper's structured multi-stage processing per view: object
 recognition into a semantic list, walkable-area labelling, relative distance estimation. Its
-words are grounded with :mod:`brainnav.vocabulary`, so the output is the same
+words are grounded with :mod:`brainnav.ontology`, so the output is the same
 :class:`~brainnav.types.Perception` the ground-truth perceiver gives.
 """
 
@@ -18,10 +18,10 @@ from pydantic import BaseModel, Field, model_validator
 from brainnav.models import ModelClient, ReplyRejected, client_for
 from brainnav.models.images import encode_image, image_part, text_part
 from brainnav.models.prompts import render
+from brainnav.ontology import NAMES, category_of, colour_of
 from brainnav.perception.base import describe_view
 from brainnav.registry import Components
 from brainnav.types import Observation, PerceivedObject, Perception, View, ViewPerception
-from brainnav.vocabulary import NAMES, category_of, colour_of
 
 ViewName = Literal["front", "right", "back", "left"]
 Where = Literal["left", "slightly left", "center", "slightly right", "right"]

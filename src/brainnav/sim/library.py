@@ -12,6 +12,8 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from brainnav import ontology
+
 RGBA = tuple[float, float, float, float]
 
 COLOURS: dict[str, RGBA] = {
@@ -64,9 +66,16 @@ class Category:
     colour: str
     build: Builder
     solid: bool = True  # blocks the robot (has a collision hull)
-    kind_of: tuple[str, ...] = ()  # broader categories this one also answers to
     against_wall: bool = False  # drawn flat against a wall (window, door)
-    description: str = ""
+
+    @property
+    def kind_of(self) -> tuple[str, ...]:
+        """Broader kinds this one also answers to (from the ontology)."""
+        return ontology.KINDS[self.name].kind_of
+
+    @property
+    def description(self) -> str:
+        return ontology.KINDS[self.name].description
 
 
 def _c(name: str) -> RGBA:
@@ -520,31 +529,24 @@ def _person_builder(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
 CATEGORIES: dict[str, Category] = {
     c.name: c
     for c in (
-        Category("chair", (0.45, 0.45, 0.9), "blue", chair, description="a chair"),
-        Category("chair_row", (2.0, 0.5, 0.9), "grey", _row_builder, kind_of=("chair",),
-                 description="a row of chairs"),
-        Category("table", (1.2, 0.7, 0.75), "wood", table, description="a table"),
-        Category("trash_can", (0.36, 0.36, 0.6), "blue", trash_can, kind_of=("bin",),
-                 description="a trash can"),
-        Category("plant", (0.5, 0.5, 1.0), "green", plant, description="a pot of green plants"),
-        Category("flowerpot", (0.18, 0.18, 0.3), "terracotta", flowerpot, solid=False,
-                 kind_of=("plant",), description="a flowerpot"),
-        Category("cabinet", (0.9, 0.45, 1.8), "grey", cabinet, description="a cabinet"),
-        Category("box", (0.5, 0.4, 0.4), "cardboard", box, description="a cardboard box"),
-        Category("window", (1.6, 0.1, 2.0), "white", window, solid=False, against_wall=True,
-                 description="a window"),
-        Category("door", (1.0, 0.1, 2.05), "brown", door, against_wall=True,
-                 description="a door"),
-        Category("staircase", (1.2, 2.4, 1.5), "grey", staircase, description="a staircase"),
-        Category("person", (0.5, 0.3, 1.7), "red", _person_builder, description="a person"),
-        Category("intersection", (1.2, 1.2, 0.01), "yellow", intersection, solid=False,
-                 description="an intersection marked on the floor"),
-        Category("bookshelf", (1.0, 0.35, 1.9), "wood", bookshelf, kind_of=("shelf",),
-                 description="a bookshelf"),
-        Category("backpack", (0.32, 0.2, 0.45), "white", backpack, description="a backpack"),
-        Category("sofa", (1.8, 0.85, 0.85), "dark_grey", sofa, description="a sofa"),
+        Category("chair", (0.45, 0.45, 0.9), "blue", chair),
+        Category("chair_row", (2.0, 0.5, 0.9), "grey", _row_builder),
+        Category("table", (1.2, 0.7, 0.75), "wood", table),
+        Category("trash_can", (0.36, 0.36, 0.6), "blue", trash_can),
+        Category("plant", (0.5, 0.5, 1.0), "green", plant),
+        Category("flowerpot", (0.18, 0.18, 0.3), "terracotta", flowerpot, solid=False),
+        Category("cabinet", (0.9, 0.45, 1.8), "grey", cabinet),
+        Category("box", (0.5, 0.4, 0.4), "cardboard", box),
+        Category("window", (1.6, 0.1, 2.0), "white", window, solid=False, against_wall=True),
+        Category("door", (1.0, 0.1, 2.05), "brown", door, against_wall=True),
+        Category("staircase", (1.2, 2.4, 1.5), "grey", staircase),
+        Category("person", (0.5, 0.3, 1.7), "red", _person_builder),
+        Category("intersection", (1.2, 1.2, 0.01), "yellow", intersection, solid=False),
+        Category("bookshelf", (1.0, 0.35, 1.9), "wood", bookshelf),
+        Category("backpack", (0.32, 0.2, 0.45), "white", backpack),
+        Category("sofa", (1.8, 0.85, 0.85), "dark_grey", sofa),
         Category("whiteboard", (1.8, 0.1, 2.0), "grey", whiteboard, solid=False,
-                 against_wall=True, description="a whiteboard"),
+                 against_wall=True),
     )
 }
 
@@ -562,6 +564,8 @@ def build_prims(category: str, size: tuple[float, float, float], colour: str,
     return kind.build(size, rgba)
 
 
-def answers_to(category: str, wanted: str) -> bool:
-    """Whether an object of ``category`` counts as a ``wanted`` (a chair row is a chair)."""
-    return wanted == category or wanted in CATEGORIES[category].kind_of
+answers_to = ontology.answers_to
+
+# the library draws exactly the ontology's kinds, in every one of its colours
+assert tuple(CATEGORIES) == ontology.CATEGORY_NAMES, "sim library and ontology disagree"
+assert set(COLOURS) == set(ontology.COLOURS), "sim colours and ontology colours disagree"

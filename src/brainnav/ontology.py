@@ -1,9 +1,9 @@
-"""Words for the things the robot can find: categories, their synonyms, colours, names.
+"""The object ontology: kinds of things the robot can find, their words, colours and names.
 
-Everything here is data (dicts) plus longest-match lookup, so the rule decision centre, the
-instruction parser and perceivers that return free text ("blue plastic bin") all ground words
-to the same canonical category names, which are exactly the simulator's
-(:data:`brainnav.sim.library.CATEGORIES`).
+Everything here is data plus longest-match lookup, so the rule decision centre, the instruction
+parser, memory and perceivers that return free text ("blue plastic bin") all ground words to the
+same canonical kinds. The simulator imports this module to know which kinds it draws (its
+library adds shapes, sizes and RGBA values); nothing here knows of the simulator.
 """
 
 from __future__ import annotations
@@ -11,7 +11,43 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from brainnav.sim.library import CATEGORIES
+
+@dataclass(frozen=True, slots=True)
+class ObjectKind:
+    """One kind of object: its canonical name, broader kinds it answers to, plain words."""
+
+    name: str
+    kind_of: tuple[str, ...] = ()  # broader kinds this one also counts as (a chair row is a chair)
+    description: str = ""  # how a scene description or prompt calls one ("a trash can")
+
+
+#: The canonical kinds, in a stable order (the simulator draws each of them).
+KINDS: dict[str, ObjectKind] = {k.name: k for k in (
+    ObjectKind("chair", description="a chair"),
+    ObjectKind("chair_row", ("chair",), "a row of chairs"),
+    ObjectKind("table", description="a table"),
+    ObjectKind("trash_can", ("bin",), "a trash can"),
+    ObjectKind("plant", description="a pot of green plants"),
+    ObjectKind("flowerpot", ("plant",), "a flowerpot"),
+    ObjectKind("cabinet", description="a cabinet"),
+    ObjectKind("box", description="a cardboard box"),
+    ObjectKind("window", description="a window"),
+    ObjectKind("door", description="a door"),
+    ObjectKind("staircase", description="a staircase"),
+    ObjectKind("person", description="a person"),
+    ObjectKind("intersection", description="an intersection marked on the floor"),
+    ObjectKind("bookshelf", ("shelf",), "a bookshelf"),
+    ObjectKind("backpack", description="a backpack"),
+    ObjectKind("sofa", description="a sofa"),
+    ObjectKind("whiteboard", description="a whiteboard"),
+)}
+
+#: Colour keys objects are described with (the simulator gives each an RGBA value).
+COLOURS: tuple[str, ...] = (
+    "white", "light_grey", "grey", "dark_grey", "black", "red", "orange", "yellow", "green",
+    "dark_green", "blue", "light_blue", "purple", "pink", "brown", "wood", "beige", "cardboard",
+    "terracotta", "skin", "metal", "glass",
+)
 
 #: Canonical category -> the words and phrases that name it (singular; plurals are derived).
 CATEGORY_SYNONYMS: dict[str, tuple[str, ...]] = {
@@ -59,7 +95,7 @@ NAMES: dict[str, tuple[str, str]] = {
     "front door": ("door", "main door"),
 }
 
-#: Colour words -> the simulator's colour keys (:data:`brainnav.sim.library.COLOURS`).
+#: Colour words -> colour keys (:data:`COLOURS`).
 COLOUR_WORDS: dict[str, str] = {
     "white": "white", "light grey": "light_grey", "light gray": "light_grey",
     "grey": "grey", "gray": "grey", "silver": "metal",
@@ -214,7 +250,7 @@ def category_of(phrase: str) -> str | None:
 
 
 def colour_of(word: str) -> str | None:
-    """The simulator colour key a colour word names ("gray" -> "grey", "wooden" -> "wood").
+    """The colour key a colour word names ("gray" -> "grey", "wooden" -> "wood").
 
     A longer text is searched for its first colour phrase ("a light blue bin" -> light_blue).
     """
@@ -235,7 +271,7 @@ def matches_category(perceived: str, wanted: str) -> bool:
 
     Both sides go through the synonyms, so "blue plastic bin" matches "trash_can" and
     "office chair" matches "chair"; a kind counts as its parent the way the simulator's
-    library says (a chair row is a chair, a flowerpot is a plant).
+    ontology says (a chair row is a chair, a flowerpot is a plant).
     """
     have = category_of(perceived)
     want = category_of(wanted)
@@ -243,8 +279,13 @@ def matches_category(perceived: str, wanted: str) -> bool:
         return False
     if have == want:
         return True
-    kind = CATEGORIES.get(have)
-    return kind is not None and want in kind.kind_of
+    return answers_to(have, want)
+
+
+def answers_to(kind: str, wanted: str) -> bool:
+    """Whether an object of canonical ``kind`` counts as a ``wanted`` kind."""
+    known = KINDS.get(kind)
+    return wanted == kind or (known is not None and wanted in known.kind_of)
 
 
 def describe_category(category: str) -> str:
@@ -252,16 +293,20 @@ def describe_category(category: str) -> str:
     return _DESCRIPTIONS.get(category, category.replace("_", " "))
 
 
-#: The canonical categories, in the simulator's order.
-CATEGORY_NAMES: tuple[str, ...] = tuple(CATEGORIES)
+#: The canonical categories, in the ontology's order.
+CATEGORY_NAMES: tuple[str, ...] = tuple(KINDS)
 
 __all__ = [
     "CATEGORY_NAMES",
     "CATEGORY_SYNONYMS",
+    "COLOURS",
     "COLOUR_WORDS",
+    "KINDS",
     "NAMES",
     "PHRASES",
     "Mention",
+    "ObjectKind",
+    "answers_to",
     "category_of",
     "colour_of",
     "describe_category",

@@ -1,0 +1,142 @@
+"""The interfaces the agent is composed of, and what each part needs and gives.
+
+A robot *provides* capabilities (a colour camera, depth, the simulator's privileged truth); a
+perceiver or decision centre *requires* some. An agent whose parts require what its robot cannot
+give is refused before anything moves (see :func:`missing_capabilities`).
+"""
+
+from __future__ import annotations
+
+import logging
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from enum import Enum
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol
+
+from brainnav.types import (
+    Decision,
+    MacroAction,
+    MotionResult,
+    Observation,
+    Perception,
+    Pose,
+    Subgoal,
+)
+
+if TYPE_CHECKING:
+    from brainnav.mapping import MapState
+    from brainnav.memory import Recall
+
+log = logging.getLogger(__name__)
+
+
+class Capability(Enum):
+    """Something a robot's sensors give, and a perceiver or decision centre may need."""
+
+    RGB = "rgb"  # colour images of the four views
+    DEPTH = "depth"  # a depth image per view, metres
+    SIM_TRUTH = "simulator truth"  # privileged object lists and free space (simulator only)
+
+
+class Robot(ABC):
+    """A body the agent drives. Use as a context manager: leaving it stops the robot."""
+
+    #: Short name for logs ("sim", "limo", "ros2").
+    name: str = "robot"
+    #: Metres of one forward / backward macro action.
+    step_length: float = 0.5
+    #: What this robot's observations carry (checked before an agent is composed).
+    provides: ClassVar[frozenset[Capability]] = frozenset({Capability.RGB})
+
+    @abstractmethod
+    def capture(self) -> Observation:
+        """Take the four views (front, right, back, left) and read the odometry pose."""
+
+    @abstractmethod
+    def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
+        """Carry out one macro action; ``distance`` overrides the step length of a move."""
+
+    @abstractmethod
+    def stop(self) -> None:
+        """Command zero velocity now. Must be safe to call at any time, repeatedly."""
+
+    def close(self) -> None:  # noqa: B027  (robots without resources need nothing here)
+        """Release the hardware or simulator."""
+
+    def ground_truth(self) -> Pose | None:
+        """The true pose in the scene frame, where known (the simulator); never for the agent."""
+        return None
+
+    def ground_truth_objects(self) -> dict[str, tuple[float, float]]:
+        """True positions of things that move (walking persons), where known."""
+        return {}
+
+    def environment_signature(self) -> str:
+        """Identifies the environment, so remembered experience is only reused in the same one."""
+        return self.name
+
+    def __enter__(self) -> Robot:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        try:
+            self.stop()
+        except Exception:  # stopping must never mask the error that got us here
+            log.exception("could not stop the robot")
+        finally:
+            self.close()
+
+
+class Perceiver(Protocol):
+    """Anything that turns an observation into a :class:`Perception`."""
+
+    name: str
+    #: What the observations must carry for this perceiver to see anything.
+    requires: frozenset[Capability]
+
+    def perceive(self, observation: Observation) -> Perception: ...
+
+
+@dataclass(frozen=True, slots=True)
+class DecisionContext:
+    """Everything the Prefrontal Decision Center sees at one step."""
+
+    step: int
+    instruction: str
+    subgoals: tuple[Subgoal, ...]
+    pose: Pose  # odometry, the start is (0, 0) facing 0
+    perception: Perception
+    map: MapState
+    recall: Recall
+    steps_left: int
+    step_length: float
+    last_collided: bool = False
+    #: the raw views, for decision centres that look at images themselves (MapGPT)
+    observation: Observation | None = None
+
+
+class DecisionCenter(Protocol):
+    name: str
+    #: How many times the centre reasoned (model calls for a model-backed centre).
+    calls: int
+    #: What the observations must carry (MapGPT looks at the images itself).
+    requires: frozenset[Capability]
+
+    def plan(self, instruction: str) -> tuple[Subgoal, ...]:
+        """Step 0: split the instruction into ordered subgoals (raises UsageError if it can't)."""
+        ...
+
+    def decide(self, context: DecisionContext) -> Decision:
+        """Steps 4, 6, 7: reason about the situation and choose the next action."""
+        ...
+
+
+def missing_capabilities(provided: frozenset[Capability],
+                         *parts: object) -> dict[str, frozenset[Capability]]:
+    """For each part (by name) that requires what ``provided`` lacks, what it lacks."""
+    missing: dict[str, frozenset[Capability]] = {}
+    for part in parts:
+        lacking = frozenset(getattr(part, "requires", frozenset())) - provided
+        if lacking:
+            missing[str(getattr(part, "name", type(part).__name__))] = lacking
+    return missing
