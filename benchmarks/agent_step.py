@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from brainnav.report.log import EpisodeLog
-from brainnav.robots.base import Robot
+from brainnav.robots.base import Capability, Robot
 from brainnav.runner import RunOptions, build_agent
 from brainnav.types import (
     Direction,
@@ -29,7 +29,9 @@ from brainnav.types import (
     ObjectSighting,
     Observation,
     Pose,
+    SimTruth,
     View,
+    ViewTruth,
     heading_vector,
 )
 
@@ -40,6 +42,7 @@ class HallRobot(Robot):
     """A point robot in a big hall: pillars every few metres, free distances by ray marching."""
 
     name = "hall"
+    provides = frozenset({Capability.RGB, Capability.SIM_TRUTH})  # it plays the simulator
 
     def __init__(self, seed: int = 0) -> None:
         rng = np.random.default_rng(seed)
@@ -62,13 +65,14 @@ class HallRobot(Robot):
 
     def capture(self) -> Observation:
         begin = time.perf_counter()
-        views = tuple(
-            View(direction=d, heading=self.pose.heading + d.offset, rgb=IMAGE,
-                 objects=(ObjectSighting("p", "box", "brown", None, 1.5, 10.0, 0.5),),
-                 free_distance=self._free(self.pose.heading + d.offset))
-            for d in Direction)
+        views = tuple(View(direction=d, heading=self.pose.heading + d.offset, rgb=IMAGE)
+                      for d in Direction)
+        truth = SimTruth(tuple(
+            ViewTruth(objects=(ObjectSighting("p", "box", "brown", None, 1.5, 10.0, 0.5),),
+                      free_distance=self._free(self.pose.heading + d.offset))
+            for d in Direction))
         self.time_in_robot += time.perf_counter() - begin
-        return Observation(views=views, pose=self.pose)
+        return Observation(views=views, pose=self.pose, truth=truth)
 
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
         begin = time.perf_counter()

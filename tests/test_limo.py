@@ -106,15 +106,34 @@ def test_capture_turns_through_four_views_and_returns(chassis: FakeChassis,
 
 def test_missing_camera_is_a_clear_error(chassis: FakeChassis) -> None:
     with pytest.raises(RobotError, match="cannot open camera"):
-        LimoRobot(LimoConfig(port=chassis.port, camera="/dev/video-none"))
+        LimoRobot(LimoConfig(port=chassis.port, camera="/dev/video-none")).connect()
+    time.sleep(0.1)
+    assert not chassis.command_mode  # the camera is opened before the motors are enabled
 
 
 def test_silent_port_is_a_connection_error(chassis: FakeChassis) -> None:
     chassis.silent = True
     with pytest.raises(RobotConnectionError, match="no odometry from the Limo"):
-        LimoRobot(LimoConfig(port=chassis.port, connect_timeout=0.3, **FAST))
+        LimoRobot(LimoConfig(port=chassis.port, connect_timeout=0.3, **FAST)).connect()
     with pytest.raises(RobotConnectionError, match="cannot open the Limo serial port"):
-        LimoRobot(LimoConfig(port="/dev/does-not-exist", **FAST))
+        LimoRobot(LimoConfig(port="/dev/does-not-exist", **FAST)).connect()
+
+
+def test_building_the_robot_enables_nothing(chassis: FakeChassis) -> None:
+    # composition may still refuse the agent: until connect() the motors stay disabled
+    robot = LimoRobot(LimoConfig(port=chassis.port, **FAST))
+    time.sleep(0.2)
+    assert not chassis.command_mode and chassis.commands == []
+    with pytest.raises(RobotConnectionError, match="not connected"):
+        robot.command(0.2, 0.0)
+    robot.stop()  # always safe
+    with robot:
+        deadline = time.monotonic() + 3.0
+        while not chassis.command_mode and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert chassis.command_mode
+    with pytest.raises(RobotConnectionError, match="closed"):
+        robot.connect()
 
 
 def test_watchdog_zeroes_the_motors_when_commands_stop(chassis: FakeChassis) -> None:
@@ -144,6 +163,7 @@ def test_motors_are_zeroed_at_exit(chassis: FakeChassis, tmp_path: Path) -> None
     script = textwrap.dedent(f"""
         from brainnav.robots.limo import LimoConfig, LimoRobot
         robot = LimoRobot(LimoConfig(port={chassis.port!r}, camera="synthetic"))
+        robot.connect()
         robot.command(0.3, 0.5)
         print("driving", flush=True)
     """)
@@ -166,7 +186,8 @@ def test_motors_are_zeroed_on_an_exception(chassis: FakeChassis) -> None:
 def test_a_disconnect_ends_the_episode_cleanly(chassis: FakeChassis, tmp_path: Path) -> None:
     from brainnav.runner import RunOptions, run_episode
 
-    options = RunOptions(robot="limo", max_steps=25, out=tmp_path / "run",
+    # blind perception: the Limo's observations carry no simulator truth to read
+    options = RunOptions(robot="limo", perception="blind", max_steps=25, out=tmp_path / "run",
                          use_memory_store=False, reports=False,
                          extras={"robot": {"port": chassis.port, **FAST,
                                            "feedback_timeout": 0.3}})

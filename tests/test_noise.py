@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from brainnav.interfaces import Capability
 from brainnav.perception.noise import NoiseRates, NoisyPerceiver
 from brainnav.types import (
     Direction,
@@ -23,6 +24,7 @@ class _Fixed:
     """A perceiver that always reports the same rich scene."""
 
     name = "fixed"
+    requires: frozenset[Capability] = frozenset()
 
     def perceive(self, observation: Observation) -> Perception:
         views = []
@@ -77,6 +79,14 @@ def test_rates_grow_with_the_level_and_saturate() -> None:
     assert NoiseRates.at(100).miss == 1.0
     with pytest.raises(ValueError):
         NoisyPerceiver(_Fixed(), -1, 0)
+
+
+def test_noise_requires_what_the_wrapped_perceiver_requires() -> None:
+    from brainnav.perception import GroundTruthPerceiver
+
+    assert NoisyPerceiver(_Fixed(), 0.5).requires == frozenset()
+    wrapped = NoisyPerceiver(GroundTruthPerceiver(), 0.5)
+    assert wrapped.requires == frozenset({Capability.SIM_TRUTH})
 
 
 def test_the_runner_wraps_the_perceiver(tmp_path) -> None:  # type: ignore[no-untyped-def]

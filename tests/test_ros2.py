@@ -22,13 +22,19 @@ import numpy as np
 import pytest
 
 from brainnav.errors import RobotConnectionError
-from brainnav.robots.ros2 import (
+from brainnav.interfaces import Capability, observed_capabilities
+from brainnav.ros2_protocol import (
+    enu_yaw,
     image_to_rgb,
     pose_from_ros,
     ros_from_pose,
     scene_pose_from_enu,
+    set_yaw,
+    truth_from_json,
+    truth_to_json,
+    yaw_of,
 )
-from brainnav.types import MacroAction, Pose
+from brainnav.types import MacroAction, ObjectSighting, Pose, ViewTruth
 
 pytest.importorskip("rclpy")
 
@@ -36,6 +42,8 @@ SERVE = [sys.executable, "-m", "brainnav", "sim", "serve", "--ros2", "--width", 
          "--height", "120", "--camera-rate", "20"]
 FAST = ["--angular-speed", "2.5", "--max-angular", "3", "--linear-speed", "0.8",
         "--max-linear", "1"]
+FAST_CONFIG = {"angular_speed": 2.5, "max_angular": 3.0, "linear_speed": 0.8,
+               "max_linear": 1.0}
 
 
 def _ros_env(domain: int) -> dict[str, str]:
@@ -80,6 +88,19 @@ def test_odometry_frames_round_trip() -> None:
     assert (back.x, back.y, back.heading) == pytest.approx((pose.x, pose.y, pose.heading))
     east = scene_pose_from_enu(2.0, 3.0, 0.0)  # yaw 0 in ENU looks east = heading 90
     assert (east.x, east.y, east.heading) == pytest.approx((2.0, 3.0, 90.0))
+    scene = Pose(1.0, -2.0, 200.0)
+    quaternion = SimpleNamespace()
+    set_yaw(quaternion, enu_yaw(scene))  # what the server publishes, as the robot reads it
+    again = scene_pose_from_enu(scene.x, scene.y, yaw_of(quaternion))
+    assert again.heading == pytest.approx(scene.heading)
+
+
+def test_the_truth_of_an_image_round_trips_through_json() -> None:
+    truth = ViewTruth(objects=(ObjectSighting("bin", "trash_can", "blue", None, 1.5, -12.0,
+                                              0.8),), free_distance=float("inf"))
+    stamp, back = truth_from_json(truth_to_json((12, 345), truth))
+    assert stamp == (12, 345)
+    assert back.objects == truth.objects and back.free_distance == truth.free_distance
 
 
 @pytest.mark.parametrize("encoding", ["rgb8", "bgr8", "rgba8", "mono8"])
@@ -169,9 +190,13 @@ def test_silent_odometry_stops_and_raises(server: subprocess.Popen[str], domain:
         assert robot.layout is not None and robot.layout.spec.name == "lab"
         truth = robot.ground_truth()
         assert truth is not None and truth.heading == pytest.approx(0.0, abs=1e-3)
+        assert robot.provides == frozenset({Capability.RGB, Capability.SIM_TRUTH})
         observation = robot.capture()
         assert observation.view(0).rgb.shape == (120, 160, 3)  # type: ignore[arg-type]
-        assert any(v.objects for v in observation.views)  # the simulator's sightings
+        # the simulator's truth about each image, apart from the views
+        assert observation.truth is not None and len(observation.truth.views) == 4
+        assert any(t.objects for t in observation.truth.views)
+        assert observed_capabilities(observation) == robot.provides
         server.send_signal(signal.SIGINT)  # the robot's driver dies
         server.wait(timeout=10)
         begin = time.monotonic()
@@ -185,4 +210,29 @@ def test_no_robot_is_a_clear_connection_error(domain: int) -> None:
     from brainnav.robots.ros2 import Ros2Config, Ros2Robot
 
     with pytest.raises(RobotConnectionError, match="no odometry on 'odom'"):
-        Ros2Robot(Ros2Config(domain_id=domain, connect_timeout=1.0))
+        Ros2Robot(Ros2Config(domain_id=domain, connect_timeout=1.0)).connect()
+
+
+def test_a_real_robot_observation_carries_no_truth(server: subprocess.Popen[str],
+                                                   domain: int) -> None:
+    from brainnav.robots.ros2 import Ros2Config, Ros2Robot
+
+    # without --sim-topics the served simulator is just a robot with a camera
+    with Ros2Robot(Ros2Config(domain_id=domain, topic_timeout=0.5, **FAST_CONFIG)) as robot:
+        assert robot.provides == frozenset({Capability.RGB}) == Ros2Robot.provides
+        observation = robot.capture()
+        assert observation.truth is None
+        assert observed_capabilities(observation) == robot.provides
+
+
+def test_building_the_robot_opens_nothing() -> None:
+    from brainnav.robots.ros2 import Ros2Config, Ros2Robot
+
+    robot = Ros2Robot(Ros2Config(sim=True))
+    assert robot.provides == frozenset({Capability.RGB, Capability.SIM_TRUTH})
+    with pytest.raises(RobotConnectionError, match="not connected"):
+        robot.command(0.1, 0.0)
+    robot.stop()  # safe at any time
+    robot.close()
+    with pytest.raises(RobotConnectionError, match="closed"):
+        robot.connect()

@@ -70,14 +70,15 @@ def test_views_are_nonblank_and_list_objects(world: SimWorld) -> None:
     for view in observation.views:
         assert view.rgb.shape == (72, 96, 3) and view.rgb.dtype == np.uint8
         assert view.rgb.std() > 5
-    front = observation.view(Direction.FRONT)
+    assert observation.truth is not None  # the simulator's truth, apart from the views
+    front = observation.truth.view(Direction.FRONT)
     box = next(s for s in front.objects if s.object_id == "box")
     assert box.category == "box"
     assert box.distance == pytest.approx(1.0, abs=0.01)
     assert box.bearing == pytest.approx(0.0, abs=0.5)
     assert 0.5 < box.visible_fraction <= 1.0
     assert front.free_distance == pytest.approx(1.0 - 0.161, abs=0.02)
-    back = observation.view(Direction.BACK)
+    back = observation.truth.view(Direction.BACK)
     bin_ = next(s for s in back.objects if s.object_id == "bin")
     # behind the robot and to its right, so left of the centre of the back view
     assert bin_.colour == "blue" and bin_.bearing == pytest.approx(-24.8, abs=1.0)
@@ -89,7 +90,9 @@ def test_occluded_object_is_not_listed(box_room_data: dict) -> None:
         {"id": "hidden", "category": "trash_can", "x": 0.0, "y": 1.6},
     ]
     with SimWorld(SceneSpec.model_validate(box_room_data), SMALL) as world:
-        ids = [s.object_id for s in world.capture().view(Direction.FRONT).objects]
+        truth = world.capture().truth
+        assert truth is not None
+        ids = [s.object_id for s in truth.view(Direction.FRONT).objects]
         assert "wall-box" in ids and "hidden" not in ids
 
 
@@ -98,14 +101,16 @@ def test_depth_and_segmentation(box_room: SceneSpec) -> None:
     with SimWorld(box_room, config) as world:
         observation = world.capture()
         front = observation.view(Direction.FRONT)
-        assert front.depth is not None and front.segmentation is not None
-        names = observation.instance_names
+        assert observation.truth is not None
+        segmentation = observation.truth.view(Direction.FRONT).segmentation
+        assert front.depth is not None and segmentation is not None  # depth is a camera's
+        names = observation.truth.instance_names
         box_index = names.index("box")
-        mask = front.segmentation == box_index
+        mask = segmentation == box_index
         assert mask.sum() > 50
         # depth along the optical axis at the box's face is its distance from the camera
         assert np.median(front.depth[mask]) == pytest.approx(1.0, abs=0.15)
-        assert names.index("floor") in set(front.segmentation.ravel().tolist())
+        assert names.index("floor") in set(segmentation.ravel().tolist())
 
 
 def test_turn_in_place_matches_the_rig_in_a_static_scene(box_room: SceneSpec) -> None:

@@ -71,10 +71,11 @@ def _cmd_render(args: argparse.Namespace) -> int:
     config = SimConfig(width=args.width, height=args.height, capture_mode=args.capture_mode)
     with SimWorld(args.scene, config) as world:
         observation = world.capture()
-        for view in observation.views:
+        assert observation.truth is not None  # the simulator always fills it
+        for view, truth in zip(observation.views, observation.truth.views, strict=True):
             Image.fromarray(view.rgb).save(out / f"{view.direction.label}.png")
-            seen = ", ".join(f"{s.object_id} {s.distance:.1f} m" for s in view.objects[:6])
-            free = view.free_distance
+            seen = ", ".join(f"{s.object_id} {s.distance:.1f} m" for s in truth.objects[:6])
+            free = truth.free_distance
             print(f"{view.direction.label:<6} free {free:4.1f} m  sees: {seen or '-'}")
         save_topdown(world.layout, out / "topdown.png")
     print(f"wrote front.png right.png back.png left.png topdown.png to {out}")

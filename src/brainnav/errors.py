@@ -63,6 +63,14 @@ class RobotConnectionError(RobotError):
     """A robot stopped answering or could not be reached."""
 
 
+class PerceptionError(BrainNavError):
+    """A perceiver was given observations it cannot read (the ground-truth perceiver on a
+    robot without the simulator's truth). Composition should have refused the pairing, so it
+    is the user's choice of parts that is wrong: exit 2, as for a usage error."""
+
+    exit_code = 2
+
+
 class ModelError(BrainNavError):
     """A model endpoint (vision or language) could not give a usable answer."""
 

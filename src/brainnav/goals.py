@@ -15,7 +15,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from brainnav.sim.geometry import rectangle_distance
+from brainnav.geometry import rectangle_distance
 
 PERSON_RADIUS = 0.25  # metres from a person's centre to the edge of their body
 GoalKind = Literal["object", "point", "person", "motions"]

@@ -11,7 +11,7 @@ import logging
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from enum import Enum
-from typing import TYPE_CHECKING, Any, ClassVar, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 from brainnav.types import (
     Decision,
@@ -45,8 +45,15 @@ class Robot(ABC):
     name: str = "robot"
     #: Metres of one forward / backward macro action.
     step_length: float = 0.5
-    #: What this robot's observations carry (checked before an agent is composed).
-    provides: ClassVar[frozenset[Capability]] = frozenset({Capability.RGB})
+    #: What this robot's observations carry, checked before an agent is composed. The class
+    #: says what the kind of robot gives; an instance may narrow or widen it from its settings
+    #: (a simulator without depth rendering, a ROS 2 robot reading the simulator's side topics),
+    #: and knows it before :meth:`connect`, so composition can refuse before anything opens.
+    provides: frozenset[Capability] = frozenset({Capability.RGB})
+
+    def connect(self) -> None:  # noqa: B027  (a simulator has nothing to open)
+        """Open the hardware and enable the motors; ``with robot:`` calls it. Building a robot
+        opens nothing, so an agent can be refused before its robot is switched on."""
 
     @abstractmethod
     def capture(self) -> Observation:
@@ -76,6 +83,7 @@ class Robot(ABC):
         return self.name
 
     def __enter__(self) -> Robot:
+        self.connect()  # a failed connect cleans up after itself: __exit__ is not called
         return self
 
     def __exit__(self, *exc: Any) -> None:
@@ -91,8 +99,13 @@ class Perceiver(Protocol):
     """Anything that turns an observation into a :class:`Perception`."""
 
     name: str
-    #: What the observations must carry for this perceiver to see anything.
-    requires: frozenset[Capability]
+
+    # a read-only property, so that a class attribute (ClassVar) and an instance attribute (a
+    # wrapper that requires what it wraps does) both satisfy the protocol
+    @property
+    def requires(self) -> frozenset[Capability]:
+        """What the observations must carry for this perceiver to see anything."""
+        ...
 
     def perceive(self, observation: Observation) -> Perception: ...
 
@@ -119,8 +132,11 @@ class DecisionCenter(Protocol):
     name: str
     #: How many times the centre reasoned (model calls for a model-backed centre).
     calls: int
-    #: What the observations must carry (MapGPT looks at the images itself).
-    requires: frozenset[Capability]
+
+    @property
+    def requires(self) -> frozenset[Capability]:
+        """What the observations must carry (MapGPT looks at the images itself)."""
+        ...
 
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         """Step 0: split the instruction into ordered subgoals (raises UsageError if it can't)."""
@@ -129,6 +145,18 @@ class DecisionCenter(Protocol):
     def decide(self, context: DecisionContext) -> Decision:
         """Steps 4, 6, 7: reason about the situation and choose the next action."""
         ...
+
+
+def observed_capabilities(observation: Observation) -> frozenset[Capability]:
+    """What an observation actually carries: what a robot's ``provides`` must promise."""
+    carried = set()
+    if observation.views and all(v.rgb.size for v in observation.views):
+        carried.add(Capability.RGB)
+    if observation.views and all(v.depth is not None for v in observation.views):
+        carried.add(Capability.DEPTH)
+    if observation.truth is not None:
+        carried.add(Capability.SIM_TRUTH)
+    return frozenset(carried)
 
 
 def missing_capabilities(provided: frozenset[Capability],

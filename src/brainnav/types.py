@@ -8,7 +8,7 @@ clockwise positive, so 90 = +x ("east"), 180 = -y, 270 = -x. A heading h points 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from enum import Enum, IntEnum
 
 import numpy as np
@@ -144,7 +144,7 @@ ACTIONS: tuple[MacroAction, ...] = tuple(MacroAction)
 
 @dataclass(frozen=True, slots=True)
 class ObjectSighting:
-    """Ground truth about one object seen in a view."""
+    """Ground truth about one object seen in a view (the simulator's, never a camera's)."""
 
     object_id: str
     category: str
@@ -157,25 +157,47 @@ class ObjectSighting:
 
 @dataclass(frozen=True, eq=False)
 class View:
-    """One camera view. ``depth`` (metres) and ``segmentation`` are present when requested."""
+    """What one camera gives: a colour image and, where the robot has a depth camera, depth."""
 
     direction: Direction
     heading: float  # absolute heading the camera looked along, odometry frame
     rgb: np.ndarray  # (H, W, 3) uint8
     depth: np.ndarray | None = None  # (H, W) float32 metres
-    segmentation: np.ndarray | None = None  # (H, W) int32 instance index, -1 = none
+
+
+@dataclass(frozen=True, eq=False)
+class ViewTruth:
+    """What the simulator knows about one view and no camera could tell."""
+
     objects: tuple[ObjectSighting, ...] = ()
     free_distance: float = math.inf  # metres the robot's footprint can travel along the view
+    segmentation: np.ndarray | None = None  # (H, W) int32 instance index, -1 = none
+
+
+@dataclass(frozen=True, eq=False)
+class SimTruth:
+    """The simulator's privileged truth about one observation, view by view.
+
+    Kept apart from the views so that only the parts that say they read it (the ground-truth
+    perceiver, the oracle baseline, the judge) can: a real robot's observation has none.
+    """
+
+    views: tuple[ViewTruth, ...]
+    instance_names: tuple[str, ...] = ()  # segmentation index -> object id
+
+    def view(self, direction: Direction) -> ViewTruth:
+        return self.views[int(direction)]
 
 
 @dataclass(frozen=True, eq=False)
 class Observation:
-    """What the robot senses at one step: four views and the odometry pose."""
+    """What the robot senses at one step: four views, the odometry pose and, from a
+    simulator only, its truth."""
 
     views: tuple[View, ...]
     pose: Pose  # odometry, frame anchored at the start pose
     time: float = 0.0  # seconds since the episode began
-    instance_names: tuple[str, ...] = field(default=())  # segmentation index -> object id
+    truth: SimTruth | None = None  # filled by the simulator alone
 
     def view(self, direction: Direction) -> View:
         return self.views[int(direction)]

@@ -18,13 +18,14 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
 from brainnav.errors import ModelError
+from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate, MapState
 from brainnav.models import ModelClient, ReplyRejected, client_for
 from brainnav.models.images import encode_image, image_part, text_part
@@ -72,6 +73,8 @@ class _Option:
 
 class MapGptDecisionCenter:
     name = "mapgpt"
+    # the images go to its model
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.RGB})
 
     def __init__(self, client: ModelClient, max_images: int = MAX_IMAGES,
                  stop_after: int = STOP_AFTER) -> None:

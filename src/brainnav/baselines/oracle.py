@@ -16,7 +16,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections import deque
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -24,6 +24,7 @@ from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
 from brainnav.errors import UsageError
 from brainnav.goals import Goal
+from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate
 from brainnav.registry import Components
 from brainnav.robots.base import Robot
@@ -58,6 +59,8 @@ FOLLOW_STEPS = 4  # steps spent close to a person before stopping (see docs/metr
 
 class OracleDecisionCenter:
     name = "oracle"
+    # a privileged baseline: it plans on the true pose and map
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.SIM_TRUTH})
 
     def __init__(self, robot: Robot, layout: Layout, goals: tuple[Goal, ...],
                  step_length: float = 0.5) -> None:

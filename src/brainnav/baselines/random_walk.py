@@ -7,9 +7,11 @@ needs to start, and chooses uniformly among the walkable candidate places each s
 from __future__ import annotations
 
 import random
+from typing import ClassVar
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
+from brainnav.interfaces import Capability
 from brainnav.registry import Components
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal
 
@@ -20,6 +22,7 @@ STOP_PROBABILITY = 0.06
 
 class RandomWalkDecisionCenter:
     name = "random"
+    requires: ClassVar[frozenset[Capability]] = frozenset()
 
     def __init__(self, seed: int = 0, stop_probability: float = STOP_PROBABILITY) -> None:
         self.calls = 0

@@ -22,13 +22,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import networkx as nx
 from pydantic import BaseModel, Field
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
+from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate, MapState
 from brainnav.models import ModelClient, ReplyRejected, client_for
 from brainnav.models.prompts import render
@@ -111,6 +112,8 @@ def move_commands(candidate: Candidate) -> tuple[MacroAction, ...]:
 
 class LlmDecisionCenter:
     name = "llm"
+    # it reads the perception's words, not images
+    requires: ClassVar[frozenset[Capability]] = frozenset()
 
     def __init__(self, client: ModelClient, limits: PromptLimits | None = None) -> None:
         self.client = client

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.grid_planner import FreeSpaceBelief
 from brainnav.decision.instruction import parse_instruction
+from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell, quarter
 from brainnav.memory import RememberedObject
@@ -52,6 +54,8 @@ class RuleSettings:
 
 class RuleDecisionCenter:
     name = "rule"
+    # it reads only the perception
+    requires: ClassVar[frozenset[Capability]] = frozenset()
 
     def __init__(self, settings: RuleSettings | None = None) -> None:
         self.settings = settings or RuleSettings()

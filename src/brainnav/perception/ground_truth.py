@@ -1,9 +1,17 @@
-"""Offline perceivers: the simulator's ground truth, and a blind one for the ablation."""
+"""Offline perceivers: the simulator's ground truth, and a blind one for the ablation.
+
+The ground-truth perceivers are the one place of the agent that reads ``Observation.truth``,
+and they say so (``requires`` SIM_TRUTH). Given an observation without truth (a real robot's)
+they refuse, rather than report "nothing in view, free as far as I can tell".
+"""
 
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
+from brainnav.errors import PerceptionError
+from brainnav.interfaces import Capability
 from brainnav.perception.base import describe_view
 from brainnav.registry import Components
 from brainnav.types import (
@@ -11,6 +19,7 @@ from brainnav.types import (
     Observation,
     PerceivedObject,
     Perception,
+    SimTruth,
     ViewPerception,
 )
 
@@ -26,6 +35,7 @@ class GroundTruthPerceiver:
     """
 
     name = "ground-truth"
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.SIM_TRUTH})
 
     def __init__(self, step_length: float = 0.5, min_visible: float = MIN_VISIBLE_FRACTION,
                  max_range: float = 10.0) -> None:
@@ -34,15 +44,17 @@ class GroundTruthPerceiver:
         self.max_range = max_range
 
     def perceive(self, observation: Observation) -> Perception:
+        truth = self._truth(observation)
         views = []
-        for view in observation.views:
+        for view, known in zip(observation.views, truth.views, strict=True):
             objects = tuple(
                 PerceivedObject(category=s.category, colour=s.colour, name=s.name,
                                 distance=s.distance, bearing=s.bearing)
-                for s in view.objects
+                for s in known.objects
                 if s.visible_fraction >= self.min_visible and s.distance <= self.max_range
             )
-            free = view.free_distance if math.isfinite(view.free_distance) else self.max_range
+            # infinite: no surface within the simulator's ray range, so the range is honest
+            free = known.free_distance if math.isfinite(known.free_distance) else self.max_range
             walkable = free >= self.step_length * 0.98
             partial = ViewPerception(direction=view.direction, heading=view.heading,
                                      objects=objects, walkable=walkable, free_distance=free)
@@ -51,12 +63,26 @@ class GroundTruthPerceiver:
                                         description=describe_view(partial)))
         return Perception(views=tuple(views))
 
+    def _truth(self, observation: Observation) -> SimTruth:
+        truth = observation.truth
+        if truth is None:
+            raise PerceptionError(
+                f"the {self.name} perceiver reads the simulator's truth, and this robot's "
+                "observations carry none (a real robot's never do); use a perceiver that "
+                "looks at the images: --perception vlm with a vision model (--base-url ...)")
+        if len(truth.views) != len(observation.views):
+            raise PerceptionError(
+                f"the simulator's truth covers {len(truth.views)} views of "
+                f"{len(observation.views)}; the {self.name} perceiver needs it for each")
+        return truth
+
 
 class FreeSpacePerceiver(GroundTruthPerceiver):
     """Only which ways are walkable and how far, no objects: what a simulator's navigation
     graph hands a single-expert agent such as MapGPT, which looks at the images itself."""
 
     name = "free-space"
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.SIM_TRUTH})
 
     def perceive(self, observation: Observation) -> Perception:
         full = super().perceive(observation)
@@ -77,6 +103,7 @@ class BlindPerceiver:
     """
 
     name = "blind"
+    requires: ClassVar[frozenset[Capability]] = frozenset()
 
     def __init__(self, step_length: float = 0.5) -> None:
         self.step_length = step_length

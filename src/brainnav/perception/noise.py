@@ -66,6 +66,7 @@ class NoisyPerceiver:
         self.seed = seed
         self.rates = NoiseRates.at(level)
         self.name = f"{inner.name}+noise{level:g}"
+        self.requires = inner.requires  # the noise needs nothing the inner perceiver does not
         self._calls = 0
 
     def perceive(self, observation: Observation) -> Perception:

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, Field, model_validator
 
+from brainnav.interfaces import Capability
 from brainnav.models import ModelClient, ReplyRejected, client_for
 from brainnav.models.images import encode_image, image_part, text_part
 from brainnav.models.prompts import render
@@ -67,6 +68,7 @@ class VlmPerceiver:
     """Perception by a vision-language model through an OpenAI-compatible endpoint."""
 
     name = "vlm"
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.RGB})
 
     def __init__(self, client: ModelClient, step_length: float = 0.5) -> None:
         self.client = client

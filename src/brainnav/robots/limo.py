@@ -23,7 +23,7 @@ from typing import Any, Literal
 from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageError
 from brainnav.registry import Components
 from brainnav.robots import limo_protocol as proto
-from brainnav.robots.base import Robot
+from brainnav.robots.base import Capability, Robot
 from brainnav.robots.camera import Camera, open_camera
 from brainnav.robots.safety import (
     MotorGuard,
@@ -230,35 +230,74 @@ class LimoDriver:
                 log.debug("closing the serial port failed", exc_info=True)
 
 
+def _not_connected() -> RobotConnectionError:
+    return RobotConnectionError("the Limo is not connected: use `with robot:` or call "
+                                "connect() first")
+
+
 class LimoRobot(Robot):
-    """A Limo Pro: serial chassis, UVC camera, four views by turning in place."""
+    """A Limo Pro: serial chassis, UVC camera, four views by turning in place.
+
+    Building one opens nothing. :meth:`connect` (``with robot:``) opens the camera, then the
+    serial port, and only then puts the chassis in command mode, which is what lets its motors
+    move: an agent refused at composition, or a camera that is not there, never enables them.
+    """
 
     name = "limo"
+    provides = frozenset({Capability.RGB})  # the DaBai's depth stream is not read yet
 
     def __init__(self, config: LimoConfig | None = None, camera: Camera | None = None) -> None:
         self.config = config or LimoConfig()
         self.step_length = self.config.step_length
         self.tuning = self.config.tuning()
         self.driver = LimoDriver(self.config)
-        self.driver.open()
-        self.guard = MotorGuard(self.driver.send_motion,
-                                SpeedLimits(self.config.max_linear, self.config.max_angular),
-                                self.config.watchdog_timeout)
+        self._camera = camera
+        self._guard: MotorGuard | None = None
+        self._connected = False
+        self._closed = False
+        self._begin = time.monotonic()
+
+    def connect(self) -> None:
+        if self._closed:
+            raise RobotConnectionError("the Limo was closed; build a new one")
+        if self._connected:
+            return
         try:
-            self.camera = camera or open_camera(self.config.camera, self.config.width,
-                                                self.config.height)
+            if self._camera is None:
+                self._camera = open_camera(self.config.camera, self.config.width,
+                                           self.config.height)
+            self.driver.open()  # command mode: from here on the chassis obeys velocities
+            self._connected = True
+            self._guard = MotorGuard(self.driver.send_motion,
+                                     SpeedLimits(self.config.max_linear,
+                                                 self.config.max_angular),
+                                     self.config.watchdog_timeout)
         except BaseException:
             self.close()
             raise
         self._begin = time.monotonic()
-        self._closed = False
+
+    @property
+    def guard(self) -> MotorGuard:
+        if self._guard is None:
+            raise _not_connected()
+        return self._guard
+
+    @property
+    def camera(self) -> Camera:
+        if not self._connected or self._camera is None:
+            raise _not_connected()
+        return self._camera
 
     # the Chassis protocol of the closed loops
     def command(self, linear: float, angular: float) -> None:
+        guard = self.guard
         self.driver.check()
-        self.guard.command(linear, angular)
+        guard.command(linear, angular)
 
     def pose(self) -> Pose:
+        if not self._connected:
+            raise _not_connected()
         try:
             self.driver.check()
         except RobotConnectionError:
@@ -282,24 +321,24 @@ class LimoRobot(Robot):
         return execute_macro(self, action, distance, self.step_length, self.tuning)
 
     def stop(self) -> None:
+        if self._guard is None:  # never connected: the motors were never enabled
+            return
         try:
-            self.guard.stop()
+            self._guard.stop()
         except RobotConnectionError as error:  # nothing more can be done over a dead link
             log.error("could not stop the Limo: %s", error)
 
     def close(self) -> None:
-        if getattr(self, "_closed", False):
+        if self._closed:
             return
         self._closed = True
-        guard = getattr(self, "guard", None)
-        if guard is not None:
+        if self._guard is not None:
             try:
-                guard.close()
+                self._guard.close()
             except RobotConnectionError as error:
                 log.error("could not stop the Limo at close: %s", error)
-        camera = getattr(self, "camera", None)
-        if camera is not None:
-            camera.close()
+        if self._camera is not None:
+            self._camera.close()
         self.driver.close()
 
     def environment_signature(self) -> str:

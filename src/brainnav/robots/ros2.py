@@ -4,29 +4,29 @@ rclpy (``pip install 'brainnav[ros2]'``, ROS 2 from PyPI) is imported when the r
 created, never at import. The node spins on a daemon thread in its own rclpy context, so the
 agent's thread only reads the latest messages and publishes velocities.
 
-Frames: ROS odometry is x forward, y left, yaw counter-clockwise (REP 103); BrainNav poses are
-x right, y forward, heading clockwise, anchored at the pose the robot had when it connected.
+Building the robot opens nothing; :meth:`Ros2Robot.connect` (``with robot:``) starts the node
+and waits for odometry. Frames and message conversions are in :mod:`brainnav.ros2_protocol`;
+poses are anchored at the pose the robot had when it connected.
 
-Against ``brainnav sim serve --ros2`` the robot also reads the simulator's side topics: the
-ground-truth pose (for evaluation only), the scene name (so the runner can resolve the task's
-goals from ``layout``) and the objects in view (so the offline ground-truth perceiver works).
+A real robot's observations carry images only (``provides`` is RGB). Against
+``brainnav sim serve --ros2`` with ``sim=True`` the robot also reads the simulator's side
+topics: the ground-truth pose (for evaluation only), the scene name (so the runner can resolve
+the task's goals from ``layout``) and the truth about each image (objects in view, free
+distance), which it hands on apart from the views, in ``Observation.truth``, so the offline
+ground-truth perceiver works; such a robot also provides SIM_TRUTH.
 """
 
 from __future__ import annotations
 
-import json
 import logging
-import math
 import threading
 import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
-import numpy as np
-
 from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageError
 from brainnav.registry import Components
-from brainnav.robots.base import Robot
+from brainnav.robots.base import Capability, Robot
 from brainnav.robots.safety import (
     MotorGuard,
     RobotSettings,
@@ -35,14 +35,28 @@ from brainnav.robots.safety import (
     execute_macro,
     require_fresh,
 )
+from brainnav.ros2_protocol import (
+    SIM_GROUND_TRUTH,
+    SIM_SCENE,
+    SIM_SIGHTINGS,
+    Stamp,
+    image_to_rgb,
+    pose_from_ros,
+    ros_from_pose,
+    scene_pose_from_enu,
+    stamp_of,
+    truth_from_json,
+    yaw_of,
+)
 from brainnav.types import (
     Direction,
     MacroAction,
     MotionResult,
-    ObjectSighting,
     Observation,
     Pose,
+    SimTruth,
     View,
+    ViewTruth,
 )
 
 if TYPE_CHECKING:
@@ -50,10 +64,13 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-#: Side topics of ``brainnav sim serve --ros2`` (see brainnav.sim.ros2_server).
-SIM_GROUND_TRUTH = "/brainnav_sim/ground_truth"
-SIM_SIGHTINGS = "/brainnav_sim/sightings"
-SIM_SCENE = "/brainnav_sim/scene"
+# the conversions stay importable from here, where robot code has always found them
+__all__ = ["SIM_GROUND_TRUTH", "SIM_SCENE", "SIM_SIGHTINGS", "Ros2Config", "Ros2Link",
+           "Ros2Robot", "image_to_rgb", "pose_from_ros", "ros_from_pose", "scene_pose_from_enu",
+           "yaw_of"]
+
+#: Images tried for one view before the simulator's missing truth is an error.
+TRUTH_ATTEMPTS = 3
 
 QoS = Literal["best_effort", "reliable"]
 
@@ -96,54 +113,6 @@ class Ros2Config(RobotSettings):
 
 
 
-# -------------------------------------------------------------------- message conversion
-def yaw_of(quaternion: Any) -> float:
-    """Yaw (radians, counter-clockwise) of a geometry_msgs Quaternion."""
-    q = quaternion
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def pose_from_ros(x: float, y: float, yaw: float) -> Pose:
-    """A REP 103 odometry pose (x forward, y left, yaw CCW) as a BrainNav pose."""
-    return Pose(-y, x, -math.degrees(yaw))
-
-
-def ros_from_pose(pose: Pose) -> tuple[float, float, float]:
-    """Inverse of :func:`pose_from_ros`: (x, y, yaw)."""
-    return pose.y, -pose.x, -math.radians(pose.heading)
-
-
-def scene_pose_from_enu(x: float, y: float, yaw: float) -> Pose:
-    """A scene-frame pose published as ENU (x east, y north, yaw CCW from east)."""
-    return Pose(x, y, 90.0 - math.degrees(yaw))
-
-
-_CHANNELS = {"rgb8": 3, "bgr8": 3, "rgba8": 4, "bgra8": 4, "mono8": 1}
-
-
-def image_to_rgb(msg: Any) -> np.ndarray:
-    """A sensor_msgs/Image (rgb8, bgr8, rgba8, bgra8, mono8) as (H, W, 3) uint8 RGB."""
-    encoding = msg.encoding.lower()
-    if encoding not in _CHANNELS:
-        raise RobotConnectionError(f"unsupported image encoding {msg.encoding!r}; "
-                                   f"publish one of {', '.join(_CHANNELS)}")
-    channels = _CHANNELS[encoding]
-    raw = np.frombuffer(bytes(msg.data), dtype=np.uint8).reshape(msg.height, msg.step)
-    pixels = raw[:, : msg.width * channels].reshape(msg.height, msg.width, channels)
-    if channels == 1:
-        return np.repeat(pixels, 3, axis=2)
-    if encoding.startswith("bgr"):
-        pixels = pixels[:, :, 2::-1]
-    return np.ascontiguousarray(pixels[:, :, :3])
-
-
-def sightings_from_json(text: str) -> tuple[tuple[int, int], tuple[ObjectSighting, ...], float]:
-    """(stamp, objects, free distance) of a simulator sightings message."""
-    data = json.loads(text)
-    objects = tuple(ObjectSighting(**o) for o in data["objects"])
-    return (int(data["stamp"][0]), int(data["stamp"][1])), objects, float(data["free_distance"])
-
-
 # ---------------------------------------------------------------------------- the node
 @dataclass
 class _Latest:
@@ -184,7 +153,7 @@ class Ros2Link:
         self.node = rclpy.create_node(config.node_name, context=self.context)
         self.lock = threading.Lock()
         self.topics: dict[str, _Latest] = {}
-        self.sightings: dict[tuple[int, int], tuple[tuple[ObjectSighting, ...], float]] = {}
+        self.sightings: dict[Stamp, ViewTruth] = {}  # the simulator's truth, by image stamp
         self._create_endpoints()
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
@@ -227,9 +196,9 @@ class Ros2Link:
         self.node.create_subscription(kind, topic, callback, qos)
 
     def _on_sightings(self, message: Any) -> None:
-        stamp, objects, free = sightings_from_json(message.data)
+        stamp, truth = truth_from_json(message.data)
         with self.lock:
-            self.sightings[stamp] = (objects, free)
+            self.sightings[stamp] = truth
             while len(self.sightings) > 50:  # keep the last few seconds only
                 del self.sightings[next(iter(self.sightings))]
 
@@ -259,27 +228,59 @@ class Ros2Link:
 
 
 # --------------------------------------------------------------------------- the robot
+def _not_connected() -> RobotConnectionError:
+    return RobotConnectionError("the ROS 2 robot is not connected: use `with robot:` or call "
+                                "connect() first")
+
+
 class Ros2Robot(Robot):
     """A ROS 2 robot: four views by turning in place, closed-loop motion on odometry."""
 
     name = "ros2"
+    provides = frozenset({Capability.RGB})  # images; no depth topic is read yet
 
     def __init__(self, config: Ros2Config | None = None) -> None:
         self.config = config or Ros2Config()
         self.step_length = self.config.step_length
         self.tuning = self.config.tuning()
-        self.link = Ros2Link(self.config)
-        self.guard = MotorGuard(self.link.publish,
-                                SpeedLimits(self.config.max_linear, self.config.max_angular),
-                                self.config.watchdog_timeout)
+        if self.config.sim:  # the simulator behind `sim serve` sends its truth on side topics
+            self.provides = frozenset({Capability.RGB, Capability.SIM_TRUTH})
+        self._link: Ros2Link | None = None
+        self._guard: MotorGuard | None = None
         self._closed = False
         self._layout: Layout | None = None
+        self._origin = Pose(0.0, 0.0, 0.0)
+        self._begin = time.monotonic()
+
+    def connect(self) -> None:
+        """Start the node, wait for odometry, and only then accept velocities."""
+        if self._closed:
+            raise RobotConnectionError("the ROS 2 robot was closed; build a new one")
+        if self._link is not None:
+            return
+        self._link = Ros2Link(self.config)
         try:
+            self._guard = MotorGuard(self._link.publish,
+                                     SpeedLimits(self.config.max_linear,
+                                                 self.config.max_angular),
+                                     self.config.watchdog_timeout)
             self._origin = self._wait_for_odometry()
         except BaseException:
             self.close()
             raise
         self._begin = time.monotonic()
+
+    @property
+    def link(self) -> Ros2Link:
+        if self._link is None:
+            raise _not_connected()
+        return self._link
+
+    @property
+    def guard(self) -> MotorGuard:
+        if self._guard is None:
+            raise _not_connected()
+        return self._guard
 
     def _wait_for_odometry(self) -> Pose:
         deadline = time.monotonic() + self.config.connect_timeout
@@ -340,10 +341,9 @@ class Ros2Robot(Robot):
                     "robot was stopped")
             time.sleep(0.005)
 
-    def _sightings_for(self, message: Any) -> tuple[tuple[ObjectSighting, ...], float]:
-        if not self.config.sim:
-            return (), math.inf
-        stamp = (int(message.header.stamp.sec), int(message.header.stamp.nanosec))
+    def _truth_for(self, message: Any) -> ViewTruth | None:
+        """The simulator's truth about one image (it is published just before the image)."""
+        stamp = stamp_of(message.header.stamp)
         deadline = time.monotonic() + 1.0
         while time.monotonic() < deadline:
             with self.link.lock:
@@ -351,35 +351,58 @@ class Ros2Robot(Robot):
             if found is not None:
                 return found
             time.sleep(0.005)
-        log.warning("no simulator sightings for the image at %s", stamp)
-        return (), math.inf
+        log.warning("no simulator truth for the image at %s", stamp)
+        return None
+
+    def _grab_with_truth(self) -> tuple[Any, ViewTruth]:
+        """A fresh image and its truth; never an image whose truth went missing, which the
+        perceiver would read as "nothing there"."""
+        for _ in range(TRUTH_ATTEMPTS):
+            message = self._fresh_image(time.monotonic())
+            truth = self._truth_for(message)
+            if truth is not None:
+                return message, truth
+        self.stop()
+        raise RobotConnectionError(
+            f"the simulator sent no truth ({SIM_SIGHTINGS}) for {TRUTH_ATTEMPTS} images in a "
+            "row: is the robot served by `brainnav sim serve --ros2`? (without it, leave "
+            "--sim-topics off and use a perceiver that looks at images)")
 
     def capture(self) -> Observation:
+        truths: list[ViewTruth] = []
+
         def grab(direction: Direction, heading: float) -> View:
-            message = self._fresh_image(time.monotonic())
-            objects, free = self._sightings_for(message)
-            return View(direction=direction, heading=heading, rgb=image_to_rgb(message),
-                        objects=objects, free_distance=free)
+            if self.config.sim:
+                message, truth = self._grab_with_truth()
+                truths.append(truth)
+            else:
+                message = self._fresh_image(time.monotonic())
+            return View(direction=direction, heading=heading, rgb=image_to_rgb(message))
 
         views, pose = capture_turning(self, grab, self.tuning)
-        return Observation(views=views, pose=pose, time=time.monotonic() - self._begin)
+        truth = SimTruth(views=tuple(truths)) if self.config.sim else None
+        return Observation(views=views, pose=pose, time=time.monotonic() - self._begin,
+                           truth=truth)
 
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
         truth = self.ground_truth if self.config.truth_topic else None
         return execute_macro(self, action, distance, self.step_length, self.tuning, truth)
 
     def stop(self) -> None:
-        self.guard.stop()
+        if self._guard is not None:  # before connect() nothing can be moving
+            self._guard.stop()
 
     def close(self) -> None:
         if self._closed:
             return
         self._closed = True
         try:
-            self.guard.close()
-            time.sleep(0.05)  # let the zero velocity leave before the node goes
+            if self._guard is not None:
+                self._guard.close()
+                time.sleep(0.05)  # let the zero velocity leave before the node goes
         finally:
-            self.link.close()
+            if self._link is not None:
+                self._link.close()
 
     # ------------------------------------------------------------------- evaluation
     def ground_truth(self) -> Pose | None:

@@ -1,4 +1,4 @@
-"""The embedded simulator as a robot."""
+"""The embedded simulator as a robot: images, depth when rendered, and the simulator's truth."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from brainnav.registry import Components
-from brainnav.robots.base import Robot
+from brainnav.robots.base import Capability, Robot
 from brainnav.sim.config import SimConfig
 from brainnav.sim.schema import SceneSpec
 from brainnav.sim.world import SimWorld
@@ -23,11 +23,14 @@ def from_components(components: Components) -> SimRobot:
 
 class SimRobot(Robot):
     name = "sim"
+    provides = frozenset({Capability.RGB, Capability.DEPTH, Capability.SIM_TRUTH})
 
     def __init__(self, scene: str | Path | SceneSpec = "lab", config: SimConfig | None = None,
                  seed: int | None = None) -> None:
         self.world = SimWorld(scene, config, seed=seed)
         self.step_length = self.world.config.step_length
+        if not self.world.config.depth:  # depth is an extra render pass, made only on request
+            self.provides = SimRobot.provides - {Capability.DEPTH}
         self.stops = 0
 
     @property

@@ -57,12 +57,6 @@ class OffscreenRenderer:
         self._update(data, camera_id)
         return self._draw()
 
-    def render_camera(self, data: Any, camera: Any) -> np.ndarray:
-        """RGB from any ``MjvCamera`` (a free third-person camera, say)."""
-        mujoco.mjv_updateScene(self._model, data, self._option, None, camera,
-                               mujoco.mjtCatBit.mjCAT_ALL.value, self._scene)
-        return self._draw()
-
     def _draw(self) -> np.ndarray:
         self._gl.make_current()
         mujoco.mjr_render(self._rect, self._scene, self._context)

@@ -17,18 +17,26 @@ Everything (rendering included) runs on the main thread: MuJoCo's GL context is 
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import signal
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from types import FrameType
 from typing import Any
 
 from brainnav.errors import MissingDependencyError
-from brainnav.robots.ros2 import SIM_GROUND_TRUTH, SIM_SCENE, SIM_SIGHTINGS, ros_from_pose
-from brainnav.types import Direction, View
+from brainnav.ros2_protocol import (
+    SIM_GROUND_TRUTH,
+    SIM_SCENE,
+    SIM_SIGHTINGS,
+    enu_yaw,
+    ros_from_pose,
+    set_yaw,
+    stamp_of,
+    truth_to_json,
+)
+from brainnav.types import Direction
 
 log = logging.getLogger(__name__)
 
@@ -47,15 +55,6 @@ class ServeConfig:
     node_name: str = "brainnav_sim"
     domain_id: int | None = None
     seed: int | None = None
-
-
-def _quaternion(message: Any, yaw: float) -> None:
-    message.x, message.y = 0.0, 0.0
-    message.z, message.w = math.sin(yaw / 2), math.cos(yaw / 2)
-
-
-def _stamp_key(stamp: Any) -> list[int]:
-    return [int(stamp.sec), int(stamp.nanosec)]
 
 
 class SimRos2Server:
@@ -131,38 +130,28 @@ class SimRos2Server:
         odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, "odom", "base_link"
         x, y, yaw = ros_from_pose(self.world.odometry)
         odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
-        _quaternion(odom.pose.pose.orientation, yaw)
+        set_yaw(odom.pose.pose.orientation, yaw)
         odom.twist.twist.linear.x, odom.twist.twist.angular.z = linear, angular
         self._odom.publish(odom)
         truth = self._types["pose"]()
         truth.header.stamp, truth.header.frame_id = stamp, "map"
         pose = self.world.true_pose
         truth.pose.position.x, truth.pose.position.y = pose.x, pose.y
-        _quaternion(truth.pose.orientation, math.radians(90.0 - pose.heading))
+        set_yaw(truth.pose.orientation, enu_yaw(pose))
         self._truth.publish(truth)
 
     # --------------------------------------------------------------------------- camera
-    def _front_view(self) -> View:
-        from brainnav.sim._mujoco import mujoco
-
-        world = self.world
-        mujoco.mj_kinematics(world.model, world.data)
-        mujoco.mj_camlight(world.model, world.data)
-        # the world's own view code: picture, objects in view and free distance together
-        return world._view(Direction.FRONT, Direction.FRONT)
-
     def _publish_camera(self) -> None:
-        view = self._front_view()
+        # the world's own view code: the picture and the truth about it, taken together
+        view, truth = self.world.capture_view(Direction.FRONT)
         stamp = self.node.get_clock().now().to_msg()
         image = self._types["image"]()
         image.header.stamp, image.header.frame_id = stamp, "camera_color_optical_frame"
         image.height, image.width = view.rgb.shape[:2]
         image.encoding, image.is_bigendian, image.step = "rgb8", 0, image.width * 3
         image.data = view.rgb.tobytes()
-        sightings = {"stamp": _stamp_key(stamp), "free_distance": view.free_distance,
-                     "objects": [asdict(s) for s in view.objects]}
-        # the sightings go first, so they are there when the robot picks the image
-        self._sightings.publish(self._types["text"](data=json.dumps(sightings)))
+        # the truth goes first, so it is there when the robot picks the image
+        self._sightings.publish(self._types["text"](data=truth_to_json(stamp_of(stamp), truth)))
         self._image.publish(image)
         self.images += 1
 

@@ -10,19 +10,17 @@ vectorised over all objects at once, since this runs for every view of every ste
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
+from brainnav.geometry import rectangle_distance
 from brainnav.sim._mujoco import mujoco
 from brainnav.sim.config import SimConfig
-from brainnav.sim.geometry import rectangle_distance
 from brainnav.sim.layout import PlacedObject
 from brainnav.types import ObjectSighting, Pose, heading_difference, heading_of, heading_vector
-
-if TYPE_CHECKING:
-    from brainnav.sim.world import SimWorld
 
 _SIGHT_GROUPS = np.array([1, 1, 0, 0, 0, 0], dtype=np.uint8)  # object visuals and walls
 _GRID = np.array([-0.35, 0.0, 0.35])
@@ -84,17 +82,32 @@ class _ObjectTable:
         return np.hypot(out_x, out_y)
 
 
+@dataclass(frozen=True, eq=False)
+class SceneModel:
+    """The parts of a compiled scene the rays need (handed over by the world that built it)."""
+
+    model: Any  # mujoco.MjModel
+    data: Any  # mujoco.MjData, moved by the world
+    geom_instance: np.ndarray  # (ngeom,) instance index of each geom, -1 = the robot
+    instance_names: tuple[str, ...]
+    robot_body: int  # the body the rays start inside and must ignore
+
+
 class SightingModel:
-    def __init__(self, world: SimWorld, config: SimConfig) -> None:
-        self._world = world
+    """Per-view object lists of one scene: static objects once, movers at each call."""
+
+    def __init__(self, scene: SceneModel, static: Sequence[PlacedObject],
+                 movers: Callable[[], list[PlacedObject]], config: SimConfig) -> None:
+        self._scene = scene
+        self._movers = movers
         self._config = config
-        self._index = {name: i for i, name in enumerate(world.instance_names)}
-        self._static = _ObjectTable.build(list(world.layout.objects), self._index)
+        self._index = {name: i for i, name in enumerate(scene.instance_names)}
+        self._static = _ObjectTable.build(list(static), self._index)
         self._tan_h = math.tan(math.radians(config.hfov / 2))
         self._tan_v = math.tan(math.radians(config.vfov / 2))
 
     def _table(self) -> _ObjectTable:
-        moving = [o for o in self._world.objects() if o.dynamic]
+        moving = self._movers()
         if not moving:
             return self._static
         # only the movers are rebuilt: the static table is made once per world
@@ -102,7 +115,7 @@ class SightingModel:
 
     def sightings(self, robot: Pose, heading: float) -> tuple[ObjectSighting, ...]:
         """Objects seen by a camera at the robot's position looking along a world heading."""
-        world, config = self._world, self._config
+        scene, config = self._scene, self._config
         table = self._table()
         if not table.objects:
             return ()
@@ -124,10 +137,10 @@ class SightingModel:
         count = len(lengths)
         geomid = np.zeros(count, dtype=np.int32)
         hits = np.zeros(count, dtype=np.float64)
-        mujoco.mj_multiRay(world.model, world.data, camera, (rays / lengths[:, None]).ravel(),
-                           _SIGHT_GROUPS, 1, world._robot_body, geomid, hits, None, count,
+        mujoco.mj_multiRay(scene.model, scene.data, camera, (rays / lengths[:, None]).ravel(),
+                           _SIGHT_GROUPS, 1, scene.robot_body, geomid, hits, None, count,
                            config.max_sighting_range + 5.0)
-        hit_instance = np.where(geomid >= 0, world.geom_instance[np.maximum(geomid, 0)], -1)
+        hit_instance = np.where(geomid >= 0, scene.geom_instance[np.maximum(geomid, 0)], -1)
         seen = ((hits < 0) | (hit_instance == table.instances[owners])
                 | (hits >= lengths - _OCCLUSION_TOLERANCE))
         visible = np.bincount(owners[seen], minlength=len(table.objects))

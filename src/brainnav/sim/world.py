@@ -3,7 +3,9 @@
 The robot moves kinematically: a macro action is a sequence of small sub-steps (2 cm, 3 deg),
 each followed by a contact check, so a blocked move stops at the obstacle and says what it hit.
 Ground truth (the world pose) and odometry (anchored at the start, optionally drifting) are kept
-apart; only odometry is handed to the agent.
+apart; only odometry is handed to the agent. Likewise an observation's views hold only what a
+camera gives, and what the simulator knows besides (objects in view, free distance,
+segmentation) travels apart in ``Observation.truth``.
 """
 
 from __future__ import annotations
@@ -25,14 +27,16 @@ from brainnav.sim.loader import load_scene
 from brainnav.sim.movers import Appearing, Walker
 from brainnav.sim.render import OffscreenRenderer
 from brainnav.sim.schema import SceneObject, SceneSpec
-from brainnav.sim.sightings import SightingModel
+from brainnav.sim.sightings import SceneModel, SightingModel
 from brainnav.types import (
     Direction,
     MacroAction,
     MotionResult,
     Observation,
     Pose,
+    SimTruth,
     View,
+    ViewTruth,
     heading_difference,
     heading_vector,
 )
@@ -82,7 +86,11 @@ class SimWorld:
         self.data = mujoco.MjData(self.model)
         self._index_model()
         self._renderer: OffscreenRenderer | None = None
-        self._sightings = SightingModel(self, self.config)
+        scene_model = SceneModel(self.model, self.data, self.geom_instance,
+                                 self.instance_names, self._robot_body)
+        self._sightings = SightingModel(scene_model, self.layout.objects,
+                                        lambda: [o for o in self.objects() if o.dynamic],
+                                        self.config)
         self.start = Pose(self.spec.start.x, self.spec.start.y, self.spec.start.heading)
         self.reset(seed)
 
@@ -145,9 +153,6 @@ class SimWorld:
     def odometry(self) -> Pose:
         """The pose the robot believes, in a frame anchored at its start pose."""
         return self._odometry
-
-    def odometry_to_world(self, pose: Pose) -> Pose:
-        return pose.in_world(self.start)
 
     def world_to_odometry(self, pose: Pose) -> Pose:
         return pose.relative_to(self.start)
@@ -311,19 +316,27 @@ class SimWorld:
         return self._renderer
 
     def capture(self) -> Observation:
-        """The four views (front, right, back, left) and the odometry pose."""
+        """The four views (front, right, back, left), the odometry pose, and apart from them
+        the simulator's truth about each view."""
         if self.config.capture_mode == "turn":
-            views = self._capture_turning()
+            taken = self._capture_turning()
         else:
             mujoco.mj_kinematics(self.model, self.data)
             mujoco.mj_camlight(self.model, self.data)
-            views = [self._view(direction, direction) for direction in Direction]
-        return Observation(views=tuple(views), pose=self._odometry, time=self.time,
-                           instance_names=self.instance_names)
+            taken = [self._view(direction, direction) for direction in Direction]
+        truth = SimTruth(views=tuple(t for _, t in taken), instance_names=self.instance_names)
+        return Observation(views=tuple(v for v, _ in taken), pose=self._odometry,
+                           time=self.time, truth=truth)
 
-    def _capture_turning(self) -> list[View]:
+    def capture_view(self, direction: Direction = Direction.FRONT) -> tuple[View, ViewTruth]:
+        """One camera's picture now and the truth about it (a streaming camera's frame)."""
+        mujoco.mj_kinematics(self.model, self.data)
+        mujoco.mj_camlight(self.model, self.data)
+        return self._view(direction, direction)
+
+    def _capture_turning(self) -> list[tuple[View, ViewTruth]]:
         """Take the views as the paper's robot does: turn clockwise 90 deg between photos."""
-        views = []
+        taken: list[tuple[View, ViewTruth]] = []
         original = self._true
         for direction in Direction:
             target = Pose(original.x, original.y, original.heading + direction.offset)
@@ -334,14 +347,14 @@ class SimWorld:
                 self._set_robot(target)
             mujoco.mj_kinematics(self.model, self.data)
             mujoco.mj_camlight(self.model, self.data)
-            views.append(self._view(Direction.FRONT, direction))
+            taken.append(self._view(Direction.FRONT, direction))
         self._turn(heading_difference(original.heading, self._true.heading))
         self._true = original
         self._set_robot(original)
         mujoco.mj_kinematics(self.model, self.data)
-        return views
+        return taken
 
-    def _view(self, camera: Direction, direction: Direction) -> View:
+    def _view(self, camera: Direction, direction: Direction) -> tuple[View, ViewTruth]:
         renderer = self.renderer
         camera_id = self._cameras[camera]
         rgb = renderer.rgb(self.data, camera_id)
@@ -352,15 +365,11 @@ class SimWorld:
             if self.config.segmentation:
                 segmentation = np.where(geoms >= 0, self.geom_instance[geoms], -1).astype(np.int32)
         heading = self._true.heading + camera.offset
-        return View(
-            direction=direction,
-            heading=self._odometry.heading + direction.offset,
-            rgb=rgb,
-            depth=depth,
-            segmentation=segmentation,
-            objects=self._sightings.sightings(self._true, heading),
-            free_distance=self.free_distance(heading),
-        )
+        view = View(direction=direction, heading=self._odometry.heading + direction.offset,
+                    rgb=rgb, depth=depth)
+        truth = ViewTruth(objects=self._sightings.sightings(self._true, heading),
+                          free_distance=self.free_distance(heading), segmentation=segmentation)
+        return view, truth
 
     def free_distance(self, heading: float) -> float:
         """How far the body could drive along a world heading before touching anything."""
@@ -375,21 +384,6 @@ class SimWorld:
             if dist >= 0:
                 best = min(best, dist)
         return max(0.0, best - ROBOT_LENGTH / 2)
-
-    def render_free_camera(self, *, lookat: tuple[float, float, float], distance: float,
-                           azimuth: float, elevation: float) -> np.ndarray:
-        """A third-person picture (the robot included), for reports and debugging."""
-        renderer = OffscreenRenderer(self.model, self.config.width, self.config.height,
-                                     (1, 1, 1, 0, 0, 1))
-        try:
-            mujoco.mj_forward(self.model, self.data)
-            camera = mujoco.MjvCamera()
-            camera.type = mujoco.mjtCamera.mjCAMERA_FREE.value
-            camera.lookat[:] = lookat
-            camera.distance, camera.azimuth, camera.elevation = distance, azimuth, elevation
-            return renderer.render_camera(self.data, camera)
-        finally:
-            renderer.close()
 
     def close(self) -> None:
         if self._renderer is not None:

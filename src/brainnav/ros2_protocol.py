@@ -1,0 +1,100 @@
+"""What the ROS 2 robot and the simulator's ROS 2 server agree on, with neither imported.
+
+Topic names of the simulator's side topics, frame conversions between ROS (REP 103) and
+BrainNav poses, images, and the JSON of the simulator's per-image truth. Pure functions on
+message-shaped objects: no rclpy here, so both sides (and the tests) use them without ROS.
+
+Frames: ROS odometry is x forward, y left, yaw counter-clockwise (REP 103); BrainNav poses are
+x right, y forward, heading clockwise. The simulator's ground truth is published in the scene
+frame as ENU (x east, y north, yaw counter-clockwise from east).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict
+from typing import Any
+
+import numpy as np
+
+from brainnav.errors import RobotConnectionError
+from brainnav.types import ObjectSighting, Pose, ViewTruth
+
+#: Side topics of ``brainnav sim serve --ros2`` that a real robot does not have.
+SIM_GROUND_TRUTH = "/brainnav_sim/ground_truth"
+SIM_SIGHTINGS = "/brainnav_sim/sightings"
+SIM_SCENE = "/brainnav_sim/scene"
+
+#: An image's header stamp (sec, nanosec): the key that pairs it with its truth.
+Stamp = tuple[int, int]
+
+
+def yaw_of(quaternion: Any) -> float:
+    """Yaw (radians, counter-clockwise) of a geometry_msgs Quaternion."""
+    q = quaternion
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def set_yaw(quaternion: Any, yaw: float) -> None:
+    """Write a pure yaw rotation (radians, counter-clockwise) into a geometry_msgs Quaternion."""
+    quaternion.x, quaternion.y = 0.0, 0.0
+    quaternion.z, quaternion.w = math.sin(yaw / 2), math.cos(yaw / 2)
+
+
+def pose_from_ros(x: float, y: float, yaw: float) -> Pose:
+    """A REP 103 odometry pose (x forward, y left, yaw CCW) as a BrainNav pose."""
+    return Pose(-y, x, -math.degrees(yaw))
+
+
+def ros_from_pose(pose: Pose) -> tuple[float, float, float]:
+    """Inverse of :func:`pose_from_ros`: (x, y, yaw)."""
+    return pose.y, -pose.x, -math.radians(pose.heading)
+
+
+def scene_pose_from_enu(x: float, y: float, yaw: float) -> Pose:
+    """A scene-frame pose published as ENU (x east, y north, yaw CCW from east)."""
+    return Pose(x, y, 90.0 - math.degrees(yaw))
+
+
+def enu_yaw(pose: Pose) -> float:
+    """Inverse of :func:`scene_pose_from_enu` for the heading: yaw, radians CCW from east."""
+    return math.radians(90.0 - pose.heading)
+
+
+_CHANNELS = {"rgb8": 3, "bgr8": 3, "rgba8": 4, "bgra8": 4, "mono8": 1}
+
+
+def image_to_rgb(msg: Any) -> np.ndarray:
+    """A sensor_msgs/Image (rgb8, bgr8, rgba8, bgra8, mono8) as (H, W, 3) uint8 RGB."""
+    encoding = msg.encoding.lower()
+    if encoding not in _CHANNELS:
+        raise RobotConnectionError(f"unsupported image encoding {msg.encoding!r}; "
+                                   f"publish one of {', '.join(_CHANNELS)}")
+    channels = _CHANNELS[encoding]
+    raw = np.frombuffer(bytes(msg.data), dtype=np.uint8).reshape(msg.height, msg.step)
+    pixels = raw[:, : msg.width * channels].reshape(msg.height, msg.width, channels)
+    if channels == 1:
+        return np.repeat(pixels, 3, axis=2)
+    if encoding.startswith("bgr"):
+        pixels = pixels[:, :, 2::-1]
+    return np.ascontiguousarray(pixels[:, :, :3])
+
+
+def stamp_of(stamp: Any) -> Stamp:
+    """The pairing key of a builtin_interfaces/Time."""
+    return int(stamp.sec), int(stamp.nanosec)
+
+
+def truth_to_json(stamp: Stamp, truth: ViewTruth) -> str:
+    """The simulator's truth about one image, for ``SIM_SIGHTINGS`` (segmentation not sent)."""
+    return json.dumps({"stamp": list(stamp), "free_distance": truth.free_distance,
+                       "objects": [asdict(s) for s in truth.objects]})
+
+
+def truth_from_json(text: str) -> tuple[Stamp, ViewTruth]:
+    """Inverse of :func:`truth_to_json`: (stamp, the truth about that image)."""
+    data = json.loads(text)
+    objects = tuple(ObjectSighting(**o) for o in data["objects"])
+    stamp = (int(data["stamp"][0]), int(data["stamp"][1]))
+    return stamp, ViewTruth(objects=objects, free_distance=float(data["free_distance"]))
