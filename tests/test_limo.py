@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from brainnav.errors import RobotConnectionError, RobotError
+from brainnav.interfaces import Capability, observed_capabilities
 from brainnav.robots.limo import LimoConfig, LimoRobot
 from brainnav.robots.limo_protocol import FakeChassis
 from brainnav.types import Direction, MacroAction
@@ -102,6 +103,12 @@ def test_capture_turns_through_four_views_and_returns(chassis: FakeChassis,
     assert all(v.rgb.shape == (48, 64, 3) for v in observation.views)
     assert abs(chassis.yaw + 360.0) < 3.0  # one full clockwise turn
     assert min(abs(observation.pose.heading), abs(observation.pose.heading - 360)) < 3.0
+
+
+def test_observations_carry_images_and_no_truth(robot: LimoRobot) -> None:
+    observation = robot.capture()
+    assert observation.truth is None  # only a simulator knows what is in view
+    assert observed_capabilities(observation) == robot.provides == frozenset({Capability.RGB})
 
 
 def test_missing_camera_is_a_clear_error(chassis: FakeChassis) -> None:
