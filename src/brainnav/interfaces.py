@@ -149,7 +149,7 @@ class DecisionCenter(Protocol):
 
 def observed_capabilities(observation: Observation) -> frozenset[Capability]:
     """What an observation actually carries: what a robot's ``provides`` must promise."""
-    carried = set()
+    carried: set[Capability] = set()
     if observation.views and all(v.rgb.size for v in observation.views):
         carried.add(Capability.RGB)
     if observation.views and all(v.depth is not None for v in observation.views):

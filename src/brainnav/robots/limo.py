@@ -321,7 +321,7 @@ class LimoRobot(Robot):
         return execute_macro(self, action, distance, self.step_length, self.tuning)
 
     def stop(self) -> None:
-        if self._guard is None:  # never connected: the motors were never enabled
+        if self._guard is None:  # not connected: no velocity was ever sent
             return
         try:
             self._guard.stop()
