@@ -48,7 +48,7 @@ def tokens(step: dict[str, Any]) -> int:
 
 
 def images(step: dict[str, Any]) -> int:
-    return sum(c["images"] for c in step["model_calls"])
+    return sum(len(c["images"]) for c in step["model_calls"])
 
 
 def main() -> int:

@@ -46,7 +46,7 @@ def messages() -> list[dict[str, Any]]:
     image = np.zeros((48, 64, 3), dtype=np.uint8)
     url = encode_image(image, 32, 32, 70)
     return [{"role": "system", "content": "You answer in JSON."},
-            {"role": "user", "content": [text_part("Image front:"), image_part(url, "low"),
+            {"role": "user", "content": [text_part("Image front:"), image_part(url, "low", "front"),
                                          text_part("What colour?")]}]
 
 
@@ -164,7 +164,8 @@ def test_tokens_and_cost_are_recorded() -> None:
     (record,) = model.drain_calls()
     assert (record["prompt_tokens"], record["completion_tokens"]) == (1000, 100)
     assert record["cost_usd"] == pytest.approx((1000 * 2.0 + 100 * 8.0) / 1e6)
-    assert record["images"] == 1 and record["latency_s"] > 0
+    assert record["images"] == [{"label": "front", "width": 32, "height": 24, "bytes": 643}]
+    assert record["latency_s"] > 0
 
 
 def test_record_replay_and_cache(tmp_path: Path) -> None:

@@ -28,6 +28,7 @@ from brainnav.errors import ModelError
 from brainnav.mapping import Candidate, MapState
 from brainnav.models import ModelClient, ReplyRejected, client_for
 from brainnav.models.images import encode_image, image_part, text_part
+from brainnav.models.messages import Part
 from brainnav.models.prompts import render
 from brainnav.registry import Components
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal
@@ -154,10 +155,10 @@ class MapGptDecisionCenter:
                       supplementary=supplementary, previous_plan=self._planning,
                       step=context.step,
                       options=str([f"{o.letter}. {o.text}" for o in options]))
-        parts: list[dict[str, Any]] = [text_part(text)]
+        parts: list[Part] = [text_part(text)]
         detail = self.client.settings.image_detail
         for place, url in self._images.items():
-            parts.extend((text_part(f"Image {place}:"), image_part(url, detail)))
+            parts.extend((text_part(f"Image {place}:"), image_part(url, detail, f"place {place}")))
         return [{"role": "system", "content": render("mapgpt_system", start=self._start)},
                 {"role": "user", "content": parts}]
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import time
-from typing import Any
 
 import numpy as np
 from pydantic import BaseModel
@@ -12,6 +11,7 @@ from brainnav.errors import ModelError
 from brainnav.models.client import ModelClient
 from brainnav.models.config import ModelSettings, redact
 from brainnav.models.images import encode_image, image_part, text_part
+from brainnav.models.messages import Message, Part
 
 
 class CheckReply(BaseModel):
@@ -24,15 +24,14 @@ def _probe_image() -> np.ndarray:
     return image
 
 
-def _messages(with_image: bool, settings: ModelSettings) -> list[dict[str, Any]]:
-    parts: list[dict[str, Any]] = [text_part(
+def _messages(with_image: bool, settings: ModelSettings) -> list[Message]:
+    parts: list[Part] = [text_part(
         "What colour is this image? Answer in JSON: {\"colour\": \"...\"}" if with_image else
         "Name the colour of a clear daytime sky. Answer in JSON: {\"colour\": \"...\"}")]
     if with_image:
         parts.append(image_part(encode_image(_probe_image(), 32, 32, settings.image_quality),
-                                settings.image_detail))
-    return [{"role": "system", "content": "You answer in JSON."},
-            {"role": "user", "content": parts}]
+                                settings.image_detail, "probe"))
+    return [Message.system("You answer in JSON."), Message.user(parts)]
 
 
 def _probe(settings: ModelSettings, with_image: bool, mode: str) -> tuple[bool, float, str]:

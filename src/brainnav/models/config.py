@@ -38,15 +38,17 @@ class Price(BaseModel):
     output: float = Field(ge=0)
 
 
-#: Published list prices when this was written; override them in the config file.
+#: Published list prices when this was written; override them in the config file. The
+#: scripted server's and the fake model's name costs nothing (a dry run is free, not unknown).
 DEFAULT_PRICES: dict[str, Price] = {
     "gpt-4o": Price(input=2.5, output=10.0),
     "gpt-4o-mini": Price(input=0.15, output=0.6),
+    "scripted": Price(input=0.0, output=0.0),
 }
 
 
 class ModelSettings(BaseModel):
-    """Everything a :class:`~brainnav.models.client.ModelClient` needs."""
+    """Everything :func:`~brainnav.models.client.build_model` needs to stack a client."""
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 

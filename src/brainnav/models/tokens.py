@@ -12,9 +12,12 @@ from __future__ import annotations
 import base64
 import io
 import math
+from collections.abc import Sequence
 from typing import Any
 
-from PIL import Image
+from PIL import Image as PILImage
+
+from brainnav.models.messages import Image, Message, MessageLike, Text
 
 PER_MESSAGE = 4
 LOW_DETAIL = 85
@@ -40,16 +43,19 @@ def data_url_size(url: str) -> tuple[int, int]:
     if not url.startswith("data:") or "," not in url:
         return 0, 0
     try:
-        with Image.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))) as image:
+        with PILImage.open(io.BytesIO(base64.b64decode(url.split(",", 1)[1]))) as image:
             return image.size
     except (ValueError, OSError):
         return 0, 0
 
 
-def message_tokens(messages: list[dict[str, Any]]) -> int:
-    """Estimated prompt tokens of chat messages in the OpenAI request shape."""
+def message_tokens(messages: Sequence[MessageLike]) -> int:
+    """Estimated prompt tokens of chat messages (typed, or in the OpenAI request shape)."""
     total = 0
-    for message in messages:
+    for item in messages:
+        # a dict is read as it is: the scripted server counts any client's requests
+        message = item.to_openai() if isinstance(item, Message) else {
+            **item, "content": _plain_content(item.get("content"))}
         total += PER_MESSAGE
         content = message.get("content") or ""
         if isinstance(content, str):
@@ -63,3 +69,11 @@ def message_tokens(messages: list[dict[str, Any]]) -> int:
                 total += image_tokens(*data_url_size(image.get("url", "")),
                                       detail=image.get("detail", "auto"))
     return total
+
+
+def _plain_content(content: Any) -> Any:
+    """Content with typed parts (:class:`Text`, :class:`Image`) in the OpenAI dict shape."""
+    if not isinstance(content, list | tuple):
+        return content
+    return [Message("user", (part,)).to_openai()["content"][0]
+            if isinstance(part, Text | Image) else part for part in content]

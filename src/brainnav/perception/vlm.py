@@ -17,6 +17,7 @@ from pydantic import BaseModel, Field, model_validator
 
 from brainnav.models import ModelClient, ReplyRejected, client_for
 from brainnav.models.images import encode_image, image_part, text_part
+from brainnav.models.messages import Part
 from brainnav.models.prompts import render
 from brainnav.ontology import NAMES, category_of, colour_of
 from brainnav.perception.base import describe_view
@@ -91,12 +92,12 @@ class VlmPerceiver:
         labels = ", ".join(v.direction.label for v in views)
         intro = (render("perception_view", view=labels) if len(views) == 1 else
                  render("perception_user", count=len(views), views=labels))
-        parts: list[dict[str, Any]] = [text_part(intro)]
+        parts: list[Part] = [text_part(intro)]
         for view in views:
             parts.append(text_part(f"Image {view.direction.label}:"))
             parts.append(image_part(encode_image(view.rgb, settings.image_width,
                                                  settings.image_height, settings.image_quality),
-                                    settings.image_detail))
+                                    settings.image_detail, view.direction.label))
         return [{"role": "system", "content": render("perception_system",
                                                      step_length=self.step_length)},
                 {"role": "user", "content": parts}]
