@@ -11,7 +11,12 @@ import numpy as np
 import pytest
 from pydantic import BaseModel
 
-from brainnav.errors import ModelConfigError, ModelReplyError, ModelUnavailableError
+from brainnav.errors import (
+    ModelConfigError,
+    ModelError,
+    ModelReplyError,
+    ModelUnavailableError,
+)
 from brainnav.models import ModelClient, ReplyRejected, load_settings
 from brainnav.models.config import ModelSettings, redact
 from brainnav.models.images import encode_image, image_part, text_part
@@ -243,3 +248,55 @@ def test_json_extraction_and_token_estimate() -> None:
         extract_json("no json here")
     assert image_tokens(64, 48, "low") == 85 and image_tokens(2048, 1536, "high") == 85 + 170 * 4
     assert message_tokens(messages()) == (4 + 5) + (4 + 3 + 85 + 3)
+
+
+# ------------------------------------------------------- broken servers, over real HTTP
+def test_a_200_with_an_html_page_says_to_check_the_base_url() -> None:
+    script = {"replies": [{"body": "<!doctype html><html><body>Web UI</body></html>"}]}
+    with ScriptedServer(script) as server:
+        model = client(server, retries=3)
+        with pytest.raises(ModelError, match=r"HTML page instead of a chat completion.*/v1"):
+            model.complete(messages(), Colour, purpose="check")
+    assert len(server.requests) == 1  # not retried: sending it again changes nothing
+    (record,) = model.drain_calls()
+    assert record["requests"] == 1 and "HTML page" in record["error"]
+
+
+def test_a_json_body_that_is_not_an_object_is_a_clear_error() -> None:
+    script = {"replies": [{"body": "[1, 2]", "content_type": "application/json"}]}
+    with ScriptedServer(script) as server, pytest.raises(ModelError, match="not a JSON object"):
+        client(server).complete(messages(), Colour, purpose="check")
+
+
+def test_empty_choices_are_refused_and_asked_again() -> None:
+    script = {"replies": [{"payload": {"choices": [], "usage": None}}, '{"colour": "teal"}']}
+    with ScriptedServer(script) as server:
+        model = client(server)
+        assert model.complete(messages(), Colour, purpose="check").colour == "teal"
+    (record,) = model.drain_calls()
+    assert record["rejected"] == ["the reply is empty"] and record["replies"] == 2
+
+
+def test_429_with_retry_after_is_read_from_the_headers() -> None:
+    from brainnav.models import Message, OpenAIModel, Request, TransientError
+
+    script = {"replies": [{"status": 429, "headers": {"Retry-After": "2"}},
+                          {"status": 503, "headers": {"Retry-After-Ms": "1500"}},
+                          {"status": 429, "headers": {
+                              "Retry-After": "Wed, 21 Oct 2015 07:28:00 GMT"}}]}
+    with ScriptedServer(script) as server:
+        leaf = OpenAIModel(load_settings(overrides={"base_url": server.base_url}))
+        request = Request((Message.user("hi"),), "check", Colour)
+        waits = []
+        for _ in range(3):
+            with pytest.raises(TransientError) as caught:
+                leaf.complete(request)
+            waits.append(caught.value.retry_after)
+    assert waits == [2.0, 1.5, 0.0]  # a date in the past: no wait
+    assert request.trace.requests == 3
+
+
+def test_a_refused_format_without_fallback_is_a_model_error() -> None:
+    with ScriptedServer({"json_schema": False, "replies": ['{"colour": "x"}']}) as server, \
+            pytest.raises(ModelError, match="rejected the request"):
+        client(server, structured="json_schema").complete(messages(), Colour, purpose="check")

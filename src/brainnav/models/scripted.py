@@ -20,8 +20,11 @@ Replies in a list answer requests in order and the last one repeats. A reply::
     capture: 'Place (?P<place>\\d+) \\(front'   # named groups searched in the request text
                                      #   (a list: the first pattern that matches)
     status: 429                      # answer with this HTTP error instead
+    headers: {Retry-After: "2"}      # extra response headers
     delay: 2.5                       # wait this long first (a client timeout)
     usage: {prompt_tokens: 10, completion_tokens: 5}   # default: the offline estimate
+    payload: {choices: []}           # send this JSON as the whole response (a broken server)
+    body: '<html>...</html>'         # or this text, with ``content_type`` (default text/html)
 
 ``usage`` defaults to :mod:`brainnav.models.tokens`' estimate, so token figures are
 deterministic and comparable between BrainNav and MapGPT.
@@ -43,6 +46,17 @@ import yaml
 
 from brainnav.errors import ConfigError
 from brainnav.models.tokens import message_tokens, text_tokens
+
+
+@dataclass(frozen=True)
+class Answer:
+    """One HTTP answer: a JSON payload, or raw text with its content type."""
+
+    status: int
+    payload: dict[str, Any] | str
+    delay: float = 0.0
+    headers: dict[str, str] = field(default_factory=dict)
+    content_type: str = "application/json"
 
 
 @dataclass
@@ -166,32 +180,39 @@ class ScriptedServer:
         self.close()
 
     # ------------------------------------------------------------------ answers
-    def answer(self, body: dict[str, Any], headers: dict[str, str]) -> tuple[int, dict, float]:
-        """(status, JSON payload, delay) for one chat completion request."""
+    def answer(self, body: dict[str, Any], headers: dict[str, str]) -> Answer:
+        """What to send back for one chat completion request."""
         with self._lock:
             self.requests.append({"body": body, "headers": headers})
             refused = self._refusal(body)
             if refused is not None:
-                return (*refused, 0.0)
+                return Answer(*refused)
             text = request_text(body)
             reply = self.script.pick(text)
             index = len(self.requests)
         if reply is None:
-            return 500, _error("the script has no reply for this request"), 0.0
+            return Answer(500, _error("the script has no reply for this request"))
         delay = float(reply.get("delay", 0.0))
-        if "status" in reply and int(reply["status"]) != 200:
-            return int(reply["status"]), _error(reply.get("error", "scripted error")), delay
+        extra = {str(k): str(v) for k, v in (reply.get("headers") or {}).items()}
+        status = int(reply.get("status", 200))
+        if "body" in reply:
+            return Answer(status, str(reply["body"]), delay, extra,
+                          str(reply.get("content_type", "text/html")))
+        if "payload" in reply:
+            return Answer(status, dict(reply["payload"]), delay, extra)
+        if status != 200:
+            return Answer(status, _error(reply.get("error", "scripted error")), delay, extra)
         content = _fill(str(reply.get("content", "")), reply.get("capture"), text)
         usage = reply.get("usage") or {"prompt_tokens": message_tokens(body["messages"]),
                                        "completion_tokens": text_tokens(content)}
         usage = {**usage, "total_tokens": usage["prompt_tokens"] + usage["completion_tokens"]}
-        return 200, {"id": f"chatcmpl-scripted-{index}", "object": "chat.completion",
-                     "created": 0, "model": self.script.model,
-                     "choices": [{"index": 0, "finish_reason": "stop",
-                                  "message": {"role": "assistant", "content": content}}],
-                     "usage": usage}, delay
+        return Answer(200, {"id": f"chatcmpl-scripted-{index}", "object": "chat.completion",
+                            "created": 0, "model": self.script.model,
+                            "choices": [{"index": 0, "finish_reason": "stop",
+                                         "message": {"role": "assistant", "content": content}}],
+                            "usage": usage}, delay, extra)
 
-    def _refusal(self, body: dict[str, Any]) -> tuple[int, dict] | None:
+    def _refusal(self, body: dict[str, Any]) -> tuple[int, dict[str, Any]] | None:
         kind = (body.get("response_format") or {}).get("type")
         if kind == "json_schema" and not self.script.json_schema:
             return 400, _error("response_format json_schema is not supported")
@@ -244,16 +265,21 @@ def _handler_for(server: ScriptedServer) -> type[BaseHTTPRequestHandler]:
                 return
             headers = {k.lower(): ("***" if k.lower() == "authorization" else v)
                        for k, v in self.headers.items()}
-            status, payload, delay = server.answer(body, headers)
-            if delay:
-                time.sleep(delay)
-            self._send(status, payload)
+            answer = server.answer(body, headers)
+            if answer.delay:
+                time.sleep(answer.delay)
+            self._send(answer.status, answer.payload, answer.headers, answer.content_type)
 
-        def _send(self, status: int, payload: dict[str, Any]) -> None:
-            data = json.dumps(payload).encode("utf-8")
+        def _send(self, status: int, payload: dict[str, Any] | str,
+                  headers: dict[str, str] | None = None,
+                  content_type: str = "application/json") -> None:
+            text = payload if isinstance(payload, str) else json.dumps(payload)
+            data = text.encode("utf-8")
             try:
                 self.send_response(status)
-                self.send_header("Content-Type", "application/json")
+                self.send_header("Content-Type", content_type)
+                for name, value in (headers or {}).items():
+                    self.send_header(name, value)
                 self.send_header("Content-Length", str(len(data)))
                 self.end_headers()
                 self.wfile.write(data)
