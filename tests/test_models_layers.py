@@ -16,17 +16,20 @@ from brainnav.models import (
     FormatRefused,
     Message,
     Metered,
+    Model,
     ModelClient,
     ModelSettings,
     Price,
     Record,
     Repair,
     Replay,
+    Reply,
     Request,
     ResponseFormat,
     Retry,
     TransientError,
     UsageMeter,
+    Wrapper,
     build_model,
     find_layer,
 )
@@ -343,3 +346,31 @@ def test_images_travel_inline_only() -> None:
 
     with pytest.raises(ValueError, match="inline"):
         Image("https://bucket.example/photo.jpg")
+
+
+# ------------------------------------------------------- the docs' example of a new wrapper
+class Fallback(Wrapper):
+    """Ask a second model when the first one is unavailable (docs/models.md)."""
+
+    def __init__(self, inner: Model, backup: Model) -> None:
+        super().__init__(inner)
+        self.backup = backup
+
+    def complete(self, request: Request) -> Reply:
+        try:
+            return self.inner.complete(request)
+        except ModelUnavailableError:
+            return self.backup.complete(request)
+
+
+def test_a_new_wrapper_slots_into_a_stack() -> None:
+    meter = UsageMeter()
+    primary, backup = FakeModel([busy()]), FakeModel(['{"colour": "spare"}'])
+    stack = Metered(Repair(ResponseFormat(Fallback(Retry(primary, retries=1, sleep=lambda _: None),
+                                                   backup))), meter, "scripted",
+                    DEFAULT_PRICES["scripted"])
+    client = ModelClient(ModelSettings(base_url="http://127.0.0.1:9/v1"), meter, stack)
+    assert client.complete(ask().messages, Colour, purpose="check").colour == "spare"
+    (record,) = meter.drain()
+    assert (record.requests, record.replies, record.cost_usd) == (3, 1, 0.0)
+    assert isinstance(stack, Model) and find_layer(stack, Fallback) is not None

@@ -33,7 +33,7 @@ class Retry(Wrapper):
         """Seconds to wait before retry number ``retry`` (1 for the first)."""
         if error.retry_after is not None:
             return min(self.max_backoff, error.retry_after)
-        return min(self.max_backoff, self.backoff * 2 ** (retry - 1))
+        return min(self.max_backoff, self.backoff * 2.0 ** (retry - 1))
 
     def complete(self, request: Request) -> Reply:
         last: TransientError | None = None
