@@ -303,7 +303,7 @@ def test_one_meter_shared_by_two_clients() -> None:
     deciding.complete(ask().messages, Colour, purpose="decision")
     assert [(r.purpose, r.model) for r in meter.drain()] == [("perception", "vision"),
                                                              ("decision", "text")]
-    assert seeing.drain_calls() == [] and meter.totals()["calls"] == 2
+    assert seeing.drain_calls() == meter.drain_dicts() == [] and meter.totals()["calls"] == 2
 
 
 def test_a_client_over_a_stack_without_repair_still_validates() -> None:

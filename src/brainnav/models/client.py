@@ -85,7 +85,7 @@ class ModelClient:
     def drain_calls(self) -> list[dict[str, Any]]:
         """Records not handed out yet, as dicts. With a meter shared by a run, drain the
         meter instead: this drains it too."""
-        return [record.to_dict() for record in self.meter.drain()]
+        return self.meter.drain_dicts()
 
     def complete(self, messages: Sequence[MessageLike], schema: type[T], *, purpose: str,
                  check: Check | None = None) -> T:

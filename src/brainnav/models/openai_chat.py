@@ -54,6 +54,9 @@ class OpenAIModel:
         except self._openai.APIStatusError as error:
             request.trace.unanswered()
             raise self._status_error(error, body) from None
+        except self._openai.OpenAIError as error:  # anything else the package may raise
+            request.trace.unanswered()
+            raise ModelError(f"{self.where}: {self._short(error)}") from None
         latency = time.perf_counter() - begin
         response = self._json(raw.http_response.text, raw.headers.get("content-type", ""),
                               request)

@@ -93,6 +93,10 @@ class UsageMeter:
             self._drained = len(self._records)
         return fresh
 
+    def drain_dicts(self) -> list[dict[str, Any]]:
+        """:meth:`drain` as the dicts an episode record stores (what ``Agent`` is given)."""
+        return [record.to_dict() for record in self.drain()]
+
     def totals(self) -> dict[str, float]:
         """Sums over every record (drained or not)."""
         records = self.records
