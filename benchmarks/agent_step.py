@@ -116,7 +116,8 @@ def run(steps: int) -> tuple[list[float], list[float]]:
         summary = agent.run("Find a blue trash can.")
         episode_log.close()
     assert summary.steps == steps, f"exploration ended early: {summary.reason}"
-    print(f"explored {len(agent.map.graph)} places, {agent.map.graph.number_of_edges()} "
+    explored = agent.map.state()
+    print(f"explored {len(explored.places)} places, {len(explored.edges)} "
           f"connections, {summary.path_length:.0f} m in {steps} steps")
     return agent_ms, log_ms
 

@@ -61,3 +61,14 @@ def test_random_walk_stops_at_random() -> None:
             candidates = ()
 
     assert centre.decide(_Context()).action.kind is ActionKind.STOP  # type: ignore[arg-type]
+
+
+def test_the_random_walk_and_the_oracle_read_no_instruction(tmp_path: Path) -> None:
+    from brainnav.types import SubgoalKind
+
+    # the random walk needs no parse: words no parser knows are just a label
+    (words,) = RandomWalkDecisionCenter().plan("Dance the tango")
+    assert words.kind is SubgoalKind.TEXT and words.describe() == "Dance the tango"
+    # the oracle plans from the task's goals, whatever the instruction says
+    summary = _run("paper-5-corridor", "oracle", tmp_path)
+    assert summary.subgoals == ("blue trash can", "green plant", "grey staircase")

@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
+import json
 import time
+from pathlib import Path
+from typing import Any
 
 import pytest
 
 from brainnav import ontology as vocab
-from brainnav.decision.instruction import ParsedInstruction, parse, parse_instruction
 from brainnav.errors import UsageError
+from brainnav.language import ParsedInstruction, parse, parse_instruction
 from brainnav.sim.library import CATEGORIES, COLOURS
-from brainnav.types import MacroAction, Subgoal, SubgoalKind
+from brainnav.types import MacroAction, MotionCommand, Subgoal, SubgoalKind
 
 F, B = MacroAction.FORWARD, MacroAction.BACKWARD
 L, R = MacroAction.TURN_LEFT, MacroAction.TURN_RIGHT
@@ -24,7 +29,7 @@ def shape(goals: tuple[Subgoal, ...]) -> list[tuple]:
     out: list[tuple] = []
     for g in goals:
         if g.kind is MOTIONS:
-            out.append((g.kind, tuple(g.motions)))
+            out.append((g.kind, g.commands(0.5)))
         else:
             out.append((g.kind, tuple((t.category, t.colour, t.name, t.relation, t.near)
                                       for t in g.targets)))
@@ -190,7 +195,7 @@ def test_paraphrase_hints() -> None:
 @pytest.mark.parametrize(("text", "motions"), [
     ("go forward two steps", (F, F)),
     ("take 3 steps forward", (F, F, F)),
-    ("move forward 1 metre", (F, F)),  # two steps of the simulator's 0.5 m
+    ("move forward 1 metre", (F, F)),  # two steps of 0.5 m
     ("turn around", (AROUND,)),
     ("step back", (B,)),
     ("reverse", (B,)),
@@ -202,7 +207,7 @@ def test_paraphrase_hints() -> None:
 def test_motions(text: str, motions: tuple[MacroAction, ...]) -> None:
     (goal,) = parse_instruction(text)
     assert goal.kind is MOTIONS
-    assert goal.motions == motions
+    assert goal.commands(0.5) == motions
 
 
 def test_motions_then_target_keeps_the_literal_part() -> None:
@@ -421,3 +426,111 @@ def test_follow_alone_and_after_another_target() -> None:
     assert goal.targets[0].text == "him"
     goals = parse_instruction("go to the staircase; then follow the person in blue")
     assert shape(goals) == [reach("staircase"), (FOLLOW, (target("person", "blue"),))]
+
+
+# ------------------------------------------------------------- distances in metres (issue 9)
+def test_distances_are_kept_in_metres_and_become_steps_of_the_robot() -> None:
+    (goal,) = parse_instruction("move forward 2 metres")
+    assert goal.motions == (MotionCommand(F, 2.0),)
+    assert goal.commands(0.25) == (F,) * 8  # a 0.25 m step: eight forwards
+    assert goal.commands(0.5) == (F,) * 4
+    assert goal.describe() == "do: forward 2 m"
+    (goal,) = parse_instruction("Go back 1.5 m, then turn left")
+    assert goal.commands(0.5) == (B, B, B, L) and goal.commands(0.3) == (B,) * 5 + (L,)
+    # steps are the robot's own steps, whatever their length
+    (goal,) = parse_instruction("take 3 steps forward")
+    assert goal.commands(0.25) == (F, F, F) == goal.commands(0.5)
+
+
+def test_a_distance_is_at_least_one_step_and_an_absurd_one_is_capped() -> None:
+    (goal,) = parse_instruction("move forward 0.1 metres")
+    assert goal.commands(0.5) == (F,)
+    (goal,) = parse_instruction("drive forward 300 metres")
+    assert goal.motions == (MotionCommand(F, 10.0),) and len(goal.commands(0.5)) == 20
+
+
+def test_a_motion_command_needs_a_straight_move_for_a_distance() -> None:
+    with pytest.raises(ValueError, match="distance"):
+        MotionCommand(L, 1.0)
+    with pytest.raises(ValueError, match="distance"):
+        MotionCommand(F, 0.0)
+
+
+# ------------------------------------------------------- nouns that cannot be grounded
+@pytest.mark.parametrize(("text", "word"), [
+    ("Go to the printer near the window", "printer"),
+    ("Find the chair in the kitchen", "kitchen"),
+    ("walk to the skin cabinet", "skin"),  # a colour of the simulator, not a colour word
+    ("go to the big printers by the door", "printers"),
+    ("Find the blue trash can next to the fire extinguisher", "extinguisher"),
+])
+def test_a_target_clause_with_a_noun_it_cannot_ground_is_refused(text: str, word: str) -> None:
+    with pytest.raises(UsageError) as info:
+        parse_instruction(text)
+    assert f"'{word}'" in str(info.value) and info.value.exit_code == 2
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("grab the chair", reach("chair")),  # an unknown verb is not a noun
+    ("go to the door at the end of the corridor", reach("door")),
+    ("walk to the big wooden table", reach("table", "wood")),
+])
+def test_words_that_are_not_ungrounded_nouns_still_parse(text: str, expected: tuple) -> None:
+    assert shape(parse_instruction(text)) == [expected]
+
+
+# ------------------------------------------------ every suite instruction reads as before
+GOLDEN = json.loads((Path(__file__).parent / "data" / "instructions.json").read_text())
+
+
+def _record(goals: tuple[Subgoal, ...]) -> list[list[Any]]:
+    return [[g.kind.value, g.text, list(g.hints), [a.value for a in g.commands(0.5)],
+             [[t.category, t.colour, t.name, t.relation, t.near, t.text] for t in g.targets]]
+            for g in goals]
+
+
+def test_suite_instructions_parse_exactly_as_before() -> None:
+    """tests/data/instructions.json holds what the parser made of the built-in tasks, the
+    paper suite, generated:10 and every colour x category of the generated templates before
+    the parser moved to brainnav.language (recorded then, never regenerated since)."""
+    changed = {text: _record(parse_instruction(text)) for text in GOLDEN}
+    assert {t: r for t, r in changed.items() if r != GOLDEN[t]} == {}
+
+
+def test_every_suite_and_generated_instruction_parses() -> None:
+    from brainnav.eval.generate import generated_suite
+    from brainnav.eval.suites import paper_suite
+    from brainnav.tasks import BUILTIN_TASKS
+
+    tasks = [*BUILTIN_TASKS, *paper_suite(), *generated_suite(10)]
+    for task in tasks:
+        goals = parse_instruction(task.instruction)
+        if task.instruction in GOLDEN:
+            assert _record(goals) == GOLDEN[task.instruction], task.instruction
+
+
+@pytest.mark.parametrize("colour", [c for c in vocab.COLOURS if c != "skin"])
+def test_generated_templates_read_alike_for_every_colour_and_category(colour: str) -> None:
+    from brainnav.eval.generate import NAMEABLE
+
+    words = colour.replace("_", " ")
+    for category in NAMEABLE:
+        noun = f"{words} {category.replace('_', ' ')}"
+        (found,) = parse_instruction(f"Find the {noun}.")
+        (spec,) = found.targets
+        (path,) = parse_instruction(f"Walk to the {noun} on the left front side.")
+        assert path.targets == (dataclasses.replace(
+            spec, relation="left_front", text=f"{spec.text} on the left front side"),)
+        (avoid,) = parse_instruction(f"Avoid the obstacle and find the {noun}.")
+        assert avoid.targets == (spec,) and avoid.hints == ("avoid_obstacle",)
+        other = "door" if category != "door" else "window"
+        first, second = parse_instruction(f"First walk to the {noun}, then go to the {other}.")
+        assert first.targets == (spec,) and second.targets[0].category == other
+
+
+def test_generated_literal_motions_for_every_sequence() -> None:
+    said = {"move forward": F, "move backward": B, "turn left": L, "turn right": R}
+    for length in (3, 4):
+        for moves in itertools.product(said, repeat=length):
+            (goal,) = parse_instruction(f"Follow these steps: {', '.join(moves)}, and stop.")
+            assert goal.commands(0.5) == (*(said[m] for m in moves), STOP)

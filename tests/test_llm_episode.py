@@ -9,6 +9,8 @@ from typing import Any
 import pytest
 
 from brainnav.cli import main
+from brainnav.errors import UsageError
+from brainnav.language import parse_instruction
 from brainnav.models.demo import STOP, brainnav_script, decision, move, perception_reply
 from brainnav.models.scripted import ScriptedServer
 from brainnav.report.log import read_log
@@ -81,11 +83,31 @@ def test_the_exact_request_shape(tmp_path: Path) -> None:
     assert decide["response_format"]["json_schema"]["name"] == "DecisionReply"
     text = decide["messages"][1]["content"]
     assert isinstance(text, str)  # the decision is text only
-    for part in ("Instruction: Find a blue trash can.", "0. go to blue trash can",
+    for part in ("Instruction: Find a blue trash can.", "0. Find a blue trash can.",
                  "Place 0 (0.0, 0.0): connected with 1 (0°)", "facing 0° (north)",
                  "move to Place 1 (front, heading 0° (north) at (0.0, 0.5)", "- stop",
                  "blue trash can at (-0.6, 2.9)"):
         assert part in text
+
+
+def test_an_instruction_the_rule_parser_cannot_ground_reaches_the_model(tmp_path: Path) -> None:
+    """The llm brain does not parse: "fire extinguisher" is no word of the rule brain's, and
+    the model is asked all the same (what it then does is the open-world issue's business)."""
+    with ScriptedServer(with_decisions(STOP)) as server:
+        code = main(["run", "Find the fire extinguisher", "--brain", "llm", *SMALL,
+                     "--no-experience", "--out", str(tmp_path / "run"), "--base-url",
+                     server.base_url, "--max-steps", "1"])
+    assert code == 0
+    decide = [r["body"] for r in server.requests
+              if r["body"]["response_format"]["json_schema"]["name"] == "DecisionReply"]
+    assert len(decide) == 1
+    text = decide[0]["messages"][1]["content"]
+    assert "Instruction: Find the fire extinguisher" in text
+    assert "0. Find the fire extinguisher" in text  # the one subgoal: the instruction in words
+    records = read_log(tmp_path / "run")
+    assert records[0]["subgoals"] == ["Find the fire extinguisher"]
+    with pytest.raises(UsageError, match="'extinguisher'"):  # while the rule brain refuses it
+        parse_instruction("Find the fire extinguisher")
 
 
 def test_malformed_and_schema_breaking_replies_are_asked_again(tmp_path: Path) -> None:

@@ -79,3 +79,17 @@ def test_mapgpt_refuses_a_letter_that_is_not_an_option(tmp_path: Path) -> None:
     call = records[1]["model_calls"][0]
     assert code == 0 and "Action Z is not an option" in call["rejected"][0]
     assert records[1]["decision"]["action"]["kind"] == "move"  # "A" before step 3 is a move
+
+
+def test_mapgpt_reads_any_instruction_itself(tmp_path: Path) -> None:
+    """MapGPT plans in its replies: its plan() parses nothing, so words the rule brain cannot
+    ground still reach the model."""
+    with ScriptedServer(mapgpt_script()) as server:
+        code = main(["run", "Find the fire extinguisher", "--agent", "mapgpt", "--width", "64",
+                     "--height", "48", "--no-experience", "--out", str(tmp_path / "run"),
+                     "--base-url", server.base_url, "--max-steps", "1"])
+        bodies = [r["body"] for r in server.requests]
+    assert code == 0 and len(bodies) == 1
+    assert "Instruction: Find the fire extinguisher" in bodies[0]["messages"][1]["content"][0][
+        "text"]
+    assert read_log(tmp_path / "run")[0]["subgoals"] == ["Find the fire extinguisher"]

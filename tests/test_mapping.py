@@ -1,10 +1,13 @@
 from __future__ import annotations
 
+import dataclasses
+import json
+
 import pytest
 
-from brainnav.mapping import DualMap
-from brainnav.mapping.coordinates import candidate_headings, heading_between, quarter
-from brainnav.types import Direction, Perception, Pose, ViewPerception
+from brainnav.mapping import DualMap, EdgeKind, MapState
+from brainnav.mapping.coordinates import candidate_headings, quarter
+from brainnav.types import Direction, MacroAction, Perception, Pose, ViewPerception
 
 
 def views(*walkable: bool, free: float = 2.0) -> Perception:
@@ -18,8 +21,6 @@ def test_candidate_heading_formula() -> None:
     assert candidate_headings(270) == (270, 0, 90, 180)
     assert candidate_headings(93.0) == (93, 183, 273, 3)
     assert quarter(93.0) == 90 and quarter(359) == 0
-    assert heading_between((0, 0), (1, 0)) == 90
-    assert heading_between((0, 0), (0, -1)) == 180
 
 
 def test_candidates_sit_one_step_away_in_each_view_direction() -> None:
@@ -57,7 +58,8 @@ def test_topology_records_perception_moves_and_blocks() -> None:
     spatial = DualMap(step_length=0.5)
     state = spatial.update(Pose(0, 0, 0), views(True, False, True, True))
     kinds = {(a, b): kind for a, b, kind in state.edges}
-    assert kinds[(0, 1)] == "perception" and kinds[(0, 2)] == "blocked"
+    assert kinds[(0, 1)] is EdgeKind.PERCEPTION and kinds[(0, 2)] is EdgeKind.BLOCKED
+    assert kinds[(0, 2)] == "blocked" and json.dumps(kinds[(0, 2)]) == '"blocked"'  # as logged
     spatial.record_move(0, 1, arrived=True)
     spatial.record_move(0, 3, arrived=False)  # bumped into something perception missed
     state = spatial.update(Pose(0, 0, 0), views(True, False, True, True))
@@ -65,7 +67,11 @@ def test_topology_records_perception_moves_and_blocks() -> None:
     assert kinds[(0, 1)] == "motion"  # a move made is not downgraded by a later look
     assert kinds[(0, 3)] == "blocked"  # and a collision is not reopened by a look
     assert "Place 0 is connected with Places 1, 4" in state.connectivity_text()
-    assert spatial.shortest_path(0, 3) is None
+    assert state.shortest_path(0, 3) is None and state.is_blocked(3, 0)
+    assert state.neighbours(0) == (1, 4) and state.edge_kind(1, 0) is EdgeKind.MOTION
+    # the collided way is walkable in its view, but not navigable
+    right = next(c for c in state.candidates if c.place == 3)
+    assert right.walkable and not state.navigable(right)
 
 
 def test_topological_only_never_closes_loops() -> None:
@@ -83,6 +89,78 @@ def test_topological_only_never_closes_loops() -> None:
 def test_coordinate_only_has_no_remembered_connectivity() -> None:
     spatial = DualMap(step_length=0.5, use_topology=False)
     state = spatial.update(Pose(0, 0, 0), views(True, True, True, True))
-    assert state.edges == ()
-    # the path is planned over the grid of known places
-    assert spatial.shortest_path(state.current, state.candidates[0].place) == [0, 1]
+    assert state.edges == () and state.frontier() == ()
+    assert state.shortest_path(state.current, state.candidates[0].place) is None
+    # routes are still planned over the free-space belief the views give
+    assert state.route((0, 0), {(0, 3)}) == [(0, 0), (0, 1), (0, 2), (0, 3)]
+
+
+def _ring() -> tuple[DualMap, MapState]:
+    """A 3 x 3 square ring of places walked clockwise from (0, 0): the last place is (0.5, 0),
+    next to the start."""
+    spatial = DualMap(step_length=0.5)
+    poses = [Pose(0, 0, 0), Pose(0, 0.5, 0), Pose(0, 1.0, 90), Pose(0.5, 1.0, 90),
+             Pose(1.0, 1.0, 180), Pose(1.0, 0.5, 180), Pose(1.0, 0.0, 270), Pose(0.5, 0.0, 270)]
+    previous = None
+    for pose in poses:
+        state = spatial.update(pose, views(True, True, True, True))
+        if previous is not None:
+            spatial.record_move(previous, state.current, arrived=True)
+        previous = state.current
+    return spatial, state
+
+
+def test_the_map_answers_shortest_paths_neighbours_and_its_frontier() -> None:
+    _, state = _ring()
+    assert state.cell_of(*state.pose.position) == (1, 0)
+    # back to the start is one step, not the seven walked
+    assert state.shortest_path(state.current, 0) == (state.current, 0)
+    paths = state.paths_from(state.current)
+    assert all(path[0] == state.current and path[-1] == place for place, path in paths.items())
+    start = state.place(0)
+    assert start is not None and start.visited and state.position(0) == (0.0, 0.0)
+    # every path is a fewest-steps one: as long as the grid distance between its ends
+    for place, path in paths.items():
+        there, here = state.position(place), state.pose
+        assert len(path) - 1 == round((abs(there[0] - here.x) + abs(there[1] - here.y)) / 0.5)
+    # the frontier: unvisited places only, nearest first
+    visited = {p.id for p in state.places if p.visited}
+    assert state.frontier() and not visited & set(state.frontier())
+    lengths = [len(paths[p]) for p in state.frontier()]
+    assert lengths == sorted(lengths)
+
+
+def test_cells_and_positions_convert_with_the_step_length() -> None:
+    spatial = DualMap(step_length=0.25)
+    state = spatial.update(Pose(0.26, -0.49, 0), views(True, True, True, True))
+    assert state.step_length == 0.25
+    assert state.cell_of(0.26, -0.49) == (1, -2)
+    assert state.cell_position((1, -2)) == pytest.approx((0.25, -0.5))
+    front = state.candidate_at((1, -1))
+    assert front is not None and front.direction is Direction.FRONT
+    assert front.commands == (MacroAction.FORWARD,)
+    assert state.candidate_at((5, 5)) is None
+
+
+def test_the_free_space_belief_folds_views_and_moves() -> None:
+    spatial = DualMap(step_length=0.5)
+    # the front view is free for 1.2 m: two cells ahead free, the third blocked
+    seen = Perception(tuple(ViewPerception(Direction(i), 90.0 * i, (), i == 0,
+                                           1.2 if i == 0 else 0.1) for i in range(4)))
+    state = spatial.update(Pose(0, 0, 0), seen)
+    assert state.is_free((0, 0), (0, 1)) and state.is_free((0, 1), (0, 2))
+    assert state.is_free((0, 2), (0, 3)) is False and state.is_free((0, 0), (1, 0)) is False
+    assert state.is_free((5, 5), (5, 6)) is None  # never seen
+    assert state.route((0, 0), {(0, 3)}) is not None  # round the blocked step, through unknown
+    # a move made along a way the views held blocked proves it free
+    spatial.record_move(state.current, state.candidates[1].place, arrived=True)
+    state = spatial.update(Pose(0.5, 0, 90), views(True, True, True, True))
+    assert state.is_free((0, 0), (1, 0)) and state.edge_kind(0, 2) is EdgeKind.MOTION
+
+
+def test_a_snapshot_logs_only_its_fields() -> None:
+    _, state = _ring()
+    names = [f.name for f in dataclasses.fields(state)]
+    assert names == ["current", "heading", "candidates", "places", "edges", "has_coordinates",
+                     "has_topology", "pose", "step_length"]
+    assert state == dataclasses.replace(state)  # the belief is not compared

@@ -2,13 +2,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import networkx as nx
 import pytest
 
 from brainnav.errors import ConfigError
-from brainnav.mapping import DualMap
 from brainnav.memory import ExperienceStore, Memory
 from brainnav.types import Direction, MacroAction, PerceivedObject, Perception, Pose, ViewPerception
+
+
+def _recalled(memory: Memory, category: str, colour: str | None = None) -> list:
+    """The credible objects of a kind that memory recalls (what a decision centre sees)."""
+    return [o for o in memory.recall(0).objects
+            if o.category == category and (colour is None or o.colour == colour)]
 
 
 def _views(objects_front: tuple[PerceivedObject, ...] = ()) -> Perception:
@@ -26,7 +30,7 @@ def test_recall_knows_what_was_seen_where_and_the_path() -> None:
     memory.observe(1, 2, Pose(2.0, 0, 90), _views())
     recall = memory.recall(2)
     assert recall.path == (0, 2)
-    found = memory.find("trash_can", "blue")
+    found = _recalled(memory, "trash_can", "blue")
     assert len(found) == 1 and found[0].position == pytest.approx((0.0, 2.0))
     assert found[0].place == 0
     assert "Path so far: Place 0 2" in recall.text
@@ -34,23 +38,24 @@ def test_recall_knows_what_was_seen_where_and_the_path() -> None:
     # seeing the same bin again from elsewhere updates it rather than adding a second one
     memory.observe(2, 3, Pose(0, 1, 0), _views((PerceivedObject("trash_can", "blue", None,
                                                                 1.02, 0.0),)))
-    assert len(memory.find("trash_can")) == 1 and memory.find("trash_can")[0].times_seen == 2
+    (again,) = _recalled(memory, "trash_can")
+    assert again.times_seen == 2
 
 
 def test_a_phantom_fades_when_it_is_not_where_it_should_be() -> None:
     memory = Memory()
     phantom = PerceivedObject("trash_can", "blue", None, 2.0, 0.0)
     memory.observe(0, 0, Pose(0, 0, 0), _views((phantom,)))
-    assert len(memory.find("trash_can")) == 1  # seen once, not yet contradicted
+    assert len(_recalled(memory, "trash_can")) == 1  # seen once, not yet contradicted
     # one step closer, looking straight at where it was: nothing there
     memory.observe(1, 1, Pose(0, 0.5, 0), _views())
-    assert memory.find("trash_can") == [] and memory.recall(1).objects == ()
+    assert _recalled(memory, "trash_can") == [] and memory.recall(1).objects == ()
     # a real object seen again and again survives a look that misses it
     real = PerceivedObject("box", None, None, 2.0, 0.0)
     memory.observe(2, 1, Pose(0, 0.5, 0), _views((real,)))
     memory.observe(3, 1, Pose(0, 0.5, 0), _views((real,)))
     memory.observe(4, 1, Pose(0, 0.5, 0), _views())
-    assert len(memory.find("box")) == 1
+    assert len(_recalled(memory, "box")) == 1
 
 
 def test_positions_average_sightings_weighted_by_nearness() -> None:
@@ -58,7 +63,7 @@ def test_positions_average_sightings_weighted_by_nearness() -> None:
     memory.observe(0, 0, Pose(0, 0, 0), _views((PerceivedObject("box", None, None, 4.0, 0.0),)))
     memory.observe(1, 1, Pose(0, 3.0, 0), _views((PerceivedObject("box", None, None, 0.8,
                                                                  0.0),)))
-    box = memory.find("box")[0]
+    box = _recalled(memory, "box")[0]
     # the far sighting said y = 4.0, the near one y = 3.8: the near one weighs 25 times more
     assert box.position[1] == pytest.approx((4.0 / 16 + 3.8 / 0.64) / (1 / 16 + 1 / 0.64))
 
@@ -68,25 +73,7 @@ def test_without_memory_nothing_is_kept() -> None:
     memory.observe(0, 0, Pose(0, 0, 0), _views((PerceivedObject("box", None, None, 1.0),)))
     memory.record(0, 0, (MacroAction.FORWARD,), False)
     memory.observe(1, 1, Pose(0, 0.5, 0), _views())
-    assert memory.find("box") == [] and memory.recall(1).path == (1,)
-
-
-def test_backtracking_takes_a_shortest_path() -> None:
-    spatial = DualMap(step_length=0.5)
-    # walk a 3 x 3 square ring of places clockwise, then ask the way back to the start
-    poses = [Pose(0, 0, 0), Pose(0, 0.5, 0), Pose(0, 1.0, 90), Pose(0.5, 1.0, 90),
-             Pose(1.0, 1.0, 180), Pose(1.0, 0.5, 180), Pose(1.0, 0.0, 270), Pose(0.5, 0.0, 270)]
-    previous = None
-    for pose in poses:
-        state = spatial.update(pose, _views())
-        if previous is not None:
-            spatial.record_move(previous, state.current, arrived=True)
-        previous = state.current
-    memory = Memory()
-    path = memory.backtrack_path(spatial, state.current, 0)
-    assert path is not None and path[0] == state.current and path[-1] == 0
-    assert len(path) - 1 == nx.shortest_path_length(spatial.walkable_graph(), state.current, 0)
-    assert len(path) == 2  # (0.5, 0) is next to the start: one step, not seven
+    assert _recalled(memory, "box") == [] and memory.recall(1).path == (1,)
 
 
 def test_experience_store_round_trip(tmp_path: Path) -> None:
@@ -110,3 +97,12 @@ def test_unopenable_store_is_a_config_error(tmp_path: Path) -> None:
     blocker.write_text("not a folder")
     with pytest.raises(ConfigError, match="cannot open the experience memory"):
         ExperienceStore(blocker / "mem.sqlite")
+
+
+def test_the_experience_key_is_the_normalised_text_not_a_parse() -> None:
+    from brainnav.memory.experience import instruction_key
+
+    assert instruction_key("  Find a BLUE   trash can. ") == "find a blue trash can"
+    # two texts the rule parser reads alike are two experiences; any text is a key
+    assert instruction_key("Find a blue bin") != instruction_key("Find a blue trash can")
+    assert instruction_key("Find the fire extinguisher!") == "find the fire extinguisher"

@@ -1,13 +1,20 @@
 from __future__ import annotations
 
+import pytest
+
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.rule import RuleDecisionCenter
+from brainnav.errors import UsageError
+from brainnav.interfaces import Robot
 from brainnav.mapping import DualMap
 from brainnav.memory import Memory
+from brainnav.motion import MotionUnit
 from brainnav.types import (
     ActionKind,
     Direction,
     MacroAction,
+    MotionResult,
+    Observation,
     PerceivedObject,
     Perception,
     Pose,
@@ -26,19 +33,21 @@ def perception(pose: Pose, walkable=(True, True, True, True), objects=None,
 class Episode:
     """Drives a decision centre with a real dual map and memory over synthetic views."""
 
-    def __init__(self, instruction: str) -> None:
+    def __init__(self, instruction: str, step_length: float = 0.5) -> None:
         self.center = RuleDecisionCenter()
         self.subgoals = self.center.plan(instruction)
         self.instruction = instruction
-        self.map = DualMap(0.5)
+        self.step_length = step_length
+        self.map = DualMap(step_length)
         self.memory = Memory()
         self.step = 0
 
     def decide(self, pose: Pose, seen: Perception):
         state = self.map.update(pose, seen)
         self.memory.observe(self.step, state.current, pose, seen)
-        context = DecisionContext(self.step, self.instruction, self.subgoals, pose, seen, state,
-                                  self.memory.recall(state.current), 25 - self.step, 0.5)
+        context = DecisionContext(self.step, self.instruction, pose, seen, state,
+                                  self.memory.recall(state.current), 25 - self.step,
+                                  self.step_length)
         self.step += 1
         return self.center.decide(context), state
 
@@ -108,3 +117,74 @@ def test_between_two_objects_goes_to_the_middle() -> None:
     decision, _ = episode.decide(pose, perception(pose, objects=seen))
     assert decision.action.kind is ActionKind.MOVE and "middle" in decision.thought
     assert decision.commands == (MacroAction.FORWARD,)
+
+
+class PointRobot(Robot):
+    """A point on an open floor that goes where it is told."""
+
+    name = "point"
+
+    def __init__(self, pose: Pose) -> None:
+        self.pose = pose
+        self.commands: list[MacroAction] = []
+
+    def capture(self) -> Observation:
+        return Observation(views=(), pose=self.pose)
+
+    def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
+        self.commands.append(action)
+        self.pose = self.pose.moved(0, action.turn).moved(self.step_length * action.translation)
+        return MotionResult(action, self.pose, distance_moved=self.step_length)
+
+    def stop(self) -> None:
+        pass
+
+
+def test_backtracking_follows_the_maps_shortest_path_to_its_frontier() -> None:
+    """What the agent does at a dead end: the centre asks the map for its nearest unvisited
+    place and the fewest-steps path there; the motion unit walks it with absolute headings."""
+    episode = Episode("Find a blue trash can.")
+    # walk a 3 x 3 ring of places clockwise, every way open, to the place next to the start,
+    # where only the way to the start is open
+    poses = [Pose(0, 0, 0), Pose(0, 0.5, 0), Pose(0, 1.0, 90), Pose(0.5, 1.0, 90),
+             Pose(1.0, 1.0, 180), Pose(1.0, 0.5, 180), Pose(1.0, 0.0, 270), Pose(0.5, 0.0, 270)]
+    previous = None
+    for pose in poses:
+        dead_end = pose is poses[-1]
+        walkable = (True, False, False, False) if dead_end else (True, True, True, True)
+        decision, state = episode.decide(pose, perception(pose, walkable=walkable))
+        if previous is not None:
+            episode.map.record_move(previous, state.current, True)
+        previous = state.current
+    assert decision.action.kind is ActionKind.BACKTRACK and "dead end" in decision.thought
+    target = decision.action.place
+    assert target == state.frontier()[0]
+    assert target not in {p.id for p in state.places if p.visited}
+    assert decision.action.path == state.shortest_path(state.current, target)
+    assert len(decision.action.path) == 3  # through the start: two steps, not round the ring
+    robot = PointRobot(poses[-1])
+    report = MotionUnit(robot).execute(decision, state)
+    assert [leg for leg in report.legs] == [(a, b, True) for a, b in zip(
+        decision.action.path, decision.action.path[1:], strict=False)]
+    assert state.cell_of(robot.pose.x, robot.pose.y) == state.cell_of(*state.position(target))
+    assert robot.commands[0] is MacroAction.FORWARD  # already facing the start
+
+
+@pytest.mark.parametrize(("step_length", "forwards"), [(0.25, 8), (0.5, 4)])
+def test_metres_become_steps_of_the_robot_at_decide_time(step_length: float,
+                                                         forwards: int) -> None:
+    episode = Episode("Move forward 2 metres, then stop.", step_length)
+    commands = []
+    pose = Pose(0, 0, 0)
+    for _ in range(forwards + 1):
+        decision, _ = episode.decide(pose, perception(pose))
+        commands.extend(decision.commands)
+        pose = pose.moved(step_length * sum(c.translation for c in decision.commands))
+    assert commands == [MacroAction.FORWARD] * forwards + [MacroAction.STOP]
+
+
+def test_plan_refuses_a_noun_it_cannot_ground() -> None:
+    with pytest.raises(UsageError, match="'printer'") as info:
+        RuleDecisionCenter().plan("Go to the printer near the window")
+    assert info.value.exit_code == 2
+

@@ -64,3 +64,26 @@ def test_macro_actions() -> None:
     with pytest.raises(ValueError, match="unknown macro action"):
         MacroAction.parse("jump")
     assert [d.offset for d in Direction] == [0, 90, 180, 270]
+
+
+def test_one_direction_to_turns_table() -> None:
+    assert [d.turns for d in Direction] == [
+        (), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,)]
+    assert [Direction.towards(t) for t in (0, 44, 46, 134, 136, -90, 270, -181, 360)] == [
+        Direction.FRONT, Direction.FRONT, Direction.RIGHT, Direction.RIGHT, Direction.BACK,
+        Direction.LEFT, Direction.LEFT, Direction.BACK, Direction.FRONT]
+    # a view's turns turn the robot by exactly its offset
+    assert all(sum(a.turn for a in d.turns) % 360 == d.offset for d in Direction)
+
+
+def test_subgoals_in_words_and_motions_in_metres() -> None:
+    from brainnav.types import MotionCommand, Subgoal, SubgoalKind
+
+    goal = Subgoal.words("  Find the fire extinguisher ")
+    assert goal.kind is SubgoalKind.TEXT and goal.describe() == "Find the fire extinguisher"
+    assert goal.commands(0.5) == ()
+    walk = Subgoal(SubgoalKind.MOTIONS, "go 1 m then left",
+                   motions=(MotionCommand(MacroAction.FORWARD, 1.0),
+                            MotionCommand(MacroAction.TURN_LEFT)))
+    assert walk.commands(0.25) == (MacroAction.FORWARD,) * 4 + (MacroAction.TURN_LEFT,)
+    assert walk.describe() == "do: forward 1 m, turn left"

@@ -156,7 +156,7 @@ class Agent:
         sensed = time.perf_counter()
         recall = self.memory.recall(state.current)
         context = DecisionContext(
-            step=self._step, instruction=instruction, subgoals=subgoals, pose=observation.pose,
+            step=self._step, instruction=instruction, pose=observation.pose,
             perception=perception, map=state, recall=recall,
             steps_left=self.max_steps - self._step, step_length=self.robot.step_length,
             last_collided=bool(self.memory.history and self.memory.history[-1].collided),

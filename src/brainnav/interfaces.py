@@ -102,8 +102,7 @@ class DecisionContext:
     """Everything the Prefrontal Decision Center sees at one step."""
 
     step: int
-    instruction: str
-    subgoals: tuple[Subgoal, ...]
+    instruction: str  # a centre that planned keeps its own subgoals from plan()
     pose: Pose  # odometry, the start is (0, 0) facing 0
     perception: Perception
     map: MapState
@@ -123,7 +122,9 @@ class DecisionCenter(Protocol):
     requires: frozenset[Capability]
 
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
-        """Step 0: split the instruction into ordered subgoals (raises UsageError if it can't)."""
+        """Step 0: the instruction as ordered subgoals, read once, by the centre that plans
+        with them (the rule brain parses; a model-backed centre returns the instruction as one
+        subgoal in words). Raises UsageError for an instruction it cannot act on."""
         ...
 
     def decide(self, context: DecisionContext) -> Decision:

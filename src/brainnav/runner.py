@@ -16,7 +16,6 @@ from typing import Any, Literal
 
 from brainnav.agent import Agent, EpisodeSummary, StepCallback
 from brainnav.decision.base import DecisionCenter
-from brainnav.decision.instruction import parse_instruction
 from brainnav.errors import UsageError
 from brainnav.goals import Goal
 from brainnav.mapping import DualMap
@@ -187,8 +186,6 @@ def run_episode(instruction: str | None, options: RunOptions,
     """Run one episode; ``task`` (a :class:`Task`, e.g. from a task file) overrides
     ``options.task`` and the instruction."""
     text, scene, task = resolve_task(instruction, options, task)
-    # parse before opening anything: a bad instruction is reported at once
-    parse_instruction(text)
     run_dir = Path(options.out or new_run_dir())
     if (run_dir / "episode.jsonl").exists():
         raise UsageError(f"{run_dir} already holds an episode; choose another --out")

@@ -102,6 +102,16 @@ class Direction(IntEnum):
     def label(self) -> str:
         return self.name.lower()
 
+    @property
+    def turns(self) -> tuple[MacroAction, ...]:
+        """The macro turns that face this view's direction (the one direction-to-turns table)."""
+        return _DIRECTION_TURNS[self]
+
+    @classmethod
+    def towards(cls, degrees: float) -> Direction:
+        """The view nearest a heading change (degrees clockwise), snapped to quarter turns."""
+        return cls(round(heading_difference(degrees, 0.0) / 90.0) % 4)
+
 
 class MacroAction(Enum):
     """The paper's macro actions. ``value`` is the name used in logs, prompts and the CLI."""
@@ -136,6 +146,12 @@ _TURNS = {
     MacroAction.TURN_LEFT: -90.0,
     MacroAction.TURN_RIGHT: 90.0,
     MacroAction.TURN_AROUND: 180.0,
+}
+_DIRECTION_TURNS: dict[Direction, tuple[MacroAction, ...]] = {
+    Direction.FRONT: (),
+    Direction.RIGHT: (MacroAction.TURN_RIGHT,),
+    Direction.BACK: (MacroAction.TURN_AROUND,),
+    Direction.LEFT: (MacroAction.TURN_LEFT,),
 }
 
 #: Index of each action in the Gymnasium action space.
@@ -236,6 +252,7 @@ class SubgoalKind(Enum):
     BETWEEN = "between"  # go to the middle of two objects
     FOLLOW = "follow"  # find a person and follow them
     MOTIONS = "motions"  # carry out literal motion commands ("move forward, turn left")
+    TEXT = "text"  # the instruction in words, for a planner that reads it itself (a model)
 
 
 @dataclass(frozen=True, slots=True)
@@ -261,16 +278,53 @@ class TargetSpec:
 
 
 @dataclass(frozen=True, slots=True)
-class Subgoal:
-    kind: SubgoalKind
-    text: str  # the clause of the instruction
-    targets: tuple[TargetSpec, ...] = ()
-    motions: tuple[MacroAction, ...] = ()
-    hints: tuple[str, ...] = ()  # "turn_left", "turn_right", "avoid_obstacle", "corridor", ...
+class MotionCommand:
+    """One literal motion of an instruction: a macro action done once, or a straight move over
+    a distance in metres ("move forward 2 metres"). A distance becomes steps only when the
+    robot's step length is known (:meth:`actions`), never at parse time."""
+
+    action: MacroAction
+    distance_m: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.distance_m is not None and (not self.action.translation
+                                            or not self.distance_m > 0):
+            raise ValueError(f"a distance needs a straight move and more than 0 m, not "
+                             f"{self.action.value} over {self.distance_m} m")
+
+    def actions(self, step_length: float) -> tuple[MacroAction, ...]:
+        """The macro actions on a robot whose moves are ``step_length`` metres (at least one)."""
+        if self.distance_m is None:
+            return (self.action,)
+        return (self.action,) * max(1, round(self.distance_m / step_length))
 
     def describe(self) -> str:
+        words = self.action.value.replace("_", " ")
+        return words if self.distance_m is None else f"{words} {self.distance_m:g} m"
+
+
+@dataclass(frozen=True, slots=True)
+class Subgoal:
+    kind: SubgoalKind
+    text: str  # the clause of the instruction (the whole instruction for TEXT)
+    targets: tuple[TargetSpec, ...] = ()
+    motions: tuple[MotionCommand, ...] = ()
+    hints: tuple[str, ...] = ()  # "turn_left", "turn_right", "avoid_obstacle", "corridor", ...
+
+    @classmethod
+    def words(cls, text: str) -> Subgoal:
+        """A subgoal that is only words, with no closed vocabulary: what a model reads."""
+        return cls(SubgoalKind.TEXT, text.strip())
+
+    def commands(self, step_length: float) -> tuple[MacroAction, ...]:
+        """The literal motions as macro actions of ``step_length`` metres each."""
+        return tuple(a for m in self.motions for a in m.actions(step_length))
+
+    def describe(self) -> str:
+        if self.kind is SubgoalKind.TEXT:
+            return self.text
         if self.kind is SubgoalKind.MOTIONS:
-            return "do: " + ", ".join(m.value.replace("_", " ") for m in self.motions)
+            return "do: " + ", ".join(m.describe() for m in self.motions)
         if self.kind is SubgoalKind.BETWEEN:
             return "go between " + " and ".join(t.describe() for t in self.targets)
         if self.kind is SubgoalKind.FOLLOW:

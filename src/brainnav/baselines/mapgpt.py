@@ -23,8 +23,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from brainnav.decision.base import DecisionContext
-from brainnav.decision.instruction import parse_instruction
-from brainnav.errors import ModelError
+from brainnav.errors import ModelError, UsageError
 from brainnav.mapping import Candidate, MapState
 from brainnav.models import ModelClient, ReplyRejected, client_for
 from brainnav.models.images import encode_image, image_part, text_part
@@ -37,8 +36,6 @@ MAX_IMAGES = 20
 #: MapGPT offers stop from this step on.
 STOP_AFTER = 3
 _WORDS = ("go forward", "turn right", "turn around", "turn left")
-_TURNS: tuple[tuple[MacroAction, ...], ...] = (
-    (), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
 _LETTER = re.compile(r"\b([A-Z])\b")
 
 
@@ -88,10 +85,13 @@ class MapGptDecisionCenter:
         return self.client.drain_calls()
 
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
-        # MapGPT plans in its replies; the subgoals only label the episode log
+        """MapGPT plans in its replies: the one subgoal is the instruction in words."""
+        if not instruction.strip():
+            raise UsageError("the instruction is empty; say where to go, e.g. "
+                             "'Find a blue trash can'")
         self._images, self._history, self._start = {}, [], None
         self._planning = "Navigation has just started, with no planning yet."
-        return parse_instruction(instruction)
+        return (Subgoal.words(instruction),)
 
     def decide(self, context: DecisionContext) -> Decision:
         state = context.map
@@ -126,9 +126,7 @@ class MapGptDecisionCenter:
                 view.rgb, settings.image_width, settings.image_height, settings.image_quality)
 
     def _navigable(self, state: MapState) -> list[Candidate]:
-        blocked = {b for a, b, kind in state.edges if kind == "blocked" and a == state.current}
-        blocked |= {a for a, b, kind in state.edges if kind == "blocked" and b == state.current}
-        return [c for c in state.candidates if c.walkable and c.place not in blocked]
+        return [c for c in state.candidates if state.navigable(c)]
 
     def _options(self, context: DecisionContext) -> list[_Option]:
         moves = self._navigable(context.map)
@@ -169,7 +167,7 @@ class MapGptDecisionCenter:
         candidate = chosen.candidate
         return Decision(thought=reply.thought.strip(), plan=plan,
                         action=Action(ActionKind.MOVE, candidate.place),
-                        commands=(*_TURNS[int(candidate.direction)], MacroAction.FORWARD))
+                        commands=candidate.commands)
 
     @property
     def image_count(self) -> int:

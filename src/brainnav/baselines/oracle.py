@@ -9,6 +9,11 @@ it falls back to the walkable candidate geodesically nearest to the region. It m
 the next goal once inside the current one's region and stops inside the last. A person goal
 is followed for a few steps before stopping. It is the ceiling
 for SPL among agents that move one step at a time on the candidate lattice.
+
+It reads nothing of the instruction: its plan is the task's goals (one subgoal in words per
+goal). Its lattice is laid on the simulator's true geometry (that is what makes it an oracle),
+not a second belief about free space: the agent's own map is never consulted beyond the
+candidates perception reports blocked.
 """
 
 from __future__ import annotations
@@ -21,7 +26,6 @@ from typing import Any
 import numpy as np
 
 from brainnav.decision.base import DecisionContext
-from brainnav.decision.instruction import parse_instruction
 from brainnav.errors import UsageError
 from brainnav.goals import Goal
 from brainnav.mapping import Candidate
@@ -39,6 +43,7 @@ from brainnav.types import (
     Action,
     ActionKind,
     Decision,
+    Direction,
     MacroAction,
     Pose,
     Subgoal,
@@ -49,8 +54,6 @@ from brainnav.types import (
 Node = tuple[int, int]
 _NEIGHBOURS: tuple[Node, ...] = ((0, 1), (1, 0), (0, -1), (-1, 0))
 MAX_NODES = 20000  # a search bound: far more than any scene's lattice
-
-_TURNS = ((), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
 #: Aim this far inside a success region: the robot moves in whole steps and must end inside.
 MARGIN = 0.15
 FOLLOW_STEPS = 4  # steps spent close to a person before stopping (see docs/metrics.md)
@@ -79,7 +82,7 @@ class OracleDecisionCenter:
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         self._index = self._motion = self._followed = 0
         self._origin, self._edges = None, {}
-        return parse_instruction(instruction)
+        return tuple(Subgoal.words(goal.label) for goal in self.goals)
 
     def decide(self, context: DecisionContext) -> Decision:
         self.calls += 1
@@ -212,13 +215,12 @@ class OracleDecisionCenter:
             target = self._world(step)
             turn = heading_difference(heading_of(target.x - pose.x, target.y - pose.y),
                                       pose.heading)
-            direction = round(turn / 90.0) % 4
-            best = next((c for c in candidates if int(c.direction) == direction
-                         and c.walkable), None)
+            direction = Direction.towards(turn)
+            best = next((c for c in candidates if c.direction is direction and c.walkable),
+                        None)
             if best is not None:
                 return self._decision(f"Towards {goal.label} along the lattice.",
-                                      Action(ActionKind.MOVE, best.place),
-                                      (*_TURNS[direction], MacroAction.FORWARD))
+                                      Action(ActionKind.MOVE, best.place), best.commands)
         return self._nearest_candidate(goal, pose, dynamic, candidates)
 
     def _nearest_candidate(self, goal: Goal, pose: Pose, dynamic: dict[str, Any],
@@ -236,8 +238,7 @@ class OracleDecisionCenter:
                                   Action(ActionKind.MACRO), (MacroAction.TURN_AROUND,))
         cost, _, best = min(scored, key=lambda s: (s[0], s[1]))
         return self._decision(f"Towards {goal.label}: {cost:.2f} m of shortest path left.",
-                              Action(ActionKind.MOVE, best.place),
-                              (*_TURNS[int(best.direction)], MacroAction.FORWARD))
+                              Action(ActionKind.MOVE, best.place), best.commands)
 
 
 def _region(grid: OccupancyGrid, goal: Goal) -> np.ndarray:

@@ -1,7 +1,8 @@
 """The ``random`` baseline: seeded random walkable moves; stops at random or at the budget.
 
-It is the floor of every table: it reads nothing of the instruction beyond what the episode
-needs to start, and chooses uniformly among the walkable candidate places each step.
+It is the floor of every table: it reads nothing of the instruction (its one subgoal is the
+instruction in words, to label the log) and chooses uniformly among the walkable candidate
+places each step.
 """
 
 from __future__ import annotations
@@ -9,11 +10,9 @@ from __future__ import annotations
 import random
 
 from brainnav.decision.base import DecisionContext
-from brainnav.decision.instruction import parse_instruction
 from brainnav.registry import Components
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal
 
-_TURNS = ((), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
 #: Chance of stopping at each step: about one episode in five walks its whole 25-step budget.
 STOP_PROBABILITY = 0.06
 
@@ -29,7 +28,7 @@ class RandomWalkDecisionCenter:
 
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         self._random = random.Random(self.seed)  # every episode replays from its seed
-        return parse_instruction(instruction)
+        return (Subgoal.words(instruction),)
 
     def decide(self, context: DecisionContext) -> Decision:
         self.calls += 1
@@ -43,9 +42,8 @@ class RandomWalkDecisionCenter:
             return Decision("Nothing is walkable: turn around.", (),
                             Action(ActionKind.MACRO), (MacroAction.TURN_AROUND,))
         choice = options[min(int(move_draw * len(options)), len(options) - 1)]
-        commands = (*_TURNS[int(choice.direction)], MacroAction.FORWARD)
         return Decision(f"A random move to place {choice.place}.", (),
-                        Action(ActionKind.MOVE, choice.place), commands)
+                        Action(ActionKind.MOVE, choice.place), choice.commands)
 
 
 def from_components(components: Components) -> RandomWalkDecisionCenter:

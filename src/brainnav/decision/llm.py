@@ -13,9 +13,10 @@ refused and the model is asked again with the reason; after the client's repairs
 step fails with :class:`~brainnav.errors.ModelReplyError`. A bad reply never becomes a stop or
 another move.
 
-``plan()`` uses the offline instruction parser rather than a model call: it is deterministic,
-free, and rejects an instruction it cannot ground before the robot moves or a token is paid;
-the model still rewrites the plan in words every step (``plan`` in its reply).
+``plan()`` does not parse: it returns the instruction itself as one subgoal in words, with no
+closed vocabulary, so whatever the instruction names reaches the model ("find the fire
+extinguisher"). The model reads the instruction every step and rewrites the plan in its own
+words (``plan`` in its reply).
 """
 
 from __future__ import annotations
@@ -24,11 +25,10 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-import networkx as nx
 from pydantic import BaseModel, Field
 
 from brainnav.decision.base import DecisionContext
-from brainnav.decision.instruction import parse_instruction
+from brainnav.errors import UsageError
 from brainnav.mapping import Candidate, MapState
 from brainnav.models import ModelClient, ReplyRejected, client_for
 from brainnav.models.prompts import render
@@ -36,9 +36,6 @@ from brainnav.registry import Components
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal, heading_of
 
 Command = Literal["forward", "backward", "turn_left", "turn_right", "turn_around", "stop"]
-#: The turn that faces each candidate direction: front, right, back, left.
-_TURNS: tuple[tuple[MacroAction, ...], ...] = (
-    (), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
 _COMPASS = ("north", "north-east", "east", "south-east", "south", "south-west", "west",
             "north-west")
 
@@ -78,35 +75,24 @@ def heading_words(heading: float) -> str:
     return f"{heading:.0f}° ({_COMPASS[round(heading / 45.0) % 8]})"
 
 
-def walkable_graph(state: MapState) -> nx.Graph:
-    graph = nx.Graph()
-    graph.add_nodes_from(p.id for p in state.places)
-    graph.add_edges_from((a, b) for a, b, kind in state.edges if kind != "blocked")
-    return graph
-
-
 def build_options(state: MapState) -> Options:
     options = Options(unvisited={p.id for p in state.places if not p.visited})
-    edge_kind = {frozenset((a, b)): kind for a, b, kind in state.edges}
     for candidate in state.candidates:
-        if edge_kind.get(frozenset((state.current, candidate.place))) == "blocked" and \
-                candidate.walkable:
-            options.blocked[candidate.place] = (candidate, "the robot collided on this way")
-        elif not candidate.walkable:
+        if not candidate.walkable:
             options.blocked[candidate.place] = (
                 candidate, f"the {candidate.direction.label} view is blocked at "
                 f"{candidate.free_distance:.1f} m")
+        elif not state.navigable(candidate):
+            options.blocked[candidate.place] = (candidate, "the robot collided on this way")
         else:
             options.moves[candidate.place] = candidate
-    graph = walkable_graph(state)
-    if state.current in graph:
-        options.paths = {p: path for p, path in nx.single_source_shortest_path(
-            graph, state.current).items() if p != state.current}
+    options.paths = {p: list(path) for p, path in state.paths_from(state.current).items()
+                     if p != state.current}
     return options
 
 
 def move_commands(candidate: Candidate) -> tuple[MacroAction, ...]:
-    return (*_TURNS[int(candidate.direction)], MacroAction.FORWARD)
+    return candidate.commands
 
 
 class LlmDecisionCenter:
@@ -125,7 +111,11 @@ class LlmDecisionCenter:
         return self.client.drain_calls()
 
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
-        self._subgoals = parse_instruction(instruction)
+        """The instruction as one subgoal in words: the model plans, not a parser."""
+        if not instruction.strip():
+            raise UsageError("the instruction is empty; say where to go, e.g. "
+                             "'Find a blue trash can'")
+        self._subgoals = (Subgoal.words(instruction),)
         self._history, self._subgoal = [], 0
         self._plan = tuple(s.describe() for s in self._subgoals)
         return self._subgoals
@@ -227,24 +217,21 @@ class LlmDecisionCenter:
         return text if len(shown) == len(path) else f"... {text} ({len(path)} places in all)"
 
     def _map_text(self, state: MapState, options: Options) -> str:
-        positions = {p.id: p.position for p in state.places}
-        graph = walkable_graph(state)
         visited = {p.id for p in state.places if p.visited}
         near = [p for p in sorted(options.paths, key=lambda p: (len(options.paths[p]), p))
                 if p in visited]
         shown = [state.current, *near[:self.limits.map_places - 1]]
-        lines = [self._place_line(p, graph, positions) for p in shown if p in graph]
+        lines = [self._place_line(p, state) for p in shown if state.place(p) is not None]
         hidden = len(visited) - len(shown)
         if hidden > 0:
             lines.append(f"({hidden} more visited places farther away are not shown)")
         return "\n".join(lines) or "nothing mapped yet"
 
-    def _place_line(self, place: int, graph: nx.Graph,
-                    positions: dict[int, tuple[float, float] | None]) -> str:
-        here = positions.get(place)
+    def _place_line(self, place: int, state: MapState) -> str:
+        here = state.position(place)
         links = []
-        for other in sorted(graph.neighbors(place)):
-            there = positions.get(other)
+        for other in state.neighbours(place):
+            there = state.position(other)
             if here is not None and there is not None and math.dist(here, there) > 1e-6:
                 links.append(f"{other} ({heading_of(there[0] - here[0], there[1] - here[1]):.0f}°)")
             else:

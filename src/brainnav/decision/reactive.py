@@ -3,6 +3,10 @@
 It heads for whichever object the instruction mentions that is in sight (by bearing, one step
 at a time), stops when one is close, and otherwise wanders to a seeded-random walkable place:
 the "fragmented navigation strategy" the paper reports for BrainNav without its PDC.
+
+It is the rule brain with its decision centre taken away, so it reads the instruction with the
+rule brain's parser (:mod:`brainnav.language`) for the objects it names, and refuses what the
+rule brain refuses; it keeps nothing of the plan but those objects.
 """
 
 from __future__ import annotations
@@ -10,7 +14,8 @@ from __future__ import annotations
 import random
 
 from brainnav.decision.base import DecisionContext
-from brainnav.decision.instruction import parse_instruction
+from brainnav.language import parse_instruction
+from brainnav.mapping import Candidate
 from brainnav.ontology import matches_category
 from brainnav.registry import Components
 from brainnav.types import (
@@ -21,8 +26,6 @@ from brainnav.types import (
     Subgoal,
     heading_difference,
 )
-
-_TURNS = ((), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
 
 
 class ReactiveDecisionCenter:
@@ -58,9 +61,9 @@ class ReactiveDecisionCenter:
                             (MacroAction.TURN_AROUND,))
         return self._move(self._random.choice(options), "I wander.")
 
-    def _move(self, candidate, thought: str) -> Decision:  # type: ignore[no-untyped-def]
-        commands = (*_TURNS[int(candidate.direction)], MacroAction.FORWARD)
-        return Decision(thought, (), Action(ActionKind.MOVE, candidate.place), commands)
+    def _move(self, candidate: Candidate, thought: str) -> Decision:
+        return Decision(thought, (), Action(ActionKind.MOVE, candidate.place),
+                        candidate.commands)
 
 
 def from_components(components: Components) -> ReactiveDecisionCenter:

@@ -1,10 +1,12 @@
 """The offline ``rule`` decision centre: a deterministic planner with a model's output shape.
 
-Each step it grounds the current subgoal in what memory holds (objects seen, with positions
-on the coordinate map), plans a path over its free-space belief (A*) and moves one place along
-it; while the target has not been seen it explores the nearest unvisited place, walking back
-along the topological map (backtracking) when the way ahead is a dead end. Without the
-coordinate map it falls back to steering by the bearing of what it sees.
+``plan()`` reads the instruction with the rule parser (:mod:`brainnav.language`). Each step it
+grounds the current subgoal in what memory holds (objects seen, with positions on the
+coordinate map), asks the map for a route over its free-space belief (A*) and moves one place
+along it; while the target has not been seen it explores the nearest unvisited place, walking
+back along the topological map (backtracking, the map's fewest-steps path to its frontier)
+when the way ahead is a dead end. Without the coordinate map it falls back to steering by the
+bearing of what it sees. Literal motions become steps of the robot's step length here.
 """
 
 from __future__ import annotations
@@ -13,10 +15,9 @@ import math
 from dataclasses import dataclass
 
 from brainnav.decision.base import DecisionContext
-from brainnav.decision.grid_planner import FreeSpaceBelief
-from brainnav.decision.instruction import parse_instruction
+from brainnav.language import parse_instruction
 from brainnav.mapping import Candidate, MapState
-from brainnav.mapping.coordinates import Cell, quarter
+from brainnav.mapping.coordinates import Cell
 from brainnav.memory import RememberedObject
 from brainnav.ontology import matches_category
 from brainnav.registry import Components
@@ -33,9 +34,6 @@ from brainnav.types import (
     heading_of,
 )
 
-_QUARTER_STEPS: dict[int, Cell] = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}
-_TURNS = {Direction.FRONT: (), Direction.RIGHT: (MacroAction.TURN_RIGHT,),
-          Direction.BACK: (MacroAction.TURN_AROUND,), Direction.LEFT: (MacroAction.TURN_LEFT,)}
 #: Bearing windows (degrees from the start heading) of the relation words.
 _RELATIONS = {"front": (-50, 50), "left_front": (-95, -5), "right_front": (5, 95),
               "left": (-150, -30), "right": (30, 150), "back": (130, 230)}
@@ -60,15 +58,13 @@ class RuleDecisionCenter:
         self._index = 0
         self._motion_cursor = 0
         self._followed = 0
-        self._belief = FreeSpaceBelief()
-        self._learned: dict[tuple[int, int], str] = {}  # map edges already in the belief
 
     # ----------------------------------------------------------------------- step 0
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
+        """The instruction as the rule parser reads it (UsageError naming what it cannot
+        ground); the centre keeps these subgoals for the episode."""
         self._subgoals = parse_instruction(instruction)
         self._index = self._motion_cursor = self._followed = 0
-        self._belief = FreeSpaceBelief()
-        self._learned = {}
         return self._subgoals
 
     # -------------------------------------------------------------------- each step
@@ -76,7 +72,6 @@ class RuleDecisionCenter:
         self.calls += 1
         if not self._subgoals:
             self.plan(context.instruction)
-        self._learn(context)
         notes: list[str] = []
         while self._index < len(self._subgoals):
             subgoal = self._subgoals[self._index]
@@ -100,31 +95,6 @@ class RuleDecisionCenter:
                                                              len(self._subgoals) - 1))
 
     # -------------------------------------------------------------------- knowledge
-    def _cell(self, position: tuple[float, float], step: float) -> Cell:
-        return (round(position[0] / step), round(position[1] / step))
-
-    def _learn(self, context: DecisionContext) -> None:
-        """Fold the map's connections and the views' free distances into the belief."""
-        state, step = context.map, context.step_length
-        if not state.has_coordinates:
-            return
-        positions: dict[int, tuple[float, float] | None] | None = None
-        for a, b, kind in state.edges:
-            if self._learned.get((a, b)) == kind:
-                continue  # only what changed since the last step
-            self._learned[(a, b)] = kind
-            if positions is None:
-                positions = {p.id: p.position for p in state.places}
-            pa, pb = positions.get(a), positions.get(b)
-            if pa is None or pb is None:
-                continue
-            self._belief.set_edge(self._cell(pa, step), self._cell(pb, step), kind != "blocked",
-                                  force=kind == "motion")
-        here = self._cell((context.pose.x, context.pose.y), step)
-        for view in context.perception.views:
-            self._belief.observe_ray(here, _QUARTER_STEPS[quarter(view.heading)],
-                                     view.free_distance, step)
-
     def _matches(self, obj: RememberedObject, target: TargetSpec) -> bool:
         return (matches_category(obj.category, target.category)
                 and (target.colour is None or obj.colour == target.colour)
@@ -194,17 +164,19 @@ class RuleDecisionCenter:
         return math.dist((context.pose.x, context.pose.y), target.position)
 
     def _next_motion(self, subgoal: Subgoal, context: DecisionContext) -> Decision | None:
-        if self._motion_cursor >= len(subgoal.motions):
+        # distances said in metres become steps of this robot's step length
+        commands = subgoal.commands(context.step_length)
+        if self._motion_cursor >= len(commands):
             return None
-        command = subgoal.motions[self._motion_cursor]
+        command = commands[self._motion_cursor]
         self._motion_cursor += 1
         if command is MacroAction.STOP:
             self._index = len(self._subgoals)  # a spoken "stop" ends the instruction
             return self._decision(f"The instruction says to stop now (command "
-                                  f"{self._motion_cursor} of {len(subgoal.motions)}).",
+                                  f"{self._motion_cursor} of {len(commands)}).",
                                   Action(ActionKind.STOP), (MacroAction.STOP,), context)
         return self._decision(
-            f"Command {self._motion_cursor} of {len(subgoal.motions)}: "
+            f"Command {self._motion_cursor} of {len(commands)}: "
             f"{command.value.replace('_', ' ')}.", Action(ActionKind.MACRO), (command,), context)
 
     def _go_between(self, subgoal: Subgoal, objects: list[RememberedObject],
@@ -242,12 +214,8 @@ class RuleDecisionCenter:
 
     def _face(self, person: RememberedObject, context: DecisionContext) -> MacroAction | None:
         """A turn that brings the person in front, if they are not already."""
-        turn = heading_difference(person.heading, context.pose.heading)
-        if abs(turn) <= 45:
-            return None
-        if abs(turn) >= 135:
-            return MacroAction.TURN_AROUND
-        return MacroAction.TURN_RIGHT if turn > 0 else MacroAction.TURN_LEFT
+        turns = Direction.towards(person.heading - context.pose.heading).turns
+        return turns[0] if turns else None
 
     # --------------------------------------------------------------------- movement
     def _approach(self, position: tuple[float, float] | None, target: RememberedObject | None,
@@ -256,51 +224,43 @@ class RuleDecisionCenter:
         if position is None or not context.map.has_coordinates:
             heading = target.heading if target else context.pose.heading
             return self._steer(context, heading, thought, subgoal)
-        step = context.step_length
-        here = self._cell((context.pose.x, context.pose.y), step)
-        goals = self._goal_cells(position, step, exact)
-        path = self._belief.plan(here, goals)
+        state = context.map
+        here = state.cell_of(context.pose.x, context.pose.y)
+        path = state.route(here, self._goal_cells(position, state, exact))
         if path is None or len(path) < 2:
             return self._explore(subgoal, context, thought + " I know no way there yet; "
                                  "I explore instead.")
         return self._move_towards(path[1], context, thought + f" Planned {len(path) - 1} "
                                   "steps.")
 
-    def _goal_cells(self, position: tuple[float, float], step: float, exact: bool) -> set[Cell]:
+    def _goal_cells(self, position: tuple[float, float], state: MapState,
+                    exact: bool) -> set[Cell]:
         """Cells to stand on: near enough to the object, not on it."""
+        step = state.step_length
         cx, cy = position[0] / step, position[1] / step
         reach = (self.settings.between_tolerance if exact else self.settings.reach_distance)
         cells = set()
         span = math.ceil(reach / step) + 1
         for i in range(math.floor(cx) - span, math.ceil(cx) + span + 1):
             for j in range(math.floor(cy) - span, math.ceil(cy) + span + 1):
-                gap = math.dist((i * step, j * step), position)
-                if (gap <= max(reach, step * 0.75) and (exact or gap >= 0.25)
-                        and (i, j) not in self._belief.blocked_cells):
+                gap = math.dist(state.cell_position((i, j)), position)
+                if gap <= max(reach, step * 0.75) and (exact or gap >= 0.25):
                     cells.add((i, j))
         if not cells:
-            cells.add((round(cx), round(cy)))
+            cells.add(state.cell_of(*position))
         return cells
 
-    def _candidate_for(self, cell: Cell, context: DecisionContext) -> Candidate | None:
-        step = context.step_length
-        for candidate in context.map.candidates:
-            if candidate.position is not None and self._cell(candidate.position, step) == cell:
-                return candidate
-        return None
-
     def _move_towards(self, cell: Cell, context: DecisionContext, thought: str) -> Decision:
-        candidate = self._candidate_for(cell, context)
+        candidate = context.map.candidate_at(cell)
         if candidate is None:  # cannot happen with a consistent map; never guess a move
             return self._decision(thought + " The next place is not a candidate; I stop.",
                                   Action(ActionKind.STOP), (MacroAction.STOP,), context)
         return self._move(candidate, context, thought)
 
     def _move(self, candidate: Candidate, context: DecisionContext, thought: str) -> Decision:
-        commands = (*_TURNS[candidate.direction], MacroAction.FORWARD)
         return self._decision(f"{thought} I go {candidate.direction.label} to place "
                               f"{candidate.place}.", Action(ActionKind.MOVE, candidate.place),
-                              commands, context)
+                              candidate.commands, context)
 
     def _steer(self, context: DecisionContext, heading: float, thought: str,
                subgoal: Subgoal) -> Decision:
@@ -321,13 +281,15 @@ class RuleDecisionCenter:
             best = min(fresh, key=lambda c: (order.index(c.direction),
                                              -min(c.free_distance, 5.0)))
             return self._move(best, context, thought)
-        target = self._nearest_unvisited(state, context)
-        if target is not None:
-            path, place = target
+        frontier = state.frontier()
+        if frontier:
+            place = frontier[0]
+            path = state.shortest_path(state.current, place)
+            assert path is not None  # the frontier is what the map can reach
             return self._decision(
                 f"{thought} Nothing new is reachable from here (a dead end), so I backtrack "
                 f"along the map to unvisited place {place} ({len(path) - 1} steps).",
-                Action(ActionKind.BACKTRACK, place, tuple(path)), (), context)
+                Action(ActionKind.BACKTRACK, place, path), (), context)
         return self._decision(f"{thought} There is nowhere left to explore; I stop.",
                               Action(ActionKind.STOP), (MacroAction.STOP,), context)
 
@@ -337,29 +299,6 @@ class RuleDecisionCenter:
         if "turn_right" in subgoal.hints:
             return [Direction.RIGHT, Direction.FRONT, Direction.LEFT, Direction.BACK]
         return [Direction.FRONT, Direction.LEFT, Direction.RIGHT, Direction.BACK]
-
-    def _nearest_unvisited(self, state: MapState,
-                           context: DecisionContext) -> tuple[list[int], int] | None:
-        """Shortest walkable path to an unvisited place seen as reachable, if any."""
-        neighbours: dict[int, list[int]] = {}
-        for a, b, kind in state.edges:
-            if kind != "blocked":
-                neighbours.setdefault(a, []).append(b)
-                neighbours.setdefault(b, []).append(a)
-        visited = {p.id for p in state.places if p.visited}
-        parents: dict[int, int | None] = {state.current: None}
-        queue = [state.current]
-        for place in queue:  # breadth first: the fewest steps
-            if place not in visited:
-                path = [place]
-                while (parent := parents[path[-1]]) is not None:
-                    path.append(parent)
-                return path[::-1], place
-            for nxt in sorted(neighbours.get(place, [])):
-                if nxt not in parents:
-                    parents[nxt] = place
-                    queue.append(nxt)
-        return None
 
 
 def from_components(components: Components) -> RuleDecisionCenter:

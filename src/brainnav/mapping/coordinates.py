@@ -8,14 +8,12 @@ place (loop closure).
 
 from __future__ import annotations
 
-import math
-
-from brainnav.types import Pose, normalize_heading
+from brainnav.types import normalize_heading
 
 Cell = tuple[int, int]
 
 #: Grid step of each quarter heading: 0 = +y, 90 = +x, 180 = -y, 270 = -x.
-_QUARTER_STEPS: dict[int, Cell] = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}
+QUARTER_STEPS: dict[int, Cell] = {0: (0, 1), 90: (1, 0), 180: (0, -1), 270: (-1, 0)}
 
 
 def quarter(heading: float) -> int:
@@ -28,9 +26,20 @@ def candidate_headings(heading: float) -> tuple[float, float, float, float]:
     return tuple(normalize_heading(heading + 90.0 * i) for i in range(4))  # type: ignore[return-value]
 
 
-def heading_between(a: Cell, b: Cell) -> float:
-    """Absolute heading from cell a to cell b."""
-    return normalize_heading(math.degrees(math.atan2(b[0] - a[0], b[1] - a[1])))
+def cell_of(x: float, y: float, step_length: float) -> Cell:
+    """The cell a position falls in (cells are centred on multiples of the step length)."""
+    return (round(x / step_length), round(y / step_length))
+
+
+def cell_position(cell: Cell, step_length: float) -> tuple[float, float]:
+    """The centre of a cell, in metres."""
+    return (cell[0] * step_length, cell[1] * step_length)
+
+
+def neighbour(cell: Cell, heading: float) -> Cell:
+    """The cell one step from ``cell`` along a heading (snapped to a quarter)."""
+    dx, dy = QUARTER_STEPS[quarter(heading)]
+    return (cell[0] + dx, cell[1] + dy)
 
 
 class CoordinateMap:
@@ -39,12 +48,8 @@ class CoordinateMap:
         self._ids: dict[Cell, int] = {}
         self._cells: dict[int, Cell] = {}
 
-    def cell_of(self, pose: Pose) -> Cell:
-        return (round(pose.x / self.step_length), round(pose.y / self.step_length))
-
-    def neighbour(self, cell: Cell, heading: float) -> Cell:
-        dx, dy = _QUARTER_STEPS[quarter(heading)]
-        return (cell[0] + dx, cell[1] + dy)
+    def cell_of(self, x: float, y: float) -> Cell:
+        return cell_of(x, y, self.step_length)
 
     def place_at(self, cell: Cell, new_id: int) -> tuple[int, bool]:
         """The id of the place at a cell, giving it ``new_id`` if it has none; (id, created)."""
@@ -59,12 +64,7 @@ class CoordinateMap:
 
     def position(self, place: int) -> tuple[float, float] | None:
         cell = self._cells.get(place)
-        if cell is None:
-            return None
-        return (cell[0] * self.step_length, cell[1] * self.step_length)
-
-    def place_of_cell(self, cell: Cell) -> int | None:
-        return self._ids.get(cell)
+        return None if cell is None else cell_position(cell, self.step_length)
 
     def __len__(self) -> int:
         return len(self._ids)

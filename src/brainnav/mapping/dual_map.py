@@ -1,9 +1,11 @@
-"""The dual map: coordinate map + topological map (networkx), with switches to drop either.
+"""The dual map: coordinate map + topological map, with switches to drop either.
 
-- both (default): places are grid cells (loop closure); edges come from perception (a walkable
-  view connects the place to that candidate) and from moves made; blocked ways are remembered.
-- coordinate-only: places and positions, no remembered connectivity (only what the current
-  views say); paths are planned over the grid of known places.
+- both (default): places are grid cells (loop closure); connections come from perception (a
+  walkable view connects the place to that candidate) and from moves made; blocked ways are
+  remembered. The free-space belief folds the connections and the views' free distances
+  together on the grid (see :mod:`brainnav.mapping.free_space`).
+- coordinate-only: places, positions and the free-space belief, but no remembered
+  connectivity (so no backtracking paths).
 - topological-only: a graph with no positions, as in the paper's own code: every arrival
   somewhere new is a new place, so loops never close.
 - neither (``--without mapping``): only the current candidates exist, forgotten every step.
@@ -11,64 +13,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-import networkx as nx
-
-from brainnav.mapping.coordinates import CoordinateMap, candidate_headings, heading_between
-from brainnav.types import Direction, Perception, Pose
-
-ORIGIN = Pose(0.0, 0.0, 0.0)
-
-
-@dataclass(frozen=True, slots=True)
-class Candidate:
-    """A place one step away in the direction of a view."""
-
-    direction: Direction
-    place: int
-    heading: float  # absolute heading from the current place towards it
-    walkable: bool
-    free_distance: float
-    visited: bool
-    position: tuple[float, float] | None
-
-
-@dataclass(frozen=True, slots=True)
-class PlaceInfo:
-    id: int
-    position: tuple[float, float] | None
-    visited: bool
-
-
-@dataclass(frozen=True, slots=True)
-class MapState:
-    """A snapshot of the dual map after an update, for the decision centre and the log."""
-
-    current: int
-    heading: float
-    candidates: tuple[Candidate, ...]
-    places: tuple[PlaceInfo, ...]
-    edges: tuple[tuple[int, int, str], ...]
-    has_coordinates: bool
-    has_topology: bool
-    pose: Pose = ORIGIN  # the odometry pose the map was last updated at
-
-    def candidate(self, place: int) -> Candidate | None:
-        return next((c for c in self.candidates if c.place == place), None)
-
-    def connectivity_text(self) -> str:
-        """The paper's map text: "Place 4 is connected with Places 6, 8"."""
-        neighbours: dict[int, list[int]] = {}
-        for a, b, kind in self.edges:
-            if kind == "blocked":
-                continue
-            neighbours.setdefault(a, []).append(b)
-            neighbours.setdefault(b, []).append(a)
-        lines = [f"Place {p} is connected with Places {', '.join(map(str, sorted(set(n))))}"
-                 for p, n in sorted(neighbours.items()) if any(i.id == p and i.visited
-                                                                 for i in self.places)]
-        return "\n".join(lines)
+from brainnav.mapping.coordinates import CoordinateMap, candidate_headings, neighbour, quarter
+from brainnav.mapping.free_space import FreeSpaceBelief
+from brainnav.mapping.state import Candidate, Edge, EdgeKind, MapState, PlaceInfo
+from brainnav.types import Perception, Pose
 
 
 class DualMap:
@@ -80,15 +28,17 @@ class DualMap:
         self.use_coordinates = use_coordinates
         self.use_topology = use_topology
         self.coordinates = CoordinateMap(step_length)
-        self.graph: nx.Graph = nx.Graph()
+        self.free_space = FreeSpaceBelief()
         self._next_id = 0
         self._current: int | None = None
         self._pending: int | None = None  # place a successful move arrived at (no coordinates)
         self._candidates: tuple[Candidate, ...] = ()
         self._heading = 0.0
         self._pose = Pose(0.0, 0.0, 0.0)
-        self._places: dict[int, PlaceInfo] = {}  # the graph's nodes as snapshots take them
-        self._edges: dict[tuple[int, int], tuple[int, int, str]] = {}
+        self._places: dict[int, PlaceInfo] = {}  # kept current, so a snapshot is a cheap copy
+        self._edges: dict[tuple[int, int], Edge] = {}  # one entry per pair of places
+        self._collided: set[tuple[int, int]] = set()  # ways a move along collided
+        self._learned: dict[tuple[int, int], EdgeKind] = {}  # edges already in the belief
 
     # --------------------------------------------------------------------------- ids
     def _new_id(self) -> int:
@@ -97,9 +47,9 @@ class DualMap:
 
     def _place_for(self, pose: Pose, heading: float | None = None) -> int:
         if self.use_coordinates:
-            cell = self.coordinates.cell_of(pose)
+            cell = self.coordinates.cell_of(pose.x, pose.y)
             if heading is not None:
-                cell = self.coordinates.neighbour(cell, heading)
+                cell = neighbour(cell, heading)
             place, created = self.coordinates.place_at(cell, self._next_id)
             if created:
                 self._next_id += 1
@@ -138,91 +88,76 @@ class DualMap:
             place = self._place_for(pose, heading)
             node = self._node(place)
             if self.use_topology:
-                self._connect(current, place, "perception" if view.walkable else "blocked")
+                self._connect(current, place,
+                              EdgeKind.PERCEPTION if view.walkable else EdgeKind.BLOCKED)
             candidates.append(Candidate(view.direction, place, heading, view.walkable,
-                                        view.free_distance, bool(node.get("visited")),
-                                        self.position(place)))
+                                        view.free_distance, node.visited, self.position(place)))
         self._candidates = tuple(candidates)
+        if self.use_coordinates:
+            self._learn(pose, perception)
         return self.state()
 
-    def _node(self, place: int) -> dict:
-        if place not in self.graph:
-            self.graph.add_node(place, visited=False, position=self.position(place))
+    def _node(self, place: int) -> PlaceInfo:
+        if place not in self._places:
             self._places[place] = PlaceInfo(place, self.position(place), False)
-        return self.graph.nodes[place]
+        return self._places[place]
 
     def _visit(self, place: int) -> None:
-        self._node(place)["visited"] = True
         self._places[place] = PlaceInfo(place, self.position(place), True)
 
-    def _connect(self, a: int, b: int, kind: str, collision: bool = False) -> None:
+    def _connect(self, a: int, b: int, kind: EdgeKind, collision: bool = False) -> None:
         """Latest evidence wins, except that seeing a way open neither downgrades a move made
         along it nor reopens a way the body collided on (the rays can miss what the body hits)."""
-        existing = self.graph.get_edge_data(a, b)
-        if existing is not None and kind != "motion" and (
-                existing.get("collision") or (kind == "perception"
-                                              and existing["kind"] == "motion")):
-            return
-        self.graph.add_edge(a, b, kind=kind, collision=collision)
         key = (a, b) if (a, b) in self._edges or (b, a) not in self._edges else (b, a)
+        existing = self._edges.get(key)
+        if existing is not None and kind is not EdgeKind.MOTION and (
+                key in self._collided or (kind is EdgeKind.PERCEPTION
+                                          and existing[2] is EdgeKind.MOTION)):
+            return
+        if collision:
+            self._collided.add(key)
+        else:
+            self._collided.discard(key)
         self._edges[key] = (*key, kind)
+
+    def _learn(self, pose: Pose, perception: Perception) -> None:
+        """Fold the connections that changed and the views' free distances into the belief."""
+        for key, (a, b, kind) in self._edges.items():
+            if self._learned.get(key) is kind:
+                continue
+            self._learned[key] = kind
+            ca, cb = self.coordinates.cell(a), self.coordinates.cell(b)
+            if ca is not None and cb is not None:
+                self.free_space.set_edge(ca, cb, kind.passable, force=kind is EdgeKind.MOTION)
+        here = self.coordinates.cell_of(pose.x, pose.y)
+        for view in perception.views:
+            self.free_space.observe_ray(here, quarter(view.heading), view.free_distance,
+                                        self.step_length)
 
     def record_move(self, origin: int, target: int, arrived: bool) -> None:
         """Tell the map how a move from ``origin`` towards ``target`` went."""
         if self.use_topology:
             self._node(target)
-            self._connect(origin, target, "motion" if arrived else "blocked",
+            self._connect(origin, target, EdgeKind.MOTION if arrived else EdgeKind.BLOCKED,
                           collision=not arrived)
         if arrived and not self.use_coordinates:
             self._pending = target
 
     def forget(self) -> None:
         """Drop everything between steps (the ``--without mapping`` ablation)."""
-        self.graph.clear()
         self._places.clear()
         self._edges.clear()
+        self._collided.clear()
+        self._learned.clear()
         self.coordinates = CoordinateMap(self.step_length)
+        self.free_space = FreeSpaceBelief()
 
     # ----------------------------------------------------------------------- queries
-    def walkable_graph(self) -> nx.Graph:
-        if self.use_topology:
-            return nx.subgraph_view(self.graph,
-                                    filter_edge=lambda a, b: self.graph[a][b]["kind"] != "blocked")
-        # coordinate-only: adjacent known places are assumed connected, except where a current
-        # view says the way is blocked
-        grid = nx.Graph()
-        cells = {self.coordinates.cell(p): p for p in self.graph.nodes if
-                 self.coordinates.cell(p) is not None}
-        for (x, y), place in cells.items():
-            for neighbour in ((x + 1, y), (x, y + 1)):
-                if neighbour in cells:
-                    grid.add_edge(place, cells[neighbour])
-        for candidate in self._candidates:
-            if not candidate.walkable and grid.has_edge(self._current, candidate.place):
-                grid.remove_edge(self._current, candidate.place)
-        return grid
-
-    def shortest_path(self, origin: int, target: int) -> list[int] | None:
-        """Fewest-steps path over walkable connections, or None."""
-        graph = self.walkable_graph()
-        if origin not in graph or target not in graph:
-            return None
-        try:
-            return list(nx.shortest_path(graph, origin, target))
-        except nx.NetworkXNoPath:
-            return None
-
-    def heading_between(self, a: int, b: int) -> float | None:
-        ca, cb = self.coordinates.cell(a), self.coordinates.cell(b)
-        if not self.use_coordinates or ca is None or cb is None:
-            return None
-        return heading_between(ca, cb)
-
     def state(self) -> MapState:
         assert self._current is not None, "update() the map before asking for its state"
-        # kept up to date as places and connections change, so a snapshot is a cheap copy
         return MapState(current=self._current, heading=self._heading,
                         candidates=self._candidates, places=tuple(self._places.values()),
                         edges=tuple(self._edges.values()),
                         has_coordinates=self.use_coordinates, has_topology=self.use_topology,
-                        pose=self._pose)
+                        pose=self._pose, step_length=self.step_length,
+                        free_space=self.free_space)

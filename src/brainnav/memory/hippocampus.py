@@ -1,12 +1,14 @@
-"""The action history H_t, recall of what was seen where, and backtracking paths."""
+"""The action history H_t and recall of what was seen where.
+
+Backtracking paths are the map's (:meth:`brainnav.mapping.MapState.shortest_path`): the
+decision centre names a place, the map gives the fewest-steps way there.
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 
-from brainnav.mapping import DualMap
-from brainnav.ontology import matches_category
 from brainnav.types import (
     MacroAction,
     PerceivedObject,
@@ -157,13 +159,6 @@ class Memory:
     def credible_objects(self) -> list[RememberedObject]:
         return [o for o in self.objects if o.credible]
 
-    def find(self, category: str, colour: str | None = None,
-             name: str | None = None) -> list[RememberedObject]:
-        return [o for o in self.credible_objects()
-                if matches_category(o.category, category)
-                and (colour is None or o.colour == colour)
-                and (name is None or (o.name is not None and name.lower() in o.name.lower()))]
-
     def recall(self, place: int) -> Recall:
         objects = self.credible_objects()
         here = [o for o in objects if o.place == place]
@@ -178,10 +173,6 @@ class Memory:
         if others:
             lines.append("Remembered elsewhere: " + "; ".join(o.describe() for o in others[:8]))
         return Recall(tuple(self.trajectory), tuple(objects), "\n".join(lines))
-
-    def backtrack_path(self, spatial_map: DualMap, origin: int, target: int) -> list[int] | None:
-        """The fewest-steps path on the topological map to the place the decision chose."""
-        return spatial_map.shortest_path(origin, target)
 
     def revisits(self) -> int:
         """How many times the trajectory came back to a place it had left."""

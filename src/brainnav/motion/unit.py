@@ -20,23 +20,18 @@ from brainnav.mapping import MapState
 from brainnav.types import (
     ActionKind,
     Decision,
+    Direction,
     MacroAction,
     MotionResult,
-    heading_difference,
     heading_of,
 )
 
 log = logging.getLogger(__name__)
 
-#: Relative moves of the four candidate directions: front, right, back, left.
-DIRECTION_TURNS: tuple[tuple[MacroAction, ...], ...] = (
-    (), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
-
 
 def turn_actions(degrees: float) -> tuple[MacroAction, ...]:
     """Macro turns for a heading change, snapped to quarter turns."""
-    quarter = round(heading_difference(degrees, 0.0) / 90.0) % 4
-    return DIRECTION_TURNS[quarter]
+    return Direction.towards(degrees).turns
 
 
 @dataclass

@@ -23,10 +23,12 @@ from dataclasses import dataclass, field
 
 from brainnav import ontology as vocab
 from brainnav.errors import UsageError
-from brainnav.types import MacroAction, Subgoal, SubgoalKind, TargetSpec
+from brainnav.types import MacroAction, MotionCommand, Subgoal, SubgoalKind, TargetSpec
 
-# The simulator's default step length: "move forward 2 metres" is four forward steps.
-_STEP_LENGTH_M = 0.5
+#: Caps on what an instruction may ask: an absurd number is a typo, not a plan to drive for a
+#: minute (20 steps, or 10 m, which is 20 steps of the simulator's default 0.5 m).
+MAX_COUNT = 20
+MAX_DISTANCE_M = 10.0
 
 _TURNS = frozenset({MacroAction.TURN_LEFT, MacroAction.TURN_RIGHT, MacroAction.TURN_AROUND})
 _PERSON = "person"
@@ -247,7 +249,7 @@ class _Clause:
     kind: str  # "preamble", "target", "follow_ref", "motion", "route", "empty", "unknown"
     subgoal_kind: SubgoalKind | None = None
     targets: list[TargetSpec] = field(default_factory=list)
-    motions: list[MacroAction] = field(default_factory=list)
+    motions: list[MotionCommand] = field(default_factory=list)
     hints: list[str] = field(default_factory=list)
     unknown: list[str] = field(default_factory=list)
     inline: bool = False  # cut out of a target clause ("turn left at the bookshelf")
@@ -270,36 +272,41 @@ class _Work:
         return found
 
 
-def _count(number: str | None, unit: str | None) -> int:
-    """Repetitions from "two steps", "3 metres", "twice"; 1 when nothing is said."""
-    if not number:
-        return 1
+def _number(number: str) -> float | None:
     key = re.sub(r"\s+", " ", number)
     value = _NUMBERS.get(key)
+    if value is not None:
+        return value
+    try:
+        return float(key)
+    except ValueError:
+        return None
+
+
+def _amount(number: str | None, unit: str | None) -> tuple[int, float | None]:
+    """(repetitions, metres) from "two steps", "3 metres", "twice": a distance is kept in
+    metres (the robot's step length turns it into steps); 1 repetition when nothing is said."""
+    value = _number(number) if number else None
     if value is None:
-        try:
-            value = float(key)
-        except ValueError:
-            return 1
-    if unit is not None and (unit.startswith(("metre", "meter")) or unit == "m"):
-        value /= _STEP_LENGTH_M
-    # an absurd count is a typo, not a plan to drive for a minute
-    return max(1, min(round(value), 20))
+        return 1, None
+    if unit is not None and (unit.startswith(("metre", "meter")) or unit == "m") and value > 0:
+        return 1, min(value, MAX_DISTANCE_M)
+    return max(1, min(round(value), MAX_COUNT)), None
 
 
 def _times(text: str | None) -> int:
     if not text:
         return 1
     text = re.sub(r"\s+times$", "", text.strip())
-    return _count(text, None)
+    return _amount(text, None)[0]
 
 
 def _find_motions(work: _Work, linear: bool,
                   mention_starts: frozenset[int] = frozenset()) -> list[tuple[int, int,
-                                                                              MacroAction]]:
-    """Motion commands (start, end, action) in the clause; straight moves and stops only when
+                                                                              MotionCommand]]:
+    """Motion commands (start, end, command) in the clause; straight moves and stops only when
     ``linear`` (in a target clause "go back to the chair" moves nowhere literally)."""
-    found: list[tuple[int, int, MacroAction]] = []
+    found: list[tuple[int, int, MotionCommand]] = []
     for action, pattern in _MOTION_PATTERNS:
         for m in pattern.finditer(work.masked):
             at = len(work.masked) - len(work.masked[m.end():].lstrip(" "))
@@ -307,19 +314,20 @@ def _find_motions(work: _Work, linear: bool,
                 continue  # "head to the left cabinet": "left" describes the cabinet
             work.claim(m.start(), m.end())
             times = _times(m.groupdict().get("times"))
-            found.extend((m.start(), m.end(), action) for _ in range(times))
+            found.extend((m.start(), m.end(), MotionCommand(action)) for _ in range(times))
     if linear:
         for m in work.take(_LINEAR):
             d = m.group("dir")
             action = (MacroAction.BACKWARD if d.startswith(("back", "reverse", "in"))
                       else MacroAction.FORWARD)
-            n = (_count(m.group("pre"), m.group("preu")) if m.group("pre")
-                 else _count(m.group("post"), m.group("postu")) if m.group("post")
-                 else _times(m.group("times")))
-            found.extend((m.start(), m.end(), action) for _ in range(n))
-        found.extend((m.start(), m.end(), MacroAction.FORWARD)
+            n, metres = (_amount(m.group("pre"), m.group("preu")) if m.group("pre")
+                         else _amount(m.group("post"), m.group("postu")) if m.group("post")
+                         else (_times(m.group("times")), None))
+            found.extend((m.start(), m.end(), MotionCommand(action, metres)) for _ in range(n))
+        found.extend((m.start(), m.end(), MotionCommand(MacroAction.FORWARD))
                      for m in work.take(_FORWARD_ALONE))
-        found.extend((m.start(), m.end(), MacroAction.STOP) for m in work.take(_STOP))
+        found.extend((m.start(), m.end(), MotionCommand(MacroAction.STOP))
+                     for m in work.take(_STOP))
     found.sort(key=lambda item: item[0])
     return found
 
@@ -363,6 +371,34 @@ def _unknown_words(work: _Work) -> list[str]:
             continue
         words.append(word)
     return words
+
+
+#: Words after which a word stands where a noun does: "the printer", "to printers".
+_NOUN_LEADS = _DETERMINERS | _wordset("""to toward towards into onto in on at of for by near
+    from with beside behind past through across along under above below between around over""")
+
+
+def _ungrounded_nouns(work: _Work, spans: list[tuple[int, int]]) -> list[str]:
+    """Words of a target clause that stand where a noun does ("go to the printer near the
+    window": 'printer') and that no object, colour or route word accounts for. Words inside a
+    target's own noun phrase, and unknown verbs ("grab the chair"), are not counted."""
+    words = list(_WORD.finditer(work.text))
+    free = {m.start() for m in _WORD.finditer(work.masked)}  # not claimed by any rule
+    unknown: list[str] = []
+    for i, m in enumerate(words):
+        word = m.group()
+        base = word[:-2] if word.endswith("'s") else word
+        if (m.start() not in free or any(s <= m.start() < e for s, e in spans)
+                or base in _FILLER or word in _FILLER or base in _MODIFIERS
+                or base.replace(".", "").isdigit()):
+            continue
+        # walk back over adjectives and other unknown words to what leads the phrase
+        lead = next((w.group() for w in reversed(words[:i])
+                     if w.group() not in _MODIFIERS and not (w.start() in free and w.group()
+                                                             not in _FILLER)), None)
+        if lead in _NOUN_LEADS:
+            unknown.append(word)
+    return unknown
 
 
 def _target(work: _Work, group: list[vocab.Mention], relation: str | None,
@@ -449,17 +485,20 @@ def _analyse(norm: str, original: str, start: int, end: int) -> list[_Clause]:
     if mentions:
         # "turn left at the bookshelf": the turn is made on arrival, not on the way there
         at_landmark = [(s, e, a) for s, e, a in motions
-                       if a in _TURNS and _AT_LANDMARK.match(work.text, e)]
+                       if a.action in _TURNS and _AT_LANDMARK.match(work.text, e)]
         after = [_Clause(start + s, start + e, "motion", motions=[a], inline=True)
                  for s, e, a in at_landmark]
         motions = [m for m in motions if m not in at_landmark]
-    turn_hints = [(pos, a.value) for pos, _, a in motions if a in _TURNS]
+    turn_hints = [(pos, a.action.value) for pos, _, a in motions if a.action in _TURNS]
     clause.hints = [h for _, h in sorted(hints + (turn_hints if mentions else []))]
 
     if mentions:
-        targets = _targets(work, mentions, relations, between, original, start, end)
+        spans: list[tuple[int, int]] = []
+        targets = _targets(work, mentions, relations, between, original, start, end, spans)
         clause.kind = "target"
         clause.targets = targets
+        # "the printer near the window": a noun left over is refused, never dropped
+        clause.unknown = _ungrounded_nouns(work, [(s - start, e - start) for s, e in spans])
         if between:
             clause.subgoal_kind = SubgoalKind.BETWEEN
         elif follow and targets[0].category == _PERSON:
@@ -491,9 +530,10 @@ def _analyse(norm: str, original: str, start: int, end: int) -> list[_Clause]:
 
 
 def _targets(work: _Work, mentions: list[vocab.Mention], relations: list[tuple[int, int, str]],
-             between: list[re.Match[str]], original: str, start: int,
-             end: int) -> list[TargetSpec]:
-    """The clause's targets, each with the relation that belongs to it; two for "between"."""
+             between: list[re.Match[str]], original: str, start: int, end: int,
+             spans: list[tuple[int, int]]) -> list[TargetSpec]:
+    """The clause's targets, each with the relation that belongs to it; two for "between".
+    The noun phrase of each (a span of the whole text) is appended to ``spans``."""
     groups = _group_mentions(work.text, mentions)
     if between:
         inside = [g for g in groups if g[0].start >= between[0].start()]
@@ -514,6 +554,7 @@ def _targets(work: _Work, mentions: list[vocab.Mention], relations: list[tuple[i
         if rel and rel[0] >= group[-1].end:  # "the cabinet on the left front side"
             te = max(te, rel[1] + start)
         targets.append(_with_text(spec, original[ts:te]))
+        spans.append((ts, te))
     return targets
 
 
@@ -582,7 +623,7 @@ class _Draft:
     end: int
     clause: int  # index of the last clause it took
     targets: list[TargetSpec] = field(default_factory=list)
-    motions: list[MacroAction] = field(default_factory=list)
+    motions: list[MotionCommand] = field(default_factory=list)
     hints: list[str] = field(default_factory=list)
 
 
@@ -650,14 +691,14 @@ class _Builder:
         return None
 
     def _motion(self, i: int, clause: _Clause) -> None:
-        single_turn = len(clause.motions) == 1 and clause.motions[0] in _TURNS
+        single_turn = len(clause.motions) == 1 and clause.motions[0].action in _TURNS
         if not self.literal and single_turn and _leads_to_target(self.clauses, i):
             # "turn right and enter the main door": the turn says where to look
-            clause.hints = [clause.motions[0].value]
+            clause.hints = [clause.motions[0].action.value]
             self.pending.append(clause)
             return
         last = self.drafts[-1] if self.drafts else None
-        if (clause.motions == [MacroAction.STOP] and not self.pending and last
+        if (clause.motions == [MotionCommand(MacroAction.STOP)] and not self.pending and last
                 and last.kind in (SubgoalKind.REACH, SubgoalKind.BETWEEN)):
             last.end = clause.end  # reaching a target already ends in a stop
             return

@@ -1,8 +1,11 @@
-"""The rule planner's belief about free space, and A* over it.
+"""The free-space belief on the coordinate grid, and A* over it.
 
-The dual map gives places and their connections; perception's free distances say more (a view
-free for 2 m frees two cells ahead). Unknown ways are assumed open at a higher cost, so the
-planner heads for goals through unexplored space and re-plans when it learns otherwise.
+The dual map's connections say which ways between places are open or blocked; perception's
+free distances say more (a view free for 2 m frees two cells ahead and blocks the third).
+Unknown ways are assumed open at a higher cost, so a planner heads for goals through
+unexplored space and re-plans when it learns otherwise. The dual map keeps the one belief
+(:class:`~brainnav.mapping.DualMap` feeds it); decision centres ask it for routes through
+:meth:`~brainnav.mapping.MapState.route`.
 """
 
 from __future__ import annotations
@@ -11,12 +14,14 @@ import heapq
 import math
 from collections.abc import Iterable
 
-from brainnav.mapping.coordinates import Cell
+from brainnav.mapping.coordinates import QUARTER_STEPS, Cell
 
 _STEPS: tuple[Cell, ...] = ((0, 1), (1, 0), (0, -1), (-1, 0))
 UNKNOWN_COST = 1.4
 #: How far from the known cells a plan may wander through unknown space.
 SEARCH_MARGIN = 8
+#: Cells one view's free distance may free (the rays are trusted no further).
+RAY_CELLS = 8
 
 
 def _edge(a: Cell, b: Cell) -> tuple[Cell, Cell]:
@@ -24,9 +29,10 @@ def _edge(a: Cell, b: Cell) -> tuple[Cell, Cell]:
 
 
 class FreeSpaceBelief:
+    """Which steps between neighbouring cells are free (True), blocked (False) or unknown."""
+
     def __init__(self) -> None:
-        self.edges: dict[tuple[Cell, Cell], bool] = {}  # True free, False blocked
-        self.blocked_cells: set[Cell] = set()
+        self.edges: dict[tuple[Cell, Cell], bool] = {}
         self.known: set[Cell] = set()
 
     def set_edge(self, a: Cell, b: Cell, free: bool, *, force: bool = False) -> None:
@@ -36,9 +42,11 @@ class FreeSpaceBelief:
         self.edges[key] = free
         self.known.update((a, b))
 
-    def observe_ray(self, origin: Cell, step: Cell, free_distance: float, step_length: float,
-                    max_cells: int = 8) -> None:
-        """A view free for ``free_distance`` metres frees that many cells, then blocks one."""
+    def observe_ray(self, origin: Cell, quarter_heading: int, free_distance: float,
+                    step_length: float, max_cells: int = RAY_CELLS) -> None:
+        """A view along a quarter heading free for ``free_distance`` metres frees that many
+        cells, then blocks one."""
+        step = QUARTER_STEPS[quarter_heading]
         cell = origin
         for k in range(max_cells):
             nxt = (cell[0] + step[0], cell[1] + step[1])
@@ -49,9 +57,11 @@ class FreeSpaceBelief:
                 return
             cell = nxt
 
+    def is_free(self, a: Cell, b: Cell) -> bool | None:
+        """True free, False blocked, None unknown."""
+        return self.edges.get(_edge(a, b))
+
     def cost(self, a: Cell, b: Cell) -> float | None:
-        if b in self.blocked_cells:
-            return None
         state = self.edges.get(_edge(a, b))
         if state is None:
             return UNKNOWN_COST

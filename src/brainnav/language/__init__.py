@@ -1,0 +1,9 @@
+"""The offline brain's language: reading an instruction as subgoals with words and rules.
+
+Only the rule brain (and its ``--without decision`` ablation) uses this; a model-backed
+decision centre reads the instruction itself.
+"""
+
+from brainnav.language.instruction import ParsedInstruction, parse, parse_instruction
+
+__all__ = ["ParsedInstruction", "parse", "parse_instruction"]

@@ -1,0 +1,188 @@
+"""What the dual map tells the decision centre: a snapshot with queries.
+
+A :class:`MapState` is taken after every map update. Its fields are plain data (they go into
+the episode log); its methods answer what a decision centre asks of a map (neighbours,
+shortest paths, the frontier of unvisited places, routes over the free-space belief, cells
+and positions), so that no decision centre or baseline rebuilds a graph or keeps a grid of its
+own, and "blocked" is interpreted here only.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Iterable
+from dataclasses import InitVar, dataclass
+from enum import StrEnum
+
+from brainnav.mapping.coordinates import Cell, cell_of, cell_position
+from brainnav.mapping.free_space import FreeSpaceBelief
+from brainnav.types import Direction, MacroAction, Pose
+
+ORIGIN = Pose(0.0, 0.0, 0.0)
+
+
+class EdgeKind(StrEnum):
+    """What a connection of the topological map rests on: a ``str`` enum, so logs and
+    comparisons keep the plain words ("blocked") they had."""
+
+    PERCEPTION = "perception"  # a view showed the way walkable for a whole step
+    MOTION = "motion"  # the robot moved along it
+    BLOCKED = "blocked"  # a view showed it blocked, or a move along it collided
+
+    @property
+    def passable(self) -> bool:
+        return self is not EdgeKind.BLOCKED
+
+
+@dataclass(frozen=True, slots=True)
+class Candidate:
+    """A place one step away in the direction of a view."""
+
+    direction: Direction
+    place: int
+    heading: float  # absolute heading from the current place towards it
+    walkable: bool
+    free_distance: float
+    visited: bool
+    position: tuple[float, float] | None
+
+    @property
+    def commands(self) -> tuple[MacroAction, ...]:
+        """The relative motion that reaches it: face its direction, then one step forward."""
+        return (*self.direction.turns, MacroAction.FORWARD)
+
+
+@dataclass(frozen=True, slots=True)
+class PlaceInfo:
+    id: int
+    position: tuple[float, float] | None
+    visited: bool
+
+
+Edge = tuple[int, int, EdgeKind]
+
+
+@dataclass(frozen=True)
+class MapState:
+    """A snapshot of the dual map after an update, for the decision centre and the log.
+
+    ``free_space`` is the map's live free-space belief (not a copy: a snapshot kept for later
+    sees what the map has learned since); it is not a field, so logs and comparisons ignore it.
+    """
+
+    current: int
+    heading: float
+    candidates: tuple[Candidate, ...]
+    places: tuple[PlaceInfo, ...]
+    edges: tuple[Edge, ...]
+    has_coordinates: bool
+    has_topology: bool
+    pose: Pose = ORIGIN  # the odometry pose the map was last updated at
+    step_length: float = 0.5  # metres between neighbouring places (the coordinate map's cell)
+    free_space: InitVar[FreeSpaceBelief | None] = None
+
+    def __post_init__(self, free_space: FreeSpaceBelief | None) -> None:
+        # kept beside the fields (frozen: written once, here)
+        self.__dict__["_belief"] = FreeSpaceBelief() if free_space is None else free_space
+
+    @property
+    def _free_space(self) -> FreeSpaceBelief:
+        belief: FreeSpaceBelief = self.__dict__["_belief"]
+        return belief
+
+    # -------------------------------------------------------------------------- places
+    def candidate(self, place: int) -> Candidate | None:
+        return next((c for c in self.candidates if c.place == place), None)
+
+    def candidate_at(self, cell: Cell) -> Candidate | None:
+        """The candidate standing on a coordinate-map cell, if any."""
+        return next((c for c in self.candidates if c.position is not None
+                     and self.cell_of(*c.position) == cell), None)
+
+    def place(self, place: int) -> PlaceInfo | None:
+        return self._places.get(place)
+
+    def position(self, place: int) -> tuple[float, float] | None:
+        info = self._places.get(place)
+        return None if info is None else info.position
+
+    @functools.cached_property
+    def _places(self) -> dict[int, PlaceInfo]:
+        return {p.id: p for p in self.places}
+
+    # ---------------------------------------------------------------------- connections
+    def edge_kind(self, a: int, b: int) -> EdgeKind | None:
+        """What the connection between two places rests on; None if there is none."""
+        return self._kinds.get(frozenset((a, b)))
+
+    def is_blocked(self, a: int, b: int) -> bool:
+        """Whether the map holds the way between two places blocked (seen or collided)."""
+        return self.edge_kind(a, b) is EdgeKind.BLOCKED
+
+    def navigable(self, candidate: Candidate) -> bool:
+        """Walkable in its view, and not a way the robot collided on (or saw blocked)."""
+        return candidate.walkable and not self.is_blocked(self.current, candidate.place)
+
+    def neighbours(self, place: int) -> tuple[int, ...]:
+        """Places connected with ``place`` by a passable connection, in id order."""
+        return self._adjacency.get(place, ())
+
+    @functools.cached_property
+    def _kinds(self) -> dict[frozenset[int], EdgeKind]:
+        return {frozenset((a, b)): EdgeKind(kind) for a, b, kind in self.edges}
+
+    @functools.cached_property
+    def _adjacency(self) -> dict[int, tuple[int, ...]]:
+        linked: dict[int, set[int]] = {}
+        for a, b, kind in self.edges:
+            if EdgeKind(kind).passable:
+                linked.setdefault(a, set()).add(b)
+                linked.setdefault(b, set()).add(a)
+        return {p: tuple(sorted(n)) for p, n in linked.items()}
+
+    # --------------------------------------------------------------------------- paths
+    def paths_from(self, origin: int) -> dict[int, tuple[int, ...]]:
+        """A fewest-steps path (origin first) to every place reachable from ``origin`` over
+        passable connections, in breadth-first order (nearest first; ties by place id)."""
+        paths: dict[int, tuple[int, ...]] = {origin: (origin,)}
+        queue = [origin]
+        for place in queue:
+            for nxt in self.neighbours(place):
+                if nxt not in paths:
+                    paths[nxt] = (*paths[place], nxt)
+                    queue.append(nxt)
+        return paths
+
+    def shortest_path(self, origin: int, target: int) -> tuple[int, ...] | None:
+        """The fewest-steps path from ``origin`` to ``target`` (both included), or None."""
+        return self.paths_from(origin).get(target)
+
+    def frontier(self) -> tuple[int, ...]:
+        """Unvisited places reachable from the current one, nearest first: where exploring
+        can go on (a candidate seen walkable but never stood on)."""
+        visited = {p.id for p in self.places if p.visited}
+        return tuple(p for p in self.paths_from(self.current) if p not in visited)
+
+    def connectivity_text(self) -> str:
+        """The paper's map text: "Place 4 is connected with Places 6, 8"."""
+        visited = {p.id for p in self.places if p.visited}
+        return "\n".join(f"Place {p} is connected with Places {', '.join(map(str, linked))}"
+                         for p, linked in sorted(self._adjacency.items()) if p in visited)
+
+    # ---------------------------------------------------------------- cells and space
+    def cell_of(self, x: float, y: float) -> Cell:
+        """The coordinate-map cell of a position (odometry frame, metres)."""
+        return cell_of(x, y, self.step_length)
+
+    def cell_position(self, cell: Cell) -> tuple[float, float]:
+        """The centre of a coordinate-map cell, in metres."""
+        return cell_position(cell, self.step_length)
+
+    def route(self, start: Cell, goals: Iterable[Cell]) -> list[Cell] | None:
+        """The cheapest way over the free-space belief from ``start`` to any goal cell (A*;
+        unknown ways cost more than known free ones, blocked ones are never taken)."""
+        return self._free_space.plan(start, goals)
+
+    def is_free(self, a: Cell, b: Cell) -> bool | None:
+        """The belief about one step between neighbouring cells: free, blocked or unknown."""
+        return self._free_space.is_free(a, b)
