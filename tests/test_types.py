@@ -79,7 +79,7 @@ def test_one_direction_to_turns_table() -> None:
 def test_subgoals_in_words_and_motions_in_metres() -> None:
     from brainnav.types import MotionCommand, Subgoal, SubgoalKind
 
-    goal = Subgoal.words("  Find the fire extinguisher ")
+    goal = Subgoal.in_words("  Find the fire extinguisher ")
     assert goal.kind is SubgoalKind.TEXT and goal.describe() == "Find the fire extinguisher"
     assert goal.commands(0.5) == ()
     walk = Subgoal(SubgoalKind.MOTIONS, "go 1 m then left",

@@ -312,7 +312,7 @@ class Subgoal:
     hints: tuple[str, ...] = ()  # "turn_left", "turn_right", "avoid_obstacle", "corridor", ...
 
     @classmethod
-    def words(cls, text: str) -> Subgoal:
+    def in_words(cls, text: str) -> Subgoal:
         """A subgoal that is only words, with no closed vocabulary: what a model reads."""
         return cls(SubgoalKind.TEXT, text.strip())
 
@@ -350,7 +350,7 @@ class Action:
             return f"move to place {self.place}"
         if self.kind is ActionKind.BACKTRACK:
             return f"backtrack to place {self.place} via {list(self.path)}"
-        return self.kind.value
+        return str(self.kind.value)
 
 
 @dataclass(frozen=True, slots=True)

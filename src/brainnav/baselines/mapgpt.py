@@ -91,7 +91,7 @@ class MapGptDecisionCenter:
                              "'Find a blue trash can'")
         self._images, self._history, self._start = {}, [], None
         self._planning = "Navigation has just started, with no planning yet."
-        return (Subgoal.words(instruction),)
+        return (Subgoal.in_words(instruction),)
 
     def decide(self, context: DecisionContext) -> Decision:
         state = context.map
@@ -138,7 +138,8 @@ class MapGptDecisionCenter:
             texts.insert(0, ("stop", None))
         return [_Option(chr(65 + i), text, c) for i, (text, c) in enumerate(texts)]
 
-    def _messages(self, context: DecisionContext, options: list[_Option]) -> list[dict]:
+    def _messages(self, context: DecisionContext,
+                  options: list[_Option]) -> list[dict[str, Any]]:
         state = context.map
         trajectory = "Place " + " ".join(map(str, context.recall.path))
         in_view = {c.place for c in state.candidates}

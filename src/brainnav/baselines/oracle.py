@@ -82,7 +82,7 @@ class OracleDecisionCenter:
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         self._index = self._motion = self._followed = 0
         self._origin, self._edges = None, {}
-        return tuple(Subgoal.words(goal.label) for goal in self.goals)
+        return tuple(Subgoal.in_words(goal.label) for goal in self.goals)
 
     def decide(self, context: DecisionContext) -> Decision:
         self.calls += 1
@@ -255,7 +255,7 @@ def _region(grid: OccupancyGrid, goal: Goal) -> np.ndarray:
     points = centres[near]
     if len(points) == 0:  # a region the grid cannot reach: head for the goal itself
         points = np.array([[goal.x, goal.y]])
-    return points
+    return np.asarray(points, dtype=float)
 
 
 def from_components(components: Components) -> OracleDecisionCenter:

@@ -28,7 +28,7 @@ class RandomWalkDecisionCenter:
 
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         self._random = random.Random(self.seed)  # every episode replays from its seed
-        return (Subgoal.words(instruction),)
+        return (Subgoal.in_words(instruction),)
 
     def decide(self, context: DecisionContext) -> Decision:
         self.calls += 1

@@ -91,10 +91,6 @@ def build_options(state: MapState) -> Options:
     return options
 
 
-def move_commands(candidate: Candidate) -> tuple[MacroAction, ...]:
-    return candidate.commands
-
-
 class LlmDecisionCenter:
     name = "llm"
 
@@ -115,7 +111,7 @@ class LlmDecisionCenter:
         if not instruction.strip():
             raise UsageError("the instruction is empty; say where to go, e.g. "
                              "'Find a blue trash can'")
-        self._subgoals = (Subgoal.words(instruction),)
+        self._subgoals = (Subgoal.in_words(instruction),)
         self._history, self._subgoal = [], 0
         self._plan = tuple(s.describe() for s in self._subgoals)
         return self._subgoals
@@ -166,7 +162,7 @@ class LlmDecisionCenter:
         if reply.place not in options.moves:
             raise ReplyRejected(f"Place {reply.place} is not an adjacent candidate; you can move "
                                 f"to {moves}, or backtrack to a place further away")
-        expected = [c.value for c in move_commands(options.moves[reply.place])]
+        expected = [c.value for c in options.moves[reply.place].commands]
         given = [c for c in reply.commands if c != "stop"]
         if given and given != expected:
             raise ReplyRejected(f"to reach Place {reply.place} "
@@ -180,7 +176,7 @@ class LlmDecisionCenter:
         if reply.action == "move":
             assert reply.place is not None
             action = Action(ActionKind.MOVE, reply.place)
-            commands = move_commands(options.moves[reply.place])
+            commands = options.moves[reply.place].commands
         elif reply.action == "backtrack":
             assert reply.place is not None
             path = tuple(options.paths[reply.place])
@@ -270,7 +266,7 @@ class LlmDecisionCenter:
                 seen = "visited" if candidate.visited else "unvisited"
                 lines.append(f"- move to {head}, {seen}, walkable for "
                              f"{candidate.free_distance:.1f} m): commands "
-                             f"{[c.value for c in move_commands(candidate)]}")
+                             f"{[c.value for c in candidate.commands]}")
             else:
                 lines.append(f"- (not an option) {head}): blocked, "
                              f"{options.blocked[candidate.place][1]}")

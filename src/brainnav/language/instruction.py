@@ -12,6 +12,11 @@ Route phrases ("walk down the hallway", "pass by a room", "avoid the obstacle", 
 leads into a target: "turn right and enter the main door") are not subgoals of their own: they
 become hints on the subgoal they lead to.
 
+A distance said in metres stays in metres on the motion (``MotionCommand.distance_m``): the
+robot's step length turns it into steps when the decision centre acts on it. A target clause
+that holds a word where a noun stands and that nothing grounds ("go to the printer near the
+window") is refused with that word named, never read as the part it understands.
+
 All string work happens on a same-length normalised copy of the instruction, so clause and
 noun-phrase texts are cut from the original with its casing kept.
 """

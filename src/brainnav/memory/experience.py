@@ -14,6 +14,7 @@ import sys
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 from brainnav.errors import ConfigError
 from brainnav.types import Pose
@@ -121,7 +122,7 @@ class ExperienceStore:
         self._db.close()
 
     @staticmethod
-    def _experience(row: tuple) -> Experience:
+    def _experience(row: tuple[Any, ...]) -> Experience:
         (id_, instruction, _key, environment, start, step_length, cells, heading, created,
          uses) = row
         return Experience(id_, instruction, environment, start, step_length,
