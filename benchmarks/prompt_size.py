@@ -38,7 +38,8 @@ def episode(agent: str, steps: int, base_url: str, out: Path) -> list[dict[str, 
                          height=48, max_steps=steps, use_memory_store=False, out=out,
                          reports=False,
                          extras={"model": {"base_url": base_url, "backoff": 0.01},
-                                 "mapgpt_max_images": 10_000})
+                                 **({"mapgpt_max_images": 10_000} if agent == "mapgpt"
+                                    else {})})
     run_episode(None, options)
     return [r for r in read_log(out) if r["type"] == "step"]
 

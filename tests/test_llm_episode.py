@@ -180,7 +180,7 @@ def _comparable(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     def scrub(value: Any) -> Any:
         if isinstance(value, dict):
             return {k: scrub(v) for k, v in value.items()
-                    if k not in ("started_at", "timings", "source", "run_dir")}
+                    if k not in ("started_at", "timings", "source", "run_dir", "configs")}
         if isinstance(value, list):
             return [scrub(v) for v in value]
         return value

@@ -80,8 +80,8 @@ def test_rates_grow_with_the_level_and_saturate() -> None:
 
 
 def test_the_runner_wraps_the_perceiver(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from brainnav.registry import Components
-    from brainnav.runner import RunOptions, make_perceiver
+    from brainnav.compose import Composer
+    from brainnav.runner import RunOptions
 
-    perceiver = make_perceiver(Components(RunOptions(hallucination=0.5)))
+    perceiver = Composer(RunOptions(hallucination=0.5).setup()).perceiver()
     assert isinstance(perceiver, NoisyPerceiver)

@@ -140,7 +140,7 @@ def test_run_a_lab_task_over_ros2_reaches_the_goal(server: subprocess.Popen[str]
     out = tmp_path / "run"
     done = subprocess.run(
         [sys.executable, "-m", "brainnav", "run", "--robot", "ros2", "--sim-topics",
-         "--task", "paper-1", "--width", "160", "--height", "120", "--no-experience",
+         "--task", "paper-1", "--no-experience",
          "--memory", str(tmp_path / "memory.db"), "--out", str(out), "--json", *FAST],
         env=_ros_env(domain), capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]

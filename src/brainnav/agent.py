@@ -23,7 +23,7 @@ from brainnav.motion import MotionReport, MotionUnit
 from brainnav.perception import Perceiver
 from brainnav.report.log import EpisodeLog, to_jsonable
 from brainnav.robots.base import Robot
-from brainnav.types import ActionKind, Decision, MacroAction, Observation, Perception, Pose
+from brainnav.types import ActionKind, Decision, MacroAction, Observation, Perception, Pose, Subgoal
 
 log = logging.getLogger(__name__)
 
@@ -97,8 +97,10 @@ class Agent:
         self._last_odometry = Pose(0.0, 0.0, 0.0)
 
     # ------------------------------------------------------------------------ episode
-    def run(self, instruction: str) -> EpisodeSummary:
-        subgoals = self.decision.plan(instruction)  # step 0; raises UsageError at once
+    def run(self, instruction: str,
+            subgoals: tuple[Subgoal, ...] | None = None) -> EpisodeSummary:
+        # step 0, unless composition planned before opening the robot (raises UsageError)
+        subgoals = subgoals if subgoals is not None else self.decision.plan(instruction)
         start_true = self.robot.ground_truth()
         self.log.header(instruction=instruction, robot=self.robot.name,
                         subgoals=[s.describe() for s in subgoals],

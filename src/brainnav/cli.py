@@ -12,6 +12,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 from brainnav import __version__
 from brainnav.errors import BrainNavError
@@ -28,14 +29,37 @@ COMMAND_MODULES: tuple[str, ...] = (
     "brainnav.commands.robots",
 )
 # A command module may also define RUN_OPTIONS (functions adding options to `brainnav run`,
-# such as a robot's port) and RUN_EXTRAS (functions turning those into RunOptions.extras).
+# such as a robot's port) and RUN_SECTIONS (functions turning those into run config settings).
+
+#: Flags of `brainnav run` (argparse dest) -> (section, key) of the run config they set.
+RUN_FLAGS: dict[str, tuple[str, str]] = {
+    "instruction": ("run", "instruction"), "task": ("run", "task"), "scene": ("run", "scene"),
+    "brain": ("run", "brain"), "agent": ("run", "agent"), "max_steps": ("run", "max_steps"),
+    "seed": ("run", "seed"), "memory": ("run", "memory"), "out": ("run", "out"),
+    "map_mode": ("run", "map_mode"), "relative_only": ("run", "relative_only"),
+    "robot": ("robot", "type"), "width": ("robot", "width"), "height": ("robot", "height"),
+    "capture_mode": ("robot", "capture_mode"), "perception": ("perception", "type"),
+    "decision": ("decision", "type"), "hallucination": ("noise", "level"),
+}
+#: (section, key, value, where it was set) of one setting given on the command line.
+Setting = tuple[str, str, Any, str]
 
 
-def run_extras(args: argparse.Namespace) -> dict:
-    extras: dict = {}
-    for hook in getattr(args, "extras_hooks", ()):
-        extras.update(hook(args))
-    return extras
+def flag(dest: str) -> str:
+    return "the instruction" if dest == "instruction" else "--" + dest.replace("_", "-")
+
+
+def run_settings(args: argparse.Namespace) -> list[Setting]:
+    """What the flags of `brainnav run` set (flags not given set nothing)."""
+    settings: list[Setting] = [(*RUN_FLAGS[dest], getattr(args, dest), flag(dest))
+                               for dest in RUN_FLAGS if getattr(args, dest, None) is not None]
+    if args.no_experience:
+        settings.append(("run", "experience", False, "--no-experience"))
+    if args.without:
+        settings.append(("run", "without", tuple(args.without), "--without"))
+    for hook in getattr(args, "settings_hooks", ()):
+        settings.extend(hook(args))
+    return settings
 
 
 def _load_command_modules() -> list:
@@ -93,20 +117,14 @@ def _print_step(step: int, decision, report, pose) -> None:  # type: ignore[no-u
 def _cmd_run(args: argparse.Namespace) -> int:
     import json
 
-    from brainnav.runner import RunOptions, run_episode
+    from brainnav.compose import Sections, read_run_config, resolve
+    from brainnav.runner import run_episode
 
-    options = RunOptions(
-        scene=args.scene, task=args.task, agent=args.agent, brain=args.brain,
-        perception=args.perception, decision=args.decision, robot=args.robot,
-        hallucination=args.hallucination, extras=run_extras(args),
-        max_steps=args.max_steps, seed=args.seed,
-        memory_path=Path(args.memory) if args.memory else None,
-        use_memory_store=not args.no_experience, out=Path(args.out) if args.out else None,
-        without=frozenset(args.without), map_mode=args.map_mode,
-        relative_only=args.relative_only, width=args.width, height=args.height,
-        capture_mode=args.capture_mode)
-    summary = run_episode(args.instruction, options,
-                          on_step=None if args.json else _print_step)
+    flags = Sections()
+    for section, key, value, where in run_settings(args):
+        flags.set(section, key, value, where)
+    sections = flags.over(read_run_config(args.config)) if args.config else flags
+    summary = run_episode(None, resolve(sections), on_step=None if args.json else _print_step)
     if args.json:
         print(json.dumps(summary.to_dict()))
         return 0
@@ -150,33 +168,37 @@ def _add_run(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="run one navigation episode")
     run.add_argument("instruction", nargs="?", help="what to do, in words")
     run.add_argument("--task", help="a built-in task id (see `brainnav tasks`)")
-    run.add_argument("--scene", default="lab", help="simulator scene (default lab)")
-    run.add_argument("--robot", default="sim", help="robot to drive (default sim)")
-    run.add_argument("--brain", default="rule",
-                     help="perception + decision pair (offline: rule)")
-    run.add_argument("--agent", default="brainnav", help="brainnav, or a baseline")
+    run.add_argument("--config", metavar="FILE",
+                     help="run config (.toml or .yaml) with [run], [robot], [perception], "
+                     "[noise], [decision] and [model] sections, or a run folder to repeat; "
+                     "flags override it")
+    run.add_argument("--scene", help="simulator scene (default lab)")
+    run.add_argument("--robot", help="robot to drive: sim (default), limo, ros2")
+    run.add_argument("--brain", help="perception + decision pair: rule (default, offline), llm")
+    run.add_argument("--agent", help="brainnav (default), or a baseline: mapgpt, oracle, random")
     run.add_argument("--perception", help="override the brain's perceiver (e.g. ground-truth)")
     run.add_argument("--decision", help="override the brain's decision centre (e.g. rule)")
-    run.add_argument("--hallucination", type=float, default=0.0,
+    run.add_argument("--hallucination", type=float,
                      help="perception noise level emulating a vision model's errors (0 = none)")
     run.add_argument("--max-steps", type=int, default=None,
                      help="step budget (default the task's, else 25)")
-    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--seed", type=int, help="the episode's seed (default 0)")
     run.add_argument("--memory", help="experience database (default under the data directory)")
-    run.add_argument("--no-experience", action="store_true",
+    run.add_argument("--no-experience", action="store_true", default=None,
                      help="neither reuse nor store experience")
     run.add_argument("--out", help="run folder (default runs/<id>)")
     run.add_argument("--json", action="store_true", help="print the summary as one JSON object")
-    run.add_argument("--without", action="append", default=[],
+    run.add_argument("--without", action="append",
                      choices=["memory", "mapping", "perception", "decision", "motion"],
                      help="ablation: run without a module (repeatable)")
     run.add_argument("--map-mode", choices=["dual", "coordinate", "topological"],
-                     default="dual", help="keep both maps (default) or only one")
-    run.add_argument("--relative-only", action="store_true",
+                     help="keep both maps (default) or only one")
+    run.add_argument("--relative-only", action="store_true", default=None,
                      help="ablation: backtrack with relative orientation only")
-    run.add_argument("--width", type=int, default=320)
-    run.add_argument("--height", type=int, default=240)
-    run.add_argument("--capture-mode", choices=["rig", "turn"], default="rig")
+    run.add_argument("--width", type=int, help="camera image width (sim, limo; default 320)")
+    run.add_argument("--height", type=int, help="camera image height (sim, limo; default 240)")
+    run.add_argument("--capture-mode", choices=["rig", "turn"],
+                     help="sim: four fixed cameras (default rig) or turning in place")
     run.set_defaults(handler=_cmd_run)
     return run
 
@@ -209,8 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
     for module in command_modules:
         for add_options in getattr(module, "RUN_OPTIONS", ()):
             add_options(run)
-    run.set_defaults(extras_hooks=tuple(hook for module in command_modules
-                                        for hook in getattr(module, "RUN_EXTRAS", ())))
+    run.set_defaults(settings_hooks=tuple(hook for module in command_modules
+                                          for hook in getattr(module, "RUN_SECTIONS", ())))
     tasks = commands.add_parser("tasks", help="list the built-in tasks")
     tasks.set_defaults(handler=_cmd_tasks)
     memory = commands.add_parser("memory", help="list or clear stored experiences")

@@ -1,7 +1,11 @@
-"""Compose an agent from options and run one episode: what ``brainnav run`` does.
+"""Run one episode: what ``brainnav run`` does once its configs are resolved.
 
-This is where the five modules meet their configuration: the brain, the ablations, the map
-mode, the robot, the task and its goals, the run folder and the reports.
+The composition (configs, registry, capability check, building the parts) lives in
+:mod:`brainnav.compose`; this module resolves the task and its scene, orders the run so that
+nothing moves before the instruction is planned and the parts are checked, and writes the
+reports. :class:`RunOptions` is the flat, programmatic form of the command line (used by the
+evaluation and tests); it becomes a validated :class:`~brainnav.compose.Setup` and no part
+ever sees it.
 """
 
 from __future__ import annotations
@@ -10,36 +14,49 @@ import logging
 import secrets
 import time
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from contextlib import ExitStack
+from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
-from brainnav.agent import Agent, EpisodeSummary, StepCallback
-from brainnav.decision.base import DecisionCenter
-from brainnav.decision.instruction import parse_instruction
-from brainnav.errors import UsageError
-from brainnav.goals import Goal
-from brainnav.mapping import DualMap
-from brainnav.memory import ExperienceStore, Memory
-from brainnav.motion import MotionUnit
-from brainnav.perception import Perceiver
-from brainnav.registry import AGENTS, BRAINS, DECISIONS, PERCEIVERS, ROBOTS, Components, load
-from brainnav.report.log import EpisodeLog
-from brainnav.robots.base import Robot
+from brainnav.compose import (
+    Composer,
+    RunConfig,
+    Sections,
+    Setup,
+    World,
+    check_capabilities,
+    resolve,
+    world_of,
+)
+from brainnav.compose.robots import ROBOTS
+from brainnav.compose.setup import MODULES, MapMode
+from brainnav.errors import ConfigError, UsageError
 from brainnav.tasks import Task, builtin_task, match_task, resolve_goals
+
+if TYPE_CHECKING:
+    from brainnav.agent import Agent, EpisodeSummary, StepCallback
+    from brainnav.goals import Goal
+    from brainnav.interfaces import Robot
+    from brainnav.report.log import EpisodeLog
 
 log = logging.getLogger(__name__)
 
-MODULES = ("memory", "mapping", "perception", "decision", "motion")
-MapMode = Literal["dual", "coordinate", "topological"]
+__all__ = ["MODULES", "RunOptions", "build_agent", "make_robot", "new_run_dir", "resolve_task",
+           "run_episode"]
+
+#: RunOptions fields that are the robot's camera settings, where the robot has them.
+_CAMERA_FIELDS = ("width", "height", "capture_mode")
 
 
 @dataclass(frozen=True)
 class RunOptions:
+    """The flags of ``brainnav run`` as one flat value (see :meth:`setup`)."""
+
     scene: str = "lab"
     task: str | None = None
-    agent: str = "brainnav"  # a composition: brainnav, or a baseline (see registry.AGENTS)
-    brain: str = "rule"  # shorthand for a perception + decision pair (see registry.BRAINS)
+    agent: str = "brainnav"  # a composition: brainnav, or a baseline (see compose.AGENTS)
+    brain: str = "rule"  # shorthand for a perception + decision pair (see compose.BRAINS)
     perception: str | None = None  # overrides the brain's perceiver
     decision: str | None = None  # overrides the brain's decision centre
     robot: str = "sim"
@@ -51,44 +68,55 @@ class RunOptions:
     without: frozenset[str] = field(default_factory=frozenset)
     map_mode: MapMode = "dual"
     relative_only: bool = False
-    width: int = 320
+    width: int = 320  # the robot's camera, where it has these settings (sim, limo)
     height: int = 240
     capture_mode: Literal["rig", "turn"] = "rig"
     hallucination: float = 0.0  # perception noise level, 0 = none (see perception.noise)
     reports: bool = True
-    #: implementation-specific settings: robot port and camera, model record/replay folders...
+    #: settings of parts: {"robot": {...}, "model": {...}, "mapgpt_max_images": N}
     extras: Mapping[str, Any] = field(default_factory=dict)
 
-    def __post_init__(self) -> None:
-        unknown = set(self.without) - set(MODULES)
-        if unknown:
-            raise UsageError(f"--without takes {', '.join(MODULES)}; got {', '.join(unknown)}")
-        for value, table, what in ((self.agent, AGENTS, "agent"), (self.brain, BRAINS, "brain"),
-                                   (self.robot, ROBOTS, "robot")):
-            if value not in table:
-                raise UsageError(f"unknown {what} {value!r}; one of {', '.join(sorted(table))}")
-        if self.perception is not None and self.perception not in PERCEIVERS:
-            raise UsageError(f"unknown perception {self.perception!r}; one of "
-                             f"{', '.join(sorted(PERCEIVERS))}")
-        if self.decision is not None and self.decision not in DECISIONS:
-            raise UsageError(f"unknown decision {self.decision!r}; one of "
-                             f"{', '.join(sorted(DECISIONS))}")
-        if self.max_steps is not None and self.max_steps < 1:
-            raise UsageError("--max-steps must be at least 1")
-        if self.hallucination < 0:
-            raise UsageError("--hallucination must be 0 or more")
+    def sections(self) -> Sections:
+        sections = Sections()
+        run = {"scene": self.scene, "task": self.task, "agent": self.agent,
+               "brain": self.brain, "max_steps": self.max_steps, "seed": self.seed,
+               "memory": self.memory_path, "experience": self.use_memory_store,
+               "out": self.out, "without": tuple(sorted(self.without)),
+               "map_mode": self.map_mode, "relative_only": self.relative_only,
+               "reports": self.reports}
+        for key, value in run.items():
+            sections.set("run", key, value, f"RunOptions.{key}")
+        sections.set("robot", "type", self.robot, "RunOptions.robot")
+        if self.robot in ROBOTS:
+            from brainnav.compose.config import field_names
 
-    def component_names(self) -> tuple[str, str]:
-        """(perceiver, decision centre) after the agent, the brain, overrides and ablations."""
-        perception, decision = BRAINS[self.brain]
-        preset_perception, preset_decision = AGENTS[self.agent]
-        perception = self.perception or preset_perception or perception
-        decision = self.decision or preset_decision or decision
-        if "perception" in self.without:
-            perception = "blind"
-        if "decision" in self.without:
-            decision = "reactive"
-        return perception, decision
+            takes = field_names(ROBOTS.get(self.robot).config_class())
+            defaults = {f.name: f.default for f in fields(self)}
+            for key in _CAMERA_FIELDS:
+                value = getattr(self, key)
+                if key in takes or value != defaults[key]:  # never dropped when set
+                    sections.set("robot", key, value, f"RunOptions.{key}")
+        if self.perception is not None:
+            sections.set("perception", "type", self.perception, "RunOptions.perception")
+        if self.decision is not None:
+            sections.set("decision", "type", self.decision, "RunOptions.decision")
+        sections.set("noise", "level", self.hallucination, "RunOptions.hallucination")
+        for name, value in self.extras.items():
+            if name in ("robot", "model") and isinstance(value, Mapping):
+                for key, setting in value.items():
+                    if setting is not None:
+                        sections.set(name, key, setting, f"RunOptions.extras[{name!r}][{key!r}]")
+            elif name == "mapgpt_max_images":
+                sections.set("decision", "max_images", value,
+                             "RunOptions.extras['mapgpt_max_images']")
+            else:
+                raise ConfigError(f"RunOptions.extras has no key {name!r}; its keys: robot, "
+                                  "model, mapgpt_max_images")
+        return sections
+
+    def setup(self) -> Setup:
+        """The validated per-part configs these options stand for."""
+        return resolve(self.sections())
 
 
 def new_run_dir(base: Path = Path("runs")) -> Path:
@@ -96,68 +124,46 @@ def new_run_dir(base: Path = Path("runs")) -> Path:
     return base / f"{stamp}-{secrets.token_hex(3)}"
 
 
-def resolve_task(instruction: str | None, options: RunOptions,
+def resolve_task(instruction: str | None, run: RunConfig | RunOptions,
                  task: Task | None = None) -> tuple[str, str, Task | None]:
     """(instruction, scene, task): a task (or task id) gives all three; text + scene may match
     a built-in task."""
     if task is not None:
         return task.instruction, task.scene, task
-    if options.task is not None:
-        task = builtin_task(options.task)
+    if instruction is None and isinstance(run, RunConfig):
+        instruction = run.instruction
+    if run.task is not None:
+        task = builtin_task(run.task)
         if instruction and instruction.strip() and instruction.strip() != task.instruction:
             raise UsageError("give either an instruction or --task, not both")
         return task.instruction, task.scene, task
     if instruction is None or not instruction.strip():
         raise UsageError("the instruction is empty; say where to go, e.g. "
                          "brainnav run \"Find a blue trash can\"")
-    return instruction, options.scene, match_task(instruction, options.scene)
+    return instruction, run.scene, match_task(instruction, run.scene)
 
 
-def make_robot(options: RunOptions, scene: str) -> Robot:
-    robot: Robot = load(ROBOTS, options.robot, "robot")(Components(options, scene=scene))
-    return robot
+def make_robot(composer: Composer, scene: str | None) -> Robot:
+    """Open the robot (a test may replace this to drive its own)."""
+    return composer.open_robot(scene)
 
 
-def make_decision(components: Components) -> DecisionCenter:
-    _, name = components.options.component_names()
-    decision: DecisionCenter = load(DECISIONS, name, "decision centre")(components)
-    return decision
+def _as_setup(options: RunOptions | Setup) -> Setup:
+    return options if isinstance(options, Setup) else options.setup()
 
 
-def make_perceiver(components: Components) -> Perceiver:
-    options = components.options
-    name, _ = options.component_names()
-    perceiver: Perceiver = load(PERCEIVERS, name, "perceiver")(components)
-    if options.hallucination > 0:
-        from brainnav.perception.noise import NoisyPerceiver
-
-        # the same seed as the robot's: the same episode hallucinates the same things
-        perceiver = NoisyPerceiver(perceiver, options.hallucination, seed=options.seed)
-    return perceiver
-
-
-def build_agent(robot: Robot, options: RunOptions, episode_log: EpisodeLog,
+def build_agent(robot: Robot, options: RunOptions | Setup, episode_log: EpisodeLog,
                 goals: Iterable[Goal] = (), max_steps: int = 25,
-                on_step: StepCallback | None = None, header: dict | None = None,
+                on_step: StepCallback | None = None, header: dict[str, Any] | None = None,
                 scene: str | None = None) -> Agent:
-    without = options.without
-    no_mapping = "mapping" in without
-    spatial_map = DualMap(robot.step_length,
-                          use_coordinates=not no_mapping and options.map_mode != "topological",
-                          use_topology=not no_mapping and options.map_mode != "coordinate")
-    memory = Memory(enabled="memory" not in without, use_positions=spatial_map.use_coordinates)
-    store = None
-    if options.use_memory_store and "memory" not in without:
-        store = ExperienceStore(options.memory_path)
-    layout = getattr(getattr(robot, "world", robot), "layout", None)  # sim, or robot.layout
-    components = Components(options, scene=scene, robot=robot, goals=tuple(goals),
-                            layout=layout)
-    return Agent(robot, make_perceiver(components), spatial_map, memory,
-                 make_decision(components),
-                 MotionUnit(robot, enabled="motion" not in without,
-                            relative_only=options.relative_only),
-                 episode_log, experience=store, goals=tuple(goals), max_steps=max_steps,
-                 header=header, forget_map=no_mapping, on_step=on_step)
+    """An agent around a robot that is already open (benchmarks, tests). The caller closes
+    ``agent.experience`` when the options keep an experience store."""
+    composer = Composer(_as_setup(options))
+    goals = tuple(goals)
+    decision = composer.decision_centre(World(robot, world_of(robot).layout, goals))
+    return composer.agent(robot, composer.perceiver(robot.step_length), decision, episode_log,
+                          experience=composer.experience_store(), goals=goals,
+                          max_steps=max_steps, on_step=on_step, header=header)
 
 
 SCENE_FILE = "scene.yaml"  # a task's modified scene, kept beside its episode log
@@ -181,41 +187,56 @@ def _scene_for_run(task: Task | None, scene: str, run_dir: Path) -> str:
     return str(path.resolve())
 
 
-def run_episode(instruction: str | None, options: RunOptions,
+def run_episode(instruction: str | None, options: RunOptions | Setup,
                 on_step: StepCallback | None = None, task: Task | None = None
                 ) -> EpisodeSummary:
-    """Run one episode; ``task`` (a :class:`Task`, e.g. from a task file) overrides
-    ``options.task`` and the instruction."""
-    text, scene, task = resolve_task(instruction, options, task)
-    # parse before opening anything: a bad instruction is reported at once
-    parse_instruction(text)
-    run_dir = Path(options.out or new_run_dir())
+    """Run one episode; ``task`` (a :class:`Task`, e.g. from a task file) overrides the
+    configured task and the instruction."""
+    from brainnav.report.log import EpisodeLog
+
+    setup = _as_setup(options)
+    text, scene, task = resolve_task(instruction, setup.run, task)
+    # everything that can refuse the run does so before anything is opened or moves
+    check_capabilities(setup)
+    composer = Composer(setup)
+    subgoals = composer.plan(text)
+    perceiver = composer.perceiver()
+    run_dir = Path(setup.run.out or new_run_dir())
     if (run_dir / "episode.jsonl").exists():
         raise UsageError(f"{run_dir} already holds an episode; choose another --out")
-    if options.robot == "sim":
+    simulated = setup.robot.type == "sim"
+    if simulated:
         scene = _scene_for_run(task, scene, run_dir)
-    robot = make_robot(options, scene)
-    with robot, EpisodeLog(run_dir) as episode_log:
+    robot = make_robot(composer, scene)
+    with robot, EpisodeLog(run_dir) as episode_log, ExitStack() as closing:
+        experience = composer.experience_store()
+        if experience is not None:
+            closing.callback(experience.close)
+        layout = world_of(robot).layout
         goals: tuple[Goal, ...] = ()
-        layout = getattr(getattr(robot, "world", robot), "layout", None)  # sim, or robot.layout
         if task is not None and layout is not None:
             goals = resolve_goals(task, layout)
-        max_steps = options.max_steps or (task.max_steps if task else 25)
-        perception, decision = options.component_names()
-        header = {"scene": scene if options.robot == "sim" else None, "brain": options.brain,
-                  "agent": options.agent, "perception": perception, "decision": decision,
-                  "hallucination": options.hallucination,
+        world = World(robot, layout, goals)
+        if subgoals is None:  # the oracle plans once it can read the world
+            subgoals = composer.plan(text, world)
+        decision = composer.decision_centre(world)
+        max_steps = setup.run.max_steps or (task.max_steps if task else 25)
+        run = setup.run
+        header = {"scene": scene if simulated else None, "brain": run.brain,
+                  "agent": run.agent, "perception": setup.perceiver.type,
+                  "decision": setup.decision.type, "hallucination": setup.noise.level,
                   "task": task.id if task else None, "category": task.category if task else None,
                   "task_scene": task.scene if task else None,
-                  "seed": options.seed, "max_steps": max_steps,
-                  "without": sorted(options.without), "map_mode": options.map_mode,
-                  "relative_only": options.relative_only}
-        agent = build_agent(robot, options, episode_log, goals, max_steps, on_step, header,
-                            scene=scene)
+                  "seed": run.seed, "max_steps": max_steps,
+                  "without": sorted(run.without), "map_mode": run.map_mode,
+                  "relative_only": run.relative_only, "configs": composer.configs()}
+        agent = composer.agent(robot, perceiver, decision, episode_log, experience=experience,
+                               goals=goals, max_steps=max_steps, on_step=on_step,
+                               header=header)
         try:
-            summary = agent.run(text)
+            summary = agent.run(text, subgoals)
         finally:
-            if options.reports:
+            if run.reports:
                 _write_reports(run_dir)
     return summary
 

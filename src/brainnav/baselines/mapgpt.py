@@ -25,11 +25,11 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
 from brainnav.errors import ModelError
+from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate, MapState
-from brainnav.models import ModelClient, ReplyRejected, client_for
+from brainnav.models import ModelClient, ReplyRejected
 from brainnav.models.images import encode_image, image_part, text_part
 from brainnav.models.prompts import render
-from brainnav.registry import Components
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal
 
 #: MapGPT's limit: GPT-4o took at most 20 images per request.
@@ -72,6 +72,7 @@ class _Option:
 
 class MapGptDecisionCenter:
     name = "mapgpt"
+    requires = frozenset({Capability.RGB})
 
     def __init__(self, client: ModelClient, max_images: int = MAX_IMAGES,
                  stop_after: int = STOP_AFTER) -> None:
@@ -180,9 +181,3 @@ def _check_letter(reply: MapGptReply, letters: dict[str, _Option]) -> None:
     if reply.action not in letters:
         raise ReplyRejected(f"Action {reply.action} is not an option; choose one of "
                             f"{', '.join(letters)}")
-
-
-def from_components(components: Components) -> MapGptDecisionCenter:
-    extras = components.options.extras
-    return MapGptDecisionCenter(client_for(extras, "decision"),
-                                max_images=int(extras.get("mapgpt_max_images", MAX_IMAGES)))

@@ -24,8 +24,8 @@ from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
 from brainnav.errors import UsageError
 from brainnav.goals import Goal
+from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate
-from brainnav.registry import Components
 from brainnav.robots.base import Robot
 from brainnav.sim.geometry import (
     OccupancyGrid,
@@ -58,6 +58,7 @@ FOLLOW_STEPS = 4  # steps spent close to a person before stopping (see docs/metr
 
 class OracleDecisionCenter:
     name = "oracle"
+    requires = frozenset({Capability.SIM_TRUTH})
 
     def __init__(self, robot: Robot, layout: Layout, goals: tuple[Goal, ...],
                  step_length: float = 0.5) -> None:
@@ -255,10 +256,3 @@ def _region(grid: OccupancyGrid, goal: Goal) -> np.ndarray:
     if len(points) == 0:  # a region the grid cannot reach: head for the goal itself
         points = np.array([[goal.x, goal.y]])
     return points
-
-
-def from_components(components: Components) -> OracleDecisionCenter:
-    robot, layout = components.robot, components.layout
-    if robot is None or layout is None:
-        raise UsageError("the oracle needs the simulator (it reads the true map and pose)")
-    return OracleDecisionCenter(robot, layout, components.goals, robot.step_length)

@@ -10,7 +10,6 @@ import random
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
-from brainnav.registry import Components
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal
 
 _TURNS = ((), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
@@ -46,7 +45,3 @@ class RandomWalkDecisionCenter:
         commands = (*_TURNS[int(choice.direction)], MacroAction.FORWARD)
         return Decision(f"A random move to place {choice.place}.", (),
                         Action(ActionKind.MOVE, choice.place), commands)
-
-
-def from_components(components: Components) -> RandomWalkDecisionCenter:
-    return RandomWalkDecisionCenter(seed=components.options.seed)

@@ -47,27 +47,35 @@ def add_model_options(parser: argparse.ArgumentParser, with_recording: bool = Tr
                            help="MapGPT stops past this many images (default 20, as MapGPT)")
 
 
-def model_extras(args: argparse.Namespace) -> dict[str, Any]:
-    """The model options given, as ``RunOptions.extras["model"]``."""
-    values = {field: getattr(args, dest) for dest, field in _SETTINGS.items()
-              if getattr(args, dest, None) is not None}
-    extras: dict[str, Any] = {"model": values} if values else {}
+def model_values(args: argparse.Namespace) -> dict[str, Any]:
+    """The model options given, as ModelSettings fields (``config``: a model config file)."""
+    return {field: getattr(args, dest) for dest, field in _SETTINGS.items()
+            if getattr(args, dest, None) is not None}
+
+
+def model_settings(args: argparse.Namespace) -> list[tuple[str, str, Any, str]]:
+    """What the model options of `brainnav run` set in its run config."""
+    flags = {field: f"--{dest.replace('_', '-')}" for dest, field in _SETTINGS.items()}
+    settings = [("model", field, value, flags[field])
+                for field, value in model_values(args).items()]
     if getattr(args, "mapgpt_max_images", None) is not None:
-        extras["mapgpt_max_images"] = args.mapgpt_max_images
-    return extras
+        settings.append(("decision", "max_images", args.mapgpt_max_images,
+                         "--mapgpt-max-images"))
+    return settings
 
 
 RUN_OPTIONS = (add_model_options,)
-RUN_EXTRAS = (model_extras,)
+RUN_SECTIONS = (model_settings,)
 
 
 # ------------------------------------------------------------------------- commands
 def _cmd_check(args: argparse.Namespace) -> int:
-    from brainnav.models import client_for
+    from brainnav.models import load_settings
     from brainnav.models.checks import check_endpoint
 
-    client = client_for(model_extras(args), args.role)
-    report = check_endpoint(client.settings)
+    overrides = model_values(args)
+    config_file = overrides.pop("config", None)
+    report = check_endpoint(load_settings(args.role, overrides, config_file))
     for key, value in report.items():
         print(f"{key:<12} {value}")
     return 0 if report["answer"] == "ok" else 1
@@ -123,4 +131,5 @@ def register(commands: argparse._SubParsersAction) -> None:
     show.set_defaults(handler=_cmd_prompts)
 
 
-__all__ = ["RUN_EXTRAS", "RUN_OPTIONS", "add_model_options", "model_extras", "register"]
+__all__ = ["RUN_OPTIONS", "RUN_SECTIONS", "add_model_options", "model_settings", "model_values",
+           "register"]

@@ -1,7 +1,8 @@
 """Robot commands: ``brainnav robot check``, ``brainnav sim serve --ros2``, and the robot
 options of ``brainnav run`` (``--port``, ``--camera``, speeds, ROS topics).
 
-Robot settings travel in ``RunOptions.extras["robot"]``; each robot keeps the keys it knows.
+The robot options set the ``[robot]`` section of the run config; an option the chosen robot
+does not have is an error naming it (``--port`` with ``--robot ros2``).
 """
 
 from __future__ import annotations
@@ -46,27 +47,35 @@ def add_robot_options(parser: argparse.ArgumentParser) -> None:
                        "and sightings (for the offline brains)")
 
 
-def robot_extras(args: argparse.Namespace) -> dict[str, Any]:
-    settings = {key: getattr(args, f"robot_{key}", None) for _, key, _, _ in _ROBOT_OPTIONS}
-    settings["sim"] = getattr(args, "robot_sim", None)
-    return {"robot": {k: v for k, v in settings.items() if v is not None}}
+def robot_values(args: argparse.Namespace) -> dict[str, tuple[Any, str]]:
+    """The robot options given: key -> (value, flag)."""
+    values = {key: (getattr(args, f"robot_{key}", None), flag)
+              for flag, key, _, _ in _ROBOT_OPTIONS}
+    values["sim"] = (getattr(args, "robot_sim", None), "--sim-topics")
+    return {key: given for key, given in values.items() if given[0] is not None}
+
+
+def robot_settings(args: argparse.Namespace) -> list[tuple[str, str, Any, str]]:
+    """What the robot options of `brainnav run` set in its run config."""
+    return [("robot", key, value, flag) for key, (value, flag) in robot_values(args).items()]
 
 
 RUN_OPTIONS = (add_robot_options,)
-RUN_EXTRAS = (robot_extras,)
+RUN_SECTIONS = (robot_settings,)
 
 
 # ------------------------------------------------------------------------- robot check
-def _open_robot(kind: str, settings: dict[str, Any]) -> Any:
-    if kind == "limo":
-        from brainnav.robots.limo import LimoConfig, LimoRobot
+def _open_robot(kind: str, values: dict[str, tuple[Any, str]]) -> Any:
+    """The robot as `brainnav run` would drive it, from the options given."""
+    from brainnav.compose import ROBOTS
 
-        return LimoRobot(LimoConfig.from_settings(settings))
-    if kind == "ros2":
-        from brainnav.robots.ros2 import Ros2Config, Ros2Robot
-
-        return Ros2Robot(Ros2Config.from_settings(settings))
-    raise UsageError(f"robot check takes --robot limo or ros2, not {kind!r}")
+    if kind not in ("limo", "ros2"):
+        raise UsageError(f"robot check takes --robot limo or ros2, not {kind!r}")
+    entry = ROBOTS.get(kind)
+    flags = {key: flag for key, (_, flag) in values.items()}
+    config = entry.make_config({key: value for key, (value, _) in values.items()},
+                               where=lambda key: flags.get(key, key))
+    return entry.factory(config, scene=None, seed=0)
 
 
 def _camera_report(robot: Any) -> str:
@@ -108,9 +117,8 @@ def _check_move(robot: Any, degrees: float) -> None:
 
 
 def _cmd_robot_check(args: argparse.Namespace) -> int:
-    settings = robot_extras(args)["robot"]
     begin = time.monotonic()
-    with _open_robot(args.robot, settings) as robot:
+    with _open_robot(args.robot, robot_values(args)) as robot:
         print(f"connection: {robot.name} answered in {time.monotonic() - begin:.2f} s")
         if robot.name == "limo":
             time.sleep(0.2)  # the system frame (battery) comes ten times a second

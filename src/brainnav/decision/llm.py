@@ -30,9 +30,8 @@ from pydantic import BaseModel, Field
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
 from brainnav.mapping import Candidate, MapState
-from brainnav.models import ModelClient, ReplyRejected, client_for
+from brainnav.models import ModelClient, ReplyRejected
 from brainnav.models.prompts import render
-from brainnav.registry import Components
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal, heading_of
 
 Command = Literal["forward", "backward", "turn_left", "turn_right", "turn_around", "stop"]
@@ -297,10 +296,6 @@ class LlmDecisionCenter:
         lines.append("- macro: literal motion commands the instruction spells out")
         lines.append("- stop: the instruction is complete")
         return "\n".join(lines)
-
-
-def from_components(components: Components) -> LlmDecisionCenter:
-    return LlmDecisionCenter(client_for(components.options.extras, "decision"))
 
 
 def _steps(count: int) -> str:

@@ -12,7 +12,6 @@ import random
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
 from brainnav.ontology import matches_category
-from brainnav.registry import Components
 from brainnav.types import (
     Action,
     ActionKind,
@@ -61,7 +60,3 @@ class ReactiveDecisionCenter:
     def _move(self, candidate, thought: str) -> Decision:  # type: ignore[no-untyped-def]
         commands = (*_TURNS[int(candidate.direction)], MacroAction.FORWARD)
         return Decision(thought, (), Action(ActionKind.MOVE, candidate.place), commands)
-
-
-def from_components(components: Components) -> ReactiveDecisionCenter:
-    return ReactiveDecisionCenter(seed=components.options.seed)

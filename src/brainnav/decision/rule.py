@@ -19,7 +19,6 @@ from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell, quarter
 from brainnav.memory import RememberedObject
 from brainnav.ontology import matches_category
-from brainnav.registry import Components
 from brainnav.types import (
     Action,
     ActionKind,
@@ -360,7 +359,3 @@ class RuleDecisionCenter:
                     parents[nxt] = place
                     queue.append(nxt)
         return None
-
-
-def from_components(components: Components) -> RuleDecisionCenter:
-    return RuleDecisionCenter()

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
+from brainnav.interfaces import Capability
 from brainnav.perception.base import describe_view
-from brainnav.registry import Components
 from brainnav.types import (
     Direction,
     Observation,
@@ -26,6 +26,7 @@ class GroundTruthPerceiver:
     """
 
     name = "ground-truth"
+    requires = frozenset({Capability.SIM_TRUTH})
 
     def __init__(self, step_length: float = 0.5, min_visible: float = MIN_VISIBLE_FRACTION,
                  max_range: float = 10.0) -> None:
@@ -57,6 +58,7 @@ class FreeSpacePerceiver(GroundTruthPerceiver):
     graph hands a single-expert agent such as MapGPT, which looks at the images itself."""
 
     name = "free-space"
+    requires = frozenset({Capability.SIM_TRUTH})
 
     def perceive(self, observation: Observation) -> Perception:
         full = super().perceive(observation)
@@ -88,18 +90,3 @@ class BlindPerceiver:
                            description=f"{Direction(i).label}: no perception")
             for i, view in enumerate(observation.views)
         ))
-
-
-def from_components(components: Components) -> GroundTruthPerceiver:
-    robot = components.robot
-    return GroundTruthPerceiver(robot.step_length if robot else 0.5)
-
-
-def free_space_from_components(components: Components) -> FreeSpacePerceiver:
-    robot = components.robot
-    return FreeSpacePerceiver(robot.step_length if robot else 0.5)
-
-
-def blind_from_components(components: Components) -> BlindPerceiver:
-    robot = components.robot
-    return BlindPerceiver(robot.step_length if robot else 0.5)

@@ -15,12 +15,12 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, Field, model_validator
 
-from brainnav.models import ModelClient, ReplyRejected, client_for
+from brainnav.interfaces import Capability
+from brainnav.models import ModelClient, ReplyRejected
 from brainnav.models.images import encode_image, image_part, text_part
 from brainnav.models.prompts import render
 from brainnav.ontology import NAMES, category_of, colour_of
 from brainnav.perception.base import describe_view
-from brainnav.registry import Components
 from brainnav.types import Observation, PerceivedObject, Perception, View, ViewPerception
 
 ViewName = Literal["front", "right", "back", "left"]
@@ -67,6 +67,7 @@ class VlmPerceiver:
     """Perception by a vision-language model through an OpenAI-compatible endpoint."""
 
     name = "vlm"
+    requires = frozenset({Capability.RGB})
 
     def __init__(self, client: ModelClient, step_length: float = 0.5) -> None:
         self.client = client
@@ -154,11 +155,4 @@ def _ground_object(seen: SeenObject) -> PerceivedObject:
                            bearing=BEARINGS[seen.position], label=seen.name)
 
 
-def from_components(components: Components) -> VlmPerceiver:
-    robot = components.robot
-    return VlmPerceiver(client_for(components.options.extras, "perception"),
-                        robot.step_length if robot else 0.5)
-
-
-__all__ = ["PerceptionReply", "SeenObject", "ViewReport", "VlmPerceiver",
-           "from_components"]
+__all__ = ["PerceptionReply", "SeenObject", "ViewReport", "VlmPerceiver"]

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageError
-from brainnav.registry import Components
 from brainnav.robots import limo_protocol as proto
 from brainnav.robots.base import Robot
 from brainnav.robots.camera import Camera, open_camera
@@ -304,10 +303,3 @@ class LimoRobot(Robot):
 
     def environment_signature(self) -> str:
         return f"limo:{self.config.port}"
-
-
-def from_components(components: Components) -> LimoRobot:
-    options = components.options
-    settings = {"width": options.width, "height": options.height,
-                **options.extras.get("robot", {})}
-    return LimoRobot(LimoConfig.from_settings(settings))

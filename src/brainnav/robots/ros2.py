@@ -25,7 +25,6 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageError
-from brainnav.registry import Components
 from brainnav.robots.base import Robot
 from brainnav.robots.safety import (
     MotorGuard,
@@ -422,8 +421,3 @@ class Ros2Robot(Robot):
     def rates(self) -> dict[str, float]:
         """Messages per second seen so far on odometry and the camera."""
         return {key: self.link.latest(key).rate() for key in ("odom", "image")}
-
-
-def from_components(components: Components) -> Ros2Robot:
-    settings = dict(components.options.extras.get("robot", {}))
-    return Ros2Robot(Ros2Config.from_settings(settings))

@@ -19,7 +19,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, fields
 from typing import Any, Protocol, Self
 
-from brainnav.errors import RobotConnectionError, RobotError, UsageError
+from brainnav.errors import ConfigError, RobotConnectionError, RobotError, UsageError
 from brainnav.types import (
     Direction,
     MacroAction,
@@ -216,9 +216,13 @@ class RobotSettings:
 
     @classmethod
     def from_settings(cls, settings: dict[str, Any]) -> Self:
-        """Keep only the keys this robot knows (the CLI passes every robot option)."""
+        """The settings given (None: not given); a key this robot does not know is an error."""
         known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
-        return cls(**{k: v for k, v in settings.items() if k in known and v is not None})
+        unknown = sorted(k for k, v in settings.items() if k not in known and v is not None)
+        if unknown:
+            raise ConfigError(f"the {cls.__name__} has no setting {', '.join(map(repr, unknown))}"
+                              f"; its settings: {', '.join(sorted(known))}")
+        return cls(**{k: v for k, v in settings.items() if v is not None})
 
 
 @dataclass(frozen=True, slots=True)

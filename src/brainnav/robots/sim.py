@@ -6,7 +6,7 @@ import hashlib
 from dataclasses import replace
 from pathlib import Path
 
-from brainnav.registry import Components
+from brainnav.interfaces import Capability
 from brainnav.robots.base import Robot
 from brainnav.sim.config import SimConfig
 from brainnav.sim.schema import SceneSpec
@@ -14,15 +14,9 @@ from brainnav.sim.world import SimWorld
 from brainnav.types import MacroAction, MotionResult, Observation, Pose
 
 
-def from_components(components: Components) -> SimRobot:
-    options = components.options
-    config = SimConfig(width=options.width, height=options.height,
-                       capture_mode=options.capture_mode)
-    return SimRobot(components.scene or "lab", config, seed=options.seed)
-
-
 class SimRobot(Robot):
     name = "sim"
+    provides = frozenset({Capability.RGB, Capability.DEPTH, Capability.SIM_TRUTH})
 
     def __init__(self, scene: str | Path | SceneSpec = "lab", config: SimConfig | None = None,
                  seed: int | None = None) -> None:

@@ -1,0 +1,174 @@
+"""Compose an agent from a :class:`~brainnav.compose.setup.Setup`.
+
+The order is what keeps a bad run from moving anything:
+
+1. :func:`check_capabilities` refuses parts that need what the robot cannot give (read from
+   the classes: nothing is built or opened yet);
+2. :meth:`Composer.plan` builds the decision centre and plans the instruction (a bad
+   instruction is refused here), and :meth:`Composer.perceiver` builds the perceiver (a model
+   without an API key is refused here);
+3. only then is the robot opened (:meth:`Composer.open_robot`), and :meth:`Composer.agent`
+   puts the five modules together around it.
+
+The privileged oracle is the one decision centre built after the robot is open: it reads the
+simulator's world. It still plans before the first step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any
+
+from brainnav.compose.decisions import DECISIONS, NEEDS_WORLD, World
+from brainnav.compose.models import ModelClients
+from brainnav.compose.perceivers import PERCEIVERS, with_noise
+from brainnav.compose.registry import Entry, Registry
+from brainnav.compose.robots import ROBOTS
+from brainnav.compose.setup import Setup
+from brainnav.errors import UsageError
+from brainnav.interfaces import Capability, missing_capabilities
+
+if TYPE_CHECKING:
+    from brainnav.agent import Agent, StepCallback
+    from brainnav.goals import Goal
+    from brainnav.interfaces import DecisionCenter, Perceiver, Robot
+    from brainnav.memory import ExperienceStore
+    from brainnav.report.log import EpisodeLog
+    from brainnav.types import Subgoal
+
+_ROLE_WORDS = {"perceiver": "perception", "decision centre": "the decision"}
+
+
+def _words(capabilities: Iterable[Capability]) -> str:
+    return ", ".join(sorted(c.value for c in capabilities)) or "nothing"
+
+
+def _suggestions(registry: Registry[Any], provided: frozenset[Capability]) -> list[str]:
+    return [f"{entry.hint} ({registry.flag} {entry.name})" for entry in registry
+            if entry.hint and entry.requires() <= provided]
+
+
+def check_capabilities(setup: Setup) -> None:
+    """Refuse (UsageError, exit 2) a perceiver or decision centre that needs what the robot
+    cannot give, naming what would work. Reads class attributes only: nothing is opened."""
+    robot = ROBOTS.get(setup.robot.type)
+    provided = robot.provides(setup.robot.config)
+    problems: list[str] = []
+    advice: list[str] = []
+    checks: tuple[tuple[Registry[Any], Entry[Any]], ...] = (
+        (PERCEIVERS, PERCEIVERS.get(setup.perceiver.type)),
+        (DECISIONS, DECISIONS.get(setup.decision.type)))
+    for registry, entry in checks:
+        lacking = missing_capabilities(provided, entry.target_class())
+        if not lacking:
+            continue
+        needed = frozenset().union(*lacking.values())
+        problems.append(f"{entry.what} needs {_words(needed)}")
+        options = _suggestions(registry, provided)
+        if registry is PERCEIVERS and Capability.DEPTH not in provided:
+            options.append("depth (a robot with a depth camera)")
+        if options:
+            advice.append(f"{_ROLE_WORDS.get(registry.role, registry.role)} on this robot "
+                          f"needs {' or '.join(options)}")
+    if not problems:
+        return
+    sim = ROBOTS.get("sim")
+    everything = frozenset().union(
+        PERCEIVERS.get(setup.perceiver.type).requires(),
+        DECISIONS.get(setup.decision.type).requires())
+    if setup.robot.type != "sim" and everything <= sim.provides(None):
+        advice.append("or run in the simulator (--robot sim)")
+    hint = "; ".join(advice)
+    raise UsageError(f"the {setup.robot.type} robot gives {_words(provided)}, but "
+                     f"{' and '.join(problems)}." + (f" {hint[:1].upper()}{hint[1:]}." if hint
+                                                     else ""))
+
+
+class Composer:
+    """Builds one episode's parts from a setup, in the order above."""
+
+    def __init__(self, setup: Setup) -> None:
+        self.setup = setup
+        self.models = ModelClients(setup.model)
+        self.decision: DecisionCenter | None = None
+
+    @property
+    def builds_decision_early(self) -> bool:
+        return self.setup.decision.type not in NEEDS_WORLD
+
+    def decision_centre(self, world: World | None = None) -> DecisionCenter:
+        """The decision centre (built once)."""
+        if self.decision is None:
+            part = self.setup.decision
+            factory = DECISIONS.get(part.type).factory
+            self.decision = factory(part.config, seed=self.setup.run.seed, model=self.models,
+                                    world=world)
+        return self.decision
+
+    def plan(self, instruction: str, world: World | None = None
+             ) -> tuple[Subgoal, ...] | None:
+        """Step 0, before the robot is opened: the decision centre's subgoals (UsageError for
+        an instruction it cannot follow). None for the oracle until the world is open."""
+        if world is None and not self.builds_decision_early:
+            return None
+        return self.decision_centre(world).plan(instruction)
+
+    def perceiver(self, step_length: float | None = None) -> Perceiver:
+        part = self.setup.perceiver
+        factory = PERCEIVERS.get(part.type).factory
+        perceiver = factory(part.config, model=self.models,
+                            step_length=self.setup.step_length if step_length is None
+                            else step_length)
+        return with_noise(perceiver, self.setup.noise, self.setup.run.seed)
+
+    def open_robot(self, scene: str | None) -> Robot:
+        part = self.setup.robot
+        robot: Robot = ROBOTS.get(part.type).factory(part.config, scene=scene,
+                                                     seed=self.setup.run.seed)
+        return robot
+
+    def experience_store(self) -> ExperienceStore | None:
+        """The experience database, when this run reuses and stores experience; the caller
+        closes it."""
+        run = self.setup.run
+        if not run.experience or "memory" in run.without:
+            return None
+        from brainnav.memory import ExperienceStore
+
+        return ExperienceStore(run.memory)
+
+    def configs(self) -> dict[str, dict[str, Any]]:
+        return self.setup.configs(self.models)
+
+    def agent(self, robot: Robot, perceiver: Perceiver, decision: DecisionCenter,
+              episode_log: EpisodeLog, *, experience: ExperienceStore | None = None,
+              goals: tuple[Goal, ...] = (), max_steps: int = 25,
+              on_step: StepCallback | None = None,
+              header: dict[str, Any] | None = None) -> Agent:
+        """The five modules around an opened robot."""
+        from brainnav.agent import Agent
+        from brainnav.mapping import DualMap
+        from brainnav.memory import Memory
+        from brainnav.motion import MotionUnit
+
+        run = self.setup.run
+        no_mapping = "mapping" in run.without
+        spatial_map = DualMap(robot.step_length,
+                              use_coordinates=not no_mapping and run.map_mode != "topological",
+                              use_topology=not no_mapping and run.map_mode != "coordinate")
+        memory = Memory(enabled="memory" not in run.without,
+                        use_positions=spatial_map.use_coordinates)
+        motion = MotionUnit(robot, enabled="motion" not in run.without,
+                            relative_only=run.relative_only)
+        return Agent(robot, perceiver, spatial_map, memory, decision, motion, episode_log,
+                     experience=experience, goals=goals, max_steps=max_steps, header=header,
+                     forget_map=no_mapping, on_step=on_step)
+
+
+def world_of(robot: Robot, goals: tuple[Goal, ...] = ()) -> World:
+    """The simulator's world behind a robot (the sim, or ROS 2 serving the simulator)."""
+    layout = getattr(getattr(robot, "world", robot), "layout", None)
+    return World(robot, layout, goals)
+
+
+__all__ = ["Composer", "check_capabilities", "world_of"]

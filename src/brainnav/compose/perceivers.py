@@ -1,0 +1,120 @@
+"""The perceivers by name, their configs, and the hallucination noise wrapper.
+
+A perceiver's factory receives its config, the robot's step length and, for the vision
+model, a function giving the model client of a role.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Protocol
+
+from brainnav.compose.config import InvalidValue
+from brainnav.compose.registry import Registry
+
+if TYPE_CHECKING:
+    from brainnav.interfaces import Perceiver
+    from brainnav.models import ModelClient
+
+ModelFactory = Callable[[str], "ModelClient"]
+
+
+class PerceiverFactory(Protocol):
+    def __call__(self, config: Any, *, step_length: float,
+                 model: ModelFactory) -> Perceiver: ...
+
+
+PERCEIVERS: Registry[PerceiverFactory] = Registry("perceiver", "--perception")
+
+
+@dataclass(frozen=True, slots=True)
+class GroundTruthConfig:
+    """The simulator's object lists, as a perfect vision model would report them."""
+
+    min_visible: float = 0.1  # objects less visible than this fraction are not reported
+    max_range: float = 10.0  # metres: farther objects are not reported
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.min_visible <= 1.0:
+            raise InvalidValue(
+                "min_visible", f"min_visible is a fraction from 0 to 1, not {self.min_visible}")
+        if self.max_range <= 0:
+            raise InvalidValue(
+                "max_range", f"max_range must be positive, not {self.max_range}")
+
+
+@dataclass(frozen=True, slots=True)
+class FreeSpaceConfig:
+    """Walkable ways only (MapGPT's navigation graph, the random walk's options)."""
+
+
+@dataclass(frozen=True, slots=True)
+class BlindConfig:
+    """No perception at all (the ablation)."""
+
+
+@dataclass(frozen=True, slots=True)
+class VlmConfig:
+    """A vision model describes the views; its client settings are the ``[model]`` section."""
+
+
+@PERCEIVERS.register("ground-truth", config=GroundTruthConfig,
+                     target="brainnav.perception.ground_truth:GroundTruthPerceiver")
+def make_ground_truth(config: GroundTruthConfig, *, step_length: float,
+                      model: ModelFactory) -> Perceiver:
+    from brainnav.perception.ground_truth import GroundTruthPerceiver
+
+    return GroundTruthPerceiver(step_length, config.min_visible, config.max_range)
+
+
+@PERCEIVERS.register("free-space", config=FreeSpaceConfig,
+                     target="brainnav.perception.ground_truth:FreeSpacePerceiver")
+def make_free_space(config: FreeSpaceConfig, *, step_length: float,
+                    model: ModelFactory) -> Perceiver:
+    from brainnav.perception.ground_truth import FreeSpacePerceiver
+
+    return FreeSpacePerceiver(step_length)
+
+
+@PERCEIVERS.register("blind", config=BlindConfig,
+                     target="brainnav.perception.ground_truth:BlindPerceiver")
+def make_blind(config: BlindConfig, *, step_length: float, model: ModelFactory) -> Perceiver:
+    from brainnav.perception.ground_truth import BlindPerceiver
+
+    return BlindPerceiver(step_length)
+
+
+@PERCEIVERS.register("vlm", config=VlmConfig, target="brainnav.perception.vlm:VlmPerceiver",
+                     hint="a vision model")
+def make_vlm(config: VlmConfig, *, step_length: float, model: ModelFactory) -> Perceiver:
+    from brainnav.perception.vlm import VlmPerceiver
+
+    return VlmPerceiver(model("perception"), step_length)
+
+
+# ------------------------------------------------------------------------ noise wrapper
+@dataclass(frozen=True, slots=True)
+class NoiseConfig:
+    """Seeded spatial hallucinations over any perceiver (``--hallucination``, ``[noise]``)."""
+
+    level: float = 0.0  # 0 = none, 1 = heavy (see brainnav.perception.noise)
+
+    def __post_init__(self) -> None:
+        if self.level < 0:
+            raise InvalidValue(
+                "level", f"the hallucination level must be 0 or more, not {self.level}")
+
+
+def with_noise(perceiver: Perceiver, config: NoiseConfig, seed: int) -> Perceiver:
+    """``perceiver`` wrapped in the noise when its level is above 0."""
+    if config.level <= 0:
+        return perceiver
+    from brainnav.perception.noise import NoisyPerceiver
+
+    # the same seed as the robot's: the same episode hallucinates the same things
+    return NoisyPerceiver(perceiver, config.level, seed=seed)
+
+
+__all__ = ["PERCEIVERS", "BlindConfig", "FreeSpaceConfig", "GroundTruthConfig", "ModelFactory",
+           "NoiseConfig", "PerceiverFactory", "VlmConfig", "with_noise"]

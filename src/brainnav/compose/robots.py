@@ -1,0 +1,65 @@
+"""The robots by name: ``sim`` (the embedded MuJoCo world), ``limo`` (serial), ``ros2``.
+
+Each robot's config is its own settings dataclass (:class:`~brainnav.sim.config.SimConfig`,
+:class:`~brainnav.robots.limo.LimoConfig`, :class:`~brainnav.robots.ros2.Ros2Config`); the
+factory receives it, the scene (simulator) and the run's seed.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Protocol
+
+from brainnav.compose.registry import Registry
+from brainnav.interfaces import Capability
+
+if TYPE_CHECKING:
+    from brainnav.interfaces import Robot
+    from brainnav.robots.limo import LimoConfig
+    from brainnav.robots.ros2 import Ros2Config
+    from brainnav.sim.config import SimConfig
+
+
+class RobotFactory(Protocol):
+    def __call__(self, config: Any, *, scene: str | None, seed: int) -> Robot: ...
+
+
+ROBOTS: Registry[RobotFactory] = Registry("robot", "--robot")
+
+#: The camera size of ``brainnav run`` (the simulator's and the Limo's own default is 640x480).
+CAMERA_DEFAULTS = {"width": 320, "height": 240}
+
+
+@ROBOTS.register("sim", config="brainnav.sim.config:SimConfig",
+                 target="brainnav.robots.sim:SimRobot", defaults=CAMERA_DEFAULTS)
+def make_sim(config: SimConfig, *, scene: str | None, seed: int) -> Robot:
+    from brainnav.robots.sim import SimRobot
+
+    return SimRobot(scene or "lab", config, seed=seed)
+
+
+@ROBOTS.register("limo", config="brainnav.robots.limo:LimoConfig",
+                 target="brainnav.robots.limo:LimoRobot", defaults=CAMERA_DEFAULTS)
+def make_limo(config: LimoConfig, *, scene: str | None, seed: int) -> Robot:
+    from brainnav.robots.limo import LimoRobot
+
+    return LimoRobot(config)
+
+
+def _ros2_provides(config: Ros2Config) -> frozenset[Capability]:
+    """A ROS 2 robot gives colour images; with ``--sim-topics`` (``brainnav sim serve``) it
+    also reads the simulator's truth."""
+    from brainnav.robots.ros2 import Ros2Robot
+
+    provided = frozenset(Ros2Robot.provides)
+    return provided | {Capability.SIM_TRUTH} if config.sim else provided
+
+
+@ROBOTS.register("ros2", config="brainnav.robots.ros2:Ros2Config",
+                 target="brainnav.robots.ros2:Ros2Robot", provides=_ros2_provides)
+def make_ros2(config: Ros2Config, *, scene: str | None, seed: int) -> Robot:
+    from brainnav.robots.ros2 import Ros2Robot
+
+    return Ros2Robot(config)
+
+
+__all__ = ["CAMERA_DEFAULTS", "ROBOTS", "RobotFactory"]

@@ -1,0 +1,174 @@
+"""A run's resolved configuration: the ``[run]`` section and each part's type and config.
+
+:func:`resolve` turns :class:`~brainnav.compose.config.Sections` (from flags, a run config
+file, or both) into a :class:`Setup`, validating everything; nothing is opened or built.
+Agents (``brainnav``, ``mapgpt``, ``oracle``, ``random``) and brains (``rule``, ``llm``) are
+named compositions of a perceiver and a decision centre; ``--perception`` / ``--decision``
+(or ``[perception] type`` / ``[decision] type``) override them, and the ``perception`` and
+``decision`` ablations replace them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Literal
+
+from brainnav.compose.config import InvalidValue, Sections, as_dict, build_config
+from brainnav.compose.decisions import DECISIONS
+from brainnav.compose.models import ModelClients, ModelConfig, model_config
+from brainnav.compose.perceivers import PERCEIVERS, NoiseConfig
+from brainnav.compose.registry import Registry
+from brainnav.compose.robots import ROBOTS
+
+MODULES = ("memory", "mapping", "perception", "decision", "motion")
+MapMode = Literal["dual", "coordinate", "topological"]
+
+#: A brain is a (perceiver, decision centre) pair.
+BRAINS: dict[str, tuple[str, str]] = {
+    "rule": ("ground-truth", "rule"),
+    "llm": ("vlm", "llm"),
+}
+#: An agent is a composition; None keeps what the brain chose.
+AGENTS: dict[str, tuple[str | None, str | None]] = {
+    "brainnav": (None, None),
+    # MapGPT is a single expert: images go straight to its model, the simulator's navigation
+    # graph (free space) gives its options, and there is no separate perception step
+    "mapgpt": ("free-space", "mapgpt"),
+    "oracle": ("ground-truth", "oracle"),
+    "random": ("free-space", "random"),
+}
+#: Sections of a run config, in the order they are documented.
+SECTIONS = ("run", "robot", "perception", "noise", "decision", "model", "model.perception",
+            "model.decision")
+
+
+def _names(kind: str, value: str, table: dict[str, Any]) -> None:
+    if value not in table:
+        raise InvalidValue(kind, f"unknown {kind} {value!r}; one of {', '.join(sorted(table))}")
+
+
+@dataclass(frozen=True, slots=True)
+class RunConfig:
+    """The ``[run]`` section: what to do, with which composition, and where to write."""
+
+    instruction: str | None = None  # the command line's instruction wins
+    task: str | None = None  # a built-in task id (its instruction, scene and goals)
+    scene: str = "lab"  # simulator scene: a name, random:<seed>, or a .yaml file
+    agent: str = "brainnav"  # brainnav, or a baseline (mapgpt, oracle, random)
+    brain: str = "rule"  # rule (offline) or llm
+    max_steps: int | None = None  # None: the task's budget, else 25
+    seed: int = 0  # the one seed of the episode (robot, noise, random brains)
+    memory: Path | None = None  # experience database; None: the user's data directory
+    experience: bool = True  # reuse and store experience
+    out: Path | None = None  # run folder; None: runs/<time>-<id>
+    without: tuple[str, ...] = ()  # ablations: modules to run without
+    map_mode: MapMode = "dual"  # both maps, or only one
+    relative_only: bool = False  # backtrack with relative orientation only
+    reports: bool = True  # write map.png and report.html
+
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.without) - set(MODULES))
+        if unknown:
+            raise InvalidValue("without", f"--without takes {', '.join(MODULES)}; got "
+                               f"{', '.join(unknown)}")
+        _names("agent", self.agent, AGENTS)
+        _names("brain", self.brain, BRAINS)
+        if self.max_steps is not None and self.max_steps < 1:
+            raise InvalidValue("max_steps", "--max-steps must be at least 1")
+
+
+@dataclass(frozen=True)
+class Part:
+    """One part of the agent: its registered type and its validated config."""
+
+    type: str
+    config: Any
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"type": self.type, **as_dict(self.config)}
+
+
+@dataclass(frozen=True)
+class Setup:
+    """Everything a run is configured with, validated."""
+
+    run: RunConfig
+    robot: Part
+    perceiver: Part
+    noise: NoiseConfig
+    decision: Part
+    model: ModelConfig
+
+    def with_run(self, **changes: Any) -> Setup:
+        return replace(self, run=replace(self.run, **changes))
+
+    @property
+    def step_length(self) -> float:
+        """Metres of one forward move, from the robot's config (before it is opened)."""
+        return float(getattr(self.robot.config, "step_length", 0.5))
+
+    def configs(self, models: ModelClients | None = None) -> dict[str, dict[str, Any]]:
+        """The resolved configs by role, as the episode header records them (no API key):
+        ``brainnav run --config <run folder>`` repeats the run from them."""
+        return {"run": as_dict(self.run), "robot": self.robot.to_dict(),
+                "perceiver": self.perceiver.to_dict(), "noise": as_dict(self.noise),
+                "decision": self.decision.to_dict(),
+                "model": dict(models.resolved) if models is not None else {}}
+
+
+def part_names(run: RunConfig, perception: str | None = None,
+               decision: str | None = None) -> tuple[str, str]:
+    """(perceiver, decision centre) after the agent, the brain, overrides and ablations."""
+    brain_perception, brain_decision = BRAINS[run.brain]
+    agent_perception, agent_decision = AGENTS[run.agent]
+    chosen_perception = perception or agent_perception or brain_perception
+    chosen_decision = decision or agent_decision or brain_decision
+    if "perception" in run.without:
+        chosen_perception = "blind"
+    if "decision" in run.without:
+        chosen_decision = "reactive"
+    return chosen_perception, chosen_decision
+
+
+def _type(sections: Sections, section: str) -> str | None:
+    value = sections.section(section).get("type")
+    if value is not None and not isinstance(value, str):
+        raise InvalidValue("type", f"{sections.where(section)('type')}: a name, not {value!r}")
+    return value
+
+
+def _part(registry: Registry[Any], sections: Sections, section: str, name: str) -> Part:
+    values = sections.section(section)
+    values.pop("type", None)
+    where = sections.where(section)
+    entry = registry.get(name, where("type") if (section, "type") in sections.origins else None)
+    return Part(name, entry.make_config(values, where))
+
+
+def resolve(sections: Sections) -> Setup:
+    """The validated setup; ConfigError / UsageError name the file and key or the flag."""
+    from brainnav.errors import ConfigError
+
+    for name in sections.values:
+        if name not in SECTIONS:
+            raise ConfigError(f"unknown section [{name}]; sections: {', '.join(SECTIONS)}")
+    run = build_config(RunConfig, sections.section("run"), "the run", sections.where("run"))
+    try:
+        perception, decision = part_names(run, _type(sections, "perception"),
+                                          _type(sections, "decision"))
+        robot_type = _type(sections, "robot") or "sim"
+    except InvalidValue as error:
+        raise ConfigError(str(error)) from None
+    return Setup(
+        run=run,
+        robot=_part(ROBOTS, sections, "robot", robot_type),
+        perceiver=_part(PERCEIVERS, sections, "perception", perception),
+        noise=build_config(NoiseConfig, sections.section("noise"), "the hallucination noise",
+                           sections.where("noise")),
+        decision=_part(DECISIONS, sections, "decision", decision),
+        model=model_config(sections))
+
+
+__all__ = ["AGENTS", "BRAINS", "MODULES", "SECTIONS", "MapMode", "Part", "RunConfig", "Setup",
+           "part_names", "resolve"]
