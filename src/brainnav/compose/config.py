@@ -198,9 +198,17 @@ class Sections:
         return lambda key: self.origins.get((section, key), f"[{section}] {key}")
 
     def over(self, base: Sections) -> Sections:
-        """These settings on top of ``base`` (flags over a file)."""
+        """These settings on top of ``base`` (flags over a file). A key set here in a section
+        also wins over the same key in the base's narrower sections (``--model`` over the
+        file's ``[model.decision] model``)."""
         merged = Sections({name: dict(keys) for name, keys in base.values.items()},
                           dict(base.origins))
+        for name, keys in self.values.items():
+            for narrower, table in merged.values.items():
+                if narrower.startswith(f"{name}."):
+                    for key in keys:
+                        table.pop(key, None)
+                        merged.origins.pop((narrower, key), None)
         for name, keys in self.values.items():
             for key, value in keys.items():
                 merged.set(name, key, value, self.origins.get((name, key)))
