@@ -356,3 +356,12 @@ def test_the_noise_wraps_any_perceiver_with_the_run_seed() -> None:
     perceiver = Composer(setup).perceiver()
     assert isinstance(perceiver, NoisyPerceiver)
     assert perceiver.seed == 11 and perceiver.inner.name == "blind"
+
+
+def test_the_readme_run_config_is_valid(tmp_path: Path) -> None:
+    readme = (Path(__file__).parents[1] / "README.md").read_text(encoding="utf-8")
+    block = readme.split("```toml\n", 1)[1].split("```", 1)[0]
+    setup = resolve(read_run_config(write(tmp_path, block)))
+    assert (setup.perceiver.type, setup.decision.type) == ("vlm", "llm")
+    assert setup.run.task == "paper-1" and not setup.run.experience
+    assert setup.model.overrides("decision")["base_url"] == "http://localhost:8000/v1"

@@ -10,6 +10,7 @@ import random
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
+from brainnav.interfaces import Capability
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal
 
 _TURNS = ((), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroAction.TURN_LEFT,))
@@ -19,6 +20,7 @@ STOP_PROBABILITY = 0.06
 
 class RandomWalkDecisionCenter:
     name = "random"
+    requires: frozenset[Capability] = frozenset()
 
     def __init__(self, seed: int = 0, stop_probability: float = STOP_PROBABILITY) -> None:
         self.calls = 0

@@ -29,6 +29,7 @@ from pydantic import BaseModel, Field
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
+from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate, MapState
 from brainnav.models import ModelClient, ReplyRejected
 from brainnav.models.prompts import render
@@ -110,6 +111,7 @@ def move_commands(candidate: Candidate) -> tuple[MacroAction, ...]:
 
 class LlmDecisionCenter:
     name = "llm"
+    requires: frozenset[Capability] = frozenset()
 
     def __init__(self, client: ModelClient, limits: PromptLimits | None = None) -> None:
         self.client = client

@@ -11,6 +11,7 @@ import random
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
+from brainnav.interfaces import Capability
 from brainnav.ontology import matches_category
 from brainnav.types import (
     Action,
@@ -26,6 +27,7 @@ _TURNS = ((), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroActio
 
 class ReactiveDecisionCenter:
     name = "reactive"
+    requires: frozenset[Capability] = frozenset()
 
     def __init__(self, seed: int = 0, stop_distance: float = 0.75) -> None:
         self.calls = 0

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.grid_planner import FreeSpaceBelief
 from brainnav.decision.instruction import parse_instruction
+from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell, quarter
 from brainnav.memory import RememberedObject
@@ -51,6 +52,7 @@ class RuleSettings:
 
 class RuleDecisionCenter:
     name = "rule"
+    requires: frozenset[Capability] = frozenset()
 
     def __init__(self, settings: RuleSettings | None = None) -> None:
         self.settings = settings or RuleSettings()

@@ -79,6 +79,7 @@ class BlindPerceiver:
     """
 
     name = "blind"
+    requires: frozenset[Capability] = frozenset()
 
     def __init__(self, step_length: float = 0.5) -> None:
         self.step_length = step_length

@@ -62,6 +62,7 @@ class NoisyPerceiver:
         if level < 0:
             raise ValueError("the hallucination level must be 0 or more")
         self.inner = inner
+        self.requires = inner.requires  # what the wrapped perceiver needs
         self.level = level
         self.seed = seed
         self.rates = NoiseRates.at(level)
