@@ -365,3 +365,21 @@ def test_the_readme_run_config_is_valid(tmp_path: Path) -> None:
     assert (setup.perceiver.type, setup.decision.type) == ("vlm", "llm")
     assert setup.run.task == "paper-1" and not setup.run.experience
     assert setup.model.overrides("decision")["base_url"] == "http://localhost:8000/v1"
+
+
+def test_model_clients_are_built_per_role_and_drained_together(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    from brainnav.compose import ModelClients
+
+    monkeypatch.delenv("OPENAI_BASE_URL", raising=False)
+    monkeypatch.delenv("BRAINNAV_CONFIG", raising=False)
+    monkeypatch.setenv("XDG_CONFIG_HOME", "/nonexistent-brainnav-test")
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-never-recorded")
+    setup = resolve(sections(model={"base_url": "http://127.0.0.1:9/v1"},
+                             model_decision={"model": "small"}))
+    models = ModelClients(setup.model)
+    perception, decision = models("perception"), models("decision")
+    assert (perception.settings.model, decision.settings.model) == ("gpt-4o", "small")
+    assert models.resolved["decision"]["model"] == "small"
+    assert "sk-never-recorded" not in repr(models.resolved)
+    assert models.drain() == []

@@ -114,5 +114,13 @@ class ModelClients:
         self.clients.append(client)
         return client
 
+    def drain(self) -> list[dict[str, Any]]:
+        """Call records of every client built, since the last drain (what the Agent's
+        ``model_calls`` hook returns; a wrapper's usage meter may replace it)."""
+        calls: list[dict[str, Any]] = []
+        for client in self.clients:
+            calls.extend(client.drain_calls())
+        return calls
+
 
 __all__ = ["ROLES", "ModelClients", "ModelConfig", "model_config", "recorded"]
