@@ -383,3 +383,12 @@ def test_model_clients_are_built_per_role_and_drained_together(
     assert models.resolved["decision"]["model"] == "small"
     assert "sk-never-recorded" not in repr(models.resolved)
     assert models.drain() == []
+
+
+def test_the_simulator_gives_depth_only_when_it_renders_it() -> None:
+    from brainnav.interfaces import Capability
+
+    sim = ROBOTS.get("sim")
+    assert Capability.DEPTH not in sim.provides(resolve(Sections()).robot.config)
+    deep = resolve(sections(robot={"depth": True})).robot.config
+    assert sim.provides(deep) == {Capability.RGB, Capability.DEPTH, Capability.SIM_TRUTH}

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
@@ -72,7 +72,8 @@ class _Option:
 
 class MapGptDecisionCenter:
     name = "mapgpt"
-    requires = frozenset({Capability.RGB})
+    # the images go to its model
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.RGB})
 
     def __init__(self, client: ModelClient, max_images: int = MAX_IMAGES,
                  stop_after: int = STOP_AFTER) -> None:

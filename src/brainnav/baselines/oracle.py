@@ -16,7 +16,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections import deque
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -58,7 +58,8 @@ FOLLOW_STEPS = 4  # steps spent close to a person before stopping (see docs/metr
 
 class OracleDecisionCenter:
     name = "oracle"
-    requires = frozenset({Capability.SIM_TRUTH})
+    # a privileged baseline: it plans on the true pose and map
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.SIM_TRUTH})
 
     def __init__(self, robot: Robot, layout: Layout, goals: tuple[Goal, ...],
                  step_length: float = 0.5) -> None:

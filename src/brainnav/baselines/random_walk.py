@@ -7,6 +7,7 @@ needs to start, and chooses uniformly among the walkable candidate places each s
 from __future__ import annotations
 
 import random
+from typing import ClassVar
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
@@ -20,7 +21,7 @@ STOP_PROBABILITY = 0.06
 
 class RandomWalkDecisionCenter:
     name = "random"
-    requires: frozenset[Capability] = frozenset()
+    requires: ClassVar[frozenset[Capability]] = frozenset()
 
     def __init__(self, seed: int = 0, stop_probability: float = STOP_PROBABILITY) -> None:
         self.calls = 0

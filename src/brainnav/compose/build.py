@@ -76,7 +76,7 @@ def check_capabilities(setup: Setup) -> None:
     everything = frozenset().union(
         PERCEIVERS.get(setup.perceiver.type).requires(),
         DECISIONS.get(setup.decision.type).requires())
-    if setup.robot.type != "sim" and everything <= sim.provides(None):
+    if setup.robot.type != "sim" and everything <= sim.provides(sim.make_config({})):
         advice.append("or run in the simulator (--robot sim)")
     hint = "; ".join(advice)
     raise UsageError(f"the {setup.robot.type} robot gives {_words(provided)}, but "

@@ -29,8 +29,17 @@ ROBOTS: Registry[RobotFactory] = Registry("robot", "--robot")
 CAMERA_DEFAULTS = {"width": 320, "height": 240}
 
 
+def _sim_provides(config: SimConfig | None) -> frozenset[Capability]:
+    """Images and the simulator's truth; depth only when it is rendered (an extra pass)."""
+    from brainnav.robots.sim import SimRobot
+
+    provided = frozenset(SimRobot.provides)
+    return provided if config is not None and config.depth else provided - {Capability.DEPTH}
+
+
 @ROBOTS.register("sim", config="brainnav.sim.config:SimConfig",
-                 target="brainnav.robots.sim:SimRobot", defaults=CAMERA_DEFAULTS)
+                 target="brainnav.robots.sim:SimRobot", defaults=CAMERA_DEFAULTS,
+                 provides=_sim_provides)
 def make_sim(config: SimConfig, *, scene: str | None, seed: int) -> Robot:
     from brainnav.robots.sim import SimRobot
 

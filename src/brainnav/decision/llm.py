@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import networkx as nx
 from pydantic import BaseModel, Field
@@ -111,7 +111,8 @@ def move_commands(candidate: Candidate) -> tuple[MacroAction, ...]:
 
 class LlmDecisionCenter:
     name = "llm"
-    requires: frozenset[Capability] = frozenset()
+    # it reads the perception's words, not images
+    requires: ClassVar[frozenset[Capability]] = frozenset()
 
     def __init__(self, client: ModelClient, limits: PromptLimits | None = None) -> None:
         self.client = client

@@ -8,6 +8,7 @@ the "fragmented navigation strategy" the paper reports for BrainNav without its 
 from __future__ import annotations
 
 import random
+from typing import ClassVar
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.instruction import parse_instruction
@@ -27,7 +28,7 @@ _TURNS = ((), (MacroAction.TURN_RIGHT,), (MacroAction.TURN_AROUND,), (MacroActio
 
 class ReactiveDecisionCenter:
     name = "reactive"
-    requires: frozenset[Capability] = frozenset()
+    requires: ClassVar[frozenset[Capability]] = frozenset()
 
     def __init__(self, seed: int = 0, stop_distance: float = 0.75) -> None:
         self.calls = 0

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.grid_planner import FreeSpaceBelief
@@ -52,7 +53,8 @@ class RuleSettings:
 
 class RuleDecisionCenter:
     name = "rule"
-    requires: frozenset[Capability] = frozenset()
+    # it reads only the perception
+    requires: ClassVar[frozenset[Capability]] = frozenset()
 
     def __init__(self, settings: RuleSettings | None = None) -> None:
         self.settings = settings or RuleSettings()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import ClassVar
 
 from brainnav.interfaces import Capability
 from brainnav.perception.base import describe_view
@@ -26,7 +27,7 @@ class GroundTruthPerceiver:
     """
 
     name = "ground-truth"
-    requires = frozenset({Capability.SIM_TRUTH})
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.SIM_TRUTH})
 
     def __init__(self, step_length: float = 0.5, min_visible: float = MIN_VISIBLE_FRACTION,
                  max_range: float = 10.0) -> None:
@@ -58,7 +59,7 @@ class FreeSpacePerceiver(GroundTruthPerceiver):
     graph hands a single-expert agent such as MapGPT, which looks at the images itself."""
 
     name = "free-space"
-    requires = frozenset({Capability.SIM_TRUTH})
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.SIM_TRUTH})
 
     def perceive(self, observation: Observation) -> Perception:
         full = super().perceive(observation)
@@ -79,7 +80,7 @@ class BlindPerceiver:
     """
 
     name = "blind"
-    requires: frozenset[Capability] = frozenset()
+    requires: ClassVar[frozenset[Capability]] = frozenset()
 
     def __init__(self, step_length: float = 0.5) -> None:
         self.step_length = step_length

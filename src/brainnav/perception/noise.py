@@ -62,11 +62,11 @@ class NoisyPerceiver:
         if level < 0:
             raise ValueError("the hallucination level must be 0 or more")
         self.inner = inner
-        self.requires = inner.requires  # what the wrapped perceiver needs
         self.level = level
         self.seed = seed
         self.rates = NoiseRates.at(level)
         self.name = f"{inner.name}+noise{level:g}"
+        self.requires = inner.requires  # the noise needs nothing the inner perceiver does not
         self._calls = 0
 
     def perceive(self, observation: Observation) -> Perception:

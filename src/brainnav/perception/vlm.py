@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, Field, model_validator
 
@@ -67,7 +67,7 @@ class VlmPerceiver:
     """Perception by a vision-language model through an OpenAI-compatible endpoint."""
 
     name = "vlm"
-    requires = frozenset({Capability.RGB})
+    requires: ClassVar[frozenset[Capability]] = frozenset({Capability.RGB})
 
     def __init__(self, client: ModelClient, step_length: float = 0.5) -> None:
         self.client = client

@@ -6,8 +6,7 @@ import hashlib
 from dataclasses import replace
 from pathlib import Path
 
-from brainnav.interfaces import Capability
-from brainnav.robots.base import Robot
+from brainnav.robots.base import Capability, Robot
 from brainnav.sim.config import SimConfig
 from brainnav.sim.schema import SceneSpec
 from brainnav.sim.world import SimWorld
