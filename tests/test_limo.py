@@ -166,7 +166,7 @@ def test_motors_are_zeroed_on_an_exception(chassis: FakeChassis) -> None:
 def test_a_disconnect_ends_the_episode_cleanly(chassis: FakeChassis, tmp_path: Path) -> None:
     from brainnav.runner import RunOptions, run_episode
 
-    # blind: the default ground-truth perceiver needs the simulator, and is refused on a Limo
+    # blind perception: the Limo's observations carry no simulator truth to read
     options = RunOptions(robot="limo", perception="blind", max_steps=25, out=tmp_path / "run",
                          use_memory_store=False, reports=False,
                          extras={"robot": {"port": chassis.port, **FAST,
