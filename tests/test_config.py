@@ -280,9 +280,11 @@ def test_what_works_on_a_real_robot_passes() -> None:
 
 
 def test_the_oracle_is_refused_on_a_real_robot() -> None:
-    with pytest.raises(UsageError, match="the oracle decision centre needs simulator truth"):
+    with pytest.raises(UsageError, match="the oracle decision centre needs simulator truth"
+                       ) as caught:
         check_capabilities(resolve(sections(robot={"type": "ros2"}, run={"agent": "oracle"},
                                             perception={"type": "vlm"})))
+    assert "--decision rule" in str(caught.value) and "--sim-topics" in str(caught.value)
 
 
 # ----------------------------------------------------------- composition order

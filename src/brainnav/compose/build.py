@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from brainnav.report.log import EpisodeLog
     from brainnav.types import Subgoal
 
-_ROLE_WORDS = {"perceiver": "perception", "decision centre": "the decision"}
+_ROLE_WORDS = {"perceiver": "perception", "decision centre": "the decision centre"}
 
 
 def _words(capabilities: Iterable[Capability]) -> str:
@@ -76,6 +76,8 @@ def check_capabilities(setup: Setup) -> None:
     everything = frozenset().union(
         PERCEIVERS.get(setup.perceiver.type).requires(),
         DECISIONS.get(setup.decision.type).requires())
+    if robot.hint and Capability.SIM_TRUTH in everything:
+        advice.append(f"or read {robot.hint}")
     if setup.robot.type != "sim" and everything <= sim.provides(sim.make_config({})):
         advice.append("or run in the simulator (--robot sim)")
     hint = "; ".join(advice)

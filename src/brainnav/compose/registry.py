@@ -40,7 +40,8 @@ class Entry(Generic[F]):
     target: str  # the implementation class, "module:Class" (it declares its capabilities)
     #: defaults of ``brainnav run`` that differ from the config class's own
     defaults: Mapping[str, Any] = field(default_factory=dict)
-    #: how a refusal suggests this part ("a vision model"); None: never suggested
+    #: how a refusal suggests this part ("a vision model"), or for a robot how it could give
+    #: the simulator's truth; None: never suggested
     hint: str | None = None
     #: what a robot gives, when it depends on its config (ROS 2 with the simulator's topics)
     provides_for: Callable[[Any], frozenset[Capability]] | None = None

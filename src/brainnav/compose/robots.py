@@ -64,7 +64,9 @@ def _ros2_provides(config: Ros2Config) -> frozenset[Capability]:
 
 
 @ROBOTS.register("ros2", config="brainnav.robots.ros2:Ros2Config",
-                 target="brainnav.robots.ros2:Ros2Robot", provides=_ros2_provides)
+                 target="brainnav.robots.ros2:Ros2Robot", provides=_ros2_provides,
+                 hint="the simulator's truth over ROS 2 (--sim-topics, with `brainnav sim "
+                      "serve --ros2`)")
 def make_ros2(config: Ros2Config, *, scene: str | None, seed: int) -> Robot:
     from brainnav.robots.ros2 import Ros2Robot
 
