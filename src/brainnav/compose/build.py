@@ -50,7 +50,7 @@ def _suggestions(registry: Registry[Any], provided: frozenset[Capability]) -> li
 
 def check_capabilities(setup: Setup) -> None:
     """Refuse (UsageError, exit 2) a perceiver or decision centre that needs what the robot
-    cannot give, naming what would work. Reads class attributes only: nothing is opened."""
+    cannot give, naming what would work. Reads classes and configs only: nothing is opened."""
     robot = ROBOTS.get(setup.robot.type)
     provided = robot.provides(setup.robot.config)
     problems: list[str] = []

@@ -10,7 +10,7 @@ named compositions of a perceiver and a decision centre; ``--perception`` / ``--
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
@@ -99,9 +99,6 @@ class Setup:
     noise: NoiseConfig
     decision: Part
     model: ModelConfig
-
-    def with_run(self, **changes: Any) -> Setup:
-        return replace(self, run=replace(self.run, **changes))
 
     @property
     def step_length(self) -> float:
