@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from brainnav.interfaces import Capability
 from brainnav.perception.noise import NoiseRates, NoisyPerceiver
 from brainnav.types import (
     Direction,
@@ -23,6 +24,7 @@ class _Fixed:
     """A perceiver that always reports the same rich scene."""
 
     name = "fixed"
+    requires: frozenset[Capability] = frozenset()
 
     def perceive(self, observation: Observation) -> Perception:
         views = []
