@@ -30,7 +30,6 @@ from brainnav.errors import UsageError
 from brainnav.goals import Goal
 from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate
-from brainnav.registry import Components
 from brainnav.robots.base import Robot
 from brainnav.sim.geometry import (
     OccupancyGrid,
@@ -90,7 +89,7 @@ class OracleDecisionCenter:
     def decide(self, context: DecisionContext) -> Decision:
         self.calls += 1
         pose = self.robot.ground_truth()
-        assert pose is not None  # from_components only builds it over a simulator
+        assert pose is not None  # composition only builds it over a simulator
         dynamic = self.robot.ground_truth_objects()
         if self._origin is None:
             self._origin = pose
@@ -259,10 +258,3 @@ def _region(grid: OccupancyGrid, goal: Goal) -> np.ndarray:
     if len(points) == 0:  # a region the grid cannot reach: head for the goal itself
         points = np.array([[goal.x, goal.y]])
     return np.asarray(points, dtype=float)
-
-
-def from_components(components: Components) -> OracleDecisionCenter:
-    robot, layout = components.robot, components.layout
-    if robot is None or layout is None:
-        raise UsageError("the oracle needs the simulator (it reads the true map and pose)")
-    return OracleDecisionCenter(robot, layout, components.goals, robot.step_length)

@@ -12,7 +12,6 @@ from typing import ClassVar
 
 from brainnav.decision.base import DecisionContext
 from brainnav.interfaces import Capability
-from brainnav.registry import Components
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal
 
 #: Chance of stopping at each step: about one episode in five walks its whole 25-step budget.
@@ -47,7 +46,3 @@ class RandomWalkDecisionCenter:
         choice = options[min(int(move_draw * len(options)), len(options) - 1)]
         return Decision(f"A random move to place {choice.place}.", (),
                         Action(ActionKind.MOVE, choice.place), choice.commands)
-
-
-def from_components(components: Components) -> RandomWalkDecisionCenter:
-    return RandomWalkDecisionCenter(seed=components.options.seed)

@@ -19,7 +19,6 @@ from brainnav.interfaces import Capability
 from brainnav.language import parse_instruction
 from brainnav.mapping import Candidate
 from brainnav.ontology import matches_category
-from brainnav.registry import Components
 from brainnav.types import (
     Action,
     ActionKind,
@@ -67,7 +66,3 @@ class ReactiveDecisionCenter:
     def _move(self, candidate: Candidate, thought: str) -> Decision:
         return Decision(thought, (), Action(ActionKind.MOVE, candidate.place),
                         candidate.commands)
-
-
-def from_components(components: Components) -> ReactiveDecisionCenter:
-    return ReactiveDecisionCenter(seed=components.options.seed)

@@ -22,7 +22,6 @@ from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell
 from brainnav.memory import RememberedObject
 from brainnav.ontology import matches_category
-from brainnav.registry import Components
 from brainnav.types import (
     Action,
     ActionKind,
@@ -305,5 +304,3 @@ class RuleDecisionCenter:
         return [Direction.FRONT, Direction.LEFT, Direction.RIGHT, Direction.BACK]
 
 
-def from_components(components: Components) -> RuleDecisionCenter:
-    return RuleDecisionCenter()

@@ -13,7 +13,6 @@ from typing import ClassVar
 from brainnav.errors import PerceptionError
 from brainnav.interfaces import Capability
 from brainnav.perception.base import describe_view
-from brainnav.registry import Components
 from brainnav.types import (
     Direction,
     Observation,
@@ -115,18 +114,3 @@ class BlindPerceiver:
                            description=f"{Direction(i).label}: no perception")
             for i, view in enumerate(observation.views)
         ))
-
-
-def from_components(components: Components) -> GroundTruthPerceiver:
-    robot = components.robot
-    return GroundTruthPerceiver(robot.step_length if robot else 0.5)
-
-
-def free_space_from_components(components: Components) -> FreeSpacePerceiver:
-    robot = components.robot
-    return FreeSpacePerceiver(robot.step_length if robot else 0.5)
-
-
-def blind_from_components(components: Components) -> BlindPerceiver:
-    robot = components.robot
-    return BlindPerceiver(robot.step_length if robot else 0.5)

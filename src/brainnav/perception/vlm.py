@@ -16,13 +16,12 @@ from typing import Any, ClassVar, Literal
 from pydantic import BaseModel, Field, model_validator
 
 from brainnav.interfaces import Capability
-from brainnav.models import ModelClient, ReplyRejected, client_for
+from brainnav.models import ModelClient, ReplyRejected
 from brainnav.models.images import encode_image, image_part, text_part
 from brainnav.models.messages import Part
 from brainnav.models.prompts import render
 from brainnav.ontology import NAMES, category_of, colour_of
 from brainnav.perception.base import describe_view
-from brainnav.registry import Components
 from brainnav.types import Observation, PerceivedObject, Perception, View, ViewPerception
 
 ViewName = Literal["front", "right", "back", "left"]
@@ -157,11 +156,4 @@ def _ground_object(seen: SeenObject) -> PerceivedObject:
                            bearing=BEARINGS[seen.position], label=seen.name)
 
 
-def from_components(components: Components) -> VlmPerceiver:
-    robot = components.robot
-    return VlmPerceiver(client_for(components.options.extras, "perception"),
-                        robot.step_length if robot else 0.5)
-
-
-__all__ = ["PerceptionReply", "SeenObject", "ViewReport", "VlmPerceiver",
-           "from_components"]
+__all__ = ["PerceptionReply", "SeenObject", "ViewReport", "VlmPerceiver"]

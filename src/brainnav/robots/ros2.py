@@ -25,7 +25,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageError
-from brainnav.registry import Components
 from brainnav.robots.base import Capability, Robot
 from brainnav.robots.safety import (
     MotorGuard,
@@ -445,8 +444,3 @@ class Ros2Robot(Robot):
     def rates(self) -> dict[str, float]:
         """Messages per second seen so far on odometry and the camera."""
         return {key: self.link.latest(key).rate() for key in ("odom", "image")}
-
-
-def from_components(components: Components) -> Ros2Robot:
-    settings = dict(components.options.extras.get("robot", {}))
-    return Ros2Robot(Ros2Config.from_settings(settings))
