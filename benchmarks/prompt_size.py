@@ -22,17 +22,16 @@ import os
 import sys
 import tempfile
 from pathlib import Path
-from typing import Any
 
+from brainnav.episode import StepRecord, read_episode
 from brainnav.models.demo import explore_script
 from brainnav.models.scripted import ScriptedServer
-from brainnav.report.log import read_log
 from brainnav.runner import RunOptions, run_episode
 
 EARLY, LATE = 5, 25
 
 
-def episode(agent: str, steps: int, base_url: str, out: Path) -> list[dict[str, Any]]:
+def episode(agent: str, steps: int, base_url: str, out: Path) -> tuple[StepRecord, ...]:
     brain = "llm" if agent == "brainnav" else "rule"
     options = RunOptions(scene="lab", task="paper-1", agent=agent, brain=brain, width=64,
                          height=48, max_steps=steps, use_memory_store=False, out=out,
@@ -40,15 +39,15 @@ def episode(agent: str, steps: int, base_url: str, out: Path) -> list[dict[str, 
                          extras={"model": {"base_url": base_url, "backoff": 0.01},
                                  "mapgpt_max_images": 10_000})
     run_episode(None, options)
-    return [r for r in read_log(out) if r["type"] == "step"]
+    return read_episode(out).steps
 
 
-def tokens(step: dict[str, Any]) -> int:
-    return sum(c["prompt_tokens"] for c in step["model_calls"])
+def tokens(step: StepRecord) -> int:
+    return sum(c.prompt_tokens for c in step.model_calls)
 
 
-def images(step: dict[str, Any]) -> int:
-    return sum(c["images"] for c in step["model_calls"])
+def images(step: StepRecord) -> int:
+    return sum(len(c.images) for c in step.model_calls)
 
 
 def main() -> int:
@@ -71,7 +70,7 @@ def main() -> int:
         ratios[agent] = tokens(late) / tokens(early)
         print(f"{agent:<10}{tokens(early):>9}{tokens(late):>9}{ratios[agent]:>8.2f}"
               f"{images(early):>10}{images(late):>11}")
-    over = next((s["step"] for s in rows["mapgpt"] if images(s) > 20), None)
+    over = next((s.step for s in rows["mapgpt"] if images(s) > 20), None)
     print(f"MapGPT's 20-image limit would have stopped it at step {over}")
     return 0 if ratios["brainnav"] <= 1.5 else 1
 

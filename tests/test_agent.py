@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
+from brainnav.episode import read_episode
 from brainnav.errors import RobotConnectionError
 from brainnav.memory import ExperienceStore
-from brainnav.report.log import read_log
 from brainnav.robots.sim import SimRobot
 from brainnav.runner import RunOptions, run_episode
 from brainnav.tasks import BUILTIN_TASKS
@@ -28,10 +28,9 @@ def test_every_builtin_task_reaches_its_goal(task: str, tmp_path: Path) -> None:
     assert summary.success, summary
     assert summary.stopped and summary.navigation_error is not None
     assert summary.navigation_error <= 1.0
-    records = read_log(tmp_path / task)
-    assert records[0]["type"] == "episode" and records[-1]["type"] == "summary"
-    steps = [r for r in records if r["type"] == "step"]
-    assert len(steps) == summary.steps and all(s["decision"] for s in steps)
+    episode = read_episode(tmp_path / task)
+    assert episode.summary == summary and not episode.truncated
+    assert len(episode.steps) == summary.steps and all(s.decision for s in episode.steps)
 
 
 def test_second_identical_run_replays_without_reasoning(tmp_path: Path) -> None:
@@ -44,14 +43,13 @@ def test_second_identical_run_replays_without_reasoning(tmp_path: Path) -> None:
     assert second.reused_experience and second.decision_calls == 0
     assert second.success and second.navigation_error == pytest.approx(
         first.navigation_error, abs=0.05)
-    records = read_log(tmp_path / "second")
-    assert any(r["type"] == "event" and r["kind"] == "replay" for r in records)
-    steps = [r for r in records if r["type"] == "step"]
-    assert all(s["reused_experience"] and s["decision"] is None for s in steps)
+    episode = read_episode(tmp_path / "second")
+    assert any(e.kind == "replay" for e in episode.events)
+    assert all(s.reused_experience and s.decision is None for s in episode.steps)
     # the maps stay consistent: the replayed places are visited places of the map
-    final_map = steps[-1]["map"]
-    visited = {p["id"] for p in final_map["places"] if p["visited"]}
-    assert final_map["current"] in visited and len(visited) >= 2
+    final_map = episode.map_at(-1)
+    visited = {p.id for p in final_map.places if p.visited}
+    assert final_map.current in visited and len(visited) >= 2
 
 
 def test_a_blocked_stored_path_falls_back_to_reasoning(tmp_path: Path) -> None:
@@ -66,8 +64,8 @@ def test_a_blocked_stored_path_falls_back_to_reasoning(tmp_path: Path) -> None:
                           RunOptions(memory_path=memory, out=tmp_path / "run", reports=False,
                                      **FAST))
     assert not summary.reused_experience and summary.decision_calls > 0 and summary.success
-    events = [r for r in read_log(tmp_path / "run") if r["type"] == "event"]
-    assert any("reasoning instead" in e["message"] for e in events)
+    events = read_episode(tmp_path / "run").events
+    assert any("reasoning instead" in e.message for e in events)
 
 
 class _FailingRobot(SimRobot):
@@ -95,10 +93,10 @@ def test_interruptions_and_errors_stop_the_robot_and_keep_the_log(
         run_episode("Find a blue trash can.", RunOptions(out=tmp_path, use_memory_store=False,
                                                          **FAST))
     assert robot.stops >= 1
-    records = read_log(tmp_path)
-    assert [r["step"] for r in records if r["type"] == "step"] == [0, 1]
-    assert records[-1]["type"] == "summary" and records[-1]["reason"] == reason
-    assert any(r["type"] == "event" for r in records)
+    episode = read_episode(tmp_path)
+    assert [s.step for s in episode.steps] == [0, 1]
+    assert episode.summary is not None and episode.summary.reason == reason
+    assert any(e.reason == reason for e in episode.events)
     assert (tmp_path / "report.html").exists()  # the report is written even so
 
 
@@ -112,17 +110,16 @@ def test_a_killed_run_keeps_its_log(tmp_path: Path) -> None:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
             log = out / "episode.jsonl"
-            if log.exists() and log.read_text().count('"type": "step"') >= 3:
+            if log.exists() and log.read_text().count('"type":"step"') >= 3:
                 break
             time.sleep(0.05)
         os.kill(process.pid, signal.SIGKILL)
     finally:
         process.wait(timeout=30)
-    records = read_log(out)
-    steps = [r for r in records if r["type"] == "step"]
-    assert records[0]["type"] == "episode" and len(steps) >= 3
-    for step in steps:
-        for image in step["images"].values():
+    episode = read_episode(out)  # a torn last line is left out, not a traceback
+    assert episode.summary is None and len(episode.steps) >= 3
+    for step in episode.steps:
+        for image in step.images.values():
             assert (out / image).stat().st_size > 0
 
 
@@ -189,9 +186,9 @@ def test_paraphrases_reach_the_same_goal(task: str, paraphrase: str, tmp_path: P
                                                  use_memory_store=False, reports=False,
                                                  **FAST))
     assert summary.success is None  # not a built-in task's text: no goal known to the run
-    records = read_log(tmp_path)
-    path = [(r["true_pose"]["x"], r["true_pose"]["y"]) for r in records if r["type"] == "step"]
-    last = [m for r in records if r["type"] == "step" for m in r["motion"] if m["true_pose"]]
-    path.append((last[-1]["true_pose"]["x"], last[-1]["true_pose"]["y"]))
+    steps = read_episode(tmp_path).steps
+    path = [(s.true_pose.x, s.true_pose.y) for s in steps if s.true_pose]
+    last = [m.true_pose for s in steps for m in s.motion if m.true_pose]
+    path.append((last[-1].x, last[-1].y))
     goals = resolve_goals(paper, resolve(load_scene(paper.scene)))
     assert judge(goals, path, summary.stopped).success

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from brainnav.baselines.random_walk import RandomWalkDecisionCenter
-from brainnav.eval.metrics import episode_metrics
+from brainnav.eval.episode import episode_metrics
 from brainnav.eval.suites import paper_suite
 from brainnav.runner import RunOptions, run_episode
 from brainnav.tasks import builtin_task

@@ -9,9 +9,9 @@ from typing import Any
 import pytest
 
 from brainnav.cli import main
+from brainnav.episode import Episode, ModelCall, StepRecord, read_episode
 from brainnav.models.demo import STOP, brainnav_script, decision, move, perception_reply
 from brainnav.models.scripted import ScriptedServer
-from brainnav.report.log import read_log
 
 SMALL = ["--width", "64", "--height", "48"]
 DEAD_URL = "http://127.0.0.1:9/v1"  # nothing listens there: a replay must not need it
@@ -31,38 +31,46 @@ def episode(out: Path, base_url: str, *extra: str) -> int:
 
 
 def run(tmp_path: Path, script: dict[str, Any], *extra: str,
-        name: str = "run") -> tuple[int, list[dict[str, Any]], ScriptedServer]:
+        name: str = "run") -> tuple[int, Episode, ScriptedServer]:
     with ScriptedServer(script) as server:
         code = episode(tmp_path / name, server.base_url, *extra)
-    return code, read_log(tmp_path / name), server
+    return code, read_episode(tmp_path / name), server
 
 
 def with_decisions(*replies: dict[str, Any]) -> dict[str, Any]:
     return brainnav_script(list(replies))
 
 
-def steps(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    return [r for r in records if r["type"] == "step"]
+def steps(records: Episode) -> tuple[StepRecord, ...]:
+    return records.steps
 
 
-def decision_calls(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    return [c for s in steps(records) for c in s["model_calls"] if c["purpose"] == "decision"]
+def decision_calls(records: Episode) -> list[ModelCall]:
+    return [c for s in steps(records) for c in s.model_calls if c.purpose == "decision"]
+
+
+def _action(records: Episode, index: int) -> dict[str, Any]:
+    decision = steps(records)[index].decision
+    assert decision is not None
+    return decision.action.model_dump(mode="json")
 
 
 def test_a_full_episode_reaches_the_goal(tmp_path: Path) -> None:
     code, records, server = run(tmp_path, brainnav_script())
-    summary = records[-1]
-    assert code == 0 and summary["type"] == "summary"
-    assert summary["success"] is True and summary["stopped"] is True
-    assert summary["steps"] == 9 and summary["model_calls"] == 18
-    assert summary["prompt_tokens"] == sum(c["prompt_tokens"] for s in steps(records)
-                                           for c in s["model_calls"])
-    assert summary["model_cost_usd"] > 0  # gpt-4o has a default price
+    summary = records.summary
+    assert code == 0 and summary is not None
+    assert summary.success is True and summary.stopped is True
+    assert summary.steps == 9 and summary.model_calls == 18
+    assert summary.prompt_tokens == sum(c.prompt_tokens for s in steps(records)
+                                        for c in s.model_calls)
+    assert summary.model_cost_usd > 0  # gpt-4o has a default price
     for step in steps(records):
-        assert [c["purpose"] for c in step["model_calls"]] == ["perception", "decision"]
-        assert step["perception"][0]["objects"][0]["category"] == "trash_can"
-        assert step["perception"][0]["objects"][0]["colour"] == "blue"
-    assert steps(records)[5]["decision"]["commands"] == ["turn_left", "forward"]
+        assert [c.purpose for c in step.model_calls] == ["perception", "decision"]
+        assert step.perception[0].objects[0].category == "trash_can"
+        assert step.perception[0].objects[0].colour == "blue"
+    decision = steps(records)[5].decision
+    assert decision is not None
+    assert [c.value for c in decision.commands] == ["turn_left", "forward"]
     assert len(server.requests) == 18
 
 
@@ -93,20 +101,20 @@ def test_malformed_and_schema_breaking_replies_are_asked_again(tmp_path: Path) -
                decision("fly", 1), move("front"), STOP]
     code, records, _ = run(tmp_path, with_decisions(*replies), "--max-steps", "2")
     first = decision_calls(records)[0]
-    assert code == 0 and first["replies"] == 3
-    assert "not valid JSON" in first["rejected"][0]
-    assert "action" in first["rejected"][1]
-    assert steps(records)[0]["decision"]["action"]["kind"] == "move"
+    assert code == 0 and first.replies == 3
+    assert "not valid JSON" in first.rejected[0]
+    assert "action" in first.rejected[1]
+    assert _action(records, 0)["kind"] == "move"
 
 
 def test_an_unknown_place_is_refused_never_turned_into_another_action(tmp_path: Path) -> None:
     code, records, server = run(tmp_path, with_decisions(decision("move", 999), move("front"),
                                                          STOP), "--max-steps", "2")
     first = decision_calls(records)[0]
-    assert code == 0 and "Place 999 is not an adjacent candidate" in first["rejected"][0]
+    assert code == 0 and "Place 999 is not an adjacent candidate" in first.rejected[0]
     repair = server.requests[2]["body"]["messages"][-1]["content"]
     assert "Place 999" in repair and "[1, 2, 3, 4]" in repair
-    assert steps(records)[0]["decision"]["action"] == {"kind": "move", "place": 1, "path": []}
+    assert _action(records, 0) == {"kind": "move", "place": 1, "path": []}
 
 
 def test_a_blocked_move_is_refused(tmp_path: Path) -> None:
@@ -117,28 +125,27 @@ def test_a_blocked_move_is_refused(tmp_path: Path) -> None:
         {"when": "prefrontal", "replies": [blocked_right, move("front"), STOP]}]}
     code, records, _ = run(tmp_path, script, "--max-steps", "2")
     first = decision_calls(records)[0]
-    assert code == 0 and "Place 2 (right) is blocked" in first["rejected"][0]
-    assert steps(records)[0]["decision"]["action"]["place"] == 1
+    assert code == 0 and "Place 2 (right) is blocked" in first.rejected[0]
+    assert _action(records, 0)["place"] == 1
 
 
 def test_wrong_commands_for_a_move_are_refused(tmp_path: Path) -> None:
     replies = [decision("move", 2, ["turn_left", "forward"]), move("front"), STOP]
     _, records, _ = run(tmp_path, with_decisions(*replies), "--max-steps", "2")
-    assert "the commands are ['turn_right', 'forward']" in decision_calls(records)[0][
-        "rejected"][0]
+    assert "the commands are ['turn_right', 'forward']" in decision_calls(records)[0].rejected[0]
 
 
 def test_a_timeout_then_an_answer(tmp_path: Path) -> None:
     slow = {**move("front"), "delay": 1.0}
     code, records, _ = run(tmp_path, with_decisions(slow, move("front"), STOP),
                            "--max-steps", "2", "--model-timeout", "0.3")
-    assert code == 0 and decision_calls(records)[0]["requests"] == 2
+    assert code == 0 and decision_calls(records)[0].requests == 2
 
 
 def test_429_then_success(tmp_path: Path) -> None:
     code, records, _ = run(tmp_path, with_decisions({"status": 429}, move("front"), STOP),
                            "--max-steps", "2")
-    assert code == 0 and decision_calls(records)[0]["requests"] == 2
+    assert code == 0 and decision_calls(records)[0].requests == 2
 
 
 def test_500_forever_ends_the_episode_cleanly(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
@@ -157,26 +164,29 @@ def test_500_forever_ends_the_episode_cleanly(tmp_path: Path, monkeypatch: pytes
                                 "--model-retries", "2")
     assert code == 1 and stops  # a known runtime failure, and the robot was told to stop
     assert "did not answer after 3 tries" in capsys.readouterr().err
-    summary = records[-1]
-    assert summary["type"] == "summary" and summary["reason"].startswith("error:")
-    assert summary["stopped"] is False and summary["steps"] == 0
-    events = {r["kind"]: r["message"] for r in records if r["type"] == "event"}
+    summary = records.summary
+    assert summary is not None and summary.reason.startswith("error:")
+    assert summary.stopped is False and summary.steps == 0
+    events = {e.kind: e.message for e in records.events}
     assert events["error"].startswith("ModelUnavailableError")
     assert "decision" in events["model"] and "3 requests" in events["model"]
-    assert summary["model_calls"] == 2  # the perception that answered, the decision that did not
+    assert summary.model_calls == 2  # the perception that answered, the decision that did not
     assert len(server.requests) == 4
 
 
 def test_replies_that_stay_invalid_end_in_a_typed_failure(tmp_path: Path) -> None:
     code, records, _ = run(tmp_path, with_decisions(decision("move", 999)),
                            "--model-repairs", "1")
-    events = {r["kind"]: r["message"] for r in records if r["type"] == "event"}
+    events = {e.kind: e.message for e in records.events}
     assert code == 1 and events["error"].startswith("ModelReplyError")
-    assert "2 tries" in events["error"] and records[-1]["steps"] == 0
+    assert "2 tries" in events["error"] and records.summary and records.summary.steps == 0
 
 
-def _comparable(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def _comparable(episode: Episode) -> list[dict[str, Any]]:
     """A log without what differs between two runs of one episode: times, folders, sources."""
+    records = [r.model_dump(mode="json") for r in (episode.header, *episode.entries,
+                                                   episode.summary) if r is not None]
+
     def scrub(value: Any) -> Any:
         if isinstance(value, dict):
             return {k: scrub(v) for k, v in value.items()
@@ -193,11 +203,11 @@ def test_record_then_replay_without_a_server(tmp_path: Path) -> None:
                             name="first")
     assert code == 0
     replay_code = episode(tmp_path / "again", DEAD_URL, "--replay", str(tmp_path / "rec"))
-    replayed = read_log(tmp_path / "again")
+    replayed = read_episode(tmp_path / "again")
     assert replay_code == 0
     assert _comparable(replayed) == _comparable(recorded)
-    calls = [c for s in steps(replayed) for c in s["model_calls"]]
-    assert {c["source"] for c in calls} == {"replay"}
+    calls = [c for s in steps(replayed) for c in s.model_calls]
+    assert {c.source for c in calls} == {"replay"}
     assert "sk-dummy-episode-key" not in (tmp_path / "rec" / "calls.jsonl").read_text()
     saved = json.loads((tmp_path / "rec" / "meta.json").read_text())
     assert saved["structured"] == "json_schema"
@@ -206,19 +216,19 @@ def test_record_then_replay_without_a_server(tmp_path: Path) -> None:
 def test_per_view_perception_and_mixing_components(tmp_path: Path) -> None:
     _, records, server = run(tmp_path, with_decisions(STOP), "--max-steps", "1",
                              "--per-view", name="per-view")
-    purposes = sorted(c["purpose"] for c in steps(records)[0]["model_calls"])
+    purposes = sorted(c.purpose for c in steps(records)[0].model_calls)
     assert purposes == ["decision", "perception:back", "perception:front", "perception:left",
                         "perception:right"]
     assert all(len([p for p in r["body"]["messages"][1]["content"]
                     if p["type"] == "image_url"]) == 1 for r in server.requests[:4])
     _, records, server = run(tmp_path, with_decisions(STOP), "--max-steps", "1",
                              "--perception", "ground-truth", name="mixed")
-    assert [c["purpose"] for c in steps(records)[0]["model_calls"]] == ["decision"]
-    assert records[0]["perception"] == "ground-truth" and records[0]["decision"] == "llm"
+    assert [c.purpose for c in steps(records)[0].model_calls] == ["decision"]
+    assert records.header.perception == "ground-truth" and records.header.decision == "llm"
 
 
 def test_calls_are_logged_through_the_hallucination_wrapper(tmp_path: Path) -> None:
     _, records, _ = run(tmp_path, with_decisions(STOP), "--max-steps", "1",
                         "--hallucination", "0.2")
-    assert [c["purpose"] for c in steps(records)[0]["model_calls"]] == ["perception",
+    assert [c.purpose for c in steps(records)[0].model_calls] == ["perception",
                                                                       "decision"]

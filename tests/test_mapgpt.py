@@ -9,9 +9,9 @@ from typing import Any
 import pytest
 
 from brainnav.cli import main
+from brainnav.episode import Episode, read_episode
 from brainnav.models.demo import MAPGPT_STOP, mapgpt_script
 from brainnav.models.scripted import ScriptedServer
-from brainnav.report.log import read_log
 
 
 @pytest.fixture(autouse=True)
@@ -22,12 +22,12 @@ def _offline(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("XDG_CONFIG_HOME", "/nonexistent-brainnav-test")
 
 
-def run(tmp_path: Path, script: dict[str, Any], *extra: str) -> tuple[int, list[dict], list]:
+def run(tmp_path: Path, script: dict[str, Any], *extra: str) -> tuple[int, Episode, list]:
     with ScriptedServer(script) as server:
         code = main(["run", "--task", "paper-1", "--agent", "mapgpt", "--width", "64",
                      "--height", "48", "--no-experience", "--out", str(tmp_path / "run"),
                      "--base-url", server.base_url, "--model-backoff", "0.01", *extra])
-    return code, read_log(tmp_path / "run"), [r["body"] for r in server.requests]
+    return code, read_episode(tmp_path / "run"), [r["body"] for r in server.requests]
 
 
 def images(body: dict[str, Any]) -> int:
@@ -36,10 +36,10 @@ def images(body: dict[str, Any]) -> int:
 
 def test_mapgpt_episode_end_to_end(tmp_path: Path) -> None:
     code, records, bodies = run(tmp_path, mapgpt_script(), "--mapgpt-max-images", "100")
-    summary = records[-1]
-    assert code == 0 and summary["success"] is True and summary["stopped"] is True
-    assert records[0]["perception"] == "free-space" and records[0]["decision"] == "mapgpt"
-    assert len(bodies) == summary["steps"] == summary["model_calls"] == 9
+    summary = records.summary
+    assert code == 0 and summary and summary.success is True and summary.stopped is True
+    assert records.header.perception == "free-space" and records.header.decision == "mapgpt"
+    assert len(bodies) == summary.steps == summary.model_calls == 9
     first, fourth = bodies[0], bodies[3]
     assert first["response_format"]["json_schema"]["name"] == "MapGptReply"
     text = first["messages"][1]["content"][0]["text"]
@@ -58,16 +58,17 @@ def test_mapgpt_episode_end_to_end(tmp_path: Path) -> None:
     labels = [p["text"] for p in first["messages"][1]["content"][1:] if p["type"] == "text"]
     assert labels[0].startswith("Image ")
     assert "heading" not in text and "(0.0, 0.5)" not in text  # no coordinates, no headings
-    moves = [r["decision"]["action"]["kind"] for r in records if r["type"] == "step"]
+    moves = [s.decision.action.kind.value for s in records.steps if s.decision]
     assert moves[-1] == "stop" and set(moves[:-1]) == {"move"}
 
 
 def test_mapgpt_stops_past_20_images_without_a_call(tmp_path: Path) -> None:
     code, records, bodies = run(tmp_path, mapgpt_script())
-    steps = [r for r in records if r["type"] == "step"]
-    assert code == 0 and records[-1]["stopped"] is True
-    assert "Exceeded the image limit" in steps[-1]["decision"]["thought"]
-    assert steps[-1]["model_calls"] == [] and len(bodies) == len(steps) - 1
+    steps = records.steps
+    assert code == 0 and records.summary and records.summary.stopped is True
+    last = steps[-1].decision
+    assert last is not None and "Exceeded the image limit" in last.thought
+    assert steps[-1].model_calls == () and len(bodies) == len(steps) - 1
     assert max(images(b) for b in bodies) <= 20
 
 
@@ -76,6 +77,7 @@ def test_mapgpt_refuses_a_letter_that_is_not_an_option(tmp_path: Path) -> None:
         {"json": {"Thought": "t", "New Planning": "p", "Action": "Z"}}, MAPGPT_STOP,
         MAPGPT_STOP]}]}
     code, records, _ = run(tmp_path, script, "--max-steps", "1")
-    call = records[1]["model_calls"][0]
-    assert code == 0 and "Action Z is not an option" in call["rejected"][0]
-    assert records[1]["decision"]["action"]["kind"] == "move"  # "A" before step 3 is a move
+    call = records.steps[0].model_calls[0]
+    assert code == 0 and "Action Z is not an option" in call.rejected[0]
+    decision = records.steps[0].decision
+    assert decision and decision.action.kind.value == "move"  # "A" before step 3 is a move

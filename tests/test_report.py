@@ -4,15 +4,26 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
 from PIL import Image
 
+from brainnav.episode import (
+    DecisionRecord,
+    EpisodeHeader,
+    EpisodeSummary,
+    EpisodeWriter,
+    GoalRecord,
+    MapChange,
+    MotionRecord,
+    PoseRecord,
+    StepRecord,
+    ViewRecord,
+    read_episode,
+)
 from brainnav.report.html import write_report
-from brainnav.report.log import EpisodeLog, read_log
-from brainnav.report.maps import Frame, draw_episode_map, layout_for, places_of, trajectory
+from brainnav.report.maps import Frame, draw_episode_map, layout_for, trajectory
 from brainnav.sim.layout import Layout
 from brainnav.types import Pose
 
@@ -21,66 +32,71 @@ INSTRUCTION = "Go to the blue trash can beyond the intersection & stop <there>."
 DANGER = "<script>alert('x')</script>"
 
 
-def _perception(heading: float) -> list[dict[str, Any]]:
-    return [{"direction": index, "heading": heading + 90 * index, "walkable": index != 2,
-             "free_distance": "inf" if index == 0 else 1.5, "description": f"{view} view",
-             "objects": [{"category": "trash_can", "colour": "blue", "name": None,
-                          "distance": 2.4, "bearing": -12.0, "label": "blue bin"}]}
-            for index, view in enumerate(VIEWS)]
+def _perception(heading: float) -> tuple[ViewRecord, ...]:
+    return tuple(ViewRecord.model_validate(
+        {"direction": index, "heading": heading + 90 * index, "walkable": index != 2,
+         "free_distance": "inf" if index == 0 else 1.5, "description": f"{view} view",
+         "objects": [{"category": "trash_can", "colour": "blue", "name": None,
+                      "distance": 2.4, "bearing": -12.0, "label": "blue bin"}]})
+        for index, view in enumerate(VIEWS))
 
 
-def _map(step: int) -> dict[str, Any]:
-    places = [{"id": i, "x": 0.0, "y": 0.5 * i, "heading_to": [0.0], "visited": i <= step}
-              for i in range(step + 2)]
-    places.append({"id": 99, "x": 0.8, "y": 0.5 * step, "heading_to": [], "visited": False})
-    edges = [[i, i + 1, "motion" if i < step else "perception"] for i in range(step + 1)]
-    edges.append([step, 99, "blocked"])
-    return {"places": places, "edges": edges, "current": step}
+def _map(step: int) -> MapChange:
+    """The places and edges the step adds or changes (the first step: all of them)."""
+    new = range(step + 2) if step == 0 else (step, step + 1)
+    places = [{"id": i, "position": (0.0, 0.5 * i), "visited": i <= step} for i in new]
+    places.append({"id": 99, "position": (0.8, 0.5 * step), "visited": False})
+    edges = [{"a": i, "b": i + 1, "kind": "motion" if i < step else "perception"}
+             for i in (range(step + 1) if step == 0 else (step - 1, step))]
+    edges.append({"a": step, "b": 99, "kind": "blocked"})
+    return MapChange.model_validate({"current": step, "heading": 0.0,
+                                     "pose": {"x": 0.0, "y": 0.5 * step}, "places": places,
+                                     "edges": edges})
 
 
-def _decision(step: int) -> dict[str, Any]:
+def _decision(step: int) -> DecisionRecord:
     thought = f"thought {step}: the bin is ahead" + (f" {DANGER}" if step == 1 else "")
-    return {"thought": thought, "plan": ["go forward", "stop at the bin"],
-            "action": {"kind": "move", "place": step + 1, "path": []},
-            "commands": ["forward"], "subgoal_index": 0}
+    return DecisionRecord.model_validate(
+        {"thought": thought, "plan": ["go forward", "stop at the bin"],
+         "action": {"kind": "move", "place": step + 1, "path": []},
+         "commands": ["forward"], "subgoal_index": 0})
 
 
-def _step(log: EpisodeLog, step: int, rng: np.random.Generator, true: bool,
+def _step(log: EpisodeWriter, step: int, rng: np.random.Generator, true: bool,
           replay: bool = False) -> None:
     images = {v: log.save_image(step, v, rng.integers(0, 255, (24, 32, 3), dtype=np.uint8))
               for v in VIEWS}
-    pose = {"x": 0.0, "y": 0.5 * step, "heading": 0.0}
-    true_pose = {"x": 0.05, "y": 0.2 + 0.5 * step, "heading": 2.0} if true else None
-    after = {"x": 0.0, "y": 0.5 * step + 0.5, "heading": 0.0}
-    after_true = {"x": 0.05, "y": 0.7 + 0.5 * step, "heading": 2.0} if true else None
-    log.write("step", step=step, time=2.0 * step, place=step, pose=pose, true_pose=true_pose,
-              images=images, perception=_perception(0.0), map=_map(step),
-              recall=f"recall at step {step}", decision=None if replay else _decision(step),
-              motion=[{"action": "forward", "collided": step == 2, "obstacle": "box" if
-                       step == 2 else None, "distance_moved": 0.5, "angle_turned": 0.0,
-                       "pose": after, "true_pose": after_true}],
-              reused_experience=replay, model_calls=[])
+    true_pose = PoseRecord(x=0.05, y=0.2 + 0.5 * step, heading=2.0) if true else None
+    after_true = PoseRecord(x=0.05, y=0.7 + 0.5 * step, heading=2.0) if true else None
+    motion = MotionRecord(action="forward", collided=step == 2,
+                          obstacle="box" if step == 2 else None, distance_moved=0.5,
+                          pose=PoseRecord(x=0.0, y=0.5 * step + 0.5), true_pose=after_true)
+    log.write_step(StepRecord(
+        step=step, time=2.0 * step, place=step, pose=PoseRecord(x=0.0, y=0.5 * step),
+        true_pose=true_pose, images=images, perception=_perception(0.0), map=_map(step),
+        recall=f"recall at step {step}", decision=None if replay else _decision(step),
+        motion=(motion,), reused_experience=replay))
 
 
 def make_run(run_dir: Path, *, scene: str | None = "lab", start: bool = True,
              finish: bool = True, steps: int = 3, robot: str = "sim") -> Path:
     rng = np.random.default_rng(0)
-    with EpisodeLog(run_dir) as log:
-        log.header(id="ep-1", instruction=INSTRUCTION, scene=scene, robot=robot,
-                   brain="rules", task=None,
-                   goals=[{"kind": "object", "x": 0.0, "y": 4.4, "label": "blue trash can",
-                           "radius": 1.0}, {"kind": "point", "x": 1.0, "y": 2.0,
-                                            "radius": 0.5}],
-                   subgoals=["go to the intersection", "go to the blue trash can"],
-                   start_true_pose={"x": 0.0, "y": 0.2, "heading": 0.0} if start else None,
-                   config={})
+    with EpisodeWriter(run_dir) as log:
+        log.write_header(EpisodeHeader(
+            instruction=INSTRUCTION, scene=scene, robot=robot, agent="brainnav",
+            goals=(GoalRecord(kind="object", x=0.0, y=4.4, label="blue trash can"),
+                   GoalRecord(kind="point", x=1.0, y=2.0, radius=0.5, label="")),
+            subgoals=("go to the intersection", "go to the blue trash can"),
+            start_true_pose=PoseRecord(x=0.0, y=0.2) if start else None))
         for step in range(steps):
             _step(log, step, rng, true=start, replay=step == steps - 1 and steps > 1)
             if step == 1:
                 log.event(step, "error", "model timed out <retrying>")
         if finish:
-            log.write("summary", success=True, navigation_error=0.4, steps=steps,
-                      path_length=1.5, stopped=True, reused_experience=False, decision_calls=2)
+            log.write_summary(EpisodeSummary(
+                run_dir=str(run_dir), instruction=INSTRUCTION, success=True,
+                navigation_error=0.4, steps=steps, path_length=1.5, stopped=True,
+                reason="stopped", decision_calls=2))
     return run_dir
 
 
@@ -92,11 +108,12 @@ def check_png(path: Path) -> None:
 
 
 def test_layout_for_scene_none_unknown_and_real_robot(tmp_path: Path) -> None:
-    assert isinstance(layout_for(read_log(make_run(tmp_path / "a", steps=1))), Layout)
-    assert layout_for(read_log(make_run(tmp_path / "b", scene=None, steps=1))) is None
-    assert layout_for(read_log(make_run(tmp_path / "c", scene="no-such-scene", steps=1))) is None
-    assert layout_for(read_log(make_run(tmp_path / "d", robot="limo", steps=1))) is None
-    assert layout_for([]) is None
+    assert isinstance(layout_for(read_episode(make_run(tmp_path / "a", steps=1))), Layout)
+    assert layout_for(read_episode(make_run(tmp_path / "b", scene=None, steps=1))) is None
+    assert layout_for(read_episode(make_run(tmp_path / "c", scene="no-such-scene",
+                                            steps=1))) is None
+    assert layout_for(read_episode(make_run(tmp_path / "d", robot="limo", steps=1))) is None
+    assert layout_for(None) is None
 
 
 def test_frame_carries_odometry_into_the_scene() -> None:
@@ -108,24 +125,24 @@ def test_frame_carries_odometry_into_the_scene() -> None:
 
 
 def test_trajectory_ends_where_the_last_motion_did(tmp_path: Path) -> None:
-    steps = [r for r in read_log(make_run(tmp_path / "run")) if r["type"] == "step"]
-    poses = trajectory(steps, "pose")
+    steps = read_episode(make_run(tmp_path / "run")).steps
+    poses = trajectory(steps)
     assert len(poses) == len(steps) + 1
     assert poses[-1].y == pytest.approx(1.5)
 
 
 @pytest.mark.parametrize(("scene", "start"), [("lab", True), (None, True), ("lab", False)])
 def test_map_png(tmp_path: Path, scene: str | None, start: bool) -> None:
-    records = read_log(make_run(tmp_path / "run", scene=scene, start=start))
-    path = draw_episode_map(records, tmp_path / "run" / "map.png", layout_for(records))
+    episode = read_episode(make_run(tmp_path / "run", scene=scene, start=start))
+    path = draw_episode_map(episode, tmp_path / "run" / "map.png", layout_for(episode))
     check_png(path)
     # a folder is accepted as well
-    assert draw_episode_map(records, tmp_path / "run").name == "map.png"
+    assert draw_episode_map(episode, tmp_path / "run").name == "map.png"
 
 
 def test_map_without_steps(tmp_path: Path) -> None:
-    records = read_log(make_run(tmp_path / "run", steps=0, finish=False))
-    check_png(draw_episode_map(records, tmp_path / "map.png", layout_for(records)))
+    episode = read_episode(make_run(tmp_path / "run", steps=0, finish=False))
+    check_png(draw_episode_map(episode, tmp_path / "map.png", layout_for(episode)))
 
 
 def _read_report(run_dir: Path) -> str:
@@ -176,8 +193,21 @@ def test_report_keeps_an_existing_map(tmp_path: Path) -> None:
     assert (run / "map.png").read_bytes() == before
 
 
-def test_places_without_positions_are_left_out() -> None:
-    places = places_of({"places": [{"id": 1, "x": None, "y": None, "visited": True},
-                                   {"id": 2, "position": [1.0, 2.0], "visited": False},
-                                   [3, 0.5, 0.5, [], True]]})
-    assert [(p.id, p.x, p.visited) for p in places] == [("2", 1.0, False), ("3", 0.5, True)]
+def test_the_final_map_is_rebuilt_from_the_changes(tmp_path: Path) -> None:
+    final = read_episode(make_run(tmp_path / "run")).map_at(-1)
+    assert sorted(p.id for p in final.places) == [0, 1, 2, 3, 99]
+    assert [p.visited for p in final.places if p.id != 99] == [True, True, True, False]
+    kinds = {(e.a, e.b): e.kind for e in final.edges}
+    assert kinds[(0, 1)] == kinds[(1, 2)] == "motion" and kinds[(2, 3)] == "perception"
+
+
+def test_places_without_positions_are_left_out(tmp_path: Path) -> None:
+    with EpisodeWriter(tmp_path) as log:
+        log.write_header(EpisodeHeader(instruction="go", robot="sim", scene=None))
+        change = MapChange.model_validate({
+            "current": 1, "heading": 0.0, "pose": {"x": 0, "y": 0}, "has_coordinates": False,
+            "places": [{"id": 1, "position": None, "visited": True},
+                       {"id": 2, "position": [1.0, 2.0], "visited": False}],
+            "edges": [{"a": 1, "b": 2, "kind": "perception"}]})
+        log.write_step(StepRecord(step=0, place=1, pose=PoseRecord(x=0, y=0), map=change))
+    check_png(draw_episode_map(read_episode(tmp_path), tmp_path / "map.png"))

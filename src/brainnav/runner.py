@@ -9,7 +9,7 @@ from __future__ import annotations
 import logging
 import secrets
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -17,6 +17,7 @@ from typing import Any, Literal
 from brainnav.agent import Agent, EpisodeSummary, StepCallback
 from brainnav.decision.base import DecisionCenter
 from brainnav.decision.instruction import parse_instruction
+from brainnav.episode import EpisodeWriter
 from brainnav.errors import UsageError
 from brainnav.goals import Goal
 from brainnav.mapping import DualMap
@@ -24,7 +25,6 @@ from brainnav.memory import ExperienceStore, Memory
 from brainnav.motion import MotionUnit
 from brainnav.perception import Perceiver
 from brainnav.registry import AGENTS, BRAINS, DECISIONS, PERCEIVERS, ROBOTS, Components, load
-from brainnav.report.log import EpisodeLog
 from brainnav.robots.base import Robot
 from brainnav.tasks import Task, builtin_task, match_task, resolve_goals
 
@@ -136,7 +136,7 @@ def make_perceiver(components: Components) -> Perceiver:
     return perceiver
 
 
-def build_agent(robot: Robot, options: RunOptions, episode_log: EpisodeLog,
+def build_agent(robot: Robot, options: RunOptions, episode_log: EpisodeWriter,
                 goals: Iterable[Goal] = (), max_steps: int = 25,
                 on_step: StepCallback | None = None, header: dict | None = None,
                 scene: str | None = None) -> Agent:
@@ -152,12 +152,26 @@ def build_agent(robot: Robot, options: RunOptions, episode_log: EpisodeLog,
     layout = getattr(getattr(robot, "world", robot), "layout", None)  # sim, or robot.layout
     components = Components(options, scene=scene, robot=robot, goals=tuple(goals),
                             layout=layout)
-    return Agent(robot, make_perceiver(components), spatial_map, memory,
-                 make_decision(components),
+    perceiver, decision = make_perceiver(components), make_decision(components)
+    return Agent(robot, perceiver, spatial_map, memory, decision,
                  MotionUnit(robot, enabled="motion" not in without,
                             relative_only=options.relative_only),
                  episode_log, experience=store, goals=tuple(goals), max_steps=max_steps,
-                 header=header, forget_map=no_mapping, on_step=on_step)
+                 header=header, forget_map=no_mapping, on_step=on_step,
+                 model_calls=drain_components(perceiver, decision))
+
+
+def drain_components(perceiver: object, decision: object) -> Callable[[], list[dict[str, Any]]]:
+    """The model calls of the model-backed parts since the last call (until the model layer
+    meters them itself); a wrapper such as the hallucination noise keeps its perceiver as
+    ``inner``."""
+    parts = (perceiver, getattr(perceiver, "inner", None), decision)
+    drains = [d for d in (getattr(p, "drain_calls", None) for p in parts) if d is not None]
+
+    def drain() -> list[dict[str, Any]]:
+        return [call for drain_calls in drains for call in drain_calls()]
+
+    return drain
 
 
 SCENE_FILE = "scene.yaml"  # a task's modified scene, kept beside its episode log
@@ -195,7 +209,7 @@ def run_episode(instruction: str | None, options: RunOptions,
     if options.robot == "sim":
         scene = _scene_for_run(task, scene, run_dir)
     robot = make_robot(options, scene)
-    with robot, EpisodeLog(run_dir) as episode_log:
+    with robot, EpisodeWriter(run_dir) as episode_log:
         goals: tuple[Goal, ...] = ()
         layout = getattr(getattr(robot, "world", robot), "layout", None)  # sim, or robot.layout
         if task is not None and layout is not None:
@@ -221,13 +235,13 @@ def run_episode(instruction: str | None, options: RunOptions,
 
 
 def _write_reports(run_dir: Path) -> None:
+    from brainnav.episode import read_episode
     from brainnav.report.html import write_report
-    from brainnav.report.log import read_log
     from brainnav.report.maps import draw_episode_map, layout_for
 
     try:
-        records = read_log(run_dir)
-        draw_episode_map(records, run_dir / "map.png", layout_for(records))
+        episode = read_episode(run_dir)
+        draw_episode_map(episode, run_dir / "map.png", layout_for(episode))
         write_report(run_dir)
     except Exception as error:  # a report must never hide the episode's own outcome
         log.error("could not write the reports of %s: %s", run_dir, error)

@@ -1,7 +1,9 @@
-"""One episode folder read back: the true trajectory, the scene, and its metrics.
+"""One episode folder read back for the evaluation: its typed record, the scene, its metrics.
 
-Only the log (``episode.jsonl``), the scene it names (or the ``scene.yaml`` a task wrote beside
-it) and the evaluation's ``job.json`` (which agent variant and trial ran it) are read.
+Only the log (through :func:`brainnav.episode.read_episode`), the scene it names (or the
+``scene.yaml`` a task wrote beside it) and the evaluation's ``job.json`` (which agent variant
+and trial ran it) are read. Success is the episode record's own verdict
+(:func:`brainnav.episode.judge_episode`), the one ``brainnav run`` reports.
 """
 
 from __future__ import annotations
@@ -15,15 +17,23 @@ from typing import Any
 
 import numpy as np
 
+from brainnav.episode import (
+    Episode,
+    NoEpisodeError,
+    Verdict,
+    judge_episode,
+    read_episode,
+    summarise,
+    trajectory,
+)
 from brainnav.eval import metrics as m
-from brainnav.goals import Goal, judge
-from brainnav.report.log import read_log
+from brainnav.goals import Goal
 from brainnav.sim.layout import Layout, resolve
 from brainnav.types import Pose
 
 JOB_FILE = "job.json"
 SCENE_FILE = "scene.yaml"
-INTERACTION_SETTINGS = {"follow_radius": 2.0, "min_points": 3, "min_share": 0.8}
+_NO_VERDICT = Verdict(False, False, math.inf, (), None)
 
 
 @functools.lru_cache(maxsize=32)
@@ -38,57 +48,60 @@ def _layout_from(key: str, text: str | None) -> Layout:
     return resolve(load_scene(key))
 
 
-def _pose(value: Any) -> Pose | None:
-    if not isinstance(value, dict):
-        return None
-    return Pose(float(value["x"]), float(value["y"]), float(value.get("heading", 0.0)))
+@dataclass(frozen=True)
+class Job:
+    """What the evaluation's ``job.json`` says ran in a folder (empty outside an evaluation)."""
+
+    task: str | None = None
+    category: str | None = None
+    agent: str | None = None
+    trial: int | None = None
+
+    @classmethod
+    def read(cls, run_dir: Path) -> Job:
+        path = run_dir / JOB_FILE
+        if not path.exists():
+            return cls()
+        data: dict[str, Any] = json.loads(path.read_text(encoding="utf-8"))
+        return cls(task=data["task"], category=data["category"], agent=data["agent"],
+                   trial=int(data["trial"]))
 
 
-@dataclass
-class EpisodeRecord:
+@dataclass(frozen=True)
+class EvalEpisode:
+    """An episode folder: its record (None when the run ended before its header) and job."""
+
     run_dir: Path
-    header: dict[str, Any]
-    steps: list[dict[str, Any]]
-    summary: dict[str, Any] | None
-    job: dict[str, Any]
+    episode: Episode | None
+    job: Job
 
-    # ------------------------------------------------------------------ trajectory
     @property
     def start(self) -> Pose | None:
-        return _pose(self.header.get("start_true_pose"))
+        pose = self.episode.header.start_true_pose if self.episode else None
+        return pose.to_pose() if pose else None
 
     def goals(self) -> tuple[Goal, ...]:
-        return tuple(Goal.from_dict(g) for g in self.header.get("goals") or ())
+        return tuple(g.to_goal() for g in self.episode.header.goals) if self.episode else ()
 
-    def trajectory(self) -> tuple[np.ndarray, list[dict[str, Any]], list[str]]:
-        """True positions (start, then after every motion), the dynamic objects' positions at
-        each of them (as logged at the end of each step) and the actions carried out."""
-        start = self.start
-        points = [(start.x, start.y)] if start else []
-        dynamic: list[dict[str, Any]] = [{}] if start else []
-        actions: list[str] = []
-        for step in self.steps:
-            for motion in step.get("motion") or ():
-                actions.append(motion.get("action"))
-                pose = _pose(motion.get("true_pose"))
-                if pose is not None:
-                    points.append((pose.x, pose.y))
-                    dynamic.append(step.get("dynamic") or {})
-        return np.array(points, dtype=float).reshape(-1, 2), dynamic, actions
+    def points(self) -> np.ndarray:
+        """The true positions: the start, then after every motion."""
+        if self.episode is None:
+            return np.zeros((0, 2))
+        return trajectory(self.episode.header, self.episode.steps).points
 
     def places(self, step_length: float = 0.5) -> list[Any]:
         """Where the robot sensed, as cells of ``step_length`` in the start frame (true poses),
         or the map's place ids when there is no ground truth (a real robot)."""
+        steps = self.episode.steps if self.episode else ()
         start = self.start
-        poses = [_pose(s.get("true_pose")) for s in self.steps]
-        if start is None or any(p is None for p in poses):
-            return [s.get("place") for s in self.steps]
-        points, _, _ = self.trajectory()
+        if start is None or any(s.true_pose is None for s in steps):
+            return [s.place for s in steps]
+        poses = [s.true_pose.to_pose() for s in steps if s.true_pose is not None]
+        points = self.points()
         if len(points):
             poses.append(Pose(float(points[-1, 0]), float(points[-1, 1])))
         cells = []
         for pose in poses:
-            assert pose is not None
             local = pose.relative_to(start)
             cells.append((round(local.x / step_length), round(local.y / step_length)))
         return cells
@@ -97,58 +110,24 @@ class EpisodeRecord:
         local = self.run_dir / SCENE_FILE
         if local.exists():
             return _layout_from(str(local), local.read_text(encoding="utf-8"))
-        scene = self.header.get("scene")
+        scene = self.episode.header.scene if self.episode else None
         if not scene:
             return None
         try:
-            return _layout_from(str(scene), None)
+            return _layout_from(scene, None)
         except Exception:  # a scene that cannot be loaded any more: no geodesic metrics
             return None
 
     # --------------------------------------------------------------------- metrics
-    def _usage(self) -> tuple[int, int, float]:
-        calls, tokens, cost = 0, 0, 0.0
-        for step in self.steps:
-            for call in step.get("model_calls") or ():
-                calls += 1
-                tokens += int(call.get("prompt_tokens") or 0)
-                tokens += int(call.get("completion_tokens") or 0)
-                cost += float(call.get("cost_usd") or 0.0)
-        return calls, tokens, cost
-
-    def _follow(self, goals: tuple[Goal, ...], points: np.ndarray,
-                dynamic: list[dict[str, Any]], stopped: bool) -> tuple[bool, float]:
-        goal = goals[-1]
-        person = np.array([d.get(goal.object_id, (goal.x, goal.y))[:2] for d in dynamic],
-                          dtype=float).reshape(-1, 2)
-        ok = m.follow_success(points, person, goal.radius, stopped=stopped,
-                              **INTERACTION_SETTINGS)  # type: ignore[arg-type]
-        gap = np.maximum(np.linalg.norm(points - person, axis=1) - m.PERSON_RADIUS, 0.0)
-        close = np.flatnonzero(gap <= goal.radius)
-        rate = (float(np.mean(gap[close[0]:] <= INTERACTION_SETTINGS["follow_radius"]))
-                if len(close) else 0.0)
-        return ok, rate
-
-    def _outcome(self, goals: tuple[Goal, ...], points: np.ndarray,
-                 dynamic: list[dict[str, Any]], actions: list[str],
-                 stopped: bool) -> tuple[bool, bool, float, float, tuple[bool, ...]]:
-        """success, oracle success, NE, follow rate, reached."""
-        if not goals or len(points) == 0:
-            return False, False, math.inf, math.nan, ()
-        positions = [(float(x), float(y)) for x, y in points]
-        outcome = judge(goals, positions, stopped, actions, dynamic)
-        ok, follow = outcome.success, math.nan
-        if goals[-1].kind == "person":
-            ok, follow = self._follow(goals, points, dynamic, stopped)
-        return ok, all(outcome.reached), outcome.navigation_error, follow, outcome.reached
-
-    def metrics(self, trial: int | None = None) -> EpisodeMetrics:
-        header, summary = self.header, self.summary or {}
+    def metrics(self, trial: int | None = None) -> m.EpisodeMetrics:
+        job, episode = self.job, self.episode
+        summary = summarise(episode) if episode else None
+        header = episode.header if episode else None
+        stopped = bool(summary and summary.stopped)
+        verdict = (judge_episode(episode.header, episode.steps, stopped) if episode else None)
+        verdict = verdict or _NO_VERDICT
         goals = self.goals()
-        points, dynamic, actions = self.trajectory()
-        stopped = bool(summary.get("stopped", False))
-        ok, reached_all, error, follow, reached = self._outcome(goals, points, dynamic,
-                                                                actions, stopped)
+        points = self.points()
         length = m.trajectory_length(points)
         shortest, reference = math.nan, np.zeros((0, 2))
         layout, start = self.layout(), self.start
@@ -159,37 +138,46 @@ class EpisodeRecord:
         spacing = 0.5
         path_d, ref_d = m.densify(points, spacing), m.densify(reference, spacing)
         nd = m.ndtw(path_d, ref_d) if len(ref_d) else math.nan
-        calls, tokens, cost = self._usage()
+        ok = verdict.success
+        steps = episode.steps if episode else ()
         return m.EpisodeMetrics(
-            run_dir=str(self.run_dir), task=header.get("task") or self.job.get("task"),
-            category=header.get("category") or self.job.get("category"),
-            scene=header.get("task_scene") or header.get("scene"),
-            agent=self.job.get("agent") or header.get("agent") or "?",
-            trial=int(self.job.get("trial", trial or 0)), seed=int(header.get("seed") or 0),
-            hallucination=float(header.get("hallucination") or 0.0),
-            success=ok, oracle_success=reached_all, navigation_error=error,
-            steps=len(self.steps), path_length=length, shortest_length=shortest,
+            run_dir=str(self.run_dir), task=(header.task if header else None) or job.task,
+            category=(header.category if header else None) or job.category,
+            scene=(header.task_scene or header.scene) if header else None,
+            agent=job.agent or (header.agent if header else None) or "?",
+            trial=job.trial if job.trial is not None else (trial or 0),
+            seed=header.seed if header else 0,
+            hallucination=header.hallucination if header else 0.0,
+            success=ok, oracle_success=verdict.oracle_success,
+            navigation_error=verdict.navigation_error, steps=len(steps), path_length=length,
+            shortest_length=shortest,
             spl=m.spl(ok, shortest, length) if math.isfinite(shortest) else math.nan,
             ndtw=nd, sdtw=nd * ok if math.isfinite(nd) else math.nan,
             backtracked=m.revisits(self.places()),
-            collisions=sum(bool(mo.get("collided")) for s in self.steps
-                           for mo in s.get("motion") or ()),
-            decision_calls=int(summary.get("decision_calls") or 0), model_calls=calls,
-            tokens=tokens, cost=cost,
-            wall_time=sum(sum((s.get("timings") or {}).values()) for s in self.steps),
-            stopped=stopped, reason=str(summary.get("reason", "unfinished")),
-            finished=self.summary is not None, follow_rate=follow, reached=reached)
+            collisions=summary.collisions if summary else 0,
+            decision_calls=summary.decision_calls if summary else 0,
+            model_calls=summary.model_calls if summary else 0,
+            tokens=(summary.prompt_tokens + summary.completion_tokens) if summary else 0,
+            cost=summary.model_cost_usd if summary else 0.0,
+            wall_time=sum(sum(s.timings.values()) for s in steps),
+            stopped=stopped,
+            reason=summary.reason if summary else "unfinished",
+            finished=bool(episode and episode.finished),
+            follow_rate=verdict.follow_rate if verdict.follow_rate is not None else math.nan,
+            reached=verdict.reached)
 
 
-EpisodeMetrics = m.EpisodeMetrics
-
-
-def read_episode(run_dir: str | Path) -> EpisodeRecord:
+def load_episode(run_dir: str | Path) -> EvalEpisode:
+    """An episode folder for the evaluation. A run that ended before writing its header (an
+    instruction refused at once) has no record: it counts as an unfinished failure."""
     run_dir = Path(run_dir)
-    records = read_log(run_dir) if (run_dir / "episode.jsonl").exists() else []
-    header = next((r for r in records if r.get("type") == "episode"), {})
-    steps = [r for r in records if r.get("type") == "step"]
-    summary = next((r for r in records if r.get("type") == "summary"), None)
-    job_path = run_dir / JOB_FILE
-    job = json.loads(job_path.read_text(encoding="utf-8")) if job_path.exists() else {}
-    return EpisodeRecord(run_dir, header, steps, summary, job)
+    try:
+        episode: Episode | None = read_episode(run_dir)
+    except NoEpisodeError:  # (another schema version or a corrupt line is raised: say so)
+        episode = None
+    return EvalEpisode(run_dir, episode, Job.read(run_dir))
+
+
+def episode_metrics(run_dir: str | Path, trial: int = 0) -> m.EpisodeMetrics:
+    """Read an episode folder's log and compute its metrics."""
+    return load_episode(run_dir).metrics(trial)

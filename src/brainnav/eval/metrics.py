@@ -1,10 +1,11 @@
-"""Navigation metrics, computed from positions and from episode logs (see docs/metrics.md).
+"""Navigation metrics over positions, and the per-episode figures (see docs/metrics.md).
 
-The first group are plain functions over NumPy arrays of positions in metres (``(N, 2)``
-paths, ``(2,)`` goals) with Euclidean distances, as R2R and habitat-lab define them. The second
-group reads one episode folder (``episode.jsonl``, written by :class:`brainnav.agent.Agent`)
-and gives an :class:`EpisodeMetrics`; :func:`aggregate` averages a set of them. Nothing here
-reads hidden state: every figure comes from the log and the scene it names.
+The functions are plain functions over NumPy arrays of positions in metres (``(N, 2)`` paths,
+``(2,)`` goals) with Euclidean distances, as R2R and habitat-lab define them.
+:class:`EpisodeMetrics` holds every figure of one episode (computed from its typed record by
+:mod:`brainnav.eval.episode`); :func:`aggregate` averages a set of them. Success itself is the
+episode record's verdict (:mod:`brainnav.episode.verdict`, which also gives
+:func:`follow_success`).
 """
 
 from __future__ import annotations
@@ -16,14 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from brainnav.goals import PERSON_RADIUS, Goal
+from brainnav.episode.verdict import follow_success
+from brainnav.goals import Goal
 
 __all__ = [
     "EpisodeMetrics",
     "aggregate",
     "densify",
     "dtw",
-    "episode_metrics",
     "follow_success",
     "goal_distance",
     "navigation_error",
@@ -132,23 +133,6 @@ def revisits(places: Iterable[Hashable]) -> bool:
     return False
 
 
-def follow_success(path: Any, person: Any, radius: float = 1.0, follow_radius: float = 2.0,
-                   min_points: int = 3, min_share: float = 0.8, stopped: bool = True) -> bool:
-    """Interaction ("find a person and follow them"), with ``person`` the person's position at
-    each path point: the robot got within ``radius`` of the person's body, stayed within
-    ``follow_radius`` at ``min_share`` of the points from then on (at least ``min_points``
-    of them), chose to stop, and stopped within ``radius``."""
-    points, people = _points(path), _points(person)
-    if len(points) == 0 or len(points) != len(people) or not stopped:
-        return False
-    gap = np.maximum(np.linalg.norm(points - people, axis=1) - PERSON_RADIUS, 0.0)
-    close = np.flatnonzero(gap <= radius + _EPS)
-    if len(close) == 0 or gap[-1] > radius + _EPS:
-        return False
-    after = gap[close[0]:]
-    return len(after) >= min_points and float(np.mean(after <= follow_radius)) >= min_share
-
-
 def densify(path: Any, spacing: float) -> np.ndarray:
     """The polyline resampled every ``spacing`` metres (ends kept), so DTW does not depend
     on how finely a path was logged."""
@@ -213,13 +197,6 @@ class EpisodeMetrics:
             if values.get(key) is None or values.get(key) in ("inf", "nan"):
                 values[key] = math.inf if values.get(key) == "inf" else math.nan
         return cls(**values)
-
-
-def episode_metrics(run_dir: Any, trial: int = 0) -> EpisodeMetrics:
-    """Read an episode folder's log and compute its metrics."""
-    from brainnav.eval.episode import read_episode
-
-    return read_episode(run_dir).metrics(trial)
 
 
 # -------------------------------------------------------------------- aggregation

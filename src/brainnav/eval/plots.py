@@ -5,18 +5,16 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from brainnav.eval.agents import label
+from brainnav.eval.episode import load_episode
 from brainnav.eval.metrics import EpisodeMetrics
+from brainnav.eval.table import Table
 from brainnav.tasks import CATEGORIES
-
-if TYPE_CHECKING:
-    from brainnav.eval.report import Table
 
 
 def plot_rates(table: Table, agents: Sequence[str], path: Path) -> Path:
@@ -42,17 +40,9 @@ def plot_rates(table: Table, agents: Sequence[str], path: Path) -> Path:
     return path
 
 
-def _trajectory(row: EpisodeMetrics) -> np.ndarray:
-    from brainnav.eval.episode import read_episode
-
-    points, _, _ = read_episode(row.run_dir).trajectory()
-    return points
-
-
 def plot_trajectories(rows: Sequence[EpisodeMetrics], agents: Sequence[str], folder: Path
                       ) -> list[Path]:
     """One PNG per task: its scene from above, the goals, every agent's trajectories."""
-    from brainnav.eval.episode import read_episode
     from brainnav.sim.topdown import draw_scene
 
     folder.mkdir(parents=True, exist_ok=True)
@@ -60,7 +50,7 @@ def plot_trajectories(rows: Sequence[EpisodeMetrics], agents: Sequence[str], fol
     colours = {a: f"C{i % 10}" for i, a in enumerate(agents)}
     for task in sorted({r.task for r in rows if r.task}):
         mine = [r for r in rows if r.task == task]
-        record = read_episode(mine[0].run_dir)
+        record = load_episode(mine[0].run_dir)
         layout = record.layout()
         if layout is None:
             continue
@@ -73,14 +63,15 @@ def plot_trajectories(rows: Sequence[EpisodeMetrics], agents: Sequence[str], fol
                       markeredgecolor="black")
         seen: set[str] = set()
         for row in mine:
-            points = _trajectory(row)
+            points = load_episode(row.run_dir).points()
             if len(points):
                 axes.plot(points[:, 0], points[:, 1], color=colours.get(row.agent, "grey"),
                           alpha=0.6, linewidth=1.5,
                           label=label(row.agent) if row.agent not in seen else None)
                 seen.add(row.agent)
         axes.legend(fontsize=7, loc="best")
-        axes.set_title(f"{task}\n{record.header.get('instruction', '')}"[:120], fontsize=8)
+        instruction = record.episode.header.instruction if record.episode else ""
+        axes.set_title(f"{task}\n{instruction}"[:120], fontsize=8)
         path = folder / f"{task}.png"
         figure.savefig(path)
         written.append(path)

@@ -10,7 +10,9 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from brainnav.eval.agents import ABLATIONS, label
-from brainnav.eval.metrics import EpisodeMetrics, aggregate
+from brainnav.eval.metrics import EpisodeMetrics
+from brainnav.eval.plots import plot_rates, plot_trajectories
+from brainnav.eval.table import Table, tabulate
 from brainnav.tasks import CATEGORIES
 
 SINGLE = ("path", "targeted-search")
@@ -23,24 +25,10 @@ CSV_FIELDS = ("agent", "category", "episodes", "NE", "TL_steps", "TL_m", "SR", "
               "nDTW", "SDTW", "BTR", "BSCR", "collisions", "decision_calls", "model_calls",
               "tokens", "cost", "wall_time")
 
-Table = dict[tuple[str, str], dict[str, float]]
-
-
 def _fmt(value: float | None, digits: int = 2) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-"
     return f"{value:.{digits}f}"
-
-
-def tabulate(rows: Sequence[EpisodeMetrics], agents: Sequence[str]) -> Table:
-    """Aggregates per (agent, category) and per (agent, "all")."""
-    table: Table = {}
-    for agent in agents:
-        mine = [r for r in rows if r.agent == agent]
-        table[(agent, "all")] = aggregate(mine)
-        for category in CATEGORIES:
-            table[(agent, category)] = aggregate([r for r in mine if r.category == category])
-    return table
 
 
 # ---------------------------------------------------------------------- markdown
@@ -212,8 +200,6 @@ def write_reports(rows: Sequence[EpisodeMetrics], agents: Sequence[str], out: Pa
     write_csv(table, agents, out / "summary.csv")
     images: list[Path] = []
     if plots:
-        from brainnav.eval.plots import plot_rates, plot_trajectories
-
         images = [plot_rates(table, agents, out / "sr_spl.png"),
                   *plot_trajectories(rows, agents, out / "trajectories")]
     (out / "index.html").write_text(index_html(rows, out, images), encoding="utf-8")

@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
+import math
 import shutil
 import sys
 import time
@@ -82,7 +83,7 @@ def plan_jobs(tasks: Iterable[Task], agents: Iterable[str], trials: int, out: Pa
 def run_job(job: Job) -> dict[str, Any]:
     """Run one episode and compute its metrics (in whichever process or node runs it)."""
     from brainnav.eval.agents import overrides
-    from brainnav.eval.episode import read_episode
+    from brainnav.eval.episode import load_episode
     from brainnav.runner import RunOptions, run_episode
 
     run_dir = Path(job.run_dir)
@@ -100,15 +101,20 @@ def run_job(job: Job) -> dict[str, Any]:
         run_episode(None, options, task=job.task)
     except Exception as error:  # a failed episode is a result too: its log says why
         log.warning("episode %s failed: %s", run_dir, error)
-    metrics = read_episode(run_dir).metrics(job.trial).to_dict()
+    metrics = load_episode(run_dir).metrics(job.trial).to_dict()
     (run_dir / METRICS_FILE).write_text(json.dumps(_plain(metrics)), encoding="utf-8")
     return metrics
 
 
 def _plain(value: Any) -> Any:
-    from brainnav.report.log import to_jsonable
-
-    return to_jsonable(value)
+    """Metrics as JSON values: tuples as lists, infinities as "inf" / "-inf", NaN as null."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    return value
 
 
 def finished(job: Job) -> bool:

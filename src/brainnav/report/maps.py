@@ -12,7 +12,7 @@ Uses matplotlib's object API (no pyplot), like :mod:`brainnav.sim.topdown`.
 from __future__ import annotations
 
 import textwrap
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -23,6 +23,15 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 
+from brainnav.episode import (
+    EdgeRecord,
+    Episode,
+    EpisodeHeader,
+    GoalRecord,
+    MapSnapshot,
+    PlaceRecord,
+    StepRecord,
+)
 from brainnav.errors import BrainNavError
 from brainnav.sim.layout import Layout, resolve
 from brainnav.sim.loader import load_scene
@@ -48,43 +57,19 @@ Point = tuple[float, float]
 
 
 # ------------------------------------------------------------------------------ records
-def header_of(records: list[dict[str, Any]]) -> dict[str, Any]:
-    """The ``episode`` header record, or an empty dict when the log has none."""
-    return next((r for r in records if r.get("type") == "episode"), {})
+def is_real_robot(robot: str) -> bool:
+    return robot.lower().startswith(REAL_ROBOTS)
 
 
-def step_records(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    return [r for r in records if r.get("type") == "step"]
-
-
-def pose_of(value: Any) -> Pose | None:
-    """A pose from a logged ``{x, y, heading}`` dict; None when absent or malformed."""
-    if not isinstance(value, dict):
-        return None
-    try:
-        return Pose(float(value["x"]), float(value["y"]), float(value.get("heading") or 0.0))
-    except (KeyError, TypeError, ValueError):
-        return None
-
-
-def _robot_name(robot: Any) -> str:
-    if isinstance(robot, dict):
-        robot = robot.get("kind") or robot.get("name") or robot.get("type") or ""
-    return str(robot or "").lower()
-
-
-def is_real_robot(robot: Any) -> bool:
-    return _robot_name(robot).startswith(REAL_ROBOTS)
-
-
-def layout_for(records: list[dict[str, Any]]) -> Layout | None:
+def layout_for(episode: Episode | None) -> Layout | None:
     """The scene the episode ran in, or None for a real robot, no scene or an unloadable one."""
-    header = header_of(records)
-    scene = header.get("scene")
-    if not scene or is_real_robot(header.get("robot")):
+    if episode is None:
+        return None
+    scene = episode.header.scene
+    if not scene or is_real_robot(episode.header.robot):
         return None
     try:
-        return resolve(load_scene(str(scene)))
+        return resolve(load_scene(scene))
     except (BrainNavError, OSError, ValueError, ImportError):
         return None
 
@@ -107,114 +92,74 @@ class Frame:
         return pose.x, pose.y
 
 
-@dataclass(frozen=True, slots=True)
-class Place:
-    id: str
-    x: float
-    y: float
-    visited: bool
-
-
-def _place(item: Any) -> Place | None:
-    """A logged place; None for one without a position (the topological-only map)."""
-    try:
-        if isinstance(item, dict):
-            # the log names x and y; a MapState's PlaceInfo carries them as ``position``
-            x, y = (item["x"], item["y"]) if "x" in item else item["position"]
-            return Place(str(item["id"]), float(x), float(y), bool(item.get("visited", False)))
-        if isinstance(item, list | tuple) and len(item) >= 3:
-            visited = bool(item[4]) if len(item) > 4 else False
-            return Place(str(item[0]), float(item[1]), float(item[2]), visited)
-    except (KeyError, TypeError, ValueError):
-        pass
-    return None
-
-
-def places_of(map_record: dict[str, Any]) -> list[Place]:
-    places = (_place(item) for item in map_record.get("places") or [])
-    return [p for p in places if p is not None]
-
-
-def edges_of(map_record: dict[str, Any]) -> list[tuple[str, str, str]]:
-    """Edges as (a, b, kind) with ids as text; a kind-less edge counts as a motion edge."""
-    edges = []
-    for item in map_record.get("edges") or []:
-        if isinstance(item, dict):
-            a, b = item.get("a", item.get("source")), item.get("b", item.get("target"))
-            kind = item.get("kind", "motion")
-        elif isinstance(item, list | tuple) and len(item) >= 2:
-            a, b = item[0], item[1]
-            kind = item[2] if len(item) > 2 else "motion"
-        else:
-            continue
-        edges.append((str(a), str(b), str(kind)))
-    return edges
-
-
-def trajectory(steps: list[dict[str, Any]], key: str) -> list[Pose]:
-    """The step poses under ``key`` plus where the last step's motion left the robot."""
-    poses = [p for p in (pose_of(s.get(key)) for s in steps) if p is not None]
-    if steps:
+def trajectory(steps: Sequence[StepRecord], truth: bool = False) -> list[Pose]:
+    """Where the robot sensed at each step (odometry, or the truth where known) plus where the
+    last step's motion left it."""
+    poses = [p.to_pose() for p in (s.true_pose if truth else s.pose for s in steps)
+             if p is not None]
+    if steps and steps[-1].motion:
         # the last step's pose is before its motion; the motion results say where it ended
-        motion = steps[-1].get("motion") or []
-        last = pose_of(motion[-1].get(key)) if motion and isinstance(motion[-1], dict) else None
-        if last is not None:
-            poses.append(last)
+        last = steps[-1].motion[-1]
+        end = last.true_pose if truth else last.pose
+        if end is not None:
+            poses.append(end.to_pose())
     return poses
 
 
 # ------------------------------------------------------------------------------ drawing
-def _draw_edges(axes: Axes, places: dict[str, Place], edges: list[tuple[str, str, str]],
+def _draw_edges(axes: Axes, places: dict[int, Point], edges: Iterable[EdgeRecord],
                 frame: Frame) -> list[Point]:
     labelled: set[str] = set()
     points: list[Point] = []
-    for a, b, kind in edges:
-        if a not in places or b not in places:
+    for edge in edges:
+        if edge.a not in places or edge.b not in places:
             continue
+        kind = edge.kind
         style = EDGE_STYLES.get(kind, EDGE_STYLES["perception"])
         label = f"{kind} edge" if kind not in labelled else "_nolegend_"
         labelled.add(kind)
-        ends = [frame.point(places[a].x, places[a].y), frame.point(places[b].x, places[b].y)]
+        ends = [frame.point(*places[edge.a]), frame.point(*places[edge.b])]
         xs, ys = zip(*ends, strict=True)
         axes.plot(xs, ys, label=label, zorder=4, **style)
         points += ends
     return points
 
 
-def _draw_places(axes: Axes, places: list[Place], current: str | None,
+def _draw_places(axes: Axes, places: dict[int, tuple[PlaceRecord, Point]], current: int,
                  frame: Frame) -> list[Point]:
-    points = [frame.point(p.x, p.y) for p in places]
+    points = [frame.point(*xy) for _, xy in places.values()]
+    chosen_places = [p for p, _ in places.values()]
     for visited, style in ((True, {"c": "navy", "label": "visited place"}),
                            (False, {"facecolors": "white", "edgecolors": "darkorange",
                                     "label": "candidate place"})):
-        chosen = [pt for pt, p in zip(points, places, strict=True) if p.visited == visited]
+        chosen = [pt for pt, p in zip(points, chosen_places, strict=True)
+                  if p.visited == visited]
         if chosen:
             xs, ys = zip(*chosen, strict=True)
             axes.scatter(xs, ys, s=30, marker="o", linewidths=1.5, zorder=7, **style)
-    for (x, y), place in zip(points, places, strict=True):
-        axes.annotate(place.id, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=7,
-                      color="navy" if place.visited else "darkorange", zorder=8)
+    for (x, y), place in zip(points, chosen_places, strict=True):
+        axes.annotate(str(place.id), (x, y), xytext=(4, 4), textcoords="offset points",
+                      fontsize=7, color="navy" if place.visited else "darkorange", zorder=8)
         if place.id == current:
             axes.scatter([x], [y], s=160, facecolors="none", edgecolors="black",
                          linewidths=1.2, zorder=7, label="current place")
     return points
 
 
-def _draw_dual_map(axes: Axes, map_record: Any, frame: Frame) -> list[Point]:
-    if not isinstance(map_record, dict):
+def _draw_dual_map(axes: Axes, snapshot: MapSnapshot | None, frame: Frame) -> list[Point]:
+    if snapshot is None:
         return []
-    places = places_of(map_record)
-    by_id = {p.id: p for p in places}
-    current = map_record.get("current")
-    points = _draw_edges(axes, by_id, edges_of(map_record), frame)
-    return points + _draw_places(axes, places, None if current is None else str(current), frame)
+    # places without a position (the topological-only map) cannot be drawn
+    places = {p.id: (p, p.position) for p in snapshot.places if p.position is not None}
+    points = _draw_edges(axes, {k: xy for k, (_, xy) in places.items()}, snapshot.edges, frame)
+    return points + _draw_places(axes, places, snapshot.current, frame)
 
 
-def _draw_trajectories(axes: Axes, steps: list[dict[str, Any]], frame: Frame) -> list[Point]:
-    odometry = [frame.pose(p) for p in trajectory(steps, "pose")]
+def _draw_trajectories(axes: Axes, steps: Sequence[StepRecord], frame: Frame) -> list[Point]:
+    odometry = [frame.pose(p) for p in trajectory(steps)]
     draw_path(axes, [(p.x, p.y) for p in odometry], TRAJECTORY_COLOUR, "trajectory (odometry)")
     points = [(p.x, p.y) for p in odometry]
-    truth = trajectory(steps, "true_pose") if frame.in_scene else []
+    truth = trajectory(steps, truth=True) if frame.in_scene else []
     if truth:
         draw_path(axes, [(p.x, p.y) for p in truth], TRUTH_COLOUR, "ground truth")
         draw_pose(axes, truth[-1], colour=TRUTH_COLOUR)
@@ -226,33 +171,27 @@ def _draw_trajectories(axes: Axes, steps: list[dict[str, Any]], frame: Frame) ->
     return points
 
 
-def _draw_goals(axes: Axes, goals: Iterable[Any]) -> list[Point]:
+def _draw_goals(axes: Axes, goals: Iterable[GoalRecord]) -> list[Point]:
     points: list[Point] = []
     for goal in goals:
-        if not isinstance(goal, dict) or goal.get("x") is None or goal.get("y") is None:
-            continue
-        x, y, radius = float(goal["x"]), float(goal["y"]), float(goal.get("radius") or 1.0)
+        x, y, radius = goal.x, goal.y, goal.radius
         axes.add_patch(Circle((x, y), radius, facecolor=GOAL_COLOUR, alpha=0.12, zorder=3))
         axes.add_patch(Circle((x, y), radius, fill=False, edgecolor=GOAL_COLOUR, linewidth=1.5,
                               linestyle="--", zorder=3, label="_nolegend_" if points else "goal"))
-        text = goal.get("label") or goal.get("kind") or "goal"
-        axes.annotate(str(text), (x, y), fontsize=7, color=GOAL_COLOUR, ha="center",
+        axes.annotate(goal.label or goal.kind, (x, y), fontsize=7, color=GOAL_COLOUR, ha="center",
                       va="center", zorder=8)
         points += [(x - radius, y - radius), (x + radius, y + radius)]
     return points
 
 
-def _draw_movers(axes: Axes, steps: list[dict[str, Any]]) -> list[Point]:
+def _draw_movers(axes: Axes, steps: Sequence[StepRecord]) -> list[Point]:
     """Where walking persons and appeared obstacles were at the end (scene frame)."""
-    movers = (steps[-1].get("dynamic") or {}) if steps else {}
+    movers = steps[-1].dynamic if steps else {}
     points: list[Point] = []
-    for name, xy in movers.items():
-        if not isinstance(xy, list | tuple) or len(xy) < 2:
-            continue
-        x, y = float(xy[0]), float(xy[1])
+    for name, (x, y) in movers.items():
         axes.plot([x], [y], marker="X", markersize=10, color="darkorange", zorder=7,
                   label="_nolegend_" if points else "moving thing (at the end)")
-        axes.annotate(str(name), (x, y), xytext=(6, 6), textcoords="offset points",
+        axes.annotate(name, (x, y), xytext=(6, 6), textcoords="offset points",
                       fontsize=7, color="darkorange", zorder=8)
         points.append((x, y))
     return points
@@ -283,10 +222,10 @@ def _fit(axes: Axes, points: list[Point], layout: Layout | None, margin: float =
     axes.set_aspect("equal")
 
 
-def _title(header: dict[str, Any], frame: Frame) -> str:
-    instruction = str(header.get("instruction") or "(no instruction)")
+def _title(header: EpisodeHeader, frame: Frame) -> str:
+    instruction = header.instruction or "(no instruction)"
     lines = textwrap.wrap(instruction, 90) or [instruction]
-    where = f"scene frame ({header.get('scene')})" if frame.in_scene else "odometry frame"
+    where = f"scene frame ({header.scene})" if frame.in_scene else "odometry frame"
     return "\n".join([*lines[:4], where])
 
 
@@ -298,24 +237,23 @@ def _new_axes(layout: Layout | None) -> tuple[Figure, Axes]:
     return figure, figure.add_subplot(1, 1, 1)
 
 
-def draw_episode_map(records: list[dict[str, Any]], out_path: Path,
-                     layout: Layout | None = None) -> Path:
+def draw_episode_map(episode: Episode, out_path: Path, layout: Layout | None = None) -> Path:
     """Draw the episode's map as a PNG; ``out_path`` is the file, or a folder for map.png."""
     out_path = Path(out_path)
     if out_path.is_dir():
         out_path = out_path / MAP_NAME
-    header = header_of(records)
-    steps = step_records(records)
-    frame = Frame(pose_of(header.get("start_true_pose")))
+    header, steps = episode.header, episode.steps
+    start = header.start_true_pose
+    frame = Frame(start.to_pose() if start else None)
     if not frame.in_scene:
         layout = None  # the scene frame cannot be related to the odometry frame
     figure, axes = _new_axes(layout)
     if layout is not None:
         draw_scene(axes, layout)
-    points = _draw_dual_map(axes, steps[-1].get("map") if steps else None, frame)
+    points = _draw_dual_map(axes, episode.final_map(), frame)
     points += _draw_trajectories(axes, steps, frame)
     if frame.in_scene:
-        points += _draw_goals(axes, header.get("goals") or [])
+        points += _draw_goals(axes, header.goals)
         points += _draw_movers(axes, steps)
     _fit(axes, points, layout)
     axes.set_xlabel("x (m)")

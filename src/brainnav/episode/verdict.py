@@ -1,0 +1,142 @@
+"""Success judged in one place: :func:`judge_episode` gives the verdict, :func:`summarise` the
+summary line, both from the records alone. ``brainnav run`` (the agent's summary) and
+``brainnav eval`` (its metrics) call them alike, so the two can never disagree."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from brainnav.episode.records import Episode, EpisodeHeader, EpisodeSummary, StepRecord
+from brainnav.goals import PERSON_RADIUS, Goal, judge
+
+#: Interaction ("find a person and follow them"): how close and how long counts as following.
+FOLLOW_RADIUS = 2.0
+FOLLOW_MIN_POINTS = 3
+FOLLOW_MIN_SHARE = 0.8
+_EPS = 1e-9  # "within the radius" is inclusive; this absorbs float noise at the boundary
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """The true positions (the start, then after every motion that knows its truth), where
+    the moving things were at each of them, and every action carried out."""
+
+    points: np.ndarray  # (N, 2)
+    dynamic: tuple[dict[str, tuple[float, float]], ...]
+    actions: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Verdict:
+    success: bool
+    oracle_success: bool  # every goal was reached, in order, at some point
+    navigation_error: float  # metres from where the robot ended to the last goal
+    reached: tuple[bool, ...]
+    follow_rate: float | None = None  # interaction: share of points near the person
+
+
+def trajectory(header: EpisodeHeader, steps: Sequence[StepRecord]) -> Trajectory:
+    start = header.start_true_pose
+    points = [(start.x, start.y)] if start else []
+    dynamic = [dict(header.start_dynamic)] if start else []
+    actions: list[str] = []
+    for step in steps:
+        for motion in step.motion:
+            actions.append(motion.action.value)
+            if motion.true_pose is not None:
+                points.append((motion.true_pose.x, motion.true_pose.y))
+                dynamic.append(dict(step.dynamic))
+    return Trajectory(np.array(points, dtype=float).reshape(-1, 2), tuple(dynamic),
+                      tuple(actions))
+
+
+def follow_success(path: Any, person: Any, radius: float = 1.0,
+                   follow_radius: float = FOLLOW_RADIUS, min_points: int = FOLLOW_MIN_POINTS,
+                   min_share: float = FOLLOW_MIN_SHARE, stopped: bool = True) -> bool:
+    """Interaction, with ``person`` the person's position at each path point: the robot got
+    within ``radius`` of the person's body, stayed within ``follow_radius`` at ``min_share``
+    of the points from then on (at least ``min_points`` of them), chose to stop, and stopped
+    within ``radius``."""
+    points = np.asarray(path, dtype=float).reshape(-1, 2)
+    people = np.asarray(person, dtype=float).reshape(-1, 2)
+    if len(points) == 0 or len(points) != len(people) or not stopped:
+        return False
+    gap = np.maximum(np.linalg.norm(points - people, axis=1) - PERSON_RADIUS, 0.0)
+    close = np.flatnonzero(gap <= radius + _EPS)
+    if len(close) == 0 or gap[-1] > radius + _EPS:
+        return False
+    after = gap[close[0]:]
+    return len(after) >= min_points and float(np.mean(after <= follow_radius)) >= min_share
+
+
+def _follow(goal: Goal, path: Trajectory, stopped: bool) -> tuple[bool, float]:
+    person = np.array([d.get(goal.object_id or "", (goal.x, goal.y))[:2] for d in path.dynamic],
+                      dtype=float).reshape(-1, 2)
+    ok = follow_success(path.points, person, goal.radius, stopped=stopped)
+    gap = np.maximum(np.linalg.norm(path.points - person, axis=1) - PERSON_RADIUS, 0.0)
+    close = np.flatnonzero(gap <= goal.radius)
+    rate = float(np.mean(gap[close[0]:] <= FOLLOW_RADIUS)) if len(close) else 0.0
+    return ok, rate
+
+
+def judge_episode(header: EpisodeHeader, steps: Sequence[StepRecord],
+                  stopped: bool) -> Verdict | None:
+    """The verdict on an episode, or None when no goal is known or no true position is.
+
+    Success: every goal reached in order, the agent chose to stop, within the last goal's
+    radius (see brainnav.goals.judge); a motion goal also needs the literal actions; a person
+    goal needs the robot to have followed them (:func:`follow_success`)."""
+    goals = tuple(g.to_goal() for g in header.goals)
+    path = trajectory(header, steps)
+    if not goals or len(path.points) == 0:
+        return None
+    positions = [(float(x), float(y)) for x, y in path.points]
+    outcome = judge(goals, positions, stopped, path.actions, list(path.dynamic))
+    success, follow = outcome.success, None
+    if goals[-1].kind == "person":
+        success, follow = _follow(goals[-1], path, stopped)
+    return Verdict(success, all(outcome.reached), outcome.navigation_error, outcome.reached,
+                   follow)
+
+
+def _reason(episode: Episode, stopped: bool, finished: bool) -> str:
+    ending = next((e.reason for e in reversed(episode.events) if e.reason), None)
+    if ending is not None:
+        return ending
+    if stopped:
+        return "stopped"
+    return "step budget" if finished else "unfinished"
+
+
+def summarise(episode: Episode, *, finished: bool | None = None) -> EpisodeSummary:
+    """The summary line of an episode from its records. ``finished``: the loop ended (the
+    agent summarising its own run); by default, whether the log has its summary line."""
+    finished = episode.finished if finished is None else finished
+    steps, header = episode.steps, episode.header
+    stopped = bool(steps) and steps[-1].stopped
+    verdict = judge_episode(header, steps, stopped)
+    motions = [m for s in steps for m in s.motion]
+    calls = [c for s in steps for c in s.model_calls] + [
+        c for e in episode.events for c in e.model_calls]
+    error = verdict.navigation_error if verdict else None
+    return EpisodeSummary(
+        run_dir=str(episode.run_dir), instruction=header.instruction, steps=len(steps),
+        path_length=round(sum(m.distance_moved for m in motions), 3), stopped=stopped,
+        reason=_reason(episode, stopped, finished),
+        reused_experience=stopped and steps[-1].reused_experience,
+        decision_calls=sum(s.decision is not None for s in steps),
+        collisions=sum(m.collided for m in motions),
+        success=verdict.success if verdict else None,
+        oracle_success=verdict.oracle_success if verdict else None,
+        navigation_error=round(error, 3) if error is not None and math.isfinite(error)
+        else error,
+        follow_rate=verdict.follow_rate if verdict else None,
+        reached=verdict.reached if verdict else (), subgoals=header.subgoals,
+        model_calls=len(calls), prompt_tokens=sum(c.prompt_tokens for c in calls),
+        completion_tokens=sum(c.completion_tokens for c in calls),
+        model_cost_usd=round(sum(c.cost_usd or 0.0 for c in calls), 6))
