@@ -1,10 +1,12 @@
-"""The agent's own time per step, early and late in a long exploration.
+"""The agent's own time per step and the episode record's, early and late in a long run.
 
 Runs the full BrainNav loop (ground-truth perception, dual map, memory, rule decision centre,
 motion unit) on a synthetic robot that costs nothing: a 60 x 60 m open hall with scattered
 pillars and no trash can, so "Find a blue trash can" explores for all of its 200 steps. The
-robot's own time (capture, moves) is excluded, and so is writing the episode log, which is
-reported separately. Prints medians over windows of steps around step 1 and step 200.
+robot's own time (capture, moves) is excluded, and so is recording the step (the views' JPEGs,
+the map's changes, the typed record, the line written), which is reported on its own: it must
+cost the same at step 200 as at step 10 (ratio <= 1.2). Prints medians over windows of steps
+around step 1, step 10 and step 200, in CPU time of the loop's thread.
 
     python benchmarks/agent_step.py [--steps 200] [--window 10]
 """
@@ -19,7 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from brainnav.report.log import EpisodeLog
+from brainnav import types
+from brainnav.episode import EpisodeWriter
 from brainnav.robots.base import Robot
 from brainnav.runner import RunOptions, build_agent
 from brainnav.types import (
@@ -34,6 +37,9 @@ from brainnav.types import (
 )
 
 IMAGE = np.zeros((8, 8, 3), dtype=np.uint8)
+#: CPU time of the loop's (only) thread: other processes on a shared machine do not blur it
+clock = time.thread_time
+BOX = (ObjectSighting("p", "box", "brown", None, 1.5, 10.0, 0.5),)
 
 
 class HallRobot(Robot):
@@ -61,28 +67,42 @@ class HallRobot(Robot):
         return 8 * self.step_length
 
     def capture(self) -> Observation:
-        begin = time.perf_counter()
-        views = tuple(
-            View(direction=d, heading=self.pose.heading + d.offset, rgb=IMAGE,
-                 objects=(ObjectSighting("p", "box", "brown", None, 1.5, 10.0, 0.5),),
-                 free_distance=self._free(self.pose.heading + d.offset))
-            for d in Direction)
-        self.time_in_robot += time.perf_counter() - begin
-        return Observation(views=views, pose=self.pose)
+        begin = clock()
+        observation = _observation(self.pose, [self._free(self.pose.heading + d.offset)
+                                               for d in Direction])
+        self.time_in_robot += clock() - begin
+        return observation
 
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
-        begin = time.perf_counter()
+        begin = clock()
         length = self.step_length if distance is None else distance
         turned = self.pose.moved(0, action.turn)
         ahead = turned.moved(length * action.translation)
         blocked = action.translation != 0 and self._blocked(ahead.x, ahead.y)
         self.pose = turned if blocked else ahead
-        self.time_in_robot += time.perf_counter() - begin
+        self.time_in_robot += clock() - begin
         return MotionResult(action, self.pose, collided=blocked,
                             distance_moved=0.0 if blocked else length * abs(action.translation))
 
     def stop(self) -> None:
         pass
+
+
+def _observation(pose: Pose, free: list[float]) -> Observation:
+    """Four views that each see a box; the free distances as the simulator's truth."""
+    headings = [pose.heading + d.offset for d in Direction]
+    sim_truth = getattr(types, "SimTruth", None)
+    if sim_truth is None:  # the truth inside each view
+        views = tuple(View(direction=d, heading=h, rgb=IMAGE, objects=BOX, free_distance=f)
+                      for d, h, f in zip(Direction, headings, free, strict=True))
+        return Observation(views=views, pose=pose)
+    # the truth apart from what the cameras give (Observation.truth)
+    truth = sim_truth(views=tuple(types.ViewTruth(objects=BOX, free_distance=f,  # type: ignore[attr-defined]
+                                                  segmentation=None) for f in free),
+                      instance_names=())
+    views = tuple(View(direction=d, heading=h, rgb=IMAGE)
+                  for d, h in zip(Direction, headings, strict=True))
+    return Observation(views=views, pose=pose, truth=truth)  # type: ignore[call-arg]
 
 
 def run(steps: int) -> tuple[list[float], list[float]]:
@@ -91,28 +111,30 @@ def run(steps: int) -> tuple[list[float], list[float]]:
     log_ms: list[float] = []
     with tempfile.TemporaryDirectory() as folder:
         options = RunOptions(use_memory_store=False, reports=False)
-        episode_log = EpisodeLog(Path(folder))
-        original_write = episode_log.write
+        episode_log = EpisodeWriter(Path(folder))
         log_time = [0.0]
-
-        def timed_write(*args, **kwargs):  # type: ignore[no-untyped-def]
-            begin = time.perf_counter()
-            original_write(*args, **kwargs)
-            log_time[0] += time.perf_counter() - begin
-
-        episode_log.write = timed_write  # type: ignore[method-assign]
-        marks = {"t": time.perf_counter(), "robot": 0.0, "log": 0.0}
+        marks = {"t": clock(), "robot": 0.0, "log": 0.0}
 
         def on_step(step, decision, report, pose) -> None:  # type: ignore[no-untyped-def]
-            now = time.perf_counter()
+            now = clock()
             total = now - marks["t"]
             robot_time = robot.time_in_robot - marks["robot"]
             written = log_time[0] - marks["log"]
             agent_ms.append((total - robot_time - written) * 1e3)
             log_ms.append(written * 1e3)
-            marks.update(t=time.perf_counter(), robot=robot.time_in_robot, log=log_time[0])
+            marks.update(t=clock(), robot=robot.time_in_robot, log=log_time[0])
 
         agent = build_agent(robot, options, episode_log, max_steps=steps, on_step=on_step)
+        record = agent.recorder.record
+
+        def timed_record(*args, **kwargs):  # type: ignore[no-untyped-def]
+            begin = clock()
+            try:
+                return record(*args, **kwargs)
+            finally:
+                log_time[0] += clock() - begin
+
+        agent.recorder.record = timed_record  # type: ignore[method-assign]
         summary = agent.run("Find a blue trash can.")
         episode_log.close()
     assert summary.steps == steps, f"exploration ended early: {summary.reason}"
@@ -136,8 +158,13 @@ def main() -> None:
     print(f"  growth:          {late / early:6.2f}x")
     print(f"  overall median:  {statistics.median(agent_ms):6.2f}   "
           f"max {max(agent_ms):.2f}   mean {sum(agent_ms) / len(agent_ms):.2f}")
-    print(f"episode log write per step (ms): early {statistics.median(log_ms[1:1 + w]):.2f}, "
-          f"late {statistics.median(log_ms[-w:]):.2f}")
+    at_10 = statistics.median(log_ms[max(1, 10 - w // 2):10 + w // 2])
+    at_end = statistics.median(log_ms[-w:])
+    print(f"episode record per step (ms, median of {w} steps: images, map changes, typed "
+          "record, line written)")
+    print(f"  around step 10:  {at_10:6.3f}")
+    print(f"  around step {args.steps}: {at_end:6.3f}")
+    print(f"  ratio:           {at_end / at_10:6.2f}x   (target <= 1.2x)")
 
 
 if __name__ == "__main__":

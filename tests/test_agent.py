@@ -7,14 +7,18 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import pytest
 
-from brainnav.episode import read_episode
+from brainnav.agent import Agent
+from brainnav.decision.instruction import parse_instruction
+from brainnav.episode import EpisodeWriter, StepRecord, read_episode
 from brainnav.errors import RobotConnectionError
 from brainnav.memory import ExperienceStore
 from brainnav.robots.sim import SimRobot
-from brainnav.runner import RunOptions, run_episode
+from brainnav.runner import RunOptions, build_agent, run_episode
+from brainnav.sim.config import SimConfig
 from brainnav.tasks import BUILTIN_TASKS
 from brainnav.types import Observation
 
@@ -192,3 +196,47 @@ def test_paraphrases_reach_the_same_goal(task: str, paraphrase: str, tmp_path: P
     path.append((last[-1].x, last[-1].y))
     goals = resolve_goals(paper, resolve(load_scene(paper.scene)))
     assert judge(goals, path, summary.stopped).success
+
+
+# ------------------------------------------------------------------ the lean loop
+def _agent(robot: SimRobot, log: EpisodeWriter, **kwargs: Any) -> Agent:
+    options = RunOptions(use_memory_store=False, reports=False, **FAST)
+    agent = build_agent(robot, options, log, max_steps=6)
+    for key, value in kwargs.items():
+        setattr(agent, key, value)
+    return agent
+
+
+def test_step_returns_the_record_it_wrote(tmp_path: Path) -> None:
+    with SimRobot("lab", SimConfig(**FAST)) as robot, EpisodeWriter(tmp_path) as log:
+        agent = _agent(robot, log)
+        with pytest.raises(RuntimeError, match="begin"):
+            agent.step()
+        agent.begin("Find a blue trash can.")
+        first = agent.step()
+        second = agent.step()
+    assert isinstance(first, StepRecord) and (first.step, second.step) == (0, 1)
+    assert read_episode(tmp_path).steps == (first, second)
+    assert first.decision is not None and first.images.keys() == {"front", "right", "back",
+                                                                  "left"}
+
+
+def test_run_with_subgoals_given_does_not_plan_again(tmp_path: Path,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    subgoals = parse_instruction("Find a blue trash can.")
+    calls: list[dict[str, Any]] = [{"purpose": "decision", "model": "scripted",
+                                    "prompt_tokens": 10, "completion_tokens": 2}]
+    with SimRobot("lab", SimConfig(**FAST)) as robot, EpisodeWriter(tmp_path) as log:
+        agent = _agent(robot, log, model_calls=lambda: [calls.pop()] if calls else [])
+        planned: list[str] = []
+        original = agent.decision.plan
+        monkeypatch.setattr(agent.decision, "plan",
+                            lambda text: planned.append(text) or original(text))
+        agent.begin("Find a blue trash can.", subgoals)
+        assert not planned  # composition planned already: step 0 is not repeated
+        while not agent.finished:
+            agent.step()
+        summary = agent.end()
+    assert summary.subgoals == tuple(s.describe() for s in subgoals)
+    assert summary.model_calls == 1 and summary.prompt_tokens == 10
+    assert read_episode(tmp_path).steps[0].model_calls[0].model == "scripted"

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pytest
 
 from brainnav.cli import main
+from brainnav.episode import read_episode
 from brainnav.errors import ConfigError, UsageError
 from brainnav.eval.agents import resolve_agents
 from brainnav.eval.run import METRICS_FILE, EvalSettings, evaluate, plan_jobs
@@ -119,13 +119,11 @@ def test_metrics_from_the_log_match_the_agent(tmp_path: Path) -> None:
                                                   "paper-8-lab")]
     rows = evaluate(plan_jobs(tasks, ["brainnav"], 1, tmp_path, EvalSettings())).rows
     for row in rows:
-        records = [json.loads(x) for x in
-                   (Path(row.run_dir) / "episode.jsonl").read_text().splitlines()]
-        summary = records[-1]
-        assert summary["type"] == "summary"
-        assert row.success == summary["success"]
-        assert row.navigation_error == pytest.approx(summary["navigation_error"], abs=1e-3)
-        assert row.path_length == pytest.approx(summary["path_length"], abs=1e-3)
+        summary = read_episode(row.run_dir).summary
+        assert summary is not None
+        assert row.success == summary.success
+        assert row.navigation_error == pytest.approx(summary.navigation_error, abs=1e-3)
+        assert row.path_length == pytest.approx(summary.path_length, abs=1e-3)
     corridor = next(r for r in rows if r.task == "paper-9-corridor")
     assert (Path(corridor.run_dir) / "scene.yaml").exists()  # the task's start and box
 

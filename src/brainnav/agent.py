@@ -16,7 +16,6 @@ import time
 from collections.abc import Callable
 from typing import Any
 
-from brainnav.decision.base import DecisionCenter, DecisionContext
 from brainnav.episode import (
     EpisodeHeader,
     EpisodeSummary,
@@ -31,12 +30,11 @@ from brainnav.episode import (
 from brainnav.episode.recorder import model_calls as typed_calls
 from brainnav.errors import BrainNavError
 from brainnav.goals import Goal
+from brainnav.interfaces import DecisionCenter, DecisionContext, Perceiver, Robot
 from brainnav.mapping import DualMap, MapState
 from brainnav.memory import ExperienceStore, Memory
 from brainnav.motion import MotionReport, MotionUnit
-from brainnav.perception import Perceiver
 from brainnav.replay import ExperienceReplay
-from brainnav.robots.base import Robot
 from brainnav.types import ActionKind, Decision, MacroAction, Observation, Perception, Pose, Subgoal
 
 __all__ = ["Agent", "EpisodeSummary", "ModelCalls", "StepCallback"]

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from brainnav.interfaces import Robot
 from brainnav.mapping import DualMap, MapState
 from brainnav.memory import ExperienceStore, Memory
 from brainnav.memory.experience import Experience
 from brainnav.motion import MotionReport, MotionUnit
-from brainnav.robots.base import Robot
 from brainnav.types import Perception, Pose
 
 
