@@ -27,14 +27,22 @@ from brainnav.episode.parts import (
 class MapLike(Protocol):
     """What the differ reads of a map state (brainnav.mapping.MapState)."""
 
-    current: int
-    heading: float
-    candidates: Sequence[Any]
-    places: Sequence[Any]
-    edges: Sequence[Any]
-    has_coordinates: bool
-    has_topology: bool
-    pose: Any
+    @property
+    def current(self) -> int: ...
+    @property
+    def heading(self) -> float: ...
+    @property
+    def candidates(self) -> Sequence[Any]: ...
+    @property
+    def places(self) -> Sequence[Any]: ...
+    @property
+    def edges(self) -> Sequence[Any]: ...
+    @property
+    def has_coordinates(self) -> bool: ...
+    @property
+    def has_topology(self) -> bool: ...
+    @property
+    def pose(self) -> Any: ...
 
 
 def _place_key(place: Any) -> Any:

@@ -27,7 +27,7 @@ class Trajectory:
     the moving things were at each of them, and every action carried out."""
 
     points: np.ndarray  # (N, 2)
-    dynamic: tuple[dict[str, tuple[float, float]], ...]
+    dynamic: tuple[dict[str, Sequence[float]], ...]
     actions: tuple[str, ...]
 
 
@@ -43,7 +43,7 @@ class Verdict:
 def trajectory(header: EpisodeHeader, steps: Sequence[StepRecord]) -> Trajectory:
     start = header.start_true_pose
     points = [(start.x, start.y)] if start else []
-    dynamic = [dict(header.start_dynamic)] if start else []
+    dynamic: list[dict[str, Sequence[float]]] = [dict(header.start_dynamic)] if start else []
     actions: list[str] = []
     for step in steps:
         for motion in step.motion:

@@ -36,7 +36,7 @@ REPORT_NAME = "report.html"
 VIEW_ORDER = tuple(d.label for d in Direction)  # front, right, back, left
 SUMMARY_FIELDS = ("success", "navigation_error", "steps", "path_length", "stopped",
                   "reused_experience", "decision_calls")
-HEADER_FIELDS = ("scene", "robot", "agent", "perception", "decision", "task", "started_at")
+HEADER_FIELDS = ("scene", "robot", "agent", "brain", "perception", "decision", "task", "started_at")
 MIME_TYPES = {".jpg": "image/jpeg", ".jpeg": "image/jpeg", ".png": "image/png"}
 
 STYLE = """

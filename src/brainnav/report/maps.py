@@ -129,9 +129,10 @@ def _draw_places(axes: Axes, places: dict[int, tuple[PlaceRecord, Point]], curre
                  frame: Frame) -> list[Point]:
     points = [frame.point(*xy) for _, xy in places.values()]
     chosen_places = [p for p, _ in places.values()]
-    for visited, style in ((True, {"c": "navy", "label": "visited place"}),
-                           (False, {"facecolors": "white", "edgecolors": "darkorange",
-                                    "label": "candidate place"})):
+    styles: tuple[tuple[bool, dict[str, Any]], ...] = (
+        (True, {"c": "navy", "label": "visited place"}),
+        (False, {"facecolors": "white", "edgecolors": "darkorange", "label": "candidate place"}))
+    for visited, style in styles:
         chosen = [pt for pt, p in zip(points, chosen_places, strict=True)
                   if p.visited == visited]
         if chosen:
