@@ -23,7 +23,7 @@ import numpy as np
 
 from brainnav import types
 from brainnav.episode import EpisodeWriter
-from brainnav.robots.base import Robot
+from brainnav.robots.base import Capability, Robot
 from brainnav.runner import RunOptions, build_agent
 from brainnav.types import (
     Direction,
@@ -46,6 +46,7 @@ class HallRobot(Robot):
     """A point robot in a big hall: pillars every few metres, free distances by ray marching."""
 
     name = "hall"
+    provides = frozenset({Capability.RGB, Capability.SIM_TRUTH})  # it plays the simulator
 
     def __init__(self, seed: int = 0) -> None:
         rng = np.random.default_rng(seed)
