@@ -5,10 +5,11 @@ motion unit) on a synthetic robot that costs nothing: a 60 x 60 m open hall with
 pillars and no trash can, so "Find a blue trash can" explores for all of its 200 steps. The
 robot's own time (capture, moves) is excluded, and so is recording the step (the views' JPEGs,
 the map's changes, the typed record, the line written), which is reported on its own: it must
-cost the same at step 200 as at step 10 (ratio <= 1.2). Prints medians over windows of steps
-around step 1, step 10 and step 200, in CPU time of the loop's thread.
+cost the same at step 200 as at step 10 (ratio <= 1.2). Each step's time is the fastest over
+identical repeated episodes, in CPU time of the loop's thread, so other processes on a shared
+machine do not blur it; prints medians over windows of steps around step 1, 10 and 200.
 
-    python benchmarks/agent_step.py [--steps 200] [--window 10]
+    python benchmarks/agent_step.py [--steps 200] [--window 10] [--repeats 5]
 """
 
 from __future__ import annotations
@@ -106,7 +107,7 @@ def _observation(pose: Pose, free: list[float]) -> Observation:
     return Observation(views=views, pose=pose, truth=truth)  # type: ignore[call-arg]
 
 
-def run(steps: int) -> tuple[list[float], list[float]]:
+def run(steps: int, quiet: bool = False) -> tuple[list[float], list[float]]:
     robot = HallRobot()
     agent_ms: list[float] = []
     log_ms: list[float] = []
@@ -139,18 +140,30 @@ def run(steps: int) -> tuple[list[float], list[float]]:
         summary = agent.run("Find a blue trash can.")
         episode_log.close()
     assert summary.steps == steps, f"exploration ended early: {summary.reason}"
-    print(f"explored {len(agent.map.graph)} places, {agent.map.graph.number_of_edges()} "
-          f"connections, {summary.path_length:.0f} m in {steps} steps")
+    if not quiet:
+        print(f"explored {len(agent.map.graph)} places, {agent.map.graph.number_of_edges()} "
+              f"connections, {summary.path_length:.0f} m in {steps} steps")
     return agent_ms, log_ms
+
+
+def runs(steps: int, repeats: int) -> tuple[list[float], list[float]]:
+    """Each step's fastest time over ``repeats`` identical episodes (the same seed gives the
+    same episode): what the work costs, without what other processes took from it."""
+    results = [run(steps, quiet=k > 0) for k in range(repeats)]
+    agent = [min(r[0][i] for r in results) for i in range(steps)]
+    log = [min(r[1][i] for r in results) for i in range(steps)]
+    return agent, log
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=200)
     parser.add_argument("--window", type=int, default=10)
+    parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
-    agent_ms, log_ms = run(args.steps)
+    agent_ms, log_ms = runs(args.steps, args.repeats)
     w = args.window
+    print(f"fastest of {args.repeats} runs at each step, CPU time of the loop's thread")
     early = statistics.median(agent_ms[1:1 + w])  # step 0 pays for imports and set-up
     late = statistics.median(agent_ms[-w:])
     print(f"agent time per step (ms, median of {w} steps; robot and log excluded)")
