@@ -36,9 +36,9 @@ from brainnav.tasks import Task, builtin_task, match_task, resolve_goals
 
 if TYPE_CHECKING:
     from brainnav.agent import Agent, EpisodeSummary, StepCallback
+    from brainnav.episode import EpisodeWriter
     from brainnav.goals import Goal
     from brainnav.interfaces import Robot
-    from brainnav.report.log import EpisodeLog
 
 log = logging.getLogger(__name__)
 
@@ -152,7 +152,7 @@ def _as_setup(options: RunOptions | Setup) -> Setup:
     return options if isinstance(options, Setup) else options.setup()
 
 
-def build_agent(robot: Robot, options: RunOptions | Setup, episode_log: EpisodeLog,
+def build_agent(robot: Robot, options: RunOptions | Setup, episode_log: EpisodeWriter,
                 goals: Iterable[Goal] = (), max_steps: int = 25,
                 on_step: StepCallback | None = None, header: dict[str, Any] | None = None,
                 scene: str | None = None) -> Agent:
@@ -192,7 +192,7 @@ def run_episode(instruction: str | None, options: RunOptions | Setup,
                 ) -> EpisodeSummary:
     """Run one episode; ``task`` (a :class:`Task`, e.g. from a task file) overrides the
     configured task and the instruction."""
-    from brainnav.report.log import EpisodeLog
+    from brainnav.episode import EpisodeWriter
 
     setup = _as_setup(options)
     text, scene, task = resolve_task(instruction, setup.run, task)
@@ -208,7 +208,7 @@ def run_episode(instruction: str | None, options: RunOptions | Setup,
     if simulated:
         scene = _scene_for_run(task, scene, run_dir)
     robot = make_robot(composer, scene)
-    with robot, EpisodeLog(run_dir) as episode_log, ExitStack() as closing:
+    with robot, EpisodeWriter(run_dir) as episode_log, ExitStack() as closing:
         experience = composer.experience_store()
         if experience is not None:
             closing.callback(experience.close)
@@ -242,13 +242,13 @@ def run_episode(instruction: str | None, options: RunOptions | Setup,
 
 
 def _write_reports(run_dir: Path) -> None:
+    from brainnav.episode import read_episode
     from brainnav.report.html import write_report
-    from brainnav.report.log import read_log
     from brainnav.report.maps import draw_episode_map, layout_for
 
     try:
-        records = read_log(run_dir)
-        draw_episode_map(records, run_dir / "map.png", layout_for(records))
+        episode = read_episode(run_dir)
+        draw_episode_map(episode, run_dir / "map.png", layout_for(episode))
         write_report(run_dir)
     except Exception as error:  # a report must never hide the episode's own outcome
         log.error("could not write the reports of %s: %s", run_dir, error)

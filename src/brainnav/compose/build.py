@@ -30,10 +30,10 @@ from brainnav.interfaces import Capability, missing_capabilities
 
 if TYPE_CHECKING:
     from brainnav.agent import Agent, StepCallback
+    from brainnav.episode import EpisodeWriter
     from brainnav.goals import Goal
     from brainnav.interfaces import DecisionCenter, Perceiver, Robot
     from brainnav.memory import ExperienceStore
-    from brainnav.report.log import EpisodeLog
     from brainnav.types import Subgoal
 
 _ROLE_WORDS = {"perceiver": "perception", "decision centre": "the decision centre"}
@@ -143,7 +143,7 @@ class Composer:
         return self.setup.configs(self.models)
 
     def agent(self, robot: Robot, perceiver: Perceiver, decision: DecisionCenter,
-              episode_log: EpisodeLog, *, experience: ExperienceStore | None = None,
+              episode_log: EpisodeWriter, *, experience: ExperienceStore | None = None,
               goals: tuple[Goal, ...] = (), max_steps: int = 25,
               on_step: StepCallback | None = None,
               header: dict[str, Any] | None = None) -> Agent:
@@ -164,7 +164,7 @@ class Composer:
                             relative_only=run.relative_only)
         return Agent(robot, perceiver, spatial_map, memory, decision, motion, episode_log,
                      experience=experience, goals=goals, max_steps=max_steps, header=header,
-                     forget_map=no_mapping, on_step=on_step)
+                     forget_map=no_mapping, on_step=on_step, model_calls=self.models.drain)
 
 
 def world_of(robot: Robot, goals: tuple[Goal, ...] = ()) -> World:

@@ -96,9 +96,13 @@ class ModelClients:
     """Builds a client per role on request and remembers what each resolved to."""
 
     def __init__(self, config: ModelConfig | None = None) -> None:
+        from brainnav.models import UsageMeter
+
         self.config = config or ModelConfig()
         self.resolved: dict[str, dict[str, Any]] = {}
         self.clients: list[ModelClient] = []
+        #: one meter for every client of the run: the Agent drains it once per step
+        self.meter = UsageMeter()
 
     def settings(self, role: str) -> ModelSettings:
         from brainnav.models import load_settings
@@ -110,17 +114,14 @@ class ModelClients:
 
         settings = self.settings(role)
         self.resolved[role] = recorded(settings)
-        client = ModelClient(settings)
+        client = ModelClient(settings, self.meter)
         self.clients.append(client)
         return client
 
     def drain(self) -> list[dict[str, Any]]:
-        """Call records of every client built, since the last drain (what the Agent's
-        ``model_calls`` hook returns; a wrapper's usage meter may replace it)."""
-        calls: list[dict[str, Any]] = []
-        for client in self.clients:
-            calls.extend(client.drain_calls())
-        return calls
+        """Call records of every client built, since the last drain (the Agent's
+        ``model_calls`` hook)."""
+        return self.meter.drain_dicts()
 
 
 __all__ = ["ROLES", "ModelClients", "ModelConfig", "model_config", "recorded"]
