@@ -10,11 +10,11 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from brainnav.decision.instruction import parse_instruction
 
 from brainnav.agent import Agent
 from brainnav.episode import EpisodeWriter, StepRecord, read_episode
 from brainnav.errors import RobotConnectionError
+from brainnav.language import parse_instruction
 from brainnav.memory import ExperienceStore
 from brainnav.robots.sim import SimRobot
 from brainnav.runner import RunOptions, build_agent, run_episode

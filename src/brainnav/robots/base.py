@@ -1,5 +1,5 @@
-"""The robot interface lives in :mod:`brainnav.interfaces`; robots import it from here too."""
+"""The robot interface lives in :mod:`brainnav.interfaces.robot`; robots import it from here too."""
 
-from brainnav.interfaces import Capability, Robot
+from brainnav.interfaces.robot import Capability, Robot
 
 __all__ = ["Capability", "Robot"]

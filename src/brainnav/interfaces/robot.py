@@ -1,31 +1,16 @@
-"""The interfaces the agent is composed of, and what each part needs and gives.
+"""The body: what a robot gives (capabilities) and the Robot interface every robot implements.
 
-A robot *provides* capabilities (a colour camera, depth, the simulator's privileged truth); a
-perceiver or decision centre *requires* some. An agent whose parts require what its robot cannot
-give is refused before anything moves (see :func:`missing_capabilities`).
+Robots and the simulator import this module only, never the agent's parts.
 """
 
 from __future__ import annotations
 
 import logging
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 from enum import Enum
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any
 
-from brainnav.types import (
-    Decision,
-    MacroAction,
-    MotionResult,
-    Observation,
-    Perception,
-    Pose,
-    Subgoal,
-)
-
-if TYPE_CHECKING:
-    from brainnav.mapping import MapState
-    from brainnav.memory import Recall
+from brainnav.types import MacroAction, MotionResult, Observation, Pose
 
 log = logging.getLogger(__name__)
 
@@ -95,59 +80,6 @@ class Robot(ABC):
             self.close()
 
 
-class Perceiver(Protocol):
-    """Anything that turns an observation into a :class:`Perception`."""
-
-    name: str
-
-    # a read-only property, so that a class attribute (ClassVar) and an instance attribute (a
-    # wrapper that requires what it wraps does) both satisfy the protocol
-    @property
-    def requires(self) -> frozenset[Capability]:
-        """What the observations must carry for this perceiver to see anything."""
-        ...
-
-    def perceive(self, observation: Observation) -> Perception: ...
-
-
-@dataclass(frozen=True, slots=True)
-class DecisionContext:
-    """Everything the Prefrontal Decision Center sees at one step."""
-
-    step: int
-    instruction: str  # a centre that planned keeps its own subgoals from plan()
-    pose: Pose  # odometry, the start is (0, 0) facing 0
-    perception: Perception
-    map: MapState
-    recall: Recall
-    steps_left: int
-    step_length: float
-    last_collided: bool = False
-    #: the raw views, for decision centres that look at images themselves (MapGPT)
-    observation: Observation | None = None
-
-
-class DecisionCenter(Protocol):
-    name: str
-    #: How many times the centre reasoned (model calls for a model-backed centre).
-    calls: int
-
-    @property
-    def requires(self) -> frozenset[Capability]:
-        """What the observations must carry (MapGPT looks at the images itself)."""
-        ...
-
-    def plan(self, instruction: str) -> tuple[Subgoal, ...]:
-        """Step 0: the instruction as ordered subgoals, read once, by the centre that plans
-        with them (the rule brain parses; a model-backed centre returns the instruction as one
-        subgoal in words). Raises UsageError for an instruction it cannot act on."""
-        ...
-
-    def decide(self, context: DecisionContext) -> Decision:
-        """Steps 4, 6, 7: reason about the situation and choose the next action."""
-        ...
-
-
 def observed_capabilities(observation: Observation) -> frozenset[Capability]:
     """What an observation actually carries: what a robot's ``provides`` must promise."""
     carried: set[Capability] = set()
@@ -158,14 +90,3 @@ def observed_capabilities(observation: Observation) -> frozenset[Capability]:
     if observation.truth is not None:
         carried.add(Capability.SIM_TRUTH)
     return frozenset(carried)
-
-
-def missing_capabilities(provided: frozenset[Capability],
-                         *parts: object) -> dict[str, frozenset[Capability]]:
-    """For each part (by name) that requires what ``provided`` lacks, what it lacks."""
-    missing: dict[str, frozenset[Capability]] = {}
-    for part in parts:
-        lacking = frozenset(getattr(part, "requires", frozenset())) - provided
-        if lacking:
-            missing[str(getattr(part, "name", type(part).__name__))] = lacking
-    return missing
