@@ -14,6 +14,8 @@ from collections.abc import Iterable
 from dataclasses import InitVar, dataclass
 from enum import StrEnum
 
+import networkx as nx
+
 from brainnav.mapping.coordinates import Cell, cell_of, cell_position
 from brainnav.mapping.free_space import FreeSpaceBelief
 from brainnav.types import Direction, MacroAction, Pose
@@ -125,33 +127,33 @@ class MapState:
 
     def neighbours(self, place: int) -> tuple[int, ...]:
         """Places connected with ``place`` by a passable connection, in id order."""
-        return self._adjacency.get(place, ())
+        graph = self.topology
+        return tuple(graph.adj[place]) if place in graph else ()
 
     @functools.cached_property
     def _kinds(self) -> dict[frozenset[int], EdgeKind]:
         return {frozenset((a, b)): EdgeKind(kind) for a, b, kind in self.edges}
 
     @functools.cached_property
-    def _adjacency(self) -> dict[int, tuple[int, ...]]:
-        linked: dict[int, set[int]] = {}
-        for a, b, kind in self.edges:
-            if EdgeKind(kind).passable:
-                linked.setdefault(a, set()).add(b)
-                linked.setdefault(b, set()).add(a)
-        return {p: tuple(sorted(n)) for p, n in linked.items()}
+    def topology(self) -> nx.Graph:
+        """The topological map: places joined by passable connections (blocked ones left out).
+
+        Edges go in sorted by their ends, so each place's neighbours come out in id order and
+        breadth-first searches break ties by place id, whatever order the map logged them in.
+        """
+        graph = nx.Graph()
+        graph.add_edges_from(sorted(
+            (min(a, b), max(a, b)) for a, b, kind in self.edges if EdgeKind(kind).passable))
+        return graph
 
     # --------------------------------------------------------------------------- paths
     def paths_from(self, origin: int) -> dict[int, tuple[int, ...]]:
         """A fewest-steps path (origin first) to every place reachable from ``origin`` over
         passable connections, in breadth-first order (nearest first; ties by place id)."""
-        paths: dict[int, tuple[int, ...]] = {origin: (origin,)}
-        queue = [origin]
-        for place in queue:
-            for nxt in self.neighbours(place):
-                if nxt not in paths:
-                    paths[nxt] = (*paths[place], nxt)
-                    queue.append(nxt)
-        return paths
+        if origin not in self.topology:
+            return {origin: (origin,)}
+        paths = nx.single_source_shortest_path(self.topology, origin)
+        return {place: tuple(path) for place, path in paths.items()}
 
     def shortest_path(self, origin: int, target: int) -> tuple[int, ...] | None:
         """The fewest-steps path from ``origin`` to ``target`` (both included), or None."""
@@ -166,8 +168,9 @@ class MapState:
     def connectivity_text(self) -> str:
         """The paper's map text: "Place 4 is connected with Places 6, 8"."""
         visited = {p.id for p in self.places if p.visited}
-        return "\n".join(f"Place {p} is connected with Places {', '.join(map(str, linked))}"
-                         for p, linked in sorted(self._adjacency.items()) if p in visited)
+        return "\n".join(
+            f"Place {p} is connected with Places {', '.join(map(str, self.neighbours(p)))}"
+            for p in sorted(self.topology) if p in visited)
 
     # ---------------------------------------------------------------- cells and space
     def cell_of(self, x: float, y: float) -> Cell:
