@@ -82,6 +82,8 @@ class OracleDecisionCenter:
 
     # --------------------------------------------------------------------- interface
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
+        if not instruction.strip():  # it plans on the goals, and still refuses no instruction
+            raise UsageError("the instruction is empty; say where to go")
         self._index = self._motion = self._followed = 0
         self._origin, self._edges = None, {}
         return tuple(Subgoal.in_words(goal.label) for goal in self.goals)

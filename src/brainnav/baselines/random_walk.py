@@ -11,6 +11,7 @@ import random
 from typing import ClassVar
 
 from brainnav.decision.base import DecisionContext
+from brainnav.errors import UsageError
 from brainnav.interfaces import Capability
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal
 
@@ -29,6 +30,8 @@ class RandomWalkDecisionCenter:
         self._random = random.Random(seed)
 
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
+        if not instruction.strip():  # as every decision centre does (the interface contract)
+            raise UsageError("the instruction is empty; say where to go")
         self._random = random.Random(self.seed)  # every episode replays from its seed
         return (Subgoal.in_words(instruction),)
 

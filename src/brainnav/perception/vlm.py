@@ -15,6 +15,7 @@ from typing import Any, ClassVar, Literal
 
 from pydantic import BaseModel, Field, model_validator
 
+from brainnav.errors import PerceptionError
 from brainnav.interfaces import Capability
 from brainnav.models import ModelClient, ReplyRejected
 from brainnav.models.images import encode_image, image_part, text_part
@@ -79,6 +80,9 @@ class VlmPerceiver:
 
     def perceive(self, observation: Observation) -> Perception:
         views = observation.views
+        if not views or not all(v.rgb.size for v in views):
+            raise PerceptionError(f"the {self.name} perceiver looks at the views' images, and "
+                                  "this observation has none (a robot without a camera?)")
         if self.client.settings.per_view:
             with ThreadPoolExecutor(max_workers=len(views)) as pool:
                 reports = list(pool.map(self._ask_one, views))
