@@ -406,6 +406,11 @@ class TurnsTheOtherWay(FakeRobot):
         return super().execute(action, distance)
 
 
+class AlwaysBlocked(FakeRobot):
+    def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
+        return MotionResult(action, self.pose, collided=True, obstacle="wall")
+
+
 class LeavesWithoutStopping(FakeRobot):
     def __exit__(self, *exc: Any) -> None:
         self.close()
@@ -440,6 +445,7 @@ def test_a_minimal_correct_robot_passes(provides: frozenset[Capability]) -> None
     (ReportsAnotherAction, r"returned the result of MacroAction\.STOP"),
     (IgnoresDistance, "moved 0.500 m .* not 0.250 m"),
     (TurnsTheOtherWay, "off the"),
+    (AlwaysBlocked, r"execute\(forward\) reported a collision \(wall\)"),
     (LeavesWithoutStopping, "did not call stop"),
     (StopFailsBeforeConnect, "stop\\(\\) before connect\\(\\) raised RuntimeError"),
 ])

@@ -250,7 +250,8 @@ def _action_order() -> tuple[MacroAction, ...]:
 
 
 def _check_motion(result: object, action: MacroAction, before: Pose, distance: float, *,
-                  who: str, heading_tolerance: float, distance_tolerance: float) -> Pose:
+                  who: str, heading_tolerance: float, distance_tolerance: float,
+                  room: bool) -> Pose:
     what = f"execute({action.value})"
     _check(isinstance(result, MotionResult), who,
            f"{what} must return a MotionResult, not {type(result).__name__}")
@@ -268,6 +269,8 @@ def _check_motion(result: object, action: MacroAction, before: Pose, distance: f
     if result.true_pose is not None:
         _check_pose(result.true_pose, who, f"the true pose after {what}")
     if result.collided:  # a blocked move ends wherever the obstacle stopped it
+        _check(not room, who, f"{what} reported a collision ({result.obstacle}), where the "
+               "robot has room (give it room for a step each way, or pass room=False)")
         return pose
     turned = heading_difference(pose.heading, before.heading + action.turn)
     _check(abs(turned) <= heading_tolerance, who,
@@ -314,15 +317,18 @@ class _StopCounter:
 
 
 def check_robot(robot: Robot, *, opened: Callable[[], bool] | None = None,
-                idle: Callable[[], bool] | None = None, heading_tolerance: float = 5.0,
+                idle: Callable[[], bool] | None = None, room: bool = True,
+                heading_tolerance: float = 5.0,
                 distance_tolerance: float = 0.25) -> Observation:
     """Check a robot that has been built and not connected; it is closed afterwards.
 
     ``opened()`` tells whether the robot's hardware is open (a serial port, a ROS node), so the
     check can tell that building opened nothing and ``connect()`` opened it; ``idle()`` tells
     whether the motors are at zero, checked once the context is left. Every macro action is
-    executed once from where the robot stands (forward and back first), so give it room for
-    one step. Returns the observation it captured.
+    executed once from where the robot stands (forward and back first), then a half step
+    forward: with ``room`` (the default) the robot has space for that, so a collision
+    fails the check (a robot that reported every motion blocked would otherwise pass), and
+    each motion must move the odometry as the action says. Returns the observation captured.
     """
     who = _name(robot, "robot")
     _check(isinstance(robot, Robot), who, "a robot must subclass brainnav.interfaces.Robot")
@@ -354,7 +360,8 @@ def check_robot(robot: Robot, *, opened: Callable[[], bool] | None = None,
                                             heading_tolerance=heading_tolerance)
             pose = observation.pose
             tolerances: dict[str, Any] = {"who": who, "heading_tolerance": heading_tolerance,
-                                          "distance_tolerance": distance_tolerance}
+                                          "distance_tolerance": distance_tolerance,
+                                          "room": room}
             for action in _action_order():
                 pose = _check_motion(robot.execute(action), action, pose, step, **tolerances)
             shorter = step / 2  # `distance` overrides the step length of a move
