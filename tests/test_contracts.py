@@ -263,25 +263,29 @@ def test_registered_robot_meets_the_robot_contract(name: str, rig_name: str,
             assert isinstance(robot, entry.target_class())
             # composition refuses or accepts an agent on what the registry says, unbuilt
             assert robot.provides == entry.provides(config)
-            observation = check_robot(robot, opened=rig.opened and _bound(rig.opened, robot),
-                                      idle=rig.idle and _bound(rig.idle, robot))
+            observation = check_robot(robot, opened=_bound(rig.opened, robot),
+                                      idle=_bound(rig.idle, robot))
         finally:
             robot.close()
     assert observation.views[0].rgb.shape[:2] == rig.size
 
 
-def _bound(probe: Callable[[Robot], bool], robot: Robot) -> Callable[[], bool]:
-    return lambda: probe(robot)
+def _bound(probe: Callable[[Robot], bool] | None, robot: Robot) -> Callable[[], bool] | None:
+    return None if probe is None else lambda: probe(robot)
 
 
 @pytest.mark.parametrize("name", PERCEIVERS.names())
 def test_registered_perceiver_meets_the_perceiver_contract(
-        name: str, observation: Observation, models: ModelClients) -> None:
+        name: str, observation: Observation, models: ModelClients,
+        model_server: ScriptedServer) -> None:
     entry = PERCEIVERS.get(name)
+    clients, asked = len(models.clients), len(model_server.requests)
     perceiver = entry.factory(entry.make_config({}), step_length=0.5, model=models)
     assert isinstance(perceiver, entry.target_class())
     assert perceiver.requires == entry.requires()  # what composition checked, unbuilt
     check_perceiver(perceiver, observation)
+    # a model-backed perceiver asked the scripted server (no real network); no other did
+    assert (len(model_server.requests) > asked) is (len(models.clients) > clients)
 
 
 def test_the_noise_wrapper_keeps_the_perceiver_contract(observation: Observation) -> None:
@@ -301,15 +305,15 @@ def test_registered_decision_centre_meets_the_decision_contract(
     world = world_of(sim)
     assert world.layout is not None
     world = world_of(sim, resolve_goals(builtin_task("paper-1"), world.layout))
+    clients, asked = len(models.clients), len(model_server.requests)
     centre = entry.factory(entry.make_config({}), seed=0, model=models, world=world)
     assert isinstance(centre, entry.target_class())
     assert centre.requires == entry.requires()
-    asked = len(model_server.requests)
     decision = check_decision_centre(centre, context, instruction="Find a blue trash can.")
-    assert decision.action.kind is not ActionKind.STOP or name == "random", \
+    assert decision.action.kind is not ActionKind.STOP, \
         f"{name} stopped at the first step of a search: {decision.thought}"
-    if name in ("llm", "mapgpt"):  # its one decision asked the model (no real network)
-        assert len(model_server.requests) > asked
+    # a model-backed centre asked the scripted server (no real network); no other did
+    assert (len(model_server.requests) > asked) is (len(models.clients) > clients)
 
 
 # ======================================================= the checks catch breakage
