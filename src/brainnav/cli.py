@@ -12,10 +12,14 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from brainnav import __version__
 from brainnav.errors import BrainNavError
+
+if TYPE_CHECKING:  # the CLI imports the agent's parts only in the commands that run them
+    from brainnav.motion import MotionReport
+    from brainnav.types import Decision, Pose
 
 log = logging.getLogger("brainnav")
 
@@ -106,7 +110,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_step(step: int, decision, report, pose) -> None:  # type: ignore[no-untyped-def]
+def _print_step(step: int, decision: Decision | None, report: MotionReport, pose: Pose) -> None:
     actions = ", ".join(a.value for a in report.actions) or "-"
     bump = "  (blocked)" if report.collided else ""
     what = decision.action.describe() if decision is not None else "replay"

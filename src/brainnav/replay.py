@@ -58,15 +58,16 @@ class ExperienceReplay:
         """Store the loop-free path of places this episode walked; returns how many places,
         or None when there is nothing to store (no coordinate map, a place off the grid)."""
         cells = [self.map.coordinates.cell(p) for p in self.memory.trajectory]
-        if not self.map.use_coordinates or any(c is None for c in cells):
+        on_grid = [c for c in cells if c is not None]
+        if not self.map.use_coordinates or len(on_grid) < len(cells):
             return None
         # drop detours: the replay walks the loop-free version of the path
         loop_free: list[tuple[int, int]] = []
-        for cell in cells:
+        for cell in on_grid:
             if cell in loop_free:
                 del loop_free[loop_free.index(cell) + 1:]
             else:
-                loop_free.append(cell)  # type: ignore[arg-type]
+                loop_free.append(cell)
         self.store.store(instruction, self.robot.environment_signature(), start,
                          self.robot.step_length, loop_free, final_heading)
         return len(loop_free)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum, IntEnum
+from typing import Literal
 
 import numpy as np
 
@@ -85,6 +86,10 @@ class Pose:
         return {"x": self.x, "y": self.y, "heading": self.heading}
 
 
+#: The name of a view in logs, prompts and the simulator's cameras.
+DirectionLabel = Literal["front", "right", "back", "left"]
+
+
 class Direction(IntEnum):
     """The four views, in the paper's order (the robot turns clockwise to take them)."""
 
@@ -99,8 +104,8 @@ class Direction(IntEnum):
         return 90.0 * int(self)
 
     @property
-    def label(self) -> str:
-        return self.name.lower()
+    def label(self) -> DirectionLabel:
+        return _DIRECTION_LABELS[self]
 
     @property
     def turns(self) -> tuple[MacroAction, ...]:
@@ -146,6 +151,12 @@ _TURNS = {
     MacroAction.TURN_LEFT: -90.0,
     MacroAction.TURN_RIGHT: 90.0,
     MacroAction.TURN_AROUND: 180.0,
+}
+_DIRECTION_LABELS: dict[Direction, DirectionLabel] = {
+    Direction.FRONT: "front",
+    Direction.RIGHT: "right",
+    Direction.BACK: "back",
+    Direction.LEFT: "left",
 }
 _DIRECTION_TURNS: dict[Direction, tuple[MacroAction, ...]] = {
     Direction.FRONT: (),

@@ -176,8 +176,9 @@ class OracleDecisionCenter:
             node = queue.popleft()
             place = self._world(node)
             if node != start and goal.distance(place.x, place.y, dynamic) <= goal.radius - 0.05:
-                while parent[node] != start:
-                    node = parent[node]  # type: ignore[assignment]
+                # walk back to the node whose parent is the start (only the start has None)
+                while (back := parent[node]) is not None and back != start:
+                    node = back
                 return node
             for dx, dy in _NEIGHBOURS:
                 nxt = (node[0] + dx, node[1] + dy)

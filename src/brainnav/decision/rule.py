@@ -113,11 +113,10 @@ class RuleDecisionCenter:
             found = [o for o in found if o.position is not None and low <= heading_difference(
                 heading_of(*o.position), 0.0) <= high] or found
         if target.near:
-            near = [o for o in objects if matches_category(o.category, target.near)
+            near = [o.position for o in objects if matches_category(o.category, target.near)
                     and o.position is not None]
             with_near = [o for o in found if o.position is not None and any(
-                math.dist(o.position, n.position) <= self.settings.near_radius  # type: ignore[arg-type]
-                for n in near)]
+                math.dist(o.position, n) <= self.settings.near_radius for n in near)]
             # "the table where the flowerpot is": another table will not do; keep looking
             found = with_near
         if not found:

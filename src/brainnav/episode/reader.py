@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ValidationError
+from pydantic import ValidationError
 
 from brainnav.episode.errors import EpisodeLogError, NoEpisodeError, SchemaVersionError
 from brainnav.episode.records import (
@@ -21,7 +21,8 @@ from brainnav.episode.records import (
     StepRecord,
 )
 
-_ENTRIES: dict[str, type[BaseModel]] = {"step": StepRecord, "event": EventRecord}
+_ENTRIES: dict[str, type[StepRecord] | type[EventRecord]] = {"step": StepRecord,
+                                                            "event": EventRecord}
 
 
 def _problem(error: ValidationError) -> str:
@@ -72,11 +73,12 @@ def read_episode(run_dir: str | Path) -> Episode:
     summary: EpisodeSummary | None = None
     for number, data in enumerate(rows[1:], start=2):
         kind = data.get("type") if isinstance(data, dict) else None
+        entry = _ENTRIES.get(kind) if isinstance(kind, str) else None
         try:
             if kind == "summary":
                 summary = EpisodeSummary.model_validate(data)
-            elif kind in _ENTRIES:
-                entries.append(_ENTRIES[kind].model_validate(data))  # type: ignore[arg-type]
+            elif entry is not None:
+                entries.append(entry.model_validate(data))
             else:
                 raise EpisodeLogError(f"{path}:{number}: unknown record type {kind!r}")
         except ValidationError as error:

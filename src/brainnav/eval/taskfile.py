@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
@@ -36,7 +36,7 @@ from brainnav.types import MacroAction
 
 Category = Literal["targeted-search", "path", "multi-step", "avoidance", "multi-target",
                    "interaction"]
-assert set(Category.__args__) == set(CATEGORIES)  # type: ignore[attr-defined]
+assert set(get_args(Category)) == set(CATEGORIES)
 
 _GOAL_KINDS = ("object", "category", "point", "between", "person", "motions")
 
@@ -180,7 +180,9 @@ def _yaml_tasks(text: str, source: str) -> list[Task]:
     items_node = root
     if isinstance(data, dict) and "tasks" in data:
         data = data["tasks"]
-        items_node = next((v for k, v in root.value if k.value == "tasks"), None)
+        # a mapping parses from a mapping node (``root`` is None only for an empty document)
+        items_node = (next((v for k, v in root.value if k.value == "tasks"), None)
+                      if isinstance(root, yaml.MappingNode) else None)
     if not isinstance(data, list):
         raise ConfigError(f"{source}:1: a task file holds a list of tasks (or tasks: [...])")
     nodes = items_node.value if isinstance(items_node, yaml.SequenceNode) else [None] * len(data)

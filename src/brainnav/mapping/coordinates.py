@@ -23,7 +23,8 @@ def quarter(heading: float) -> int:
 
 def candidate_headings(heading: float) -> tuple[float, float, float, float]:
     """theta_i = (theta + 90 i) mod 360 for the front, right, back and left views."""
-    return tuple(normalize_heading(heading + 90.0 * i) for i in range(4))  # type: ignore[return-value]
+    front, right, back, left = (normalize_heading(heading + 90.0 * i) for i in range(4))
+    return front, right, back, left
 
 
 def cell_of(x: float, y: float, step_length: float) -> Cell:

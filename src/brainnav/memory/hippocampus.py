@@ -123,8 +123,9 @@ class Memory:
             if position is not None and known.position is not None \
                     and known.category not in MOVING_CATEGORIES:
                 total = known.weight + weight
-                position = tuple((k * known.weight + p * weight) / total  # type: ignore[assignment]
-                                 for k, p in zip(known.position, position, strict=True))
+                (kx, ky), (px, py) = known.position, position
+                position = ((kx * known.weight + px * weight) / total,
+                            (ky * known.weight + py * weight) / total)
                 known.weight = total
             else:
                 known.weight = weight

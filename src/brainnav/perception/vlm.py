@@ -22,9 +22,16 @@ from brainnav.models.messages import Part
 from brainnav.models.prompts import render
 from brainnav.ontology import NAMES, category_of, colour_of
 from brainnav.perception.base import describe_view
-from brainnav.types import Observation, PerceivedObject, Perception, View, ViewPerception
+from brainnav.types import (
+    DirectionLabel,
+    Observation,
+    PerceivedObject,
+    Perception,
+    View,
+    ViewPerception,
+)
 
-ViewName = Literal["front", "right", "back", "left"]
+ViewName = DirectionLabel
 Where = Literal["left", "slightly left", "center", "slightly right", "right"]
 #: Bearing (degrees from the view's centre, clockwise) of each position word.
 BEARINGS: dict[str, float] = {"left": -30.0, "slightly left": -12.0, "center": 0.0,

@@ -182,7 +182,7 @@ def perception_html(view: ViewRecord | None) -> str:
 
 
 def views_html(step: StepRecord, run_dir: Path) -> str:
-    perception = {v.direction.label: v for v in step.perception}
+    perception: dict[str, ViewRecord] = {v.direction.label: v for v in step.perception}
     names = list(VIEW_ORDER) + sorted((set(step.images) | set(perception)) - set(VIEW_ORDER))
     cards = []
     for name in names:

@@ -217,6 +217,7 @@ class RobotSettings:
     @classmethod
     def from_settings(cls, settings: dict[str, Any]) -> Self:
         """The settings given (None: not given); a key this robot does not know is an error."""
+        # the subclasses are dataclasses; this mixin is not, so mypy cannot see fields() apply
         known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
         unknown = sorted(k for k, v in settings.items() if k not in known and v is not None)
         if unknown:

@@ -10,7 +10,7 @@ without one, reward is always 0 and the episode ends at ``stop`` or ``max_steps`
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -24,8 +24,11 @@ from brainnav.sim.sightings import footprint_distance
 from brainnav.types import ACTIONS, Direction, MacroAction, Observation
 
 
-class BrainNavSimEnv(gym.Env[dict[str, np.ndarray], int]):
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 4}
+# Observations are dicts of arrays, typed dict[str, Any] because gymnasium types the elements of
+# a Dict space so; actions are what Discrete samples (numpy integers) or plain ints.
+class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
+    # gym.Env declares metadata an instance variable, so it cannot be a ClassVar here
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}  # noqa: RUF012
 
     def __init__(self, scene: str | Path | SceneSpec = "lab", width: int = 320, height: int = 240,
                  goal: str | None = None, success_radius: float = 1.0, max_steps: int = 25,
@@ -80,7 +83,8 @@ class BrainNavSimEnv(gym.Env[dict[str, np.ndarray], int]):
                 "time": self.world.time, "goal_distance": self._goal_distance()}
 
     def reset(self, *, seed: int | None = None,
-              options: dict[str, Any] | None = None) -> tuple[dict[str, np.ndarray], dict]:
+              options: dict[str, Any] | None = None
+              ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         super().reset(seed=seed)
         # one seed drives everything random in the world (odometry drift)
         world_seed = int(self.np_random.integers(0, 2**31 - 1))
@@ -88,7 +92,8 @@ class BrainNavSimEnv(gym.Env[dict[str, np.ndarray], int]):
         self._distance = self._goal_distance()
         return self._observe(), self._info()
 
-    def step(self, action: int) -> tuple[dict[str, np.ndarray], float, bool, bool, dict]:
+    def step(self, action: int | np.integer[Any]
+             ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
         if not self.action_space.contains(action):
             raise UsageError(f"action {action!r} is not in {self.action_space}")
         macro = ACTIONS[int(action)]

@@ -79,7 +79,8 @@ class OccupancyGrid:
 
     @property
     def shape(self) -> tuple[int, int]:
-        return self.blocked.shape  # type: ignore[return-value]
+        rows, cols = self.blocked.shape
+        return rows, cols
 
     @property
     def free(self) -> np.ndarray:
@@ -229,7 +230,10 @@ def _tree(graph: _Graph, source: int) -> tuple[np.ndarray, np.ndarray]:
     if hit is not None:
         graph.trees.move_to_end(source)
         return hit
-    dist, pred = csgraph.dijkstra(graph.matrix, indices=source, return_predecessors=True)
+    # scipy takes a scalar ``indices`` (and then returns 1-D rows); scipy-stubs type only
+    # array-like ones, so no overload matches the call as written
+    dist, pred = csgraph.dijkstra(graph.matrix, indices=source,  # type: ignore[call-overload]
+                                  return_predecessors=True)
     graph.trees[source] = (dist, pred)
     if len(graph.trees) > _SOURCE_CACHE:
         graph.trees.popitem(last=False)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from brainnav.sim.library import CATEGORIES, answers_to
-from brainnav.sim.schema import Room, SceneObject, SceneSpec, Wall
+from brainnav.sim.schema import Opening, Room, SceneObject, SceneSpec, Wall
 from brainnav.types import heading_vector
 
 LINTEL_HEIGHT = 2.05  # doorways are this tall; the wall continues above them
@@ -140,7 +140,7 @@ def _room_walls(room: Room) -> list[Wall]:
     for side, (start, end) in corners.items():
         if side in room.open_sides:
             continue
-        openings = [{"at": d.offset, "width": d.width} for d in room.doors if d.side == side]
+        openings = tuple(Opening(at=d.offset, width=d.width) for d in room.doors if d.side == side)
         walls.append(Wall(start=start, end=end, colour=room.wall_colour, openings=openings))
     return walls
 

@@ -21,7 +21,7 @@ from brainnav.sim.config import ROBOT_TURN_RADIUS
 from brainnav.sim.geometry import object_goal_cells, occupancy_grid, rectangle_distance
 from brainnav.sim.layout import PlacedObject, place_object, resolve
 from brainnav.sim.library import CATEGORIES
-from brainnav.sim.schema import Area, Door, Room, SceneObject, SceneSpec, Start
+from brainnav.sim.schema import Area, AreaCategory, Door, Room, SceneObject, SceneSpec, Side, Start
 
 WALL = 0.1  # wall thickness (the schema's default)
 HALF_WALL = WALL / 2
@@ -65,7 +65,7 @@ class _Space:
     """A room or the corridor: its interior (between the walls' faces)."""
 
     name: str
-    category: str
+    category: AreaCategory
     rect: Rect  # the room's own outline (wall centre lines)
 
     @property
@@ -102,11 +102,12 @@ def _grid_plan(rng: np.random.Generator) -> _Plan:
              if missing is None or r * n_cols + c != missing]
     names = list(rng.permutation(ROOM_NAMES)[:len(cells)])
     # adjacent pairs: (lower/left cell, upper/right cell, side owned by the first)
+    pairs: list[tuple[tuple[int, int], tuple[int, int], Side]]
     pairs = [((r, c), (r, c + 1), "east") for r, c in cells if (r, c + 1) in cells]
     pairs += [((r, c), (r + 1, c), "north") for r, c in cells if (r + 1, c) in cells]
     # a random spanning tree keeps every room reachable; a few extra doors make loops
     connected = {cells[int(rng.integers(len(cells)))]}
-    doors: list[tuple[tuple[int, int], tuple[int, int], str]] = []
+    doors: list[tuple[tuple[int, int], tuple[int, int], Side]] = []
     order = list(rng.permutation(len(pairs)))
     while len(connected) < len(cells):
         for index in order:
@@ -134,7 +135,7 @@ def _grid_plan(rng: np.random.Generator) -> _Plan:
                              xs[c] + offset + width / 2))
     rooms, spaces = [], []
     for (r, c), name in zip(cells, names, strict=True):
-        open_sides = []
+        open_sides: list[Side] = []
         if (r, c - 1) in cells:
             open_sides.append("west")  # the western neighbour's east wall stands there
         if (r - 1, c) in cells:
@@ -167,7 +168,9 @@ def _corridor_plan(rng: np.random.Generator) -> _Plan:
     rooms: list[Room] = []
     spaces: list[_Space] = []
     top = 0.0
-    for side, widths in (("north", north_widths), ("south", south_widths)):
+    sides: tuple[tuple[Side, list[float]], ...] = (("north", north_widths),
+                                                   ("south", south_widths))
+    for side, widths in sides:
         if not widths:
             continue
         depth = _r(rng.uniform(3.0, 6.0))
@@ -181,7 +184,7 @@ def _corridor_plan(rng: np.random.Generator) -> _Plan:
             corridor_doors.append(Door(side=side, offset=at, width=door_width))
             line = corridor_width if side == "north" else 0.0
             openings.append(("y", line, at - door_width / 2, at + door_width / 2))
-            open_sides = ["south" if side == "north" else "north"]
+            open_sides: list[Side] = ["south" if side == "north" else "north"]
             room_doors: list[Door] = []
             if index > 0:
                 open_sides.append("west")

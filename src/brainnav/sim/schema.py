@@ -15,6 +15,10 @@ from brainnav.sim.library import CATEGORIES, COLOURS
 Metres = Annotated[float, Field(ge=-1000.0, le=1000.0)]
 Positive = Annotated[float, Field(gt=0.0, le=1000.0)]
 Point = tuple[Metres, Metres]
+#: The side of a room a door or an open side is on.
+Side = Literal["north", "south", "east", "west"]
+#: What a named area is.
+AreaCategory = Literal["room", "corridor", "open_area", "region"]
 
 
 class _Strict(BaseModel):
@@ -64,7 +68,7 @@ class Wall(_Strict):
 class Door(_Strict):
     """A doorway in one side of a room; ``offset`` runs from the side's west or south end."""
 
-    side: Literal["north", "south", "east", "west"]
+    side: Side
     offset: Annotated[float, Field(ge=0.0)]
     width: Positive = 0.9
 
@@ -78,7 +82,7 @@ class Room(_Strict):
     width: Positive  # along x
     depth: Positive  # along y
     doors: tuple[Door, ...] = ()
-    open_sides: tuple[Literal["north", "south", "east", "west"], ...] = ()
+    open_sides: tuple[Side, ...] = ()
     wall_colour: str = "white"
 
     @model_validator(mode="after")
@@ -98,7 +102,7 @@ class Area(_Strict):
     """A named region with no geometry (a corridor, a room, an intersection) for grounding."""
 
     name: str
-    category: Literal["room", "corridor", "open_area", "region"]
+    category: AreaCategory
     x: Metres  # south-west corner
     y: Metres
     width: Positive

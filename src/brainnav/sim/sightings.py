@@ -39,8 +39,8 @@ def sample_points(obj: PlacedObject) -> np.ndarray:
     cx, cy = obj.footprint_centre()
     fx, fy = heading_vector(obj.heading)
     w, d, h = obj.size
-    gx, gy, gz = np.meshgrid(_GRID * w, _GRID * d, obj.z + _HEIGHTS * h, indexing="ij")
-    gx, gy, gz = gx.ravel(), gy.ravel(), gz.ravel()
+    grids = np.meshgrid(_GRID * w, _GRID * d, obj.z + _HEIGHTS * h, indexing="ij")
+    gx, gy, gz = (g.ravel() for g in grids)
     # local x is the object's right (fy, -fx), local y its front (fx, fy)
     return np.stack([cx + gx * fy + gy * fx, cy - gx * fx + gy * fy, gz], axis=1)
 

@@ -76,7 +76,8 @@ class SimWorld:
                             size=obstacle.size, x=0.0, y=0.0), 0, dynamic=True))
             for obstacle in self.spec.dynamic_obstacles
         ]
-        dynamic = [(w.body, w.spec.trousers) for w in self.walkers]
+        dynamic: list[tuple[PlacedObject, str | None]] = [(w.body, w.spec.trousers)
+                                                          for w in self.walkers]
         dynamic += [(a.body, None) for a in self.appearing]
         self.xml = mjcf.build_mjcf(self.layout, self.config, dynamic)
         try:
@@ -115,14 +116,14 @@ class SimWorld:
         index_of = {name: i for i, name in enumerate(names)}
         geom_instance = np.full(m.ngeom, -1, dtype=np.int32)
         for geom in range(m.ngeom):
-            body = int(m.geom_bodyid[geom])
-            if body == self._robot_body:
+            owner = int(m.geom_bodyid[geom])
+            if owner == self._robot_body:
                 continue
-            if body == 0:
+            if owner == 0:
                 name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, geom) or ""
                 geom_instance[geom] = index_of["wall" if name.startswith("wall") else "floor"]
             else:
-                body_name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body)
+                body_name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, owner)
                 geom_instance[geom] = index_of.get(body_name, -1)
         self.geom_instance = geom_instance
 
