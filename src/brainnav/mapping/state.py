@@ -135,13 +135,13 @@ class MapState:
         return {frozenset((a, b)): EdgeKind(kind) for a, b, kind in self.edges}
 
     @functools.cached_property
-    def topology(self) -> nx.Graph:
+    def topology(self) -> nx.Graph[int]:
         """The topological map: places joined by passable connections (blocked ones left out).
 
         Edges go in sorted by their ends, so each place's neighbours come out in id order and
         breadth-first searches break ties by place id, whatever order the map logged them in.
         """
-        graph = nx.Graph()
+        graph: nx.Graph[int] = nx.Graph()
         graph.add_edges_from(sorted(
             (min(a, b), max(a, b)) for a, b, kind in self.edges if EdgeKind(kind).passable))
         return graph

@@ -24,8 +24,9 @@ from brainnav.sim.sightings import footprint_distance
 from brainnav.types import ACTIONS, Direction, MacroAction, Observation
 
 
-# Observations are dicts of arrays, typed dict[str, Any] because gymnasium types the elements of
-# a Dict space so; actions are what Discrete samples (numpy integers) or plain ints.
+# Observations are dicts of arrays, typed dict[str, Any]: gymnasium types a Dict space as a
+# Space[dict[str, Space]], which no narrower dict matches. Actions are plain ints or the numpy
+# integers that Discrete samples.
 class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
     # gym.Env declares metadata an instance variable, so it cannot be a ClassVar here
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}  # noqa: RUF012
