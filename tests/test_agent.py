@@ -56,6 +56,33 @@ def test_second_identical_run_replays_without_reasoning(tmp_path: Path) -> None:
     assert final_map.current in visited and len(visited) >= 2
 
 
+@pytest.mark.parametrize("task", ["paper-6", "paper-8"])
+def test_a_replay_reproduces_what_made_the_episode_succeed(task: str, tmp_path: Path) -> None:
+    """paper-6 reaches the window, comes back and goes to the chair: the replay must pass the
+    window too. paper-8 is literal motions: the replay must make them, not walk places."""
+    options = dict(task=task, memory_path=tmp_path / "memory.sqlite", reports=False, **FAST)
+    first = run_episode(None, RunOptions(out=tmp_path / "first", **options))
+    assert first.success and not first.reused_experience
+    second = run_episode(None, RunOptions(out=tmp_path / "second", **options))
+    assert second.reused_experience and second.decision_calls == 0
+    assert second.success, second  # judged by the same summarise() as the first run
+    assert second.reached == first.reached and all(second.reached)
+    if task == "paper-8":
+        actions = [[m.action for s in read_episode(tmp_path / run).steps for m in s.motion]
+                   for run in ("first", "second")]
+        assert actions[0] == actions[1]
+
+
+def test_an_episode_following_a_person_is_not_stored(tmp_path: Path) -> None:
+    memory = tmp_path / "memory.sqlite"
+    first = run_episode(None, RunOptions(task="paper-10", memory_path=memory,
+                                         out=tmp_path / "first", reports=False, **FAST))
+    assert first.success
+    assert ExperienceStore(memory).all() == []
+    assert any(e.kind == "memory" and e.message.startswith("not stored")
+               for e in read_episode(tmp_path / "first").events)
+
+
 def test_a_blocked_stored_path_falls_back_to_reasoning(tmp_path: Path) -> None:
     memory = tmp_path / "memory.sqlite"
     robot = SimRobot("lab")

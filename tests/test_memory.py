@@ -106,3 +106,91 @@ def test_the_experience_key_is_the_normalised_text_not_a_parse() -> None:
     # two texts the rule parser reads alike are two experiences; any text is a key
     assert instruction_key("Find a blue bin") != instruction_key("Find a blue trash can")
     assert instruction_key("Find the fire extinguisher!") == "find the fire extinguisher"
+
+
+# ------------------------------------------------------------- stored trajectories
+def _walked(places: list[int], subgoal: int, literal: tuple[MacroAction, ...] | None = None
+            ) -> list:
+    from brainnav.replay import WalkedStep
+
+    return [WalkedStep((p,), subgoal, literal) for p in places]
+
+
+def _cell(place: int) -> tuple[int, int]:
+    return (place, 0)
+
+
+def test_a_stored_trajectory_keeps_the_place_each_subgoal_was_reached() -> None:
+    from brainnav.memory.experience import Leg, path_of
+    from brainnav.replay import WalkedStep, legs_of
+
+    # the README's case: the window is reached at 24 (the decision there moves on to the
+    # chair), then the robot comes back through 21; a loop-free path would skip 24
+    steps = [*_walked([1, 5, 21, 24], 0), *_walked([24, 21, 25], 1),
+             WalkedStep((30,), 1, ())]
+    legs = legs_of(steps, 30, _cell)
+    assert legs == [Leg(((1, 0), (5, 0), (21, 0), (24, 0))),
+                    Leg(((24, 0), (21, 0), (25, 0), (30, 0)))]
+    assert (24, 0) in path_of(legs)
+    # loops are still removed inside a leg
+    looped = legs_of([*_walked([1, 2, 3, 2, 4], 0), WalkedStep((5,), 0, ())], 5, _cell)
+    assert looped == [Leg(((1, 0), (2, 0), (4, 0), (5, 0)))]
+    # a backtracking step's intermediate places are part of the path
+    back = legs_of([WalkedStep((1, 2, 3), 0, None), WalkedStep((4,), 0, ())], 4, _cell)
+    assert back == [Leg(((1, 0), (2, 0), (3, 0), (4, 0)))]
+    # a place off the grid: nothing to store
+    assert legs_of(steps, 30, lambda p: None if p == 25 else _cell(p)) is None
+
+
+def test_literal_motions_are_stored_as_commands() -> None:
+    from brainnav.memory.experience import Leg
+    from brainnav.replay import WalkedStep, legs_of
+
+    f, b, left = MacroAction.FORWARD, MacroAction.BACKWARD, MacroAction.TURN_LEFT
+    steps = [*_walked([1, 2], 0), WalkedStep((3,), 1, (f,)), WalkedStep((4,), 1, (b,)),
+             WalkedStep((3,), 1, (left,)), WalkedStep((3,), 1, ())]
+    legs = legs_of(steps, 3, _cell)
+    assert legs == [Leg(((1, 0), (2, 0), (3, 0))), Leg(((3, 0), (3, 0)), (f, b, left))]
+    assert [leg.moves for leg in legs] == [2, 3]
+    # a leg of moves with one literal turn among them is walked as places
+    mixed = legs_of([*_walked([1], 0), WalkedStep((2,), 0, (left,)), *_walked([2, 3], 0)],
+                    4, _cell)
+    assert mixed == [Leg(((1, 0), (2, 0), (3, 0), (4, 0)))]
+
+
+def test_experience_legs_round_trip(tmp_path: Path) -> None:
+    from brainnav.memory.experience import Leg
+
+    store = ExperienceStore(tmp_path / "mem.sqlite")
+    legs = (Leg(((0, 0), (0, 1), (0, 2))), Leg(((0, 2), (0, 2)), (MacroAction.TURN_LEFT,)),
+            Leg(((0, 2), (1, 2))))
+    store.store("Go, turn, go.", "env", None, 0.5, None, 90.0, legs)
+    found = store.lookup("go, turn, go", "env", None, 0.5)
+    assert found is not None and found.legs == legs
+    assert found.cells == ((0, 0), (0, 1), (0, 2), (1, 2)) and found.moves == 4
+    store.close()
+
+
+def test_an_experience_stored_before_legs_is_not_replayed(tmp_path: Path) -> None:
+    import sqlite3
+
+    path = tmp_path / "old.sqlite"
+    db = sqlite3.connect(path)  # the schema before legs were kept, with one loop-free path
+    db.execute("CREATE TABLE experiences (id INTEGER PRIMARY KEY, instruction TEXT NOT NULL, "
+               "instruction_key TEXT NOT NULL, environment TEXT NOT NULL, start_key TEXT NOT "
+               "NULL, step_length REAL NOT NULL, cells TEXT NOT NULL, final_heading REAL NOT "
+               "NULL, created_at TEXT NOT NULL, uses INTEGER NOT NULL DEFAULT 0, "
+               "UNIQUE (instruction_key, environment, start_key))")
+    db.execute("INSERT INTO experiences (instruction, instruction_key, environment, start_key, "
+               "step_length, cells, final_heading, created_at) VALUES ('Find a chair.', "
+               "'find a chair', 'env', '-', 0.5, '[[0, 0], [0, 1]]', 0.0, 'then')")
+    db.commit()
+    db.close()
+    store = ExperienceStore(path)
+    old = store.all()
+    assert len(old) == 1 and old[0].legs == () and old[0].moves == 1  # listed
+    assert store.lookup("Find a chair.", "env", None, 0.5) is None  # not offered
+    store.store("Find a chair.", "env", None, 0.5, [(0, 0), (1, 0)], 0.0)  # a new success
+    found = store.lookup("Find a chair.", "env", None, 0.5)
+    assert found is not None and found.cells == ((0, 0), (1, 0)) and len(store.all()) == 1
+    store.close()

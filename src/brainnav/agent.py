@@ -125,9 +125,10 @@ class Agent:
         summary = summarise(self.log.episode(), finished=True)
         if self.replay is not None and not summary.reused_experience and (
                 summary.success or (summary.success is None and summary.stopped)):
-            places = self.replay.keep(self.instruction, self._start, self._last_odometry.heading)
-            if places is not None:
-                self.log.event(self._step, "memory", f"stored the trajectory ({places} places)")
+            kept = self.replay.keep(self.instruction, self.subgoals, self._start,
+                                    self._last_odometry.heading)
+            if kept is not None:
+                self.log.event(self._step, "memory", kept)
         self.log.write_summary(summary)
         return summary
 
@@ -167,6 +168,8 @@ class Agent:
         for origin, target, arrived in report.legs:
             self.map.record_move(origin, target, arrived)
         self.memory.record(self._step, state.current, report.actions, report.collided)
+        if self.replay is not None:
+            self.replay.note(state.current, decision, report)
         moved = time.perf_counter()
         return self._record(observation, perception, state, recall.text, decision, report,
                             timings={"sense": sensed - begin, "decide": decided - sensed,
@@ -209,7 +212,7 @@ class Agent:
         if self.replay is None or experience is None:
             return
         self.log.event(self._step, "replay", f"reusing experience {experience.id}: "
-                       f"{len(experience.cells) - 1} moves, no reasoning")
+                       f"{len(experience.legs)} legs, {experience.moves} moves, no reasoning")
         observation, perception, _ = self._sense()
         walk = self.replay.walk(experience, self._step, observation.pose)
         self._record(observation, perception, walk.state, "replaying a stored experience",

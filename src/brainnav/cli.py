@@ -158,7 +158,7 @@ def _cmd_memory(args: argparse.Namespace) -> int:
         experiences = store.all()
         print(f"{len(experiences)} stored experiences in {store.path}")
         for e in experiences:
-            print(f"{e.id:>4}  {e.environment:<24} start {e.start:<16} {len(e.cells) - 1:>3} "
+            print(f"{e.id:>4}  {e.environment:<24} start {e.start:<16} {e.moves:>3} "
                   f"moves  used {e.uses}x  {e.instruction}")
         return 0
     finally:
