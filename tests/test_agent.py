@@ -267,3 +267,70 @@ def test_run_with_subgoals_given_does_not_plan_again(tmp_path: Path,
     assert summary.subgoals == tuple(s.describe() for s in subgoals)
     assert summary.model_calls == 1 and summary.prompt_tokens == 10
     assert read_episode(tmp_path).steps[0].model_calls[0].model == "scripted"
+
+
+# ------------------------------------------------------------ privileged truth
+class _SpyDecision:
+    """Wraps a decision centre and notes whether each step's observation carried truth."""
+
+    def __init__(self, inner: Any, requires: frozenset[Any]) -> None:
+        self.inner, self.requires, self.name = inner, requires, "spy"
+        self.truths: list[bool] = []
+
+    @property
+    def calls(self) -> int:
+        return int(self.inner.calls)
+
+    def plan(self, instruction: str) -> Any:
+        return self.inner.plan(instruction)
+
+    def decide(self, context: Any) -> Any:
+        assert context.observation is not None and context.observation.views
+        self.truths.append(context.observation.truth is not None)
+        return self.inner.decide(context)
+
+
+class _SpyPerceiver:
+    name = "spy-perceiver"
+    requires: frozenset[Any] = frozenset()
+
+    def __init__(self, inner: Any) -> None:
+        self.inner, self.truths = inner, []
+
+    def perceive(self, observation: Observation) -> Any:
+        self.truths.append(observation.truth is not None)
+        return self.inner.perceive(observation)
+
+
+@pytest.mark.parametrize(("requires", "sees_truth"), [
+    (frozenset(), False), (frozenset({"RGB"}), False), (frozenset({"SIM_TRUTH"}), True)])
+def test_only_a_part_that_requires_sim_truth_sees_it(
+        tmp_path: Path, requires: frozenset[str], sees_truth: bool) -> None:
+    from brainnav.interfaces import Capability
+
+    declared = frozenset(Capability[name] for name in requires)
+    with SimRobot("lab", SimConfig(**FAST)) as robot, EpisodeWriter(tmp_path) as log:
+        agent = _agent(robot, log)
+        spy = agent.decision = _SpyDecision(agent.decision, declared)
+        agent.begin("Find a blue trash can.")
+        agent.step()
+        agent.step()
+        assert robot.capture().truth is not None  # the simulator does fill it
+    assert spy.truths == [sees_truth, sees_truth]
+
+
+def test_a_perceiver_that_does_not_require_sim_truth_gets_none(tmp_path: Path) -> None:
+    from brainnav.perception import BlindPerceiver
+
+    with SimRobot("lab", SimConfig(**FAST)) as robot, EpisodeWriter(tmp_path) as log:
+        agent = _agent(robot, log)
+        ground_truth = agent.perceiver
+        spy = agent.perceiver = _SpyPerceiver(BlindPerceiver())
+        agent.begin("Find a blue trash can.")
+        agent.step()
+        seen: list[bool] = []
+        original = ground_truth.perceive
+        agent.perceiver = ground_truth
+        ground_truth.perceive = lambda o: seen.append(o.truth is not None) or original(o)
+        agent.step()
+    assert spy.truths == [False] and seen == [True]  # the ground-truth perceiver reads it

@@ -11,6 +11,7 @@ episode; storing and replaying experience is :mod:`brainnav.replay`'s.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from collections.abc import Callable
@@ -30,7 +31,7 @@ from brainnav.episode import (
 from brainnav.episode.recorder import model_calls as typed_calls
 from brainnav.errors import BrainNavError
 from brainnav.goals import Goal
-from brainnav.interfaces import DecisionCenter, DecisionContext, Perceiver, Robot
+from brainnav.interfaces import Capability, DecisionCenter, DecisionContext, Perceiver, Robot
 from brainnav.mapping import DualMap, MapState
 from brainnav.memory import ExperienceStore, Memory
 from brainnav.motion import MotionReport, MotionUnit
@@ -44,6 +45,15 @@ log = logging.getLogger(__name__)
 StepCallback = Callable[[int, Decision | None, MotionReport, Pose], None]
 #: Returns the call records (dicts) of model-backed parts since it was last called.
 ModelCalls = Callable[[], list[dict[str, Any]]]
+
+
+def seen_by(part: object, observation: Observation) -> Observation:
+    """The observation as ``part`` may see it: the simulator's truth only for a part that
+    declares it reads it (``requires`` SIM_TRUTH: the ground-truth perceiver, the oracle)."""
+    if observation.truth is None or Capability.SIM_TRUTH in frozenset(
+            getattr(part, "requires", frozenset())):
+        return observation
+    return dataclasses.replace(observation, truth=None)
 
 
 class Agent:
@@ -161,7 +171,7 @@ class Agent:
             pose=observation.pose, perception=perception, map=state, recall=recall,
             steps_left=self.max_steps - self._step, step_length=self.robot.step_length,
             last_collided=bool(self.memory.history and self.memory.history[-1].collided),
-            observation=observation)
+            observation=seen_by(self.decision, observation))
         decision = self.decision.decide(context)
         decided = time.perf_counter()
         report = self.motion.execute(decision, state)
@@ -179,7 +189,7 @@ class Agent:
     def _sense(self) -> tuple[Observation, Perception, MapState]:
         observation = self.robot.capture()
         self._true_before = self.robot.ground_truth()
-        perception = self.perceiver.perceive(observation)
+        perception = self.perceiver.perceive(seen_by(self.perceiver, observation))
         if self.forget_map:
             self.map.forget()
         state = self.map.update(observation.pose, perception)
