@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import time
 
 import numpy as np
 import pytest
@@ -182,17 +181,16 @@ def test_geometry_is_cached_per_layout() -> None:
     assert Geometry.for_layout(resolve(_room())) is not Geometry.for_layout(layout)
 
 
-def test_performance_of_a_ten_metre_scene() -> None:
+def test_a_ten_metre_scene_has_a_grid_and_a_way_through_the_opening() -> None:
+    """What it costs is benchmarks/scene_setup.py's to measure, not a test's."""
     room = Room(name="big", x=0.0, y=0.0, width=10.0, depth=10.0)
     divider = Wall(start=(5.0, 0.0), end=(5.0, 10.0), openings=({"at": 8.5, "width": 1.0},))
     objects = tuple(SceneObject(id=f"box{i}", category="box", x=1.0 + i, y=5.0)
                     for i in range(3))
     layout = resolve(SceneSpec(name="big", start=Start(x=1.0, y=1.0), rooms=(room,),
                                walls=(divider,), objects=objects))
-    began = time.perf_counter()
     grid = occupancy_grid(layout)
-    assert time.perf_counter() - began < 0.1
-    geodesic_distance(grid, (1.0, 1.0), (9.0, 1.0))  # builds and caches the graph
-    began = time.perf_counter()
-    assert geodesic_distance(grid, (1.0, 2.0), (9.0, 2.0)) < math.inf
-    assert time.perf_counter() - began < 0.05
+    first = geodesic_distance(grid, (1.0, 1.0), (9.0, 1.0))  # builds and caches the graph
+    # round the divider through its opening at y = 8.5, about twice 8 m (the straight line)
+    assert 15.0 < first < 20.0
+    assert geodesic_distance(grid, (1.0, 2.0), (9.0, 2.0)) < math.inf  # from the cache

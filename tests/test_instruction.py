@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import json
-import time
 from pathlib import Path
 from typing import Any
 
@@ -294,14 +293,11 @@ def test_parse_returns_a_parsed_instruction() -> None:
     assert parsed.describe().startswith("1. go to blue trash can; 2. go to plant")
 
 
-def test_parsing_is_deterministic_and_fast() -> None:
-    texts = [t for t, _ in PAPER + PARAPHRASES]
+def test_parsing_is_deterministic() -> None:
+    texts = [t for t, _ in PAPER + PARAPHRASES]  # how fast: benchmarks/scene_setup.py
     first = [parse_instruction(t) for t in texts]
-    start = time.perf_counter()
     again = [parse_instruction(t) for t in texts]
-    per_call = (time.perf_counter() - start) / len(texts)
     assert first == again
-    assert per_call < 0.005  # about 0.2 ms on a laptop; generous for slow CI machines
 
 
 # ------------------------------------------------------------------------------- errors

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import pytest
 
 from brainnav.sim.geometry import Geometry, rectangle_distance
@@ -51,13 +49,6 @@ def test_same_seed_same_scene_and_seeds_differ() -> None:
     kinds = {any(a.category == "corridor" for a in spec.areas)
              for spec in (generate_scene(seed) for seed in range(20))}
     assert kinds == {True, False}  # both floor plans occur
-
-
-def test_generation_is_fast() -> None:
-    began = time.perf_counter()
-    for seed in range(10):
-        generate_scene(1000 + seed)
-    assert (time.perf_counter() - began) / 10 < 0.5
 
 
 def test_world_builds_and_turns_at_the_start() -> None:
