@@ -22,9 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from brainnav import types
 from brainnav.episode import EpisodeWriter
-from brainnav.robots.base import Capability, Robot
+from brainnav.interfaces import Capability, Robot
 from brainnav.runner import RunOptions, build_agent
 from brainnav.types import (
     Direction,
@@ -33,7 +32,9 @@ from brainnav.types import (
     ObjectSighting,
     Observation,
     Pose,
+    SimTruth,
     View,
+    ViewTruth,
     heading_vector,
 )
 
@@ -91,20 +92,13 @@ class HallRobot(Robot):
 
 
 def _observation(pose: Pose, free: list[float]) -> Observation:
-    """Four views that each see a box; the free distances as the simulator's truth."""
+    """Four views that each see a box; the box and the free distances are the simulator's
+    truth, apart from what the cameras give (``Observation.truth``)."""
     headings = [pose.heading + d.offset for d in Direction]
-    sim_truth = getattr(types, "SimTruth", None)
-    if sim_truth is None:  # the truth inside each view
-        views = tuple(View(direction=d, heading=h, rgb=IMAGE, objects=BOX, free_distance=f)
-                      for d, h, f in zip(Direction, headings, free, strict=True))
-        return Observation(views=views, pose=pose)
-    # the truth apart from what the cameras give (Observation.truth)
-    truth = sim_truth(views=tuple(types.ViewTruth(objects=BOX, free_distance=f,  # type: ignore[attr-defined]
-                                                  segmentation=None) for f in free),
-                      instance_names=())
+    truth = SimTruth(views=tuple(ViewTruth(objects=BOX, free_distance=f) for f in free))
     views = tuple(View(direction=d, heading=h, rgb=IMAGE)
                   for d, h in zip(Direction, headings, strict=True))
-    return Observation(views=views, pose=pose, truth=truth)  # type: ignore[call-arg]
+    return Observation(views=views, pose=pose, truth=truth)
 
 
 def run(steps: int, quiet: bool = False) -> tuple[list[float], list[float]]:

@@ -334,3 +334,37 @@ def test_a_perceiver_that_does_not_require_sim_truth_gets_none(tmp_path: Path) -
         ground_truth.perceive = lambda o: seen.append(o.truth is not None) or original(o)
         agent.step()
     assert spy.truths == [False] and seen == [True]  # the ground-truth perceiver reads it
+
+
+# ------------------------------------------------------------------- no dead parts
+def test_model_calls_are_accounted_by_the_run_meter_alone() -> None:
+    """The agent drains one UsageMeter per run (compose.models.ModelClients.drain); the
+    model-backed parts keep no draining of their own, and the old log module is gone."""
+    import importlib.util
+
+    from brainnav.baselines.mapgpt import MapGptDecisionCenter
+    from brainnav.decision.llm import LlmDecisionCenter
+    from brainnav.perception.vlm import VlmPerceiver
+
+    for part in (VlmPerceiver, LlmDecisionCenter, MapGptDecisionCenter):
+        assert not hasattr(part, "drain_calls"), part
+    assert importlib.util.find_spec("brainnav.report.log") is None
+
+
+def test_the_agent_step_benchmark_feeds_the_perceiver_what_a_simulator_would() -> None:
+    import importlib.util
+
+    from brainnav.perception import GroundTruthPerceiver
+    from brainnav.types import Pose
+
+    path = Path(__file__).parents[1] / "benchmarks" / "agent_step.py"
+    spec = importlib.util.spec_from_file_location("agent_step_benchmark", path)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    observation = bench._observation(Pose(0, 0, 0), [1.0, 2.0, 3.0, 4.0])
+    assert observation.truth is not None and all(v.rgb is not None for v in observation.views)
+    perception = GroundTruthPerceiver().perceive(observation)
+    assert [v.free_distance for v in perception.views] == [1.0, 2.0, 3.0, 4.0]
+    assert all(v.objects for v in perception.views)
+    assert bench.run(3, quiet=True)[0]  # three steps of the loop run

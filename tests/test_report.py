@@ -1,4 +1,4 @@
-"""The episode map and the HTML report, from synthetic run folders written with EpisodeLog."""
+"""The episode map and the HTML report, from synthetic run folders written with EpisodeWriter."""
 
 from __future__ import annotations
 

@@ -84,9 +84,6 @@ class MapGptDecisionCenter:
         self._planning = "Navigation has just started, with no planning yet."
         self._start: int | None = None
 
-    def drain_calls(self) -> list[dict[str, Any]]:
-        return self.client.drain_calls()
-
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         """MapGPT plans in its replies: the one subgoal is the instruction in words."""
         if not instruction.strip():

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Literal
+from typing import ClassVar, Literal
 
 from pydantic import BaseModel, Field
 
@@ -104,9 +104,6 @@ class LlmDecisionCenter:
         self._history: list[str] = []
         self._plan: tuple[str, ...] = ()
         self._subgoal = 0
-
-    def drain_calls(self) -> list[dict[str, Any]]:
-        return self.client.drain_calls()
 
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         """The instruction as one subgoal in words: the model plans, not a parser."""

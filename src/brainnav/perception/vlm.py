@@ -74,9 +74,6 @@ class VlmPerceiver:
         self.client = client
         self.step_length = step_length
 
-    def drain_calls(self) -> list[dict[str, Any]]:
-        return self.client.drain_calls()
-
     def perceive(self, observation: Observation) -> Perception:
         views = observation.views
         if self.client.settings.per_view:
