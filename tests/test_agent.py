@@ -56,6 +56,33 @@ def test_second_identical_run_replays_without_reasoning(tmp_path: Path) -> None:
     assert final_map.current in visited and len(visited) >= 2
 
 
+@pytest.mark.parametrize("task", ["paper-6", "paper-8"])
+def test_a_replay_reproduces_what_made_the_episode_succeed(task: str, tmp_path: Path) -> None:
+    """paper-6 reaches the window, comes back and goes to the chair: the replay must pass the
+    window too. paper-8 is literal motions: the replay must make them, not walk places."""
+    options = dict(task=task, memory_path=tmp_path / "memory.sqlite", reports=False, **FAST)
+    first = run_episode(None, RunOptions(out=tmp_path / "first", **options))
+    assert first.success and not first.reused_experience
+    second = run_episode(None, RunOptions(out=tmp_path / "second", **options))
+    assert second.reused_experience and second.decision_calls == 0
+    assert second.success, second  # judged by the same summarise() as the first run
+    assert second.reached == first.reached and all(second.reached)
+    if task == "paper-8":
+        actions = [[m.action for s in read_episode(tmp_path / run).steps for m in s.motion]
+                   for run in ("first", "second")]
+        assert actions[0] == actions[1]
+
+
+def test_an_episode_following_a_person_is_not_stored(tmp_path: Path) -> None:
+    memory = tmp_path / "memory.sqlite"
+    first = run_episode(None, RunOptions(task="paper-10", memory_path=memory,
+                                         out=tmp_path / "first", reports=False, **FAST))
+    assert first.success
+    assert ExperienceStore(memory).all() == []
+    assert any(e.kind == "memory" and e.message.startswith("not stored")
+               for e in read_episode(tmp_path / "first").events)
+
+
 def test_a_blocked_stored_path_falls_back_to_reasoning(tmp_path: Path) -> None:
     memory = tmp_path / "memory.sqlite"
     robot = SimRobot("lab")
@@ -240,3 +267,104 @@ def test_run_with_subgoals_given_does_not_plan_again(tmp_path: Path,
     assert summary.subgoals == tuple(s.describe() for s in subgoals)
     assert summary.model_calls == 1 and summary.prompt_tokens == 10
     assert read_episode(tmp_path).steps[0].model_calls[0].model == "scripted"
+
+
+# ------------------------------------------------------------ privileged truth
+class _SpyDecision:
+    """Wraps a decision centre and notes whether each step's observation carried truth."""
+
+    def __init__(self, inner: Any, requires: frozenset[Any]) -> None:
+        self.inner, self.requires, self.name = inner, requires, "spy"
+        self.truths: list[bool] = []
+
+    @property
+    def calls(self) -> int:
+        return int(self.inner.calls)
+
+    def plan(self, instruction: str) -> Any:
+        return self.inner.plan(instruction)
+
+    def decide(self, context: Any) -> Any:
+        assert context.observation is not None and context.observation.views
+        self.truths.append(context.observation.truth is not None)
+        return self.inner.decide(context)
+
+
+class _SpyPerceiver:
+    name = "spy-perceiver"
+    requires: frozenset[Any] = frozenset()
+
+    def __init__(self, inner: Any) -> None:
+        self.inner, self.truths = inner, []
+
+    def perceive(self, observation: Observation) -> Any:
+        self.truths.append(observation.truth is not None)
+        return self.inner.perceive(observation)
+
+
+@pytest.mark.parametrize(("requires", "sees_truth"), [
+    (frozenset(), False), (frozenset({"RGB"}), False), (frozenset({"SIM_TRUTH"}), True)])
+def test_only_a_part_that_requires_sim_truth_sees_it(
+        tmp_path: Path, requires: frozenset[str], sees_truth: bool) -> None:
+    from brainnav.interfaces import Capability
+
+    declared = frozenset(Capability[name] for name in requires)
+    with SimRobot("lab", SimConfig(**FAST)) as robot, EpisodeWriter(tmp_path) as log:
+        agent = _agent(robot, log)
+        spy = agent.decision = _SpyDecision(agent.decision, declared)
+        agent.begin("Find a blue trash can.")
+        agent.step()
+        agent.step()
+        assert robot.capture().truth is not None  # the simulator does fill it
+    assert spy.truths == [sees_truth, sees_truth]
+
+
+def test_a_perceiver_that_does_not_require_sim_truth_gets_none(tmp_path: Path) -> None:
+    from brainnav.perception import BlindPerceiver
+
+    with SimRobot("lab", SimConfig(**FAST)) as robot, EpisodeWriter(tmp_path) as log:
+        agent = _agent(robot, log)
+        ground_truth = agent.perceiver
+        spy = agent.perceiver = _SpyPerceiver(BlindPerceiver())
+        agent.begin("Find a blue trash can.")
+        agent.step()
+        seen: list[bool] = []
+        original = ground_truth.perceive
+        agent.perceiver = ground_truth
+        ground_truth.perceive = lambda o: seen.append(o.truth is not None) or original(o)
+        agent.step()
+    assert spy.truths == [False] and seen == [True]  # the ground-truth perceiver reads it
+
+
+# ------------------------------------------------------------------- no dead parts
+def test_model_calls_are_accounted_by_the_run_meter_alone() -> None:
+    """The agent drains one UsageMeter per run (compose.models.ModelClients.drain); the
+    model-backed parts keep no draining of their own, and the old log module is gone."""
+    import importlib.util
+
+    from brainnav.baselines.mapgpt import MapGptDecisionCenter
+    from brainnav.decision.llm import LlmDecisionCenter
+    from brainnav.perception.vlm import VlmPerceiver
+
+    for part in (VlmPerceiver, LlmDecisionCenter, MapGptDecisionCenter):
+        assert not hasattr(part, "drain_calls"), part
+    assert importlib.util.find_spec("brainnav.report.log") is None
+
+
+def test_the_agent_step_benchmark_feeds_the_perceiver_what_a_simulator_would() -> None:
+    import importlib.util
+
+    from brainnav.perception import GroundTruthPerceiver
+    from brainnav.types import Pose
+
+    path = Path(__file__).parents[1] / "benchmarks" / "agent_step.py"
+    spec = importlib.util.spec_from_file_location("agent_step_benchmark", path)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    observation = bench._observation(Pose(0, 0, 0), [1.0, 2.0, 3.0, 4.0])
+    assert observation.truth is not None and all(v.rgb is not None for v in observation.views)
+    perception = GroundTruthPerceiver().perceive(observation)
+    assert [v.free_distance for v in perception.views] == [1.0, 2.0, 3.0, 4.0]
+    assert all(v.objects for v in perception.views)
+    assert bench.run(3, quiet=True)[0]  # three steps of the loop run
