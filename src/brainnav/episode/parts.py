@@ -86,36 +86,33 @@ class EdgeRecord(Record):
         return getattr(value, "value", value)  # an EdgeKind enum member -> its string
 
 
-class MapChange(Record):
+class _MapFields(Record):
+    """What a map record holds, whether it lists changes or the whole map."""
+
+    current: int
+    heading: float
+    pose: PoseRecord
+    candidates: tuple[CandidateRecord, ...] = ()
+    places: tuple[PlaceRecord, ...] = ()
+    edges: tuple[EdgeRecord, ...] = ()
+    has_coordinates: bool = True
+    has_topology: bool = True
+
+
+class MapChange(_MapFields):
     """The map at a step as changes since the previous step's.
 
     ``places`` and ``edges`` hold the places and connections added or changed since the
     previous step (all of them when ``reset``: the map was rebuilt from nothing, as the
     ``--without mapping`` ablation does every step). The rest is the map's current state."""
 
-    current: int
-    heading: float
-    pose: PoseRecord
-    candidates: tuple[CandidateRecord, ...] = ()
-    places: tuple[PlaceRecord, ...] = ()
-    edges: tuple[EdgeRecord, ...] = ()
     reset: bool = False
-    has_coordinates: bool = True
-    has_topology: bool = True
 
 
-class MapSnapshot(Record):
+class MapSnapshot(_MapFields):
     """The whole map as it was at one step, rebuilt from the changes (see Episode.map_at)."""
 
     step: int
-    current: int
-    heading: float
-    pose: PoseRecord
-    candidates: tuple[CandidateRecord, ...] = ()
-    places: tuple[PlaceRecord, ...] = ()
-    edges: tuple[EdgeRecord, ...] = ()
-    has_coordinates: bool = True
-    has_topology: bool = True
 
 
 # ------------------------------------------------------------------------- decision
