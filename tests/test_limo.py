@@ -206,7 +206,9 @@ def test_a_disconnect_ends_the_episode_cleanly(chassis: FakeChassis, tmp_path: P
     records = [json.loads(line) for line in
                (tmp_path / "run" / "episode.jsonl").read_text().splitlines()]
     errors = [r for r in records if r["type"] == "event" and r["kind"] == "error"]
-    assert errors and "RobotConnectionError" in errors[0]["message"]  # the log says why
+    # the log says why, and whether the zero velocity went out (a RobotConnectionError)
+    assert errors and "LinkLostError" in errors[0]["message"]
+    assert "zero velocity" in errors[0]["message"]
     summary = records[-1]
     assert summary["type"] == "summary" and summary["reason"].startswith("error:")
     assert not summary["stopped"]

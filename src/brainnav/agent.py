@@ -35,6 +35,7 @@ from brainnav.mapping import DualMap, MapState
 from brainnav.memory import ExperienceStore, Memory
 from brainnav.motion import MotionReport, MotionUnit
 from brainnav.replay import ExperienceReplay
+from brainnav.signals import deferred, describe, reason_of
 from brainnav.types import ActionKind, Decision, MacroAction, Observation, Perception, Pose, Subgoal
 
 __all__ = ["Agent", "EpisodeSummary", "ModelCalls", "StepCallback"]
@@ -91,9 +92,10 @@ class Agent:
             self._reuse_experience()
             while not self.finished:
                 self.step()
-        except KeyboardInterrupt:
-            self.log.event(self._step, "interrupted", "Ctrl-C: the robot was told to stop",
-                           reason="interrupted")
+        except KeyboardInterrupt as interrupt:  # Ctrl-C, or SIGTERM/SIGHUP (brainnav.signals)
+            self.log.event(self._step, "interrupted",
+                           f"{describe(interrupt)}: the robot was told to stop",
+                           reason=reason_of(interrupt))
             raise
         except Exception as error:
             kind = "error" if isinstance(error, BrainNavError) else "crash"
@@ -101,7 +103,8 @@ class Agent:
                            reason=f"error: {error}")
             raise
         finally:
-            summary = self.end()
+            with deferred():  # a signal now waits until the summary is written
+                summary = self.end()
         return summary
 
     def begin(self, instruction: str, subgoals: tuple[Subgoal, ...] | None = None) -> None:

@@ -1,12 +1,15 @@
 """The ``brainnav`` command. Thin: it parses arguments and calls the library.
 
 Exit codes: 0 success, 1 a known runtime failure (simulator, robot), 2 bad input (unknown
-scene, invalid file, bad argument), 130 interrupted.
+scene, invalid file, bad argument, a robot's limit, a --port that cannot be opened), 130
+interrupted (Ctrl-C), 143 terminated (SIGTERM), 129 hung up (SIGHUP): ``run``, ``robot check``
+and ``sim serve`` stop the robot and write their summary for all three (see brainnav.signals).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import sys
@@ -120,12 +123,15 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     from brainnav.compose import Sections, read_run_config, resolve
     from brainnav.runner import run_episode
+    from brainnav.signals import stop_on_signals
 
     flags = Sections()
     for section, key, value, where in run_settings(args):
         flags.set(section, key, value, where)
     sections = flags.over(read_run_config(args.config)) if args.config else flags
-    summary = run_episode(None, resolve(sections), on_step=None if args.json else _print_step)
+    with stop_on_signals():  # SIGTERM, SIGHUP: zero velocity and the summary, as Ctrl-C
+        summary = run_episode(None, resolve(sections),
+                              on_step=None if args.json else _print_step)
     if args.json:
         print(json.dumps(summary.to_dict()))
         return 0
@@ -259,13 +265,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrainNavError as error:
         print(f"brainnav: error: {error}", file=sys.stderr)
         return error.exit_code
-    except KeyboardInterrupt:
-        print("brainnav: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as interrupt:
+        from brainnav.signals import describe, exit_code_of, reason_of
+
+        _last_words(f"brainnav: {reason_of(interrupt)} ({describe(interrupt)})")
+        return exit_code_of(interrupt)
     except BrokenPipeError:
         # the reader went away (brainnav tasks | head): not an error; silence the flush at exit
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+
+
+def _last_words(message: str) -> None:
+    """The closing line on stderr. After SIGHUP the terminal may be gone: then stdout and
+    stderr go to /dev/null, so the flush at exit cannot fail and turn the exit code into 120."""
+    try:
+        print(message, file=sys.stderr, flush=True)
+        sys.stdout.flush()
+    except (OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(OSError, ValueError):  # a stream without a descriptor
+                os.dup2(devnull, stream.fileno())
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -24,6 +24,18 @@ class ConfigError(UsageError):
     """A configuration, scene or task file that cannot be read or fails validation."""
 
 
+class InvalidValue(ConfigError):
+    """A config's own check of one field failed (raised in ``__post_init__``); ``key`` names
+    the field, so the error can name the flag or file key that set it."""
+
+    def __init__(self, key: str, message: str) -> None:
+        self.key = key
+        super().__init__(message)
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return (type(self), (self.key, str(self)))
+
+
 class SceneError(ConfigError):
     """A scene file or scene description that is invalid."""
 
@@ -61,6 +73,46 @@ class RobotError(BrainNavError):
 
 class RobotConnectionError(RobotError):
     """A robot stopped answering or could not be reached."""
+
+
+class RobotPortError(RobotConnectionError, UsageError):
+    """The robot's device (a serial ``--port``) does not exist or cannot be opened: the user
+    named the wrong one, so exit 2 as for a usage error; nothing was enabled or moved."""
+
+    exit_code = 2
+
+
+class LinkLostError(RobotConnectionError):
+    """The link to a robot dropped while it was connected.
+
+    One message says what happened, whether zero velocity went out after it (``zero_sent``:
+    True, False, or None when the motors were never enabled) and what to check."""
+
+    def __init__(self, cause: str, zero_sent: bool | None, check: str, *,
+                 channel: str = "", failure: str = "") -> None:
+        self.cause, self.zero_sent, self.check = cause, zero_sent, check
+        self.channel, self.failure = channel, failure
+        super().__init__(cause)
+
+    def __reduce__(self) -> tuple[object, ...]:  # keyword fields survive a worker's pickle
+        return (type(self), (self.cause, self.zero_sent, self.check),
+                {"channel": self.channel, "failure": self.failure})
+
+    def __str__(self) -> str:  # zero_sent may change when a later zero gets through
+        where = f" on {self.channel}" if self.channel else ""
+        if self.zero_sent is None:
+            zero = "the motors had not been enabled"
+        elif self.zero_sent:
+            zero = f"zero velocity was sent{where}"
+        else:
+            why = f" ({self.failure})" if self.failure else ""
+            zero = (f"zero velocity could NOT be sent{where}{why}: the robot may still be "
+                    "moving; stop it with the remote control or its power switch")
+        return f"{self.cause}; {zero}. Check {self.check}."
+
+
+class MotionOverrunError(RobotError):
+    """A closed-loop turn or move ran past its time budget; the robot was stopped."""
 
 
 class PerceptionError(BrainNavError):

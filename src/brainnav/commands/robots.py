@@ -8,6 +8,8 @@ does not have is an error naming it (``--port`` with ``--robot ros2``).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import math
 import time
 from typing import Any
 
@@ -116,9 +118,27 @@ def _check_move(robot: Any, degrees: float) -> None:
           + ("  (BLOCKED)" if there.blocked or back.blocked else ""))
 
 
+def _check_angle(robot: Any, degrees: float) -> None:
+    """Refuse a --move test turn beyond the robot's limit before anything is opened."""
+    limit = robot.config.max_turn
+    if not math.isfinite(degrees) or abs(degrees) > limit:
+        raise UsageError(f"--angle {degrees:g}: a test turn is at most {limit:g} degrees either "
+                         f"way (max_turn of the {robot.name} robot); nothing moved")
+
+
 def _cmd_robot_check(args: argparse.Namespace) -> int:
+    from brainnav.signals import stop_on_signals
+
+    with stop_on_signals():  # SIGTERM, SIGHUP: stop and close as Ctrl-C does
+        return _check_robot(args)
+
+
+def _check_robot(args: argparse.Namespace) -> int:
     begin = time.monotonic()
-    with _open_robot(args.robot, robot_values(args)) as robot:
+    robot = _open_robot(args.robot, robot_values(args))  # built, not connected yet
+    if args.move:
+        _check_angle(robot, args.angle)
+    with robot:
         print(f"connection: {robot.name} answered in {time.monotonic() - begin:.2f} s")
         if robot.name == "limo":
             time.sleep(0.2)  # the system frame (battery) comes ten times a second
@@ -137,6 +157,7 @@ def _cmd_robot_check(args: argparse.Namespace) -> int:
 def _cmd_sim_serve(args: argparse.Namespace) -> int:
     if not args.ros2:
         raise UsageError("brainnav sim serve needs a transport: --ros2")
+    from brainnav.signals import stop_on_signals
     from brainnav.sim.loader import load_scene
     from brainnav.sim.ros2_server import ServeConfig, serve
 
@@ -145,8 +166,12 @@ def _cmd_sim_serve(args: argparse.Namespace) -> int:
                          rate=args.rate, camera_rate=args.camera_rate, seed=args.seed,
                          cmd_vel_topic=args.cmd_vel_topic, odom_topic=args.odom_topic,
                          image_topic=args.image_topic)
-    server = serve(config, args.duration)
-    print(f"served {server.images} images; {server.contacts} contacts")
+    with stop_on_signals():  # also while the scene loads and the node starts
+        server = serve(config, args.duration)
+    with contextlib.suppress(OSError):  # after SIGHUP the terminal may be gone
+        print(f"served {server.images} images; {server.contacts} contacts", flush=True)
+    if server.interrupted is not None:  # the exit code says which signal stopped it
+        raise server.interrupted
     return 0
 
 

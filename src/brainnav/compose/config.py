@@ -18,18 +18,10 @@ from enum import Enum
 from pathlib import Path
 from typing import Any, Literal, TypeVar, get_args, get_origin, get_type_hints
 
-from brainnav.errors import ConfigError, UsageError
+from brainnav.errors import ConfigError, InvalidValue, UsageError
 
 T = TypeVar("T")
 Where = Callable[[str], str]
-
-
-class InvalidValue(ConfigError):
-    """A config's own check of one field failed (raised in ``__post_init__``)."""
-
-    def __init__(self, key: str, message: str) -> None:
-        self.key = key
-        super().__init__(message)
 
 
 def _describe(hint: Any) -> str:

@@ -20,11 +20,17 @@ import time
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageError
+from brainnav.errors import (
+    InvalidValue,
+    MissingDependencyError,
+    RobotConnectionError,
+    RobotPortError,
+)
 from brainnav.robots import limo_protocol as proto
 from brainnav.robots.base import Capability, Robot
 from brainnav.robots.camera import Camera, open_camera
 from brainnav.robots.safety import (
+    LinkMonitor,
     MotorGuard,
     RobotSettings,
     SpeedLimits,
@@ -37,6 +43,9 @@ from brainnav.types import Direction, MacroAction, MotionResult, Observation, Po
 log = logging.getLogger(__name__)
 
 DEFAULT_PORT = "/dev/ttyTHS1"  # the Jetson's UART wired to the chassis
+#: What to check when the serial link drops (the end of a LinkLostError's message).
+LINK_CHECK = ("the serial cable and the port {port}, that the chassis is switched on and "
+              "charged, and that no other program holds the port (AgileX's limo_base driver)")
 DEFAULT_BAUD = 460800
 WHEEL_TRACK = 0.172  # metres between left and right wheels (pylimo's value)
 
@@ -62,14 +71,20 @@ class LimoConfig(RobotSettings):
     imu_yaw_sign: float = 1.0  # +1: the IMU yaw is counter-clockwise positive (REP 103)
     wheel_track: float = WHEEL_TRACK
     odometry_scale: float = 0.001  # metres per wheel odometry unit (millimetres)
+    # the limits every motion stays within (see RobotSettings.check_limits)
+    max_step_length: float = 2.0  # metres
+    max_turn: float = 360.0  # degrees in one turn
+    top_linear: float = 1.0  # m/s: the Limo Pro's top speed
+    top_angular: float = 2.5  # rad/s: the chassis clamps at 2.47
+    time_margin: float = 3.0  # a motion may take 3x its time at cruising speed ...
+    time_slack: float = 4.0  # ... plus 4 s, then it is stopped and reported
 
     def __post_init__(self) -> None:
-        if self.step_length <= 0 or self.linear_speed <= 0 or self.angular_speed <= 0:
-            raise UsageError("step length and speeds must be positive")
         if self.yaw_source not in ("imu", "wheels"):
-            raise UsageError("yaw_source is imu or wheels")
-
-
+            raise InvalidValue("yaw_source", "yaw_source is imu or wheels")
+        if self.imu_yaw_sign not in (1.0, -1.0):
+            raise InvalidValue("imu_yaw_sign", "imu_yaw_sign is 1 or -1")
+        self.check_limits()
 
 
 @dataclass
@@ -140,10 +155,11 @@ class LimoDriver:
         try:
             self._serial = serial.Serial(self.config.port, self.config.baud, timeout=0.05)
         except (serial.SerialException, OSError) as error:
-            raise RobotConnectionError(
-                f"cannot open the Limo serial port {self.config.port}: {error} (is the user "
-                "in the dialout group? is the limo_base ROS driver holding the port?)"
-            ) from error
+            raise RobotPortError(
+                f"--port {self.config.port}: cannot open the Limo serial port: {error} (does "
+                "the device exist? is the user in the dialout group? is the limo_base ROS "
+                "driver holding the port?); nothing was enabled"
+            ) from None
         self._reader = threading.Thread(target=self._read_loop, name="limo-serial",
                                         daemon=True)
         self._reader.start()
@@ -168,9 +184,9 @@ class LimoDriver:
             try:
                 chunk = self._serial.read(max(1, self._serial.in_waiting))
             except Exception as error:  # pyserial raises SerialException or OSError (EIO)
-                if not self._closing.is_set():
+                if not self._closing.is_set():  # the robot reports it, once, on its next use
                     self.error = f"the Limo serial link {self.config.port} failed: {error}"
-                    log.error("%s", self.error)
+                    log.info("%s", self.error)
                 return
             for message_id, data in self._parser.feed(chunk):
                 self._apply(message_id, data)
@@ -252,6 +268,7 @@ class LimoRobot(Robot):
         self.driver = LimoDriver(self.config)
         self._camera = camera
         self._guard: MotorGuard | None = None
+        self.monitor = LinkMonitor(LINK_CHECK.format(port=self.config.port))
         self._connected = False
         self._closed = False
         self._begin = time.monotonic()
@@ -291,18 +308,28 @@ class LimoRobot(Robot):
     # the Chassis protocol of the closed loops
     def command(self, linear: float, angular: float) -> None:
         guard = self.guard
-        self.driver.check()
-        guard.command(linear, angular)
+        if linear == 0.0 and angular == 0.0:
+            self.stop()  # zero always goes out, whatever the feedback says
+            return
+        self._check_link()  # never drive blind
+        try:
+            guard.command(linear, angular)
+        except RobotConnectionError as error:
+            raise self.monitor.lost(error, guard) from None
 
     def pose(self) -> Pose:
         if not self._connected:
             raise _not_connected()
+        self._check_link()
+        return self.driver.pose
+
+    def _check_link(self) -> None:
+        """Raise one LinkLostError (zero velocity tried first) when the link dropped."""
+        self.monitor.raise_if_lost()
         try:
             self.driver.check()
-        except RobotConnectionError:
-            self.stop()
-            raise
-        return self.driver.pose
+        except RobotConnectionError as error:
+            raise self.monitor.lost(error, self._guard) from None
 
     @property
     def battery_voltage(self) -> float | None:
@@ -320,22 +347,17 @@ class LimoRobot(Robot):
         return execute_macro(self, action, distance, self.step_length, self.tuning)
 
     def stop(self) -> None:
-        if self._guard is None:  # not connected: no velocity was ever sent
+        """Zero velocity; never raises (a dead link is reported once, by ``link``)."""
+        if self._guard is None or self._guard.closed:  # not connected, or closed: at rest
             return
-        try:
-            self._guard.stop()
-        except RobotConnectionError as error:  # nothing more can be done over a dead link
-            log.error("could not stop the Limo: %s", error)
+        self.monitor.stopped(self._guard.halt())
 
     def close(self) -> None:
         if self._closed:
             return
         self._closed = True
         if self._guard is not None:
-            try:
-                self._guard.close()
-            except RobotConnectionError as error:
-                log.error("could not stop the Limo at close: %s", error)
+            self.monitor.stopped(self._guard.close())
         if self._camera is not None:
             self._camera.close()
         self.driver.close()

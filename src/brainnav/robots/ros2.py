@@ -24,9 +24,10 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
-from brainnav.errors import MissingDependencyError, RobotConnectionError, UsageError
+from brainnav.errors import InvalidValue, MissingDependencyError, RobotConnectionError
 from brainnav.robots.base import Capability, Robot
 from brainnav.robots.safety import (
+    LinkMonitor,
     MotorGuard,
     RobotSettings,
     SpeedLimits,
@@ -70,6 +71,9 @@ __all__ = ["SIM_GROUND_TRUTH", "SIM_SCENE", "SIM_SIGHTINGS", "Ros2Config", "Ros2
 
 #: Images tried for one view before the simulator's missing truth is an error.
 TRUTH_ATTEMPTS = 3
+#: What to check when the robot's topics go silent (the end of a LinkLostError's message).
+LINK_CHECK = ("that the robot's drivers are running and publishing (`ros2 topic hz {topic}`), "
+              "the network, and that ROS_DOMAIN_ID and the RMW are the same on both sides")
 
 QoS = Literal["best_effort", "reliable"]
 
@@ -97,13 +101,20 @@ class Ros2Config(RobotSettings):
     watchdog_timeout: float = 0.5  # s without a command while moving: publish zero
     topic_timeout: float = 1.0  # s without odometry (or a wanted image): connection lost
     connect_timeout: float = 10.0  # s to wait for the first odometry (discovery included)
+    # the limits every motion stays within (see RobotSettings.check_limits)
+    max_step_length: float = 2.0  # metres
+    max_turn: float = 360.0  # degrees in one turn
+    top_linear: float = 1.0  # m/s
+    top_angular: float = 3.0  # rad/s
+    time_margin: float = 3.0  # a motion may take 3x its time at cruising speed ...
+    time_slack: float = 4.0  # ... plus 4 s, then it is stopped and reported
 
     def __post_init__(self) -> None:
-        for qos in (self.image_qos, self.odom_qos):
+        for key in ("image_qos", "odom_qos"):
+            qos = getattr(self, key)
             if qos not in ("best_effort", "reliable"):
-                raise UsageError(f"QoS is best_effort or reliable, not {qos!r}")
-        if self.step_length <= 0 or self.linear_speed <= 0 or self.angular_speed <= 0:
-            raise UsageError("step length and speeds must be positive")
+                raise InvalidValue(key, f"QoS is best_effort or reliable, not {qos!r}")
+        self.check_limits()
 
     @property
     def truth_topic(self) -> str | None:
@@ -246,6 +257,8 @@ class Ros2Robot(Robot):
             self.provides = frozenset({Capability.RGB, Capability.SIM_TRUTH})
         self._link: Ros2Link | None = None
         self._guard: MotorGuard | None = None
+        self.monitor = LinkMonitor(LINK_CHECK.format(topic=self.config.odom_topic),
+                                   channel=self.config.cmd_vel_topic)
         self._closed = False
         self._layout: Layout | None = None
         self._origin = Pose(0.0, 0.0, 0.0)
@@ -310,17 +323,21 @@ class Ros2Robot(Robot):
 
     # the Chassis protocol of the closed loops
     def command(self, linear: float, angular: float) -> None:
+        guard = self.guard
+        if linear == 0.0 and angular == 0.0:
+            self.stop()  # zero always goes out, whatever the odometry says
+            return
         self.pose()  # refuse to drive blind
-        self.guard.command(linear, angular)
+        guard.command(linear, angular)
 
     def pose(self) -> Pose:
         odom = self.link.latest("odom")
+        self.monitor.raise_if_lost()
         try:
             require_fresh(odom.time, self.config.topic_timeout,
                           f"odometry on {self.config.odom_topic!r}")
-        except RobotConnectionError:
-            self.stop()
-            raise
+        except RobotConnectionError as error:
+            raise self.monitor.lost(error, self._guard) from None
         return self._ros_pose(odom.message).relative_to(self._origin)
 
     # ---------------------------------------------------------------------- sensing
@@ -333,11 +350,10 @@ class Ros2Robot(Robot):
             if image.time is not None and image.time > after:
                 return image.message
             if time.monotonic() > deadline:
-                self.stop()
-                raise RobotConnectionError(
-                    f"camera went silent: no image on {self.config.image_topic!r} for "
-                    f"{time.monotonic() - after:.1f} s (QoS {self.config.image_qos}); the "
-                    "robot was stopped")
+                raise self.monitor.lost(
+                    f"the camera went silent: no image on {self.config.image_topic!r} for "
+                    f"{time.monotonic() - after:.1f} s (QoS {self.config.image_qos})",
+                    self._guard)
             time.sleep(0.005)
 
     def _truth_for(self, message: Any) -> ViewTruth | None:
@@ -388,8 +404,9 @@ class Ros2Robot(Robot):
         return execute_macro(self, action, distance, self.step_length, self.tuning, truth)
 
     def stop(self) -> None:
-        if self._guard is not None:  # before connect() nothing can be moving
-            self._guard.stop()
+        """Zero velocity; never raises (a failure is reported once, by ``monitor``)."""
+        if self._guard is not None and not self._guard.closed:  # before connect(): at rest
+            self.monitor.stopped(self._guard.halt())
 
     def close(self) -> None:
         if self._closed:
@@ -397,7 +414,7 @@ class Ros2Robot(Robot):
         self._closed = True
         try:
             if self._guard is not None:
-                self._guard.close()
+                self.monitor.stopped(self._guard.close())
                 time.sleep(0.05)  # let the zero velocity leave before the node goes
         finally:
             if self._link is not None:

@@ -2,9 +2,13 @@
 
 Every velocity a real robot receives goes through a :class:`MotorGuard`: it clamps speeds,
 feeds a :class:`Watchdog` that zeroes the motors when commands stop coming (a hung model call,
-a crashed loop), and sends zero at interpreter exit. The closed-loop turns and moves below
-drive a :class:`Chassis` on its odometry and give up with a clear error when its feedback
-goes silent, so no motion is ever open-ended.
+a crashed loop), and sends zero at interpreter exit. A robot's settings carry its limits
+(:class:`RobotSettings`: step length, turn, speeds, time budget) and refuse any value outside
+them before anything moves. The closed-loop turns and moves below drive a :class:`Chassis` on
+its odometry within a time budget, stop with zero velocity and raise when they overrun it or
+when the feedback goes silent, so no motion is ever open-ended. A :class:`LinkMonitor` turns
+a dropped link into one :class:`~brainnav.errors.LinkLostError` that says whether the zero
+velocity went out.
 """
 
 from __future__ import annotations
@@ -17,9 +21,18 @@ import time
 import weakref
 from collections.abc import Callable
 from dataclasses import dataclass, fields
-from typing import Any, Protocol, Self
+from typing import Any, ClassVar, Protocol, Self
 
-from brainnav.errors import ConfigError, RobotConnectionError, RobotError, UsageError
+from brainnav.errors import (
+    ConfigError,
+    InvalidValue,
+    LinkLostError,
+    MotionOverrunError,
+    RobotConnectionError,
+    RobotError,
+    UsageError,
+)
+from brainnav.signals import deferred
 from brainnav.types import (
     Direction,
     MacroAction,
@@ -42,8 +55,9 @@ class SpeedLimits:
     max_angular: float = 1.5  # rad/s
 
     def __post_init__(self) -> None:
-        if self.max_linear <= 0 or self.max_angular <= 0:
-            raise UsageError("speed limits must be positive")
+        if not (self.max_linear > 0 and self.max_angular > 0
+                and math.isfinite(self.max_linear) and math.isfinite(self.max_angular)):
+            raise UsageError("speed limits must be positive finite numbers")
 
     def clamp(self, linear: float, angular: float) -> tuple[float, float]:
         if not (math.isfinite(linear) and math.isfinite(angular)):
@@ -60,8 +74,8 @@ class Watchdog:
     """
 
     def __init__(self, timeout: float, on_timeout: Callable[[], None]) -> None:
-        if timeout <= 0:
-            raise UsageError("the watchdog timeout must be positive")
+        if not (timeout > 0 and math.isfinite(timeout)):
+            raise UsageError("the watchdog timeout must be a positive finite number")
         self.timeout = timeout
         self._on_timeout = on_timeout
         self._last = time.monotonic()
@@ -89,8 +103,8 @@ class Watchdog:
                 log.warning("no motion command for %.2f s: stopping the motors", self.timeout)
                 try:
                     self._on_timeout()
-                except Exception:  # the watchdog must survive a dead connection
-                    log.exception("the watchdog could not stop the motors")
+                except Exception as error:  # the watchdog must survive a dead connection
+                    log.error("the watchdog could not stop the motors: %s", error)
 
     def close(self) -> None:
         self._done.set()
@@ -121,7 +135,8 @@ class MotorGuard:
     def command(self, linear: float, angular: float) -> tuple[float, float]:
         """Send a clamped velocity; returns what was actually sent."""
         linear, angular = self.limits.clamp(linear, angular)
-        with self._lock:
+        # a signal's exception waits until the frame is out, never lands half way through it
+        with deferred(), self._lock:
             if self.closed:
                 raise RobotError("the robot is closed; no more motion commands")
             self._send(linear, angular)
@@ -131,36 +146,83 @@ class MotorGuard:
 
     def stop(self) -> None:
         """Zero velocity, always safe to call (also after close, where it does nothing)."""
-        with self._lock:
+        with deferred(), self._lock:
             if self.closed:
                 return
             self._send(0.0, 0.0)
             self.last_command = (0.0, 0.0)
         self.watchdog.feed(armed=False)
 
+    def halt(self) -> str | None:
+        """Zero velocity that never raises: None when it went out (or the guard is closed),
+        else why it could not."""
+        try:
+            self.stop()
+        except Exception as error:
+            self.watchdog.feed(armed=False)  # a dead link: the watchdog would only fail again
+            return str(error) or type(error).__name__
+        return None
+
     def _zero_from_watchdog(self) -> None:
         self.stop()
 
-    def close(self) -> None:
-        """Stop, then refuse further commands. Idempotent."""
+    def close(self) -> str | None:
+        """Stop, then refuse further commands. Idempotent and never raises: returns why the
+        zero velocity could not be sent, None when it went out (or was sent before)."""
         if self.closed:
-            return
-        try:
-            self.stop()
-        finally:
-            with self._lock:
-                self.closed = True
-            self.watchdog.close()
-            atexit.unregister(self._exit_hook)
+            return None
+        failure = self.halt()
+        with self._lock:
+            self.closed = True
+        self.watchdog.close()
+        atexit.unregister(self._exit_hook)
+        return failure
 
 
 def _stop_at_exit(ref: weakref.ref[MotorGuard]) -> None:
     guard = ref()
     if guard is not None and not guard.closed:
-        try:
-            guard.close()
-        except Exception:  # at exit the connection may already be gone; nothing to raise to
-            log.exception("could not stop the motors at exit")
+        failure = guard.close()
+        if failure:  # at exit the connection may already be gone; nothing to raise to
+            log.error("could not stop the motors at exit: %s", failure)
+
+
+class LinkMonitor:
+    """What a robot knows about its link: the first failure becomes one
+    :class:`~brainnav.errors.LinkLostError` (zero velocity tried at once, its outcome in the
+    message), and later stops over the dead link stay quiet instead of repeating it.
+
+    ``check`` says what to check ("the serial cable and ..."); ``channel`` where the zero
+    velocity goes ("/cmd_vel")."""
+
+    def __init__(self, check: str, channel: str = "") -> None:
+        self.check, self.channel = check, channel
+        self.error: LinkLostError | None = None
+
+    def lost(self, cause: BaseException | str, guard: MotorGuard | None) -> LinkLostError:
+        """The error to raise for a failure of the link (the first one, kept)."""
+        if isinstance(cause, LinkLostError):
+            return cause
+        if self.error is None:
+            failure = guard.halt() if guard is not None else None
+            self.error = LinkLostError(str(cause), None if guard is None else failure is None,
+                                       self.check, channel=self.channel,
+                                       failure=failure or "")
+        return self.error
+
+    def raise_if_lost(self) -> None:
+        if self.error is not None:
+            raise self.error
+
+    def stopped(self, failure: str | None) -> None:
+        """The outcome of a zero velocity sent outside a motion (``stop()``, ``close()``)."""
+        if failure is None:
+            if self.error is not None and self.error.zero_sent is False:
+                self.error.zero_sent = True  # the link came back for the zero: say so
+            return
+        if self.error is None:  # the link died while idle: this stop is what found out
+            self.error = LinkLostError(failure, False, self.check, channel=self.channel)
+            log.error("%s", self.error)
 
 
 # -------------------------------------------------------------------- closed-loop motion
@@ -172,6 +234,9 @@ class Chassis(Protocol):
 
     def pose(self) -> Pose:
         """Latest odometry pose (heading degrees, clockwise); raises when feedback is stale."""
+
+    # A robot also has stop(): zero velocity that never raises, whatever its feedback says;
+    # the loops end with it when it is there (see _halt).
 
 
 @dataclass(frozen=True, slots=True)
@@ -191,6 +256,10 @@ class MotionTuning:
     stall_time: float = 1.0  # s without progress while commanded: blocked
     settle_time: float = 0.1  # s at zero after a motion before the pose is read
     lead: float = 0.05  # s the robot keeps going after a command (latency, motor lag)
+    max_turn: float = 360.0  # degrees: the largest single turn ever started
+    max_step: float = 2.0  # metres: the largest single move ever started
+    time_margin: float = 3.0  # a loop may take this many times its time at cruising speed
+    time_slack: float = 4.0  # s, plus this (accelerating, braking, settling)
 
 
 #: A closed loop that stops making progress this close to its target has arrived, not stalled.
@@ -198,21 +267,72 @@ SETTLE_BAND_DEGREES = 2.0
 SETTLE_BAND_METRES = 0.02
 
 
-class RobotSettings:
-    """Shared behaviour of the real robots' settings dataclasses (speeds and tolerances)."""
+#: The longest ``watchdog_timeout`` a robot accepts: beyond it the watchdog guards nothing.
+MAX_WATCHDOG_TIMEOUT = 5.0
 
+
+class RobotSettings:
+    """Shared behaviour of the real robots' settings dataclasses: speeds, tolerances, and
+    the limits every motion stays within. Each dataclass calls :meth:`check_limits` from its
+    ``__post_init__``, so a value outside them is refused before anything is opened, with the
+    setting (the command line's flag) and the limit named."""
+
+    step_length: float
     linear_speed: float
     angular_speed: float
     max_linear: float
     max_angular: float
     turn_tolerance: float
     move_tolerance: float
+    watchdog_timeout: float
+    max_step_length: float  # metres: no step (--step-length) may be longer
+    max_turn: float  # degrees: no single turn may be larger
+    top_linear: float  # m/s: the fastest this robot may be told to go (--max-linear)
+    top_angular: float  # rad/s (--max-angular)
+    time_margin: float  # a motion may take this many times its time at cruising speed ...
+    time_slack: float  # ... plus this many seconds; then it is stopped and reported
+
+    #: Numeric settings that may be zero or negative (every other one must be positive).
+    _signed: ClassVar[frozenset[str]] = frozenset({"imu_yaw_sign", "time_slack"})
+
+    def check_limits(self) -> None:
+        """Every number (a field typed float or int) finite, positive unless it may be
+        signed, and within the robot's limits."""
+        for item in fields(self):  # type: ignore[arg-type]
+            value = getattr(self, item.name)
+            if item.type not in ("float", "int", float, int) or isinstance(value, bool):
+                continue
+            if not math.isfinite(value):
+                raise InvalidValue(item.name, f"{item.name} must be a finite number, not "
+                                   f"{value}")
+            if item.name not in self._signed and value <= 0:
+                raise InvalidValue(item.name, f"{item.name} must be positive, not {value:g}")
+        if self.time_slack < 0:
+            raise InvalidValue("time_slack", "time_slack must not be negative")
+        if self.time_margin < 1:
+            raise InvalidValue("time_margin", f"time_margin must be at least 1 (a motion "
+                               f"needs its own time), not {self.time_margin:g}")
+        for name, limit, unit in (("step_length", "max_step_length", "m"),
+                                  ("linear_speed", "top_linear", "m/s"),
+                                  ("max_linear", "top_linear", "m/s"),
+                                  ("angular_speed", "top_angular", "rad/s"),
+                                  ("max_angular", "top_angular", "rad/s")):
+            value, most = getattr(self, name), getattr(self, limit)
+            if value > most:
+                raise InvalidValue(name, f"{name} {value:g} {unit} is over the robot's limit "
+                                   f"of {most:g} {unit} ({limit})")
+        if self.watchdog_timeout > MAX_WATCHDOG_TIMEOUT:
+            raise InvalidValue("watchdog_timeout", f"watchdog_timeout {self.watchdog_timeout:g}"
+                               f" s is over the limit of {MAX_WATCHDOG_TIMEOUT:g} s: the motors "
+                               "would run that long unattended")
 
     def tuning(self) -> MotionTuning:
         return MotionTuning(linear_speed=min(self.linear_speed, self.max_linear),
                             angular_speed=min(self.angular_speed, self.max_angular),
                             turn_tolerance=self.turn_tolerance,
-                            move_tolerance=self.move_tolerance)
+                            move_tolerance=self.move_tolerance,
+                            max_turn=self.max_turn, max_step=self.max_step_length,
+                            time_margin=self.time_margin, time_slack=self.time_slack)
 
     @classmethod
     def from_settings(cls, settings: dict[str, Any]) -> Self:
@@ -255,15 +375,30 @@ class _Progress:
         return now - self._since > self.window
 
 
+def time_budget(amount: float, speed: float, tuning: MotionTuning) -> float:
+    """Seconds a closed loop may run: its time at cruising ``speed`` times the margin, plus
+    the slack for accelerating, braking and settling."""
+    return tuning.time_slack + tuning.time_margin * abs(amount) / speed
+
+
+def check_bound(value: float, limit: float, what: str, unit: str, setting: str) -> None:
+    """Refuse a motion beyond the robot's limit before anything moves (UsageError)."""
+    if not math.isfinite(value) or abs(value) > limit:
+        raise UsageError(f"{what} of {value:g} {unit} is beyond the robot's limit of "
+                         f"{limit:g} {unit} ({setting}); nothing moved")
+
+
 def turn_by(chassis: Chassis, degrees: float, tuning: MotionTuning,
             timeout: float | None = None) -> LoopResult:
-    """Turn in place by ``degrees`` (clockwise positive) on odometry heading."""
+    """Turn in place by ``degrees`` (clockwise positive) on odometry heading, within the
+    time budget (MotionOverrunError when it runs over, once the robot is stopped)."""
+    check_bound(degrees, tuning.max_turn, "a turn", "deg", "max_turn")
     start = time.monotonic()
-    limit = timeout or 4.0 + 3.0 * math.radians(abs(degrees)) / tuning.angular_speed
+    limit = timeout or time_budget(math.radians(degrees), tuning.angular_speed, tuning)
     origin = chassis.pose()
     turned, last, rate = 0.0, origin.heading, 0.0
     progress = _Progress(tuning.stall_time, 2.0)
-    blocked = False
+    blocked = overran = False
     try:
         while True:
             pose = chassis.pose()
@@ -273,9 +408,12 @@ def turn_by(chassis: Chassis, degrees: float, tuning: MotionTuning,
             remaining = degrees - turned - math.degrees(rate) * tuning.lead
             if abs(remaining) <= tuning.turn_tolerance:
                 break
-            if progress.stalled(turned) or time.monotonic() - start > limit:
-                # hunting round the target on a loaded machine is settling, not a blockage
+            # hunting round the target on a loaded machine is settling, not a failure
+            if progress.stalled(turned):
                 blocked = abs(remaining) > SETTLE_BAND_DEGREES
+                break
+            if time.monotonic() - start > limit:
+                overran = abs(remaining) > SETTLE_BAND_DEGREES
                 break
             rate = _speed(math.radians(remaining), tuning.angular_decel, tuning.min_angular,
                           tuning.angular_speed)
@@ -283,6 +421,11 @@ def turn_by(chassis: Chassis, degrees: float, tuning: MotionTuning,
             time.sleep(tuning.period)
     finally:
         _halt(chassis)
+    if overran:
+        raise MotionOverrunError(
+            f"a turn of {degrees:+.1f} deg overran its time budget of {limit:.1f} s (turned "
+            f"{turned:+.1f} deg); the robot was stopped. A slow or slipping chassis, or "
+            "odometry that lags: check the battery and the floor, or raise time_margin")
     pose = _settle(chassis, tuning)
     turned += heading_difference(pose.heading, last)
     return LoopResult(turned, blocked, time.monotonic() - start, pose)
@@ -291,14 +434,19 @@ def turn_by(chassis: Chassis, degrees: float, tuning: MotionTuning,
 def move_by(chassis: Chassis, distance: float, tuning: MotionTuning,
             timeout: float | None = None, heading: float | None = None) -> LoopResult:
     """Drive ``distance`` metres (negative: backwards) along ``heading`` (default: the
-    current one), steering back to it against drift."""
+    current one), steering back to it against drift, within the time budget
+    (MotionOverrunError when it runs over, once the robot is stopped)."""
+    # an undo may ask back a hair more than a full step: odometry overshoots by millimetres
+    check_bound(distance, tuning.max_step + SETTLE_BAND_METRES, "a move", "m",
+                "max_step_length")
     start = time.monotonic()
-    limit = timeout or 4.0 + 3.0 * abs(distance) / tuning.linear_speed
+    limit = timeout or time_budget(distance, tuning.linear_speed, tuning)
     origin = chassis.pose()
     hold = origin.heading if heading is None else heading
     fx, fy = heading_vector(hold)
     progress = _Progress(tuning.stall_time, 0.01)
-    blocked, speed = False, 0.0
+    blocked = overran = False
+    speed = along = 0.0
     try:
         while True:
             pose = chassis.pose()
@@ -306,8 +454,11 @@ def move_by(chassis: Chassis, distance: float, tuning: MotionTuning,
             remaining = distance - along - speed * tuning.lead
             if abs(remaining) <= tuning.move_tolerance:
                 break
-            if progress.stalled(along) or time.monotonic() - start > limit:
+            if progress.stalled(along):
                 blocked = abs(remaining) > SETTLE_BAND_METRES
+                break
+            if time.monotonic() - start > limit:
+                overran = abs(remaining) > SETTLE_BAND_METRES
                 break
             speed = _speed(remaining, tuning.linear_decel, tuning.min_linear,
                            tuning.linear_speed)
@@ -317,16 +468,27 @@ def move_by(chassis: Chassis, distance: float, tuning: MotionTuning,
             time.sleep(tuning.period)
     finally:
         _halt(chassis)
+    if overran:
+        raise MotionOverrunError(
+            f"a move of {distance:+.2f} m overran its time budget of {limit:.1f} s (moved "
+            f"{along:+.2f} m); the robot was stopped. A slow or slipping chassis, or "
+            "odometry that lags: check the battery and the floor, or raise time_margin")
     pose = _settle(chassis, tuning)
     along = (pose.x - origin.x) * fx + (pose.y - origin.y) * fy
     return LoopResult(along, blocked, time.monotonic() - start, pose)
 
 
 def _halt(chassis: Chassis) -> None:
+    """Zero velocity at the end of a loop. A robot's ``stop()`` never raises and knows
+    whether its link is down; a bare chassis gets a zero command."""
+    stop = getattr(chassis, "stop", None)
     try:
-        chassis.command(0.0, 0.0)
-    except Exception:  # a dead link must not mask the error that ended the loop
-        log.exception("could not command zero velocity")
+        if callable(stop):
+            stop()
+        else:
+            chassis.command(0.0, 0.0)
+    except Exception as error:  # a dead link must not mask the error that ended the loop
+        log.error("could not command zero velocity: %s", error)
 
 
 def _settle(chassis: Chassis, tuning: MotionTuning) -> Pose:
@@ -341,7 +503,7 @@ def require_fresh(last: float | None, timeout: float, what: str) -> None:
     age = time.monotonic() - last
     if age > timeout:
         raise RobotConnectionError(f"{what} went silent: nothing for {age:.1f} s "
-                                   f"(limit {timeout:.1f} s); the robot was stopped")
+                                   f"(limit {timeout:.1f} s)")
 
 
 # ------------------------------------------------------------------ macro actions, views

@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+from brainnav.errors import InvalidValue
+
 # AgileX Limo Pro body: 322 mm long, 220 mm wide, 251 mm tall.
 ROBOT_LENGTH = 0.322
 ROBOT_WIDTH = 0.220
@@ -15,6 +17,8 @@ ROBOT_TURN_RADIUS = math.hypot(ROBOT_LENGTH, ROBOT_WIDTH) / 2
 #: Orbbec DaBai colour camera: 71 degrees horizontal field of view.
 DABAI_HFOV = 71.0
 CAMERA_HEIGHT = 0.23  # the DaBai sits on the top plate, just under the body's full height
+#: The longest step a simulated robot takes (as the real robots' max_step_length).
+MAX_STEP_LENGTH = 2.0
 CHASSIS_LIFT = 0.005  # keep the body off the floor so the floor never counts as a contact
 
 
@@ -44,8 +48,13 @@ class SimConfig:
             raise ValueError(f"image size {self.width}x{self.height} is out of range")
         if not 1.0 <= self.hfov <= 170.0:
             raise ValueError(f"horizontal field of view {self.hfov} is out of range")
-        if self.step_length <= 0 or self.linear_speed <= 0 or self.angular_speed <= 0:
-            raise ValueError("step length and speeds must be positive")
+        for name in ("step_length", "linear_speed", "angular_speed"):
+            value = getattr(self, name)
+            if not 0 < value < math.inf:
+                raise InvalidValue(name, f"{name} must be a positive finite number, not {value}")
+        if self.step_length > MAX_STEP_LENGTH:
+            raise InvalidValue("step_length", f"step_length {self.step_length:g} m is over the "
+                               f"limit of {MAX_STEP_LENGTH:g} m")
 
     @property
     def vfov(self) -> float:

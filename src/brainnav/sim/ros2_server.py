@@ -17,12 +17,11 @@ Everything (rendering included) runs on the main thread: MuJoCo's GL context is 
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
-import signal
 import time
 from dataclasses import dataclass
-from types import FrameType
 from typing import Any
 
 from brainnav.errors import MissingDependencyError
@@ -82,6 +81,7 @@ class SimRos2Server:
         self.contacts = 0
         self._touching: str | None = None
         self.images = 0
+        self.interrupted: KeyboardInterrupt | None = None  # what ended spin(), if not time
         self._create_endpoints()
 
     def _create_endpoints(self) -> None:
@@ -157,20 +157,27 @@ class SimRos2Server:
 
     # ---------------------------------------------------------------------------- loop
     def spin(self, duration: float | None = None) -> None:
-        """Serve until Ctrl-C, SIGTERM or ``duration`` seconds."""
+        """Serve until Ctrl-C, SIGTERM, SIGHUP or ``duration`` seconds; a signal stops the
+        simulated robot and is kept in :attr:`interrupted`."""
         from rclpy.executors import SingleThreadedExecutor
+
+        from brainnav.signals import deferred, describe, stop_on_signals
 
         executor = SingleThreadedExecutor(context=self.context)
         executor.add_node(self.node)
         end = math.inf if duration is None else time.monotonic() + duration
-        previous = signal.signal(signal.SIGTERM, _raise_interrupt)
         try:
-            while time.monotonic() < end and self.context.ok():
-                executor.spin_once(timeout_sec=0.05)
-        except KeyboardInterrupt:
-            log.info("interrupted: shutting the simulator down")
+            with stop_on_signals():
+                while time.monotonic() < end and self.context.ok():
+                    with deferred():  # a signal lands between callbacks, not inside rclpy
+                        executor.spin_once(timeout_sec=0.05)
+        except KeyboardInterrupt as interrupt:
+            self.interrupted = interrupt
+            log.info("%s: stopping the simulated robot", describe(interrupt))
+            self._command = (0.0, 0.0, -math.inf)
+            with contextlib.suppress(Exception):  # the last odometry says it stands still
+                self._publish_odometry(0.0, 0.0)
         finally:
-            signal.signal(signal.SIGTERM, previous)
             executor.shutdown(timeout_sec=1.0)
 
     def close(self) -> None:
@@ -179,10 +186,6 @@ class SimRos2Server:
         finally:
             self.context.try_shutdown()
             self.world.close()
-
-
-def _raise_interrupt(signum: int, frame: FrameType | None) -> None:
-    raise KeyboardInterrupt
 
 
 def serve(config: ServeConfig, duration: float | None = None) -> SimRos2Server:
