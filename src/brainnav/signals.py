@@ -40,6 +40,9 @@ class SignalInterrupt(KeyboardInterrupt):
         self.signum = int(signum)
         super().__init__(signal.Signals(self.signum).name)
 
+    def __reduce__(self) -> tuple[object, ...]:  # survives a worker process's pickle
+        return (type(self), (self.signum,))
+
     @property
     def name(self) -> str:
         return signal.Signals(self.signum).name

@@ -103,7 +103,7 @@ class EventRecord(Record):
     step: int
     kind: EventKind
     message: str
-    #: set on the event that ended the episode: "interrupted" or "error: ..."
+    #: set on the event that ended the episode: "interrupted", "terminated", "hung up", "error: ..."
     reason: str | None = None
     #: calls of a step that failed before its record was written
     model_calls: tuple[ModelCall, ...] = ()
@@ -118,7 +118,8 @@ class EpisodeSummary(Record):
     steps: int
     path_length: float  # metres actually travelled (the robot's own measure)
     stopped: bool  # the agent chose to stop (not the step budget)
-    reason: str  # stopped | step budget | interrupted | error: ... | unfinished
+    #: stopped | step budget | interrupted | terminated | hung up | error: ... | unfinished
+    reason: str
     reused_experience: bool = False
     decision_calls: int = 0
     collisions: int = 0
