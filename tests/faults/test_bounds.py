@@ -19,7 +19,7 @@ from brainnav.robots.limo_protocol import FakeChassis
 from brainnav.robots.safety import MotionTuning, move_by, turn_by
 from brainnav.types import MacroAction, Pose
 
-from .conftest import BRAINNAV, LIMO_FAST, LIMO_QUICK, records, spawn, summary_of
+from .conftest import BRAINNAV, LIMO_FAST, LIMO_QUICK, records, summary_of
 
 #: (flag, value, what the error must name): every one exits 2 before a frame is sent.
 OUT_OF_BOUNDS = [
@@ -170,8 +170,3 @@ def test_an_overrun_ends_the_episode_with_the_error_recorded(
     time.sleep(0.1)
     assert slipping.last_command is not None and slipping.last_command.angular == 0.0
 
-
-def test_spawned_processes_are_reachable() -> None:  # the helper the other files use
-    done = spawn([*BRAINNAV, "--version"])
-    out, _ = done.communicate(timeout=60)
-    assert done.returncode == 0 and out.startswith("brainnav")

@@ -112,3 +112,31 @@ def test_a_ros2_robot_whose_driver_dies_says_the_zero_went_out(
         if server.poll() is None:
             server.kill()
         server.communicate(timeout=30)
+
+
+def test_a_link_lost_while_idle_is_said_once_at_close(chassis: FakeChassis,
+                                                      caplog: pytest.LogCaptureFixture) -> None:
+    from brainnav.robots.limo import LimoConfig, LimoRobot
+
+    robot = LimoRobot(LimoConfig(port=chassis.port, camera="synthetic"))
+    with caplog.at_level("ERROR"), robot:
+        chassis.disconnect()  # while the agent waits on a model, say
+        time.sleep(0.2)
+        robot.stop()  # the agent's stop finds out: quiet, it cannot raise
+        robot.stop()
+    said = [r.getMessage() for r in caplog.records]
+    assert len(said) == 1 and "zero velocity could NOT be sent" in said[0], said
+    assert robot.monitor.error is not None and robot.monitor.error.zero_sent is False
+
+
+def test_a_raised_loss_is_not_said_again_at_close(chassis: FakeChassis,
+                                                  caplog: pytest.LogCaptureFixture) -> None:
+    from brainnav.robots.limo import LimoConfig, LimoRobot
+
+    robot = LimoRobot(LimoConfig(port=chassis.port, camera="synthetic", feedback_timeout=0.2))
+    lost = pytest.raises(LinkLostError, match="zero velocity was sent")
+    with caplog.at_level("ERROR"), lost, robot:
+        chassis.silent = True
+        time.sleep(0.4)
+        robot.execute(MacroAction.TURN_RIGHT)
+    assert caplog.records == []

@@ -43,11 +43,11 @@ from brainnav.types import Direction, MacroAction, MotionResult, Observation, Po
 log = logging.getLogger(__name__)
 
 DEFAULT_PORT = "/dev/ttyTHS1"  # the Jetson's UART wired to the chassis
+DEFAULT_BAUD = 460800
+WHEEL_TRACK = 0.172  # metres between left and right wheels (pylimo's value)
 #: What to check when the serial link drops (the end of a LinkLostError's message).
 LINK_CHECK = ("the serial cable and the port {port}, that the chassis is switched on and "
               "charged, and that no other program holds the port (AgileX's limo_base driver)")
-DEFAULT_BAUD = 460800
-WHEEL_TRACK = 0.172  # metres between left and right wheels (pylimo's value)
 
 
 @dataclass(frozen=True)
@@ -315,7 +315,7 @@ class LimoRobot(Robot):
         try:
             guard.command(linear, angular)
         except RobotConnectionError as error:
-            raise self.monitor.lost(error, guard) from None
+            raise self.monitor.lost(error, guard) from error
 
     def pose(self) -> Pose:
         if not self._connected:
@@ -329,7 +329,7 @@ class LimoRobot(Robot):
         try:
             self.driver.check()
         except RobotConnectionError as error:
-            raise self.monitor.lost(error, self._guard) from None
+            raise self.monitor.lost(error, self._guard) from error
 
     @property
     def battery_voltage(self) -> float | None:
@@ -347,7 +347,7 @@ class LimoRobot(Robot):
         return execute_macro(self, action, distance, self.step_length, self.tuning)
 
     def stop(self) -> None:
-        """Zero velocity; never raises (a dead link is reported once, by ``link``)."""
+        """Zero velocity; never raises (a dead link is reported once, by ``monitor``)."""
         if self._guard is None or self._guard.closed:  # not connected, or closed: at rest
             return
         self.monitor.stopped(self._guard.halt())
@@ -356,8 +356,8 @@ class LimoRobot(Robot):
         if self._closed:
             return
         self._closed = True
-        if self._guard is not None:
-            self.monitor.stopped(self._guard.close())
+        if self._guard is not None and not self._guard.closed:
+            self.monitor.closed(self._guard.close())
         if self._camera is not None:
             self._camera.close()
         self.driver.close()

@@ -337,7 +337,7 @@ class Ros2Robot(Robot):
             require_fresh(odom.time, self.config.topic_timeout,
                           f"odometry on {self.config.odom_topic!r}")
         except RobotConnectionError as error:
-            raise self.monitor.lost(error, self._guard) from None
+            raise self.monitor.lost(error, self._guard) from error
         return self._ros_pose(odom.message).relative_to(self._origin)
 
     # ---------------------------------------------------------------------- sensing
@@ -413,8 +413,8 @@ class Ros2Robot(Robot):
             return
         self._closed = True
         try:
-            if self._guard is not None:
-                self.monitor.stopped(self._guard.close())
+            if self._guard is not None and not self._guard.closed:
+                self.monitor.closed(self._guard.close())
                 time.sleep(0.05)  # let the zero velocity leave before the node goes
         finally:
             if self._link is not None:

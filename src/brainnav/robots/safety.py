@@ -190,7 +190,9 @@ def _stop_at_exit(ref: weakref.ref[MotorGuard]) -> None:
 class LinkMonitor:
     """What a robot knows about its link: the first failure becomes one
     :class:`~brainnav.errors.LinkLostError` (zero velocity tried at once, its outcome in the
-    message), and later stops over the dead link stay quiet instead of repeating it.
+    message), raised to the caller; later stops over the dead link stay quiet instead of
+    repeating it. A failure found only by a stop is said once, when the robot closes, unless
+    it was raised by then.
 
     ``check`` says what to check ("the serial cable and ..."); ``channel`` where the zero
     velocity goes ("/cmd_vel")."""
@@ -198,6 +200,7 @@ class LinkMonitor:
     def __init__(self, check: str, channel: str = "") -> None:
         self.check, self.channel = check, channel
         self.error: LinkLostError | None = None
+        self._told = False  # the error was raised (or logged): never say it twice
 
     def lost(self, cause: BaseException | str, guard: MotorGuard | None) -> LinkLostError:
         """The error to raise for a failure of the link (the first one, kept)."""
@@ -208,20 +211,28 @@ class LinkMonitor:
             self.error = LinkLostError(str(cause), None if guard is None else failure is None,
                                        self.check, channel=self.channel,
                                        failure=failure or "")
+        self._told = True
         return self.error
 
     def raise_if_lost(self) -> None:
         if self.error is not None:
+            self._told = True
             raise self.error
 
     def stopped(self, failure: str | None) -> None:
-        """The outcome of a zero velocity sent outside a motion (``stop()``, ``close()``)."""
+        """The outcome of a zero velocity sent outside a motion (``stop()``)."""
         if failure is None:
             if self.error is not None and self.error.zero_sent is False:
                 self.error.zero_sent = True  # the link came back for the zero: say so
-            return
-        if self.error is None:  # the link died while idle: this stop is what found out
+        elif self.error is None:  # the link died while idle: this stop is what found out
             self.error = LinkLostError(failure, False, self.check, channel=self.channel)
+
+    def closed(self, failure: str | None) -> None:
+        """The outcome of the last zero velocity, at close: a loss nobody was told of is
+        logged now, once."""
+        self.stopped(failure)
+        if self.error is not None and not self._told:
+            self._told = True
             log.error("%s", self.error)
 
 
