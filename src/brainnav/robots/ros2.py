@@ -425,6 +425,11 @@ class Ros2Robot(Robot):
         if not self.config.truth_topic:
             return None
         truth = self.link.latest("truth")
+        # right after connecting the first true pose may still be on its way (its own topic)
+        deadline = time.monotonic() + self.config.topic_timeout
+        while truth.message is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+            truth = self.link.latest("truth")
         if truth.message is None:
             return None
         p = truth.message.pose
