@@ -5,13 +5,42 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from brainnav.tasks import Task
+
+
+def _model(brain: str, agents: list[str]) -> str | None:
+    """The model the evaluation asks, when any agent asks one: ``name at url`` per role."""
+    if brain == "rule" and "mapgpt" not in agents:
+        return None
+    try:
+        from brainnav.models.config import load_settings
+
+        described = []
+        for role in ("perception", "decision"):
+            settings = load_settings(role)
+            described.append(f"{settings.model} at {settings.base_url}")
+    except Exception as error:  # the episodes will say what is wrong with it
+        return f"unreadable model settings ({type(error).__name__})"
+    return " / ".join(dict.fromkeys(described))
+
+
+def _settings_record(args: argparse.Namespace, agents: list[str]) -> dict[str, Any]:
+    """What ``settings.json`` records; the keys of brainnav.eval.integrity.COMPARED must
+    match on a resume, the others are for the reader."""
+    return {"seed": args.seed, "hallucination": args.hallucination,
+            "max_steps": args.max_steps, "agents": list(agents), "brain": args.brain,
+            "model": _model(args.brain, agents), "width": args.width, "height": args.height,
+            "suite": args.suite, "trials": args.trials, "limit": args.limit}
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
     from brainnav.eval.agents import resolve_agents
-    from brainnav.eval.report import write_reports
-    from brainnav.eval.run import EvalSettings, Progress, evaluate, plan_jobs
+    from brainnav.eval.integrity import EvalLock, check_settings, fresh_out
     from brainnav.eval.suites import check_tasks, load_suite
+    from brainnav.signals import stop_on_signals
 
     if args.trials < 1:
         from brainnav.errors import UsageError
@@ -24,7 +53,23 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     agents, notes = resolve_agents(args.agents)
     for note in notes:
         print(f"note: {note}", file=sys.stderr)
+    wanted = _settings_record(args, agents)
     out = Path(args.out)
+    if args.new_out:
+        out = fresh_out(out, wanted)
+        if out != Path(args.out):
+            print(f"note: {args.out} holds results of other settings; running into {out}",
+                  file=sys.stderr)
+    with stop_on_signals(), EvalLock(out):  # SIGTERM, SIGHUP: stop the workers, as Ctrl-C
+        check_settings(out, wanted)
+        return _evaluate(args, tasks, agents, notes, out)
+
+
+def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
+              notes: list[str], out: Path) -> int:
+    from brainnav.eval.report import write_reports
+    from brainnav.eval.run import EvalSettings, Progress, evaluate, plan_jobs
+
     settings = EvalSettings(brain=args.brain, hallucination=args.hallucination,
                             width=args.width, height=args.height, seed=args.seed,
                             reports=args.reports, max_steps=args.max_steps)
@@ -40,6 +85,12 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     print(f"ran {result.ran} episodes ({result.skipped} already done) in "
           f"{result.seconds:.1f} s", file=sys.stderr)
     print((out / "summary.md").read_text(encoding="utf-8"))
+    errored = result.errored
+    if errored:
+        print(f"brainnav: {len(errored)} of {len(result.rows)} episodes errored (model "
+              "server, robot link or disk), excluded from the metrics; run the same command "
+              "again to retry them", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -58,7 +109,11 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--executor", choices=["serial", "process", "ray"], default=None,
                         help="default: serial for 1 worker, else a process pool")
     parser.add_argument("--address", help="Ray cluster address (with --executor ray)")
-    parser.add_argument("--out", default="results", help="output folder (resumable)")
+    parser.add_argument("--out", default="results",
+                        help="output folder (resumable with the same settings)")
+    parser.add_argument("--new-out", action="store_true",
+                        help="when --out holds results of other settings, run into a fresh "
+                        "folder beside it (OUT-2, OUT-3, ...) instead of refusing")
     parser.add_argument("--brain", default="rule", help="BrainNav's brain (rule offline)")
     parser.add_argument("--hallucination", type=float, default=0.0,
                         help="perception noise level emulating a vision model's errors")

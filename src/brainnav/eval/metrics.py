@@ -183,6 +183,13 @@ class EpisodeMetrics:
     finished: bool  # the log has its summary line
     follow_rate: float = math.nan  # interaction: share of points near the person after contact
     reached: tuple[bool, ...] = field(default=())
+    #: What failed when the episode ended on the infrastructure (the model server, the robot
+    #: link, the disk), not on the agent: such an episode is counted apart, in no metric.
+    error: str | None = None
+
+    @property
+    def errored(self) -> bool:
+        return self.error is not None
 
     def to_dict(self) -> dict[str, Any]:
         data = asdict(self)
@@ -207,12 +214,17 @@ def _mean(values: Sequence[float]) -> float:
 
 def aggregate(rows: Sequence[EpisodeMetrics]) -> dict[str, float]:
     """Means over episodes. SR, OSR, SPL, SDTW, BTR and BSCR in percent, as in the paper;
-    NE over the episodes with a finite error; BSCR over the episodes that backtracked."""
+    NE over the episodes with a finite error; BSCR over the episodes that backtracked.
+    Errored episodes (the infrastructure failed, not the agent) are in no mean: ``errored``
+    counts them and ``episodes`` the rest."""
+    errored = sum(1 for r in rows if r.errored)
+    rows = [r for r in rows if not r.errored]
     if not rows:
-        return {"episodes": 0}
+        return {"episodes": 0, "errored": errored}
     back = [r for r in rows if r.backtracked]
     return {
         "episodes": len(rows),
+        "errored": errored,
         "NE": _mean([r.navigation_error for r in rows]),
         "TL_steps": _mean([r.steps for r in rows]),
         "TL_m": _mean([r.path_length for r in rows]),

@@ -23,7 +23,7 @@ _NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
 _CORE = ("NE", "TL_steps", "SR", "SPL")
 CSV_FIELDS = ("agent", "category", "episodes", "NE", "TL_steps", "TL_m", "SR", "OSR", "SPL",
               "nDTW", "SDTW", "BTR", "BSCR", "collisions", "decision_calls", "model_calls",
-              "tokens", "cost", "wall_time")
+              "tokens", "cost", "wall_time", "errored")
 
 def _fmt(value: float | None, digits: int = 2) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
@@ -62,17 +62,35 @@ def _overall_lines(table: Table, agents: Sequence[str]) -> list[list[str]]:
                       _fmt(c.get("OSR"), 1), _fmt(c.get("SPL"), 1), _fmt(c.get("nDTW"), 1),
                       _fmt(c.get("SDTW"), 1), _fmt(c.get("collisions")),
                       _fmt(c.get("decision_calls"), 1), _fmt(c.get("tokens"), 0),
-                      _fmt(c.get("cost"), 4), _fmt(c.get("wall_time"))])
+                      _fmt(c.get("cost"), 4), _fmt(c.get("wall_time")),
+                      str(int(c.get("errored", 0)))])
     return lines
 
 
 _OVERALL = ["Method", "episodes", "NE (m)", "TL (steps)", "TL (m)", "SR", "OSR", "SPL", "nDTW",
-            "SDTW", "collisions", "decisions", "tokens", "cost ($)", "loop time (s)"]
+            "SDTW", "collisions", "decisions", "tokens", "cost ($)", "loop time (s)", "errored"]
 
 
-def markdown(table: Table, agents: Sequence[str], title: str, notes: Sequence[str]) -> str:
+def errored_section(rows: Sequence[EpisodeMetrics]) -> list[str]:
+    """The episodes the infrastructure ended (model server, robot link, disk), listed apart:
+    they are in no metric, and a resume runs them again."""
+    errored = [r for r in rows if r.errored]
+    if not errored:
+        return []
+    lines = [f"- {r.task} / {r.agent} / trial {r.trial}: {r.error}" for r in errored]
+    return ["## Errored episodes", "",
+            f"{len(errored)} of {len(rows)} episodes errored: the infrastructure failed, not "
+            "the agent. They are excluded from every metric above (SR, SPL, ...); run the "
+            "same `brainnav eval --out` again to retry them.", "", *lines, ""]
+
+
+def markdown(table: Table, agents: Sequence[str], title: str, notes: Sequence[str],
+             rows: Sequence[EpisodeMetrics] = ()) -> str:
     ablations = [a for a in agents if a == "brainnav" or a in ABLATIONS]
-    parts = [f"# {title}", "", *[f"- {n}" for n in notes], "",
+    errored = sum(1 for r in rows if r.errored)
+    warning = ([f"- **{errored} errored episodes are excluded from every metric** (see "
+                "Errored episodes)"] if errored else [])
+    parts = [f"# {title}", "", *[f"- {n}" for n in notes], *warning, "",
              "## Single-command tasks", "", _category_table(table, agents, SINGLE), "",
              "## Complex instruction tasks", "", _category_table(table, agents, COMPLEX), "",
              "## Backtracking", "",
@@ -89,7 +107,8 @@ def markdown(table: Table, agents: Sequence[str], title: str, notes: Sequence[st
                               _fmt(table[(a, "all")].get("BTR"), 1)] for a in ablations]), ""]
     parts += ["## All metrics (all tasks)", "", _md_table(_OVERALL, _overall_lines(table,
                                                                                    agents)),
-              "", "SR, OSR, SPL, nDTW, SDTW, BTR and BSCR in percent; see docs/metrics.md.", ""]
+              "", "SR, OSR, SPL, nDTW, SDTW, BTR and BSCR in percent; see docs/metrics.md.", "",
+              *errored_section(rows)]
     return "\n".join(parts)
 
 
@@ -145,7 +164,7 @@ def write_csv(table: Table, agents: Sequence[str], path: Path) -> None:
         for agent in agents:
             for category in ("all", *CATEGORIES):
                 cell = table[(agent, category)]
-                if not cell.get("episodes"):
+                if not cell.get("episodes") and not cell.get("errored"):
                     continue
                 writer.writerow([agent, category] + [_csv_value(cell.get(k))
                                                      for k in CSV_FIELDS[2:]])
@@ -172,8 +191,9 @@ def index_html(rows: Sequence[EpisodeMetrics], out: Path, plots: Sequence[Path])
     cells: list[Callable[[EpisodeMetrics], str]] = [
         lambda r: html.escape(str(r.task)), lambda r: html.escape(str(r.category)),
         lambda r: html.escape(r.agent), lambda r: str(r.trial),
-        lambda r: "yes" if r.success else "no", lambda r: _fmt(r.navigation_error),
-        lambda r: str(r.steps), lambda r: _fmt(r.spl), lambda r: html.escape(r.reason), link]
+        lambda r: "errored" if r.errored else "yes" if r.success else "no",
+        lambda r: _fmt(r.navigation_error), lambda r: str(r.steps), lambda r: _fmt(r.spl),
+        lambda r: html.escape(r.error or r.reason), link]
     head = "".join(f"<th>{h}</th>" for h in ("task", "category", "agent", "trial", "success",
                                              "NE (m)", "steps", "SPL", "ended", "episode"))
     body = "\n".join("<tr>" + "".join(f"<td>{c(r)}</td>" for c in cells) + "</tr>"
@@ -195,7 +215,8 @@ def write_reports(rows: Sequence[EpisodeMetrics], agents: Sequence[str], out: Pa
     """Write every report into ``out``; returns the files written."""
     out.mkdir(parents=True, exist_ok=True)
     table = tabulate(rows, agents)
-    (out / "summary.md").write_text(markdown(table, agents, title, notes), encoding="utf-8")
+    (out / "summary.md").write_text(markdown(table, agents, title, notes, rows),
+                                    encoding="utf-8")
     (out / "summary.tex").write_text(latex(table, agents), encoding="utf-8")
     write_csv(table, agents, out / "summary.csv")
     images: list[Path] = []

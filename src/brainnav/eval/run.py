@@ -11,6 +11,7 @@ which workers pick episodes up.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
@@ -25,6 +26,7 @@ from typing import Any, TextIO
 
 from brainnav.errors import MissingDependencyError, UsageError
 from brainnav.eval.episode import JOB_FILE
+from brainnav.eval.integrity import infrastructure_error, write_atomic
 from brainnav.eval.metrics import EpisodeMetrics
 from brainnav.tasks import Task
 
@@ -81,28 +83,53 @@ def plan_jobs(tasks: Iterable[Task], agents: Iterable[str], trials: int, out: Pa
 
 # ---------------------------------------------------------------------- one episode
 def run_job(job: Job) -> dict[str, Any]:
-    """Run one episode and compute its metrics (in whichever process or node runs it)."""
+    """Run one episode and compute its metrics (in whichever process or node runs it).
+
+    An episode the infrastructure ended (the model server, the robot link, the disk) is
+    *errored*: its metrics carry ``error`` and count in no mean. The metrics are returned even
+    when they could not be written (a full disk); then the episode is rerun on resume."""
     from brainnav.eval.agents import overrides
-    from brainnav.eval.episode import load_episode
     from brainnav.runner import RunOptions, run_episode
 
     run_dir = Path(job.run_dir)
-    if run_dir.exists():
-        shutil.rmtree(run_dir)  # what an interrupted attempt left
-    run_dir.mkdir(parents=True)
-    (run_dir / JOB_FILE).write_text(json.dumps(job.describe()), encoding="utf-8")
     s = job.settings
-    options = RunOptions(brain=s.brain, hallucination=s.hallucination, width=s.width,
-                         height=s.height, seed=job.seed, reports=s.reports, out=run_dir,
-                         max_steps=s.max_steps,
-                         # experience reuse would tie an episode to the ones before it
-                         use_memory_store=False, **overrides(job.agent))
+    error: str | None = None
     try:
+        if run_dir.exists():
+            shutil.rmtree(run_dir)  # what an interrupted attempt left
+        run_dir.mkdir(parents=True)
+        write_atomic(run_dir / JOB_FILE, json.dumps(job.describe()))
+        options = RunOptions(brain=s.brain, hallucination=s.hallucination, width=s.width,
+                             height=s.height, seed=job.seed, reports=s.reports, out=run_dir,
+                             max_steps=s.max_steps,
+                             # experience reuse would tie an episode to the ones before it
+                             use_memory_store=False, **overrides(job.agent))
         run_episode(None, options, task=job.task)
-    except Exception as error:  # a failed episode is a result too: its log says why
-        log.warning("episode %s failed: %s", run_dir, error)
-    metrics = load_episode(run_dir).metrics(job.trial).to_dict()
-    (run_dir / METRICS_FILE).write_text(json.dumps(_plain(metrics)), encoding="utf-8")
+    except Exception as failure:  # a failed episode is a result too: its log says why
+        error = infrastructure_error(failure)
+        log.warning("episode %s %s: %s", run_dir, "errored" if error else "failed", failure)
+    metrics = _episode_metrics(job, error)
+    try:
+        write_atomic(run_dir / METRICS_FILE, json.dumps(_plain(metrics)))
+    except OSError as failure:
+        log.warning("could not write the metrics of %s: %s", run_dir, failure)
+        if metrics.get("error") is None:
+            metrics["error"] = infrastructure_error(failure) or f"could not write: {failure}"
+    return metrics
+
+
+def _episode_metrics(job: Job, error: str | None) -> dict[str, Any]:
+    from brainnav.eval.episode import EvalEpisode, load_episode
+    from brainnav.eval.episode import Job as Ran
+
+    try:
+        metrics = load_episode(job.run_dir).metrics(job.trial).to_dict()
+    except Exception as failure:  # a log torn by the failure: no record to score
+        bare = EvalEpisode(Path(job.run_dir), None, Ran(job.task.id, job.task.category,
+                                                          job.agent, job.trial))
+        metrics = bare.metrics(job.trial).to_dict()
+        error = error or infrastructure_error(failure) or f"unreadable log: {failure}"
+    metrics["error"] = error
     return metrics
 
 
@@ -118,12 +145,19 @@ def _plain(value: Any) -> Any:
 
 
 def finished(job: Job) -> bool:
-    return (Path(job.run_dir) / METRICS_FILE).exists()
+    """Whether the job has whole metrics of an episode that did not error: a missing,
+    corrupt or partial result, or an errored episode, is run again."""
+    metrics = load_metrics(job)
+    return metrics is not None and not metrics.errored
 
 
-def load_metrics(job: Job) -> EpisodeMetrics:
-    data = json.loads((Path(job.run_dir) / METRICS_FILE).read_text(encoding="utf-8"))
-    return EpisodeMetrics.from_dict(data)
+def load_metrics(job: Job) -> EpisodeMetrics | None:
+    """The job's metrics, or None when they are missing or cannot be read."""
+    try:
+        data = json.loads((Path(job.run_dir) / METRICS_FILE).read_text(encoding="utf-8"))
+        return EpisodeMetrics.from_dict(data)
+    except (OSError, ValueError, TypeError, KeyError, AttributeError):
+        return None
 
 
 # ------------------------------------------------------------------------ executors
@@ -139,15 +173,30 @@ def _process_pool(jobs: list[Job], workers: int, address: str | None
 
     # spawn: a fresh interpreter per worker, no rendering context inherited through fork
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    try:
         futures = [pool.submit(run_job, job) for job in jobs]
-        try:
-            for future in as_completed(futures):
-                yield future.result()
-        except BaseException:
-            for future in futures:
-                future.cancel()
-            raise
+        for future in as_completed(futures):
+            yield future.result()
+    except BaseException:  # Ctrl-C, SIGTERM, SIGHUP (brainnav.signals) or a failure
+        _stop_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _stop_pool(pool: Any) -> None:
+    """Cancel the pending episodes and end the running ones now: their folders have no
+    metrics, so a resume runs them again; what finished is kept."""
+    workers = dict(getattr(pool, "_processes", None) or {})
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in workers.values():
+        with contextlib.suppress(Exception):
+            process.terminate()
+    for process in workers.values():
+        with contextlib.suppress(Exception):
+            process.join(timeout=5)
+            if process.is_alive():
+                process.kill()
 
 
 def _ray(jobs: list[Job], workers: int, address: str | None) -> Iterator[dict[str, Any]]:
@@ -218,6 +267,11 @@ class EvalResult:
     skipped: int
     seconds: float
 
+    @property
+    def errored(self) -> list[EpisodeMetrics]:
+        """The episodes the infrastructure ended, counted apart from the agent's results."""
+        return [r for r in self.rows if r.errored]
+
 
 def evaluate(jobs: list[Job], workers: int = 1, executor: str | None = None,
              address: str | None = None, progress: Progress | None = None) -> EvalResult:
@@ -231,8 +285,17 @@ def evaluate(jobs: list[Job], workers: int = 1, executor: str | None = None,
     begin = time.perf_counter()
     if progress is not None:
         progress.total = len(todo)
+    results: dict[str, EpisodeMetrics] = {}
     for metrics in EXECUTORS[name](todo, workers, address):
+        row = EpisodeMetrics.from_dict(metrics)
+        results[row.run_dir] = row
         if progress is not None:
-            progress.advance(f"{metrics.get('task')} {metrics.get('agent')}")
-    rows = [load_metrics(job) for job in jobs]
+            progress.advance(f"{metrics.get('task')} {metrics.get('agent')}"
+                             + (" ERRORED" if row.errored else ""))
+    rows: list[EpisodeMetrics] = []
+    for job in jobs:
+        kept = results.get(job.run_dir) or load_metrics(job)
+        if kept is None:  # cannot happen unless a result vanished meanwhile
+            kept = EpisodeMetrics.from_dict(_episode_metrics(job, "no result was written"))
+        rows.append(kept)
     return EvalResult(rows, len(todo), len(jobs) - len(todo), time.perf_counter() - begin)

@@ -1,0 +1,242 @@
+"""What keeps an evaluation folder honest: the settings it was run with, one evaluation at a
+time, results that are whole or absent, and infrastructure failures told apart from the
+agent's.
+
+- ``settings.json`` records what every episode of the folder shares (seed, hallucination,
+  step budget, agents, brain, model). A resume with other settings is refused, naming each
+  difference (:func:`check_settings`), so old numbers are never labelled with new settings.
+- ``eval.lock`` names the evaluation running in the folder (pid, host, start time); a second
+  one is refused while the holder lives, and a lock whose process is gone is taken over
+  (:class:`EvalLock`).
+- Every result file is written whole or not at all (:func:`write_atomic`).
+- An episode that ended because the model server, the robot link or the disk failed is
+  *errored* (:func:`infrastructure_error`), not a navigation failure.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import json
+import os
+import socket
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+from brainnav.errors import (
+    ModelError,
+    ModelReplyError,
+    RobotConnectionError,
+    RobotPortError,
+    UsageError,
+)
+
+__all__ = ["LOCK_FILE", "SETTINGS_FILE", "EvalLock", "check_settings", "differences",
+           "fresh_out", "infrastructure_error", "read_settings", "write_atomic",
+           "write_settings"]
+
+SETTINGS_FILE = "settings.json"
+LOCK_FILE = "eval.lock"
+
+#: The settings a resume must share with the folder's results, with how to name them.
+COMPARED: dict[str, str] = {"seed": "seed", "hallucination": "hallucination",
+                            "max_steps": "step budget (--max-steps)", "agents": "agents",
+                            "brain": "brain", "model": "model", "width": "image width",
+                            "height": "image height"}
+#: Disk errors an episode cannot be blamed for.
+_DISK_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO}
+
+
+# ------------------------------------------------------------------------ files
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename: a reader (or a
+    resume after a kill) sees the old file, or the new one whole, never a part."""
+    temp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with temp.open("w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(temp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            temp.unlink()
+        raise
+
+
+# --------------------------------------------------------------------- settings
+def read_settings(out: Path) -> dict[str, Any] | None:
+    """The folder's recorded settings; None when there are none (or they cannot be read)."""
+    try:
+        data = json.loads((out / SETTINGS_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def write_settings(out: Path, settings: dict[str, Any]) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomic(out / SETTINGS_FILE, json.dumps(settings, indent=2, sort_keys=True) + "\n")
+
+
+def _shown(value: Any) -> str:
+    if isinstance(value, list):
+        return ",".join(map(str, value)) or "none"
+    return "none" if value is None else f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def differences(recorded: dict[str, Any], wanted: dict[str, Any]) -> list[str]:
+    """One phrase per compared setting that differs: ``seed 0 (now 3)``."""
+    out = []
+    for key, name in COMPARED.items():
+        old, new = recorded.get(key), wanted.get(key)
+        if key == "agents" and isinstance(old, list) and isinstance(new, list):
+            old, new = sorted(old), sorted(new)
+        if old != new:
+            out.append(f"{name} {_shown(old)} (now {_shown(new)})")
+    return out
+
+
+def _holds_results(out: Path) -> bool:
+    episodes = out / "episodes"
+    return episodes.is_dir() and any(episodes.iterdir())
+
+
+def check_settings(out: Path, wanted: dict[str, Any]) -> None:
+    """Refuse (:class:`UsageError`) to resume ``out`` when its results were run with other
+    settings; record ``wanted`` when the folder has none yet."""
+    recorded = read_settings(out)
+    if recorded is None:
+        if _holds_results(out):
+            raise UsageError(f"{out} holds episodes but no {SETTINGS_FILE}, so its settings "
+                             "cannot be compared; choose another --out, or pass --new-out")
+        write_settings(out, wanted)
+        return
+    changed = differences(recorded, wanted)
+    if changed:
+        raise UsageError(f"{out} holds results of other settings: {'; '.join(changed)}. "
+                         "Resume with the same settings, choose another --out, or pass "
+                         "--new-out to run into a fresh folder beside it")
+
+
+def fresh_out(out: Path, wanted: dict[str, Any]) -> Path:
+    """``out`` when it is new or was run with ``wanted``; otherwise the first of ``out-2``,
+    ``out-3``, ... that is (so --new-out resumes its own earlier run)."""
+    candidate, number = out, 1
+    while True:
+        recorded = read_settings(candidate)
+        if recorded is None and not _holds_results(candidate):
+            return candidate
+        if recorded is not None and not differences(recorded, wanted):
+            return candidate
+        number += 1
+        candidate = out.with_name(f"{out.name}-{number}")
+
+
+# ------------------------------------------------------------------------- lock
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process: it exists
+        return True
+    return True
+
+
+class EvalLock:
+    """``<out>/eval.lock``: one evaluation per folder. The lock file is created whole (a
+    temporary file hard-linked into place), so it is never seen half written."""
+
+    def __init__(self, out: Path) -> None:
+        self.out = out
+        self.path = out / LOCK_FILE
+        self.held = False
+
+    def holder(self) -> dict[str, Any] | None:
+        try:
+            data = json.loads(self.path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            return None
+        except (OSError, ValueError):
+            return {}  # unreadable: treated as stale
+        return data if isinstance(data, dict) else {}
+
+    def acquire(self) -> None:
+        self.out.mkdir(parents=True, exist_ok=True)
+        me = {"pid": os.getpid(), "host": socket.gethostname(),
+              "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")}
+        temp = self.out / f".{LOCK_FILE}.{os.getpid()}.tmp"
+        temp.write_text(json.dumps(me) + "\n", encoding="utf-8")
+        try:
+            for _ in range(3):
+                try:
+                    os.link(temp, self.path)
+                except FileExistsError:
+                    self._take_over_if_stale()
+                    continue
+                self.held = True
+                return
+            raise UsageError(f"could not lock {self.path}; is another evaluation starting?")
+        finally:
+            with contextlib.suppress(OSError):
+                temp.unlink()
+
+    def _take_over_if_stale(self) -> None:
+        holder = self.holder()
+        if holder is None:
+            return  # released meanwhile
+        pid, host = holder.get("pid"), holder.get("host")
+        if holder and (host != socket.gethostname() or
+                       (isinstance(pid, int) and _alive(pid))):
+            where = f"pid {pid} on {host}" + (f", started {holder['started']}"
+                                              if holder.get("started") else "")
+            raise UsageError(f"another evaluation is running in {self.out} ({where}); wait "
+                             f"for it, or remove {self.path} if that process is gone")
+        # a stale lock: its process is gone (or the file is unreadable)
+        with contextlib.suppress(FileNotFoundError):
+            self.path.unlink()
+
+    def release(self) -> None:
+        if not self.held:
+            return
+        self.held = False
+        holder = self.holder()
+        if holder and holder.get("pid") == os.getpid():
+            with contextlib.suppress(FileNotFoundError):
+                self.path.unlink()
+
+    def __enter__(self) -> EvalLock:
+        self.acquire()
+        return self
+
+    def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
+                 traceback: TracebackType | None) -> None:
+        self.release()
+
+
+# ----------------------------------------------------------------------- errors
+def _chain(error: BaseException) -> Iterator[BaseException]:
+    seen: set[int] = set()
+    current: BaseException | None = error
+    while current is not None and id(current) not in seen:
+        seen.add(id(current))
+        yield current
+        current = current.__cause__ or current.__context__
+
+
+def infrastructure_error(error: BaseException) -> str | None:
+    """What failed, when ``error`` (or what it arose from) is the model server, the robot
+    link or the disk rather than the agent; None for the agent's own failures. A model that
+    answered with an invalid reply is the agent's (its model's) failure."""
+    for cause in _chain(error):
+        if isinstance(cause, ModelError) and not isinstance(cause, ModelReplyError):
+            return f"model server: {type(cause).__name__}: {cause}"
+        if isinstance(cause, RobotConnectionError) and not isinstance(cause, RobotPortError):
+            return f"robot link: {type(cause).__name__}: {cause}"
+        if isinstance(cause, OSError) and cause.errno in _DISK_ERRNOS:
+            return f"disk: {os.strerror(cause.errno or 0)}: {cause}"
+    return None
