@@ -287,7 +287,7 @@ def evaluate(jobs: list[Job], workers: int = 1, executor: str | None = None,
         progress.total = len(todo)
     results: dict[str, EpisodeMetrics] = {}
     for metrics in EXECUTORS[name](todo, workers, address):
-        row = EpisodeMetrics.from_dict(metrics)
+        row = EpisodeMetrics.from_dict(_plain(metrics))  # as a resume would read it back
         results[row.run_dir] = row
         if progress is not None:
             progress.advance(f"{metrics.get('task')} {metrics.get('agent')}"
@@ -296,6 +296,7 @@ def evaluate(jobs: list[Job], workers: int = 1, executor: str | None = None,
     for job in jobs:
         kept = results.get(job.run_dir) or load_metrics(job)
         if kept is None:  # cannot happen unless a result vanished meanwhile
-            kept = EpisodeMetrics.from_dict(_episode_metrics(job, "no result was written"))
+            missing = _episode_metrics(job, "no result was written")
+            kept = EpisodeMetrics.from_dict(_plain(missing))
         rows.append(kept)
     return EvalResult(rows, len(todo), len(jobs) - len(todo), time.perf_counter() - begin)
