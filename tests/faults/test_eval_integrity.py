@@ -233,7 +233,7 @@ def test_corrupt_and_partial_results_are_rerun_without_a_traceback(tmp_path: Pat
     second.write_text("", encoding="utf-8")
     (first.parent / "episode.jsonl").write_text("{oops\n", encoding="utf-8")
     process = spawn([*BRAINNAV, "eval", *SMALL, "--out", str(out)])
-    stdout, stderr = process.communicate(timeout=300)
+    _, stderr = process.communicate(timeout=300)
     assert process.returncode == 0, stderr
     assert "ran 2 episodes (0 already done)" in stderr and "Traceback" not in stderr
     for path in (first, second):
