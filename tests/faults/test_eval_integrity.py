@@ -220,6 +220,8 @@ def test_a_held_lock_refuses_naming_its_holder_and_a_stale_one_is_taken_over(
     _lock(out, holder.pid)  # its process is gone now: a stale lock
     assert _eval(out) == 0
     assert not (out / LOCK_FILE).exists()  # released at the end
+    (out / LOCK_FILE).write_text('{"pid": 12', encoding="utf-8")  # unreadable: stale too
+    assert _eval(out) == 0 and not (out / LOCK_FILE).exists()
     _lock(out, 1, host="another-host")  # another machine's: its pid cannot be checked here
     assert _eval(out) == 2
     assert "pid 1 on another-host" in capsys.readouterr().err

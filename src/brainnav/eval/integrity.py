@@ -196,9 +196,22 @@ class EvalLock:
                                               if holder.get("started") else "")
             raise UsageError(f"another evaluation is running in {self.out} ({where}); wait "
                              f"for it, or remove {self.path} if that process is gone")
-        # a stale lock: its process is gone (or the file is unreadable)
-        with contextlib.suppress(FileNotFoundError):
-            self.path.unlink()
+        # A stale lock: its process is gone (or the file is unreadable). Moved aside first, so
+        # when two evaluations take it over at once neither removes the other's fresh lock.
+        aside = self.out / f".{LOCK_FILE}.{os.getpid()}.stale"
+        try:
+            os.replace(self.path, aside)
+        except FileNotFoundError:
+            return
+        try:
+            moved = json.loads(aside.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            moved = {}
+        if moved and moved != holder:  # a fresh lock came meanwhile: put it back
+            with contextlib.suppress(OSError):
+                os.link(aside, self.path)
+        with contextlib.suppress(OSError):
+            aside.unlink()
 
     def release(self) -> None:
         if not self.held:
