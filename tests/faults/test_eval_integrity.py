@@ -322,3 +322,24 @@ def test_sigterm_stops_the_workers_and_keeps_what_finished(tmp_path: Path) -> No
                              env={**os.environ, "MUJOCO_GL": "egl"})
     assert resumed.returncode == 0, resumed.stderr
     assert f"ran {16 - len(kept)} episodes ({len(kept)} already done)" in resumed.stderr
+
+
+def test_sigkill_leaves_no_worker_writing_and_the_resume_takes_over(tmp_path: Path) -> None:
+    out = tmp_path / "results"
+    command = [*BRAINNAV, "eval", "--suite", "paper", "--limit", "6", "--agents", "random",
+               "--workers", "2", "--no-plots", "--width", "64", "--height", "48", "--out",
+               str(out)]
+    process = spawn(command)
+    _wait_for(lambda: len(_metrics_files(out)) >= 1, process, timeout=180)
+    workers = _children(process.pid)
+    process.kill()  # no handler runs: the workers must notice on their own
+    process.communicate(timeout=60)
+    deadline = time.monotonic() + 10
+    while not all(_gone(pid) for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert all(_gone(pid) for pid in workers), "an orphaned worker kept running"
+    assert (out / LOCK_FILE).exists()  # left behind, naming a dead process
+    resumed = subprocess.run(command, capture_output=True, text=True, timeout=600,
+                             env={**os.environ, "MUJOCO_GL": "egl"})
+    assert resumed.returncode == 0, resumed.stderr
+    assert len(_metrics_files(out)) == 6 and not (out / LOCK_FILE).exists()

@@ -16,6 +16,7 @@ import hashlib
 import json
 import logging
 import math
+import os
 import shutil
 import sys
 import time
@@ -173,7 +174,8 @@ def _process_pool(jobs: list[Job], workers: int, address: str | None
 
     # spawn: a fresh interpreter per worker, no rendering context inherited through fork
     context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                               initializer=_end_with_parent, initargs=(os.getpid(),))
     try:
         futures = [pool.submit(run_job, job) for job in jobs]
         for future in as_completed(futures):
@@ -182,6 +184,19 @@ def _process_pool(jobs: list[Job], workers: int, address: str | None
         _stop_pool(pool)
         raise
     pool.shutdown(wait=True)
+
+
+def _end_with_parent(parent: int) -> None:
+    """In each worker: end at once when the evaluation's process is gone (SIGKILL leaves no
+    chance to stop the pool), so no orphan keeps writing into a folder a resume now owns."""
+    import threading
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.2)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="end-with-parent", daemon=True).start()
 
 
 def _stop_pool(pool: Any) -> None:
