@@ -242,6 +242,22 @@ def test_corrupt_and_partial_results_are_rerun_without_a_traceback(tmp_path: Pat
         assert json.loads(path.read_text())["error"] is None
 
 
+@pytest.fixture
+def spawned() -> Any:
+    """spawn(), and whatever it started killed at the end if a test left it running."""
+    started: list[subprocess.Popen[str]] = []
+
+    def start(command: list[str]) -> subprocess.Popen[str]:
+        started.append(spawn(command))
+        return started[-1]
+
+    yield start
+    for process in started:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+
+
 def _children(pid: int) -> list[int]:
     found = []
     for entry in Path("/proc").iterdir():
@@ -272,9 +288,10 @@ def _wait_for(condition: Any, process: subprocess.Popen[str], timeout: float = 1
         time.sleep(0.05)
 
 
-def test_a_second_evaluation_of_a_running_folder_is_refused(tmp_path: Path) -> None:
+def test_a_second_evaluation_of_a_running_folder_is_refused(tmp_path: Path, spawned: Any
+                                                            ) -> None:
     out = tmp_path / "results"
-    first = spawn([*BRAINNAV, "eval", *SMALL[:2], "--limit", "8", "--agents", "random",
+    first = spawned([*BRAINNAV, "eval", *SMALL[:2], "--limit", "8", "--agents", "random",
                    "--no-plots", "--width", "64", "--height", "48", "--out", str(out)])
     try:
         _wait_for(lambda: (out / LOCK_FILE).exists(), first)
@@ -292,12 +309,13 @@ def test_a_second_evaluation_of_a_running_folder_is_refused(tmp_path: Path) -> N
     assert not (out / LOCK_FILE).exists()
 
 
-def test_sigterm_stops_the_workers_and_keeps_what_finished(tmp_path: Path) -> None:
+def test_sigterm_stops_the_workers_and_keeps_what_finished(tmp_path: Path, spawned: Any
+                                                          ) -> None:
     out = tmp_path / "results"
     command = [*BRAINNAV, "eval", "--suite", "paper", "--limit", "8", "--agents",
                "brainnav,random", "--workers", "2", "--no-plots", "--width", "64",
                "--height", "48", "--out", str(out)]
-    process = spawn(command)
+    process = spawned(command)
     _wait_for(lambda: len(_metrics_files(out)) >= 1, process, timeout=180)
     workers = _children(process.pid)
     assert workers, "no worker processes"
@@ -324,12 +342,13 @@ def test_sigterm_stops_the_workers_and_keeps_what_finished(tmp_path: Path) -> No
     assert f"ran {16 - len(kept)} episodes ({len(kept)} already done)" in resumed.stderr
 
 
-def test_sigkill_leaves_no_worker_writing_and_the_resume_takes_over(tmp_path: Path) -> None:
+def test_sigkill_leaves_no_worker_writing_and_the_resume_takes_over(tmp_path: Path,
+                                                                    spawned: Any) -> None:
     out = tmp_path / "results"
     command = [*BRAINNAV, "eval", "--suite", "paper", "--limit", "6", "--agents", "random",
                "--workers", "2", "--no-plots", "--width", "64", "--height", "48", "--out",
                str(out)]
-    process = spawn(command)
+    process = spawned(command)
     _wait_for(lambda: len(_metrics_files(out)) >= 1, process, timeout=180)
     workers = _children(process.pid)
     process.kill()  # no handler runs: the workers must notice on their own

@@ -2,11 +2,13 @@
 as Ray tasks; resumable, and independent of how many workers share the work.
 
 Each episode gets its own folder ``<out>/episodes/<task>/<agent>/trial<k>`` with its log, a
-``job.json`` (what ran, with which seed) and, once finished, ``metrics.json``. An episode
-with ``metrics.json`` is done and is skipped on the next run; any other folder is the trace
-of an interrupted episode and is run again from scratch. The seed of an episode is derived
-from (task, agent, trial, base seed) alone, so the results do not depend on the order in
-which workers pick episodes up.
+``job.json`` (what ran, with which seed) and, once finished, ``metrics.json`` (written whole,
+through a rename). An episode with readable metrics that did not error is done and is skipped
+on the next run; any other folder (an interrupted episode, a corrupt result, an episode the
+model server, the robot link or the disk ended) is run again from scratch. The folder's
+settings, its lock and what counts as errored: :mod:`brainnav.eval.integrity`. The seed of
+an episode is derived from (task, agent, trial, base seed) alone, so the results do not depend
+on the order in which workers pick episodes up.
 """
 
 from __future__ import annotations
