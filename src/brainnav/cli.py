@@ -97,10 +97,12 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from brainnav.sim.topdown import save_topdown
     from brainnav.sim.world import SimWorld
 
+    from brainnav.folders import make_folder
+
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     config = SimConfig(width=args.width, height=args.height, capture_mode=args.capture_mode)
     with SimWorld(args.scene, config) as world:
+        make_folder(out, "--out")  # once the scene has loaded: a bad scene leaves nothing
         observation = world.capture()
         assert observation.truth is not None  # the simulator always fills it
         for view, truth in zip(observation.views, observation.truth.views, strict=True):

@@ -6,12 +6,16 @@ CLI, which maps them to exit codes) can tell a known failure from a bug.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 
 class BrainNavError(Exception):
     """Base of every error BrainNav raises on purpose."""
 
     #: Process exit code the CLI uses for this kind of failure.
     exit_code: int = 1
+    #: The run folder of the episode that failed, when one was made (``brainnav run --json``).
+    run_dir: Path | None = None
 
 
 class UsageError(BrainNavError):
@@ -144,3 +148,10 @@ class ModelReplyError(ModelError):
 
 class ModelConfigError(ConfigError):
     """Model settings that cannot work: no API key for a hosted endpoint, a bad config file."""
+
+
+class RecordingError(ModelUnavailableError, ConfigError):
+    """A ``--record`` folder that cannot be written or a ``--replay`` recording that cannot be
+    read (missing, truncated, not UTF-8): the user named the wrong folder, so exit 2."""
+
+    exit_code = 2

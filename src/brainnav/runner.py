@@ -10,6 +10,7 @@ ever sees it.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import secrets
 import time
@@ -31,14 +32,16 @@ from brainnav.compose import (
 )
 from brainnav.compose.robots import ROBOTS
 from brainnav.compose.setup import MODULES, MapMode
-from brainnav.errors import ConfigError, UsageError
+from brainnav.errors import BrainNavError, ConfigError, UsageError
+from brainnav.folders import make_folder
 from brainnav.tasks import Task, builtin_task, match_task, resolve_goals
 
 if TYPE_CHECKING:
     from brainnav.agent import Agent, EpisodeSummary, StepCallback
     from brainnav.episode import EpisodeWriter
     from brainnav.goals import Goal
-    from brainnav.interfaces import Robot
+    from brainnav.interfaces import Perceiver, Robot
+    from brainnav.types import Subgoal
 
 log = logging.getLogger(__name__)
 
@@ -192,8 +195,6 @@ def run_episode(instruction: str | None, options: RunOptions | Setup,
                 ) -> EpisodeSummary:
     """Run one episode; ``task`` (a :class:`Task`, e.g. from a task file) overrides the
     configured task and the instruction."""
-    from brainnav.episode import EpisodeWriter
-
     setup = _as_setup(options)
     text, scene, task = resolve_task(instruction, setup.run, task)
     # everything that can refuse the run does so before anything is opened or moves
@@ -202,42 +203,87 @@ def run_episode(instruction: str | None, options: RunOptions | Setup,
     subgoals = composer.plan(text)
     perceiver = composer.perceiver()
     run_dir = Path(setup.run.out or new_run_dir())
+    made = prepare_run_dir(run_dir)
+    try:
+        return _run_in(run_dir, made, setup, composer, text, scene, task, subgoals, perceiver,
+                       on_step)
+    except BrainNavError as error:
+        error.run_dir = run_dir if run_dir.is_dir() else None
+        raise
+
+
+def prepare_run_dir(run_dir: Path) -> Path | None:
+    """Create the run folder (UsageError when it cannot be, or holds an episode already); the
+    outermost folder this made, to remove if the run is refused before its episode begins."""
     if (run_dir / "episode.jsonl").exists():
         raise UsageError(f"{run_dir} already holds an episode; choose another --out")
-    simulated = setup.robot.type == "sim"
-    if simulated:
-        scene = _scene_for_run(task, scene, run_dir)
-    robot = make_robot(composer, scene)
-    with robot, EpisodeWriter(run_dir) as episode_log, ExitStack() as closing:
+    return make_folder(run_dir, "--out")
+
+
+def _discard_unbegun(run_dir: Path, made: Path | None) -> None:
+    """Remove what a run refused before its episode began wrote, so a rerun there works."""
+    import shutil
+
+    from brainnav.episode.records import IMAGE_DIR, LOG_NAME
+
+    log_file = run_dir / LOG_NAME
+    if log_file.exists() and log_file.stat().st_size > 0:
+        return  # the episode began: its log stays
+    if made is not None:
+        shutil.rmtree(made, ignore_errors=True)
+        return
+    for name in (LOG_NAME, SCENE_FILE):
+        (run_dir / name).unlink(missing_ok=True)
+    with contextlib.suppress(OSError):
+        (run_dir / IMAGE_DIR).rmdir()  # only when empty
+
+
+def _run_in(run_dir: Path, made: Path | None, setup: Setup, composer: Composer, text: str,
+            scene: str, task: Task | None, subgoals: tuple[Subgoal, ...] | None,
+            perceiver: Perceiver, on_step: StepCallback | None) -> EpisodeSummary:
+    from brainnav.episode import EpisodeWriter
+
+    try:
+        simulated = setup.robot.type == "sim"
+        if simulated:
+            scene = _scene_for_run(task, scene, run_dir)
+        # the experience store opens before anything is written: a bad --memory leaves nothing
         experience = composer.experience_store()
-        if experience is not None:
-            closing.callback(experience.close)
-        layout = world_of(robot).layout
-        goals: tuple[Goal, ...] = ()
-        if task is not None and layout is not None:
-            goals = resolve_goals(task, layout)
-        world = World(robot, layout, goals)
-        if subgoals is None:  # the oracle plans once it can read the world
-            subgoals = composer.plan(text, world)
-        decision = composer.decision_centre(world)
-        max_steps = setup.run.max_steps or (task.max_steps if task else 25)
-        run = setup.run
-        header = {"scene": scene if simulated else None, "brain": run.brain,
-                  "agent": run.agent, "perception": setup.perceiver.type,
-                  "decision": setup.decision.type, "hallucination": setup.noise.level,
-                  "task": task.id if task else None, "category": task.category if task else None,
-                  "task_scene": task.scene if task else None,
-                  "seed": run.seed, "max_steps": max_steps,
-                  "without": sorted(run.without), "map_mode": run.map_mode,
-                  "relative_only": run.relative_only, "configs": composer.configs()}
-        agent = composer.agent(robot, perceiver, decision, episode_log, experience=experience,
-                               goals=goals, max_steps=max_steps, on_step=on_step,
-                               header=header)
-        try:
-            summary = agent.run(text, subgoals)
-        finally:
-            if run.reports:
-                _write_reports(run_dir)
+        with ExitStack() as closing:
+            if experience is not None:
+                closing.callback(experience.close)
+            robot = make_robot(composer, scene)
+            with robot, EpisodeWriter(run_dir) as episode_log:
+                layout = world_of(robot).layout
+                goals: tuple[Goal, ...] = ()
+                if task is not None and layout is not None:
+                    goals = resolve_goals(task, layout)
+                world = World(robot, layout, goals)
+                if subgoals is None:  # the oracle plans once it can read the world
+                    subgoals = composer.plan(text, world)
+                decision = composer.decision_centre(world)
+                max_steps = setup.run.max_steps or (task.max_steps if task else 25)
+                run = setup.run
+                header = {"scene": scene if simulated else None, "brain": run.brain,
+                          "agent": run.agent, "perception": setup.perceiver.type,
+                          "decision": setup.decision.type, "hallucination": setup.noise.level,
+                          "task": task.id if task else None,
+                          "category": task.category if task else None,
+                          "task_scene": task.scene if task else None,
+                          "seed": run.seed, "max_steps": max_steps,
+                          "without": sorted(run.without), "map_mode": run.map_mode,
+                          "relative_only": run.relative_only, "configs": composer.configs()}
+                agent = composer.agent(robot, perceiver, decision, episode_log,
+                                       experience=experience, goals=goals,
+                                       max_steps=max_steps, on_step=on_step, header=header)
+                try:
+                    summary = agent.run(text, subgoals)
+                finally:
+                    if run.reports:
+                        _write_reports(run_dir)
+    except BaseException:
+        _discard_unbegun(run_dir, made)  # only when the episode had not begun
+        raise
     return summary
 
 

@@ -36,6 +36,9 @@ def _parse(path: Path) -> Any:
         text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise ConfigError(f"cannot read run config {path}: {error.strerror or error}") from None
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{path}: a run config is UTF-8 text; byte {error.start} is not "
+                          "(is it a .toml or .yaml file?)") from None
     if suffix == ".toml":
         try:
             return tomllib.loads(text)

@@ -94,6 +94,10 @@ def make_vlm(config: VlmConfig, *, step_length: float, model: ModelFactory) -> P
 
 
 # ------------------------------------------------------------------------ noise wrapper
+#: The heaviest hallucination level (every error at its full rate; see perception.noise).
+MAX_LEVEL = 1.0
+
+
 @dataclass(frozen=True, slots=True)
 class NoiseConfig:
     """Seeded spatial hallucinations over any perceiver (``--hallucination``, ``[noise]``)."""
@@ -101,9 +105,10 @@ class NoiseConfig:
     level: float = 0.0  # 0 = none, 1 = heavy (see brainnav.perception.noise)
 
     def __post_init__(self) -> None:
-        if self.level < 0:
+        if not 0.0 <= self.level <= MAX_LEVEL:  # also refuses nan
             raise InvalidValue(
-                "level", f"the hallucination level must be 0 or more, not {self.level}")
+                "level", f"the hallucination level must be from 0 (none) to {MAX_LEVEL:g} "
+                f"(heavy), not {self.level}")
 
 
 def with_noise(perceiver: Perceiver, config: NoiseConfig, seed: int) -> Perceiver:

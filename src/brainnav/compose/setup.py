@@ -76,6 +76,8 @@ class RunConfig:
         _names("brain", self.brain, BRAINS)
         if self.max_steps is not None and self.max_steps < 1:
             raise InvalidValue("max_steps", "--max-steps must be at least 1")
+        if self.seed < 0:
+            raise InvalidValue("seed", f"the seed must be 0 or more, not {self.seed}")
 
 
 @dataclass(frozen=True)

@@ -211,6 +211,9 @@ def load_tasks(path: str | Path) -> list[Task]:
         text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise ConfigError(f"{path}: cannot read the task file: {error.strerror}") from None
+    except UnicodeDecodeError as error:
+        raise ConfigError(f"{path}: a task file is UTF-8 text; byte {error.start} is not "
+                          "(is it a .yaml or .jsonl file?)") from None
     if path.suffix in (".jsonl", ".json"):
         tasks = _jsonl_tasks(text, str(path))
     elif path.suffix in (".yaml", ".yml"):

@@ -23,7 +23,7 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-from brainnav.errors import ModelUnavailableError
+from brainnav.errors import ModelUnavailableError, RecordingError
 from brainnav.models.base import Model, Reply, Request, Wrapper
 from brainnav.models.wire import OpenAIWire, request_key
 
@@ -32,13 +32,32 @@ META = "meta.json"
 VERSION = 2  # 2: meta.json says its version; the lines are those of 1
 
 
+def _text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise RecordingError(f"{path} is not UTF-8 text (byte {error.start}): not a "
+                             "recording") from None
+    except OSError as error:
+        raise RecordingError(f"cannot read the recording {path}: "
+                             f"{error.strerror or error}") from None
+
+
 class Record(Wrapper):
     """Appends every answer of ``inner`` to ``folder/calls.jsonl``."""
 
     def __init__(self, inner: Model, folder: Path, wire: OpenAIWire) -> None:
         super().__init__(inner)
         self.folder = Path(folder)
-        self.folder.mkdir(parents=True, exist_ok=True)
+        if self.folder.exists() and not self.folder.is_dir():
+            raise RecordingError(f"--record {self.folder} is a file, not a folder")
+        try:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            with (self.folder / CALLS).open("a", encoding="utf-8"):
+                pass  # writable now, not after the first answer
+        except OSError as error:
+            raise RecordingError(f"cannot write the recording folder {self.folder} "
+                                 f"(--record): {error.strerror or error}") from None
         self.wire = wire
         self._lock = threading.Lock()
         self._structured: str | None = None  # the format meta.json says, once written
@@ -74,21 +93,29 @@ class Replay:
         self.wire = wire
         path = self.folder / CALLS
         if not path.is_file():
-            raise ModelUnavailableError(f"{self.folder} holds no recording ({CALLS} missing)")
+            raise RecordingError(f"{self.folder} holds no recording ({CALLS} missing)")
         self._answers: dict[str, deque[dict[str, Any]]] = {}
-        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        for number, line in enumerate(_text(path).splitlines(), 1):
             if not line.strip():
                 continue
             try:
                 entry = json.loads(line)
+                float(entry["latency_s"])
+                if not isinstance(entry["response"], dict):
+                    raise TypeError
                 self._answers.setdefault(str(entry["key"]), deque()).append(entry)
-            except (json.JSONDecodeError, KeyError, TypeError):
-                raise ModelUnavailableError(f"{path}:{number} is not a recorded call") from None
+            except (json.JSONDecodeError, KeyError, TypeError, ValueError):
+                raise RecordingError(f"{path}:{number} is not a recorded call (a truncated "
+                                     "or damaged recording)") from None
         meta = self.folder / META
-        self.meta: dict[str, Any] = (json.loads(meta.read_text(encoding="utf-8"))
-                                     if meta.is_file() else {})
-        if int(self.meta.get("version", 1)) > VERSION:
-            raise ModelUnavailableError(
+        try:
+            self.meta: dict[str, Any] = json.loads(_text(meta)) if meta.is_file() else {}
+            version = int(self.meta.get("version", 1))
+        except (json.JSONDecodeError, AttributeError, TypeError, ValueError):
+            raise RecordingError(f"{meta} is not a recording's metadata (a truncated or "
+                                 "damaged recording)") from None
+        if version > VERSION:
+            raise RecordingError(
                 f"{self.folder} is a version {self.meta['version']} recording; this brainnav "
                 f"reads up to version {VERSION}")
         self._lock = threading.Lock()

@@ -19,6 +19,8 @@ DABAI_HFOV = 71.0
 CAMERA_HEIGHT = 0.23  # the DaBai sits on the top plate, just under the body's full height
 #: The longest step a simulated robot takes (as the real robots' max_step_length).
 MAX_STEP_LENGTH = 2.0
+#: Camera image sizes (width and height, pixels) a robot's camera accepts.
+MIN_IMAGE_SIZE, MAX_IMAGE_SIZE = 16, 4096
 CHASSIS_LIFT = 0.005  # keep the body off the floor so the floor never counts as a contact
 
 
@@ -44,8 +46,11 @@ class SimConfig:
     max_sighting_range: float = 15.0  # objects farther than this are not listed in a view
 
     def __post_init__(self) -> None:
-        if not (16 <= self.width <= 4096 and 16 <= self.height <= 4096):
-            raise ValueError(f"image size {self.width}x{self.height} is out of range")
+        for name in ("width", "height"):
+            value = getattr(self, name)
+            if not MIN_IMAGE_SIZE <= value <= MAX_IMAGE_SIZE:
+                raise InvalidValue(name, f"the image {name} must be from {MIN_IMAGE_SIZE} to "
+                                   f"{MAX_IMAGE_SIZE} pixels, not {value}")
         if not 1.0 <= self.hfov <= 170.0:
             raise ValueError(f"horizontal field of view {self.hfov} is out of range")
         for name in ("step_length", "linear_speed", "angular_speed"):

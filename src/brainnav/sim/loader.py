@@ -46,6 +46,9 @@ def load_scene_file(path: str | Path) -> SceneSpec:
         text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise SceneError(f"{path}: cannot read scene file: {error.strerror}") from None
+    except UnicodeDecodeError as error:
+        raise SceneError(f"{path}: a scene file is UTF-8 text; byte {error.start} is not "
+                         "(is it a YAML file?)") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
@@ -70,6 +73,8 @@ def load_scene(name: str | Path) -> SceneSpec:
             seed = int(text[len(RANDOM_PREFIX):])
         except ValueError:
             raise SceneError(f"{text}: the seed after 'random:' must be an integer") from None
+        if seed < 0:
+            raise SceneError(f"{text}: the seed after 'random:' must be 0 or more")
         from brainnav.sim.procedural import generate_scene
 
         return generate_scene(seed)
