@@ -93,11 +93,10 @@ def _cmd_scenes(args: argparse.Namespace) -> int:
 def _cmd_render(args: argparse.Namespace) -> int:
     from PIL import Image
 
+    from brainnav.folders import make_folder
     from brainnav.sim.config import SimConfig
     from brainnav.sim.topdown import save_topdown
     from brainnav.sim.world import SimWorld
-
-    from brainnav.folders import make_folder
 
     out = Path(args.out)
     config = SimConfig(width=args.width, height=args.height, capture_mode=args.capture_mode)
