@@ -96,13 +96,16 @@ def test_an_unknown_key_is_an_error_naming_it(tables: dict[str, Any], words: lis
 
 @pytest.mark.parametrize(("tables", "words"), [
     ({"robot": {"width": "wide"}}, ["[robot] width", "a whole number", "'wide'"]),
-    ({"robot": {"width": 4}}, ["the sim robot", "image size 4x240"]),
+    ({"robot": {"width": 4}}, ["[robot] width", "the sim robot", "from 16 to 4096", "not 4"]),
     ({"robot": {"capture_mode": "spin"}}, ["[robot] capture_mode", "'rig' or 'turn'"]),
     ({"run": {"max_steps": 0}}, ["[run] max_steps", "at least 1"]),
     ({"run": {"without": ["eyes"]}}, ["[run] without", "eyes"]),
     ({"run": {"brain": "lizard"}}, ["[run] brain", "unknown brain 'lizard'"]),
     ({"run": {"experience": "yes"}}, ["[run] experience", "true or false"]),
-    ({"noise": {"level": -1}}, ["[noise] level", "0 or more"]),
+    ({"noise": {"level": -1}}, ["[noise] level", "from 0 (none) to 1"]),
+    ({"noise": {"level": 7}}, ["[noise] level", "from 0 (none) to 1", "not 7"]),
+    ({"noise": {"level": float("nan")}}, ["[noise] level", "not nan"]),
+    ({"run": {"seed": -5}}, ["[run] seed", "0 or more", "-5"]),
     ({"decision": {"type": "mapgpt", "max_images": 0}}, ["[decision] max_images", "at least 1"]),
     ({"decision": {"type": "random", "stop_probability": 2.0}}, ["stop_probability"]),
     ({"perception": {"type": "sonar"}}, ["[perception] type", "unknown perceiver 'sonar'"]),

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from brainnav import __version__
-from brainnav.errors import BrainNavError
+from brainnav.errors import BrainNavError, UsageError
 
 if TYPE_CHECKING:  # the CLI imports the agent's parts only in the commands that run them
     from brainnav.motion import MotionReport
@@ -130,13 +130,23 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from brainnav.runner import run_episode
     from brainnav.signals import stop_on_signals
 
+    if sys.stdout is None:  # started with stdout closed (>&-): its lines would vanish
+        raise UsageError("standard output is closed; redirect it to a file or /dev/null")
     flags = Sections()
     for section, key, value, where in run_settings(args):
         flags.set(section, key, value, where)
     sections = flags.over(read_run_config(args.config)) if args.config else flags
-    with stop_on_signals():  # SIGTERM, SIGHUP: zero velocity and the summary, as Ctrl-C
-        summary = run_episode(None, resolve(sections),
-                              on_step=None if args.json else _print_step)
+    try:
+        with stop_on_signals():  # SIGTERM, SIGHUP: zero velocity and the summary, as Ctrl-C
+            summary = run_episode(None, resolve(sections),
+                                  on_step=None if args.json else _print_step)
+    except BrainNavError as error:
+        if args.json:  # a JSON reader gets an object on failure too
+            run_dir = error.run_dir
+            print(json.dumps({"error": str(error), "kind": type(error).__name__,
+                              "exit_code": error.exit_code,
+                              "run_dir": str(run_dir) if run_dir is not None else None}))
+        raise
     if args.json:
         print(json.dumps(summary.to_dict()))
         return 0
@@ -160,8 +170,20 @@ def _cmd_tasks(args: argparse.Namespace) -> int:
 
 def _cmd_memory(args: argparse.Namespace) -> int:
     from brainnav.memory import ExperienceStore
+    from brainnav.memory.experience import default_memory_path
 
-    store = ExperienceStore(Path(args.memory) if args.memory else None)
+    path = Path(args.memory).expanduser() if args.memory else default_memory_path()
+    if args.memory_command == "clear" and args.move_aside:
+        aside = ExperienceStore.move_aside(path)
+        if aside is None:
+            print(f"no experience memory at {path}; nothing to move aside")
+        else:
+            print(f"moved {path} aside to {aside}; the next run starts a fresh one")
+        return 0
+    if not path.exists():  # listing or clearing creates nothing
+        print(f"0 stored experiences in {path} (none stored yet)")
+        return 0
+    store = ExperienceStore(path)
     try:
         if args.memory_command == "clear":
             print(f"removed {store.clear()} stored experiences from {store.path}")
@@ -250,6 +272,9 @@ def build_parser() -> argparse.ArgumentParser:
     memory = commands.add_parser("memory", help="list or clear stored experiences")
     memory.add_argument("memory_command", choices=["list", "clear"])
     memory.add_argument("--memory", help="experience database (default under the data directory)")
+    memory.add_argument("--move-aside", action="store_true",
+                        help="clear: rename a damaged database to <name>.damaged-<time> and "
+                        "start afresh")
     memory.set_defaults(handler=_cmd_memory)
     for module in command_modules:
         module.register(commands)
@@ -276,8 +301,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         _last_words(f"brainnav: {reason_of(interrupt)} ({describe(interrupt)})")
         return exit_code_of(interrupt)
     except BrokenPipeError:
-        # the reader went away (brainnav tasks | head): not an error; silence the flush at exit
+        # the reader went away (brainnav tasks | head): not an error for a listing; silence
+        # the flush at exit. An episode cut short by it did fail.
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        if args.command == "run":
+            _last_words("brainnav: error: the output was closed; the episode was stopped")
+            return 1
         return 0
 
 

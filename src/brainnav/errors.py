@@ -155,3 +155,12 @@ class RecordingError(ModelUnavailableError, ConfigError):
     read (missing, truncated, not UTF-8): the user named the wrong folder, so exit 2."""
 
     exit_code = 2
+
+
+class ExperienceMemoryError(ConfigError):
+    """The experience database cannot be used: damaged, not a database, or not a file. The
+    message says how to move a damaged one aside (``brainnav memory clear --move-aside``)."""
+
+
+class ExperienceMemoryBusy(BrainNavError):
+    """The experience database stayed locked by another process through every retry."""

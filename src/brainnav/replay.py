@@ -13,9 +13,11 @@ time is not following them.
 from __future__ import annotations
 
 import dataclasses
+import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+from brainnav.errors import ExperienceMemoryBusy, ExperienceMemoryError
 from brainnav.interfaces import Robot
 from brainnav.mapping import DualMap, MapState
 from brainnav.memory import ExperienceStore, Memory
@@ -31,6 +33,8 @@ from brainnav.types import (
     Subgoal,
     SubgoalKind,
 )
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,8 +120,12 @@ class ExperienceReplay:
 
     # ------------------------------------------------------------------------ reuse
     def lookup(self, instruction: str, start: Pose | None) -> Experience | None:
-        return self.store.lookup(instruction, self.robot.environment_signature(), start,
-                                 self.robot.step_length)
+        try:
+            return self.store.lookup(instruction, self.robot.environment_signature(), start,
+                                     self.robot.step_length)
+        except ExperienceMemoryBusy as error:  # reason this episode out instead
+            log.warning("no experience reuse: %s", error)
+            return None
 
     def walk(self, experience: Experience, step: int, pose: Pose) -> Walk:
         """Follow the stored legs from where the robot stands (it must be where the first one
@@ -168,7 +176,10 @@ class ExperienceReplay:
         return True
 
     def used(self, experience: Experience) -> None:
-        self.store.mark_used(experience)
+        try:
+            self.store.mark_used(experience)
+        except (ExperienceMemoryBusy, ExperienceMemoryError) as error:  # the count only
+            log.warning("could not count the use of experience %s: %s", experience.id, error)
 
     # ---------------------------------------------------------------------- storing
     def note(self, place: int, decision: Decision | None, report: MotionReport) -> None:
@@ -193,7 +204,12 @@ class ExperienceReplay:
         legs = legs_of(self.steps, self.memory.trajectory[-1], self.map.coordinates.cell)
         if legs is None:
             return None
-        self.store.store(instruction, self.robot.environment_signature(), start,
-                         self.robot.step_length, None, final_heading, legs)
+        try:
+            self.store.store(instruction, self.robot.environment_signature(), start,
+                             self.robot.step_length, None, final_heading, legs)
+        except (ExperienceMemoryBusy, ExperienceMemoryError) as error:
+            # the episode's outcome stands: only its reuse next time is lost
+            log.warning("the trajectory was not stored: %s", error)
+            return f"not stored: {error}"
         moves = sum(leg.moves for leg in legs)
         return f"stored the trajectory ({len(legs)} legs, {moves} moves)"

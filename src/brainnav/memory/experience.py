@@ -17,15 +17,23 @@ import os
 import re
 import sqlite3
 import sys
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
-from brainnav.errors import ConfigError
+from brainnav.errors import ExperienceMemoryBusy, ExperienceMemoryError
 from brainnav.types import MacroAction, Pose
 
 Cell = tuple[int, int]
+T = TypeVar("T")
+
+#: Seconds SQLite waits for another writer's lock, and how often a locked write is retried.
+LOCK_TIMEOUT = 2.0
+LOCK_ATTEMPTS = 3
+LOCK_PAUSE = 0.5  # seconds between attempts
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS experiences (
@@ -130,28 +138,99 @@ class Experience:
 
 
 class ExperienceStore:
-    def __init__(self, path: str | Path | None = None) -> None:
+    def __init__(self, path: str | Path | None = None, *,
+                 lock_timeout: float = LOCK_TIMEOUT) -> None:
         self.path = Path(path) if path is not None else default_memory_path()
+        if self.path.is_dir():
+            raise ExperienceMemoryError(f"{self.path}: the experience memory is a file, and "
+                                        "this is a folder; give --memory a file's path")
+        self._db: sqlite3.Connection | None = None
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._db = sqlite3.connect(self.path)
-            self._db.execute(_SCHEMA)
-            columns = {row[1] for row in self._db.execute("PRAGMA table_info(experiences)")}
+            self._db = sqlite3.connect(self.path, timeout=lock_timeout)
+            self._retrying(self._open)
+        except OSError as error:
+            self.close()
+            raise ExperienceMemoryError(f"{self.path}: cannot open the experience memory: "
+                                        f"{error.strerror or error}") from None
+        except BaseException:
+            self.close()
+            raise
+
+    def _open(self) -> None:
+        db = self._connection
+        rows = db.execute("PRAGMA quick_check").fetchall()  # damage mid-file shows here
+        if rows != [("ok",)]:
+            raise sqlite3.DatabaseError(str(rows[0][0]) if rows else "quick_check failed")
+        with db:
+            db.execute(_SCHEMA)
+            columns = {row[1] for row in db.execute("PRAGMA table_info(experiences)")}
             if "legs" not in columns:  # a store written before legs were kept
-                self._db.execute("ALTER TABLE experiences ADD COLUMN legs TEXT")
-            self._db.commit()
-        except (OSError, sqlite3.Error) as error:
-            raise ConfigError(f"{self.path}: cannot open the experience memory: {error}") from None
+                db.execute("ALTER TABLE experiences ADD COLUMN legs TEXT")
+
+    @property
+    def _connection(self) -> sqlite3.Connection:
+        if self._db is None:
+            raise ValueError("the experience memory is closed")
+        return self._db
+
+    def _retrying(self, work: Callable[[], T]) -> T:
+        """``work()``; a lock held by another process is retried, then ExperienceMemoryBusy;
+        damage is ExperienceMemoryError, saying how to start afresh."""
+        for attempt in range(1, LOCK_ATTEMPTS + 1):
+            try:
+                return work()
+            except sqlite3.OperationalError as error:
+                text = str(error).lower()
+                if "locked" not in text and "busy" not in text:
+                    raise ExperienceMemoryError(f"{self.path}: cannot use the experience "
+                                                f"memory: {error}") from None
+                if attempt == LOCK_ATTEMPTS:
+                    raise ExperienceMemoryBusy(
+                        f"{self.path}: the experience memory stayed locked by another "
+                        f"process ({LOCK_ATTEMPTS} tries)") from None
+                time.sleep(LOCK_PAUSE)
+            except sqlite3.Error as error:
+                raise self._damaged(error) from None
+        raise AssertionError("unreachable")
+
+    def _damaged(self, error: sqlite3.Error) -> ExperienceMemoryError:
+        where = "" if self.path == default_memory_path() else f" --memory {self.path}"
+        return ExperienceMemoryError(
+            f"{self.path}: the experience memory cannot be used ({error}); move it aside and "
+            f"start afresh with: brainnav memory clear --move-aside{where}")
+
+    @staticmethod
+    def move_aside(path: str | Path | None = None) -> Path | None:
+        """Rename a (damaged) database, with its journal files, to ``<name>.damaged-<time>``
+        so the next open starts afresh; the new name, or None when there was no file."""
+        path = Path(path) if path is not None else default_memory_path()
+        if not path.exists():
+            return None
+        if path.is_dir():
+            raise ExperienceMemoryError(f"{path} is a folder, not an experience memory")
+        stamp = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+        aside = path.with_name(f"{path.name}.damaged-{stamp}")
+        try:
+            for suffix in ("-journal", "-wal", "-shm"):
+                journal = path.with_name(path.name + suffix)
+                if journal.exists():
+                    journal.rename(aside.with_name(aside.name + suffix))
+            path.rename(aside)
+        except OSError as error:
+            raise ExperienceMemoryError(f"cannot move {path} aside: "
+                                        f"{error.strerror or error}") from None
+        return aside
 
     def lookup(self, instruction: str, environment: str, start: Pose | None,
                step_length: float) -> Experience | None:
         """The experience stored for this key, if one with legs is (an older one is not
         offered: it may skip a place a subgoal needed)."""
-        row = self._db.execute(
+        row = self._retrying(lambda: self._connection.execute(
             f"SELECT {_COLUMNS} FROM experiences WHERE instruction_key = ? AND environment = ? "
             "AND start_key = ? AND abs(step_length - ?) < 1e-6 AND legs IS NOT NULL",
             (instruction_key(instruction), environment, start_key(start), step_length),
-        ).fetchone()
+        ).fetchone())
         return self._experience(row) if row else None
 
     def store(self, instruction: str, environment: str, start: Pose | None, step_length: float,
@@ -163,7 +242,7 @@ class ExperienceStore:
                 raise ValueError("store() needs cells or legs")
             legs = (Leg(tuple(cells)),)
         cells = path_of(legs)
-        self._db.execute(
+        self._write(
             "INSERT INTO experiences (instruction, instruction_key, environment, start_key, "
             "step_length, cells, final_heading, created_at, legs) "
             "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?) "
@@ -176,23 +255,30 @@ class ExperienceStore:
              datetime.now(UTC).isoformat(timespec="seconds"),
              json.dumps([leg.to_json() for leg in legs])),
         )
-        self._db.commit()
+
+    def _write(self, sql: str, parameters: tuple[Any, ...] = ()) -> int:
+        """One statement in its own transaction (rolled back when it fails); rows changed."""
+        def work() -> int:
+            with self._connection as db:
+                return db.execute(sql, parameters).rowcount
+
+        return self._retrying(work)
 
     def mark_used(self, experience: Experience) -> None:
-        self._db.execute("UPDATE experiences SET uses = uses + 1 WHERE id = ?", (experience.id,))
-        self._db.commit()
+        self._write("UPDATE experiences SET uses = uses + 1 WHERE id = ?", (experience.id,))
 
     def all(self) -> list[Experience]:
-        rows = self._db.execute(f"SELECT {_COLUMNS} FROM experiences ORDER BY id").fetchall()
+        rows = self._retrying(lambda: self._connection.execute(
+            f"SELECT {_COLUMNS} FROM experiences ORDER BY id").fetchall())
         return [self._experience(row) for row in rows]
 
     def clear(self) -> int:
-        count = self._db.execute("DELETE FROM experiences").rowcount
-        self._db.commit()
-        return count
+        return self._write("DELETE FROM experiences")
 
     def close(self) -> None:
-        self._db.close()
+        if self._db is not None:
+            self._db.close()
+            self._db = None
 
     @staticmethod
     def _experience(row: tuple[Any, ...]) -> Experience:
