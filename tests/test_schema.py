@@ -49,7 +49,7 @@ def test_schema_errors_name_source_field_and_reason(box_room_data, change, field
         parse_scene({**box_room_data, **change}, "my-scene.yaml")
     message = str(caught.value)
     assert message.startswith("my-scene.yaml: invalid scene")
-    assert f"  {field}:" in message
+    assert f" {field}: " in message and "\n" not in message
     assert reason in message
 
 
@@ -77,7 +77,7 @@ def test_unknown_scene_lists_valid_names() -> None:
 
 def test_placed_on_stacks_objects(box_room_data) -> None:
     layout = resolve(parse_scene({**box_room_data, "objects": [
-        {"id": "t", "category": "table", "x": 0, "y": 0},
-        {"id": "pot", "category": "flowerpot", "x": 0, "y": 0, "placed_on": "t"},
+        {"id": "t", "category": "table", "x": 1.2, "y": 0},  # beside the start, not on it
+        {"id": "pot", "category": "flowerpot", "x": 1.2, "y": 0, "placed_on": "t"},
     ]}, "t"))
     assert layout.object("pot").z == pytest.approx(layout.object("t").height)

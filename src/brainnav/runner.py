@@ -34,7 +34,7 @@ from brainnav.compose.robots import ROBOTS
 from brainnav.compose.setup import MODULES, MapMode
 from brainnav.errors import BrainNavError, ConfigError, UsageError
 from brainnav.folders import make_folder
-from brainnav.tasks import Task, builtin_task, match_task, resolve_goals
+from brainnav.tasks import Task, builtin_task, clean_instruction, match_task, resolve_goals
 
 if TYPE_CHECKING:
     from brainnav.agent import Agent, EpisodeSummary, StepCallback
@@ -132,9 +132,11 @@ def resolve_task(instruction: str | None, run: RunConfig | RunOptions,
     """(instruction, scene, task): a task (or task id) gives all three; text + scene may match
     a built-in task."""
     if task is not None:
-        return task.instruction, task.scene, task
+        return clean_instruction(task.instruction), task.scene, task
     if instruction is None and isinstance(run, RunConfig):
         instruction = run.instruction
+    if instruction is not None:  # control characters never reach a brain or the log
+        instruction = clean_instruction(instruction)
     if run.task is not None:
         task = builtin_task(run.task)
         if instruction and instruction.strip() and instruction.strip() != task.instruction:

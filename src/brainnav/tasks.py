@@ -9,16 +9,33 @@ and suites live in :mod:`brainnav.eval.taskfile` and :mod:`brainnav.eval.suites`
 
 from __future__ import annotations
 
+import re
+import unicodedata
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationError
 
-from brainnav.errors import ConfigError, UsageError
+from brainnav.errors import ConfigError, SceneError, UsageError
 from brainnav.goals import Goal
 from brainnav.sim.layout import Layout
 from brainnav.sim.schema import DynamicObstacle, Person, SceneSpec, Start
 from brainnav.types import MacroAction, Pose
+
+#: Terminal escape sequences (CSI such as colours and cursor moves, OSC such as titles).
+_ESCAPES = re.compile(r"\x1b\[[0-?]*[ -/]*[@-~]|\x1b\][^\x07\x1b]*(?:\x07|\x1b\\)?|\x1b.?")
+_CONTROL: dict[int, str | None] = {c: None for c in (*range(0x20), *range(0x7f, 0xa0))}
+_CONTROL.update({ord(c): " " for c in "\t\n\r\v\f"})
+
+
+def clean_instruction(text: str) -> str:
+    """The instruction without control characters (a newline or tab becomes a space; escape
+    sequences, NULs and bidirectional overrides go), trimmed: what every brain reads."""
+    cleaned = _ESCAPES.sub("", text).translate(_CONTROL)
+    cleaned = "".join(c for c in cleaned if unicodedata.category(c) != "Cf")
+    return cleaned.strip()
+
 
 CATEGORIES = ("targeted-search", "path", "multi-step", "avoidance", "multi-target",
               "interaction")
@@ -181,5 +198,12 @@ def scene_for_task(task: Task, spec: SceneSpec) -> SceneSpec:
         update["dynamic_obstacles"] = (*spec.dynamic_obstacles, *obstacles)
     if persons:
         update["persons"] = (*spec.persons, *persons)
-    # model_copy skips validation: validate again so duplicate ids are caught here
-    return SceneSpec.model_validate(spec.model_copy(update=update).model_dump())
+    # model_copy skips validation: validate again so duplicate ids (and a start pose inside
+    # a wall or an object) are caught here
+    try:
+        return SceneSpec.model_validate(spec.model_copy(update=update).model_dump())
+    except ValidationError as error:
+        from brainnav.sim.loader import format_validation_error
+
+        raise SceneError(format_validation_error(f"scene {spec.name!r} with the task's changes",
+                                                 error)) from None

@@ -68,6 +68,10 @@ class RunConfig:
     reports: bool = True  # write map.png and report.html
 
     def __post_init__(self) -> None:
+        if self.instruction is not None:  # control characters never reach a brain or the log
+            from brainnav.tasks import clean_instruction
+
+            object.__setattr__(self, "instruction", clean_instruction(self.instruction))
         unknown = sorted(set(self.without) - set(MODULES))
         if unknown:
             raise InvalidValue("without", f"--without takes {', '.join(MODULES)}; got "

@@ -23,15 +23,23 @@ A task (see ``docs/metrics.md`` for how each goal kind is judged)::
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from brainnav.errors import ConfigError
 from brainnav.sim.schema import DynamicObstacle, Person
-from brainnav.tasks import CATEGORIES, Task
+from brainnav.tasks import CATEGORIES, Task, clean_instruction
 from brainnav.types import MacroAction
 
 Category = Literal["targeted-search", "path", "multi-step", "avoidance", "multi-target",
@@ -89,8 +97,12 @@ class EventSpec(_Strict):
         return self
 
 
+#: A task id names its episodes' folder: letters, digits, '-', '_' and '.', not first '.'.
+TASK_ID = r"^[A-Za-z0-9_-][A-Za-z0-9_.-]{0,99}$"
+
+
 class TaskSpec(_Strict):
-    id: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.:+-]+$")]
+    id: Annotated[str, Field(min_length=1, max_length=100, pattern=TASK_ID)]
     scene: Annotated[str, Field(min_length=1)]
     category: Category
     instruction: Annotated[str, Field(min_length=1)]
@@ -99,6 +111,14 @@ class TaskSpec(_Strict):
     events: tuple[EventSpec, ...] = ()
     max_steps: Annotated[int, Field(ge=1, le=1000)] = 25
     note: str = ""
+
+    @field_validator("instruction")
+    @classmethod
+    def _clean(cls, text: str) -> str:
+        cleaned = clean_instruction(text)
+        if not cleaned:
+            raise ValueError("the instruction is empty once control characters are removed")
+        return cleaned
 
     def to_task(self, source: str = "") -> Task:
         start = (self.start.x, self.start.y, self.start.heading) if self.start else None
@@ -178,6 +198,8 @@ def _yaml_tasks(text: str, source: str) -> list[Task]:
         line = f"{mark.line + 1}" if mark is not None else "?"
         raise ConfigError(f"{source}:{line}: not valid YAML: {error}") from None
     items_node = root
+    if data is None:  # an empty file (or only comments): as an empty JSONL file
+        return []
     if isinstance(data, dict) and "tasks" in data:
         data = data["tasks"]
         # a mapping parses from a mapping node (``root`` is None only for an empty document)
@@ -204,6 +226,20 @@ def _jsonl_tasks(text: str, source: str) -> list[Task]:
     return tasks
 
 
+def _scene_beside(task: Task, path: Path) -> Task:
+    """A task whose scene is a relative path to a file: that path from the task file's
+    folder, wherever brainnav runs from."""
+    from brainnav.sim.loader import RANDOM_PREFIX, builtin_scenes
+
+    scene = task.scene
+    if scene.startswith(RANDOM_PREFIX) or scene in builtin_scenes():
+        return task
+    scene_path = Path(scene).expanduser()
+    if scene_path.is_absolute():
+        return task
+    return replace(task, scene=str(path.parent / scene_path))
+
+
 def load_tasks(path: str | Path) -> list[Task]:
     """Every task of a ``.yaml``/``.yml`` or ``.jsonl`` file; ids must be unique."""
     path = Path(path)
@@ -220,6 +256,9 @@ def load_tasks(path: str | Path) -> list[Task]:
         tasks = _yaml_tasks(text, str(path))
     else:
         raise ConfigError(f"{path}: a task file ends in .yaml, .yml or .jsonl")
+    if not tasks:  # an empty YAML or JSONL file alike
+        raise ConfigError(f"{path}: the task file holds no tasks")
+    tasks = [_scene_beside(task, path) for task in tasks]
     seen: dict[str, str] = {}
     for task in tasks:
         if task.id in seen:

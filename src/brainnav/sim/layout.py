@@ -229,3 +229,32 @@ def resolve(spec: SceneSpec) -> Layout:
     bounds = (float(cloud[:, 0].min()), float(cloud[:, 1].min()),
               float(cloud[:, 0].max()), float(cloud[:, 1].max()))
     return Layout(spec=spec, walls=tuple(walls), objects=ordered, bounds=bounds)
+
+
+def _inside(point: tuple[float, float], corners: np.ndarray) -> bool:
+    """``point`` strictly inside the convex quadrilateral ``corners`` (4, 2), in order."""
+    px, py = point
+    signs = []
+    for (ax, ay), (bx, by) in zip(corners, np.roll(corners, -1, axis=0), strict=True):
+        signs.append((bx - ax) * (py - ay) - (by - ay) * (px - ax))
+    return all(s > 1e-9 for s in signs) or all(s < -1e-9 for s in signs)
+
+
+def start_obstruction(spec: SceneSpec) -> str | None:
+    """What the start pose stands inside (a wall, or a solid object's footprint), named as the
+    scene file names it; None when it stands on free floor."""
+    point = (spec.start.x, spec.start.y)
+    walls: list[tuple[str, Wall]] = [
+        (f"a wall of room {room.name!r}", wall) for room in spec.rooms
+        for wall in _room_walls(room)]
+    walls += [(f"walls.{index} (from {tuple(w.start)} to {tuple(w.end)})", w)
+              for index, w in enumerate(spec.walls)]
+    for name, wall in walls:
+        for box in _wall_boxes(wall, spec.wall_height):
+            if box.z_bottom <= 0.0 and _inside(point, box.corners()):
+                return name
+    for index, obj in enumerate(spec.objects):
+        placed = place_object(obj, index)
+        if placed.solid and obj.placed_on is None and _inside(point, placed.footprint()):
+            return f"object {placed.id!r} ({placed.describe()})"
+    return None

@@ -23,11 +23,13 @@ def builtin_scenes() -> list[str]:
 
 
 def format_validation_error(source: str, error: ValidationError) -> str:
-    lines = [f"{source}: invalid scene"]
+    """One line: the source, then each problem's field and reason."""
+    problems = []
     for problem in error.errors():
         where = ".".join(str(part) for part in problem["loc"]) or "(top level)"
-        lines.append(f"  {where}: {problem['msg']}")
-    return "\n".join(lines)
+        message = str(problem["msg"]).removeprefix("Value error, ")
+        problems.append(f"{where}: {message}")
+    return f"{source}: invalid scene: {'; '.join(problems)}"
 
 
 def parse_scene(data: Any, source: str) -> SceneSpec:
