@@ -55,6 +55,11 @@ _COLUMNS = ("id, instruction, environment, start_key, step_length, cells, final_
             "created_at, uses, legs")
 
 
+def _one_line(error: BaseException) -> str:
+    lines = [line for line in str(error).splitlines() if line.strip()]
+    return lines[0] if lines else type(error).__name__
+
+
 def default_memory_path() -> Path:
     """The experience database under the user's data directory."""
     if sys.platform == "darwin":
@@ -161,7 +166,9 @@ class ExperienceStore:
         db = self._connection
         rows = db.execute("PRAGMA quick_check").fetchall()  # damage mid-file shows here
         if rows != [("ok",)]:
-            raise sqlite3.DatabaseError(str(rows[0][0]) if rows else "quick_check failed")
+            found = [line for row in rows for line in str(row[0]).splitlines()
+                     if line.strip() and not line.startswith("***")]
+            raise sqlite3.DatabaseError(found[0] if found else "quick_check failed")
         with db:
             db.execute(_SCHEMA)
             columns = {row[1] for row in db.execute("PRAGMA table_info(experiences)")}
@@ -197,8 +204,8 @@ class ExperienceStore:
     def _damaged(self, error: sqlite3.Error) -> ExperienceMemoryError:
         where = "" if self.path == default_memory_path() else f" --memory {self.path}"
         return ExperienceMemoryError(
-            f"{self.path}: the experience memory cannot be used ({error}); move it aside and "
-            f"start afresh with: brainnav memory clear --move-aside{where}")
+            f"{self.path}: the experience memory is damaged ({_one_line(error)}); move it "
+            f"aside and start afresh with: brainnav memory clear --move-aside{where}")
 
     @staticmethod
     def move_aside(path: str | Path | None = None) -> Path | None:
