@@ -161,6 +161,11 @@ CASES: list[Case] = [
                                                                                "y": 2.8})),
                 "--out", str(d / "out")],
      ("task 'bin'", "inside object 'cabinet-left'")),
+    ("task goal no path reaches",
+     lambda d: [*BRAINNAV, "eval", "--suite", str(tasks(d / "t.jsonl", scene=str(walled_in(d)),
+                                                        goals=[{"object": "shut-in"}])),
+                "--out", str(d / "out")],
+     ("task 'bin'", "goals.0: no path reaches object 'shut-in'")),
     ("task id that is no folder name",
      lambda d: [*BRAINNAV, "eval", "--suite", str(tasks(d / "t.jsonl", id="..")), "--out",
                 str(d / "out")],
@@ -177,6 +182,18 @@ CASES: list[Case] = [
      lambda d: [*RUN, "--out", str(d / "out"), "\x1b[2J\x07\t"],
      ("the instruction is empty",)),
 ]
+
+
+def walled_in(folder: Path) -> Path:
+    """A scene whose box stands in a room without a door, apart from the start's room."""
+    scene = {"name": "shut", "start": {"x": 0.0, "y": 0.0},
+             "rooms": [{"name": "home", "x": -2.0, "y": -2.0, "width": 4.0, "depth": 4.0},
+                       {"name": "vault", "x": 4.0, "y": -2.0, "width": 3.0, "depth": 3.0}],
+             "objects": [{"id": "shut-in", "category": "box", "x": 5.5, "y": -0.5},
+                         {"id": "near", "category": "box", "x": 1.0, "y": 1.0}]}
+    path = folder / "shut.yaml"
+    path.write_text(json.dumps(scene), encoding="utf-8")  # JSON is YAML
+    return path
 
 
 def tasks(path: Path, **change: object) -> Path:

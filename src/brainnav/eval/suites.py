@@ -6,10 +6,14 @@ from __future__ import annotations
 
 import functools
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from brainnav.errors import ConfigError, UsageError
 from brainnav.tasks import BUILTIN_TASKS, Task, resolve_goals, scene_for_task
+
+if TYPE_CHECKING:
+    from brainnav.goals import Goal
+    from brainnav.sim.layout import Layout
 
 SUITES = ("paper", "generated:<N>", "builtin", "<task file .yaml/.jsonl>")
 
@@ -114,8 +118,29 @@ def check_tasks(tasks: list[Task]) -> None:
         where = f"{task.source}: " if task.source else ""
         try:
             spec = scene_for_task(task, load_scene(task.scene))
-            resolve_goals(task, resolve(spec))
+            layout = resolve(spec)
+            _check_reachable(task, layout, resolve_goals(task, layout))
         except (ConfigError, UsageError) as error:
             raise ConfigError(f"{where}task {task.id!r}: {error}") from None
         except ValueError as error:  # pydantic: an event that does not fit the scene
             raise ConfigError(f"{where}task {task.id!r}: events: {error}") from None
+
+
+def _check_reachable(task: Task, layout: Layout, goals: tuple[Goal, ...]) -> None:
+    """ConfigError naming the first goal no path reaches from the start (after the goals
+    before it): such a task would score the path metrics against an infinite reference."""
+    import math
+
+    from brainnav.eval.reference import reference_path
+    from brainnav.types import Pose
+
+    start = layout.spec.start
+    pose = Pose(start.x, start.y, start.heading)
+    if math.isfinite(reference_path(layout, pose, goals).length):
+        return
+    for count in range(1, len(goals) + 1):
+        if not math.isfinite(reference_path(layout, pose, goals[:count]).length):
+            goal = goals[count - 1]
+            what = f"object {goal.object_id!r}" if goal.object_id else goal.label
+            raise ConfigError(f"goals.{count - 1}: no path reaches {what} from the start "
+                              f"({start.x:g}, {start.y:g})")
