@@ -1,14 +1,16 @@
 """Task files: YAML or JSONL lists of tasks, validated with pydantic.
 
-A YAML file holds a list of tasks (or ``{tasks: [...]}``); a JSONL file one task per line.
+A YAML file holds a list of tasks (or ``{tasks: [...]}``); a JSONL file one task per line. A
+file with no task in it (empty, or only comments) is an error, in either format.
 Every error names the file, the line and the field::
 
     tasks.yaml:14: task 'lab-bin': goals.0.radius: Input should be greater than 0
 
 A task (see ``docs/metrics.md`` for how each goal kind is judged)::
 
-    - id: lab-bin
+    - id: lab-bin                    # its episodes' folder name: letters, digits, - _ .
       scene: lab                     # built-in name, random:<seed> or a scene .yaml path
+      #                                (a relative path is read from this file's folder)
       category: targeted-search      # one of brainnav.tasks.CATEGORIES
       instruction: Find a blue trash can.
       start: {x: 0.0, y: 0.2, heading: 0}    # optional, scene frame
