@@ -101,6 +101,11 @@ CASES: list[Case] = [
     ("hallucination nan",
      lambda d: [*RUN, "--hallucination", "nan", "--out", str(d / "out"), "Find a chair"],
      ("--hallucination", "not nan")),
+    ("invalid ROS 2 topic name",
+     lambda d: [*BRAINNAV, "run", "--no-experience", "--robot", "ros2", "--perception",
+                "blind", "--cmd-vel-topic", "bad topic!", "--out", str(d / "out"),
+                "Find a chair"],
+     ("--cmd-vel-topic", "'bad topic!' is not a ROS 2 topic name")),
     # ------------------------------------------------------------------ output folders
     ("run --out an existing file",
      lambda d: [*RUN, "--out", str(d / "a-file"), "Find a chair"],

@@ -19,6 +19,7 @@ ground-truth perceiver works; such a robot also provides SIM_TRUTH.
 from __future__ import annotations
 
 import logging
+import re
 import threading
 import time
 from dataclasses import dataclass
@@ -78,6 +79,11 @@ LINK_CHECK = ("that the robot's drivers are running and publishing (`ros2 topic 
 QoS = Literal["best_effort", "reliable"]
 
 
+#: A ROS 2 topic name (absolute, relative or private), as rclpy validates it on use.
+_TOPIC = re.compile(r"(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*|~")
+_NODE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
 @dataclass(frozen=True)
 class Ros2Config(RobotSettings):
     cmd_vel_topic: str = "/cmd_vel"
@@ -114,6 +120,15 @@ class Ros2Config(RobotSettings):
             qos = getattr(self, key)
             if qos not in ("best_effort", "reliable"):
                 raise InvalidValue(key, f"QoS is best_effort or reliable, not {qos!r}")
+        for key in ("cmd_vel_topic", "odom_topic", "image_topic", "ground_truth_topic"):
+            topic = getattr(self, key)
+            if topic is not None and not _TOPIC.fullmatch(topic):
+                raise InvalidValue(key, f"{key} {topic!r} is not a ROS 2 topic name (words of "
+                                   "letters, digits and '_', not starting with a digit, "
+                                   "joined by '/'; optionally starting with '/' or '~/')")
+        if not _NODE.fullmatch(self.node_name):
+            raise InvalidValue("node_name", f"node_name {self.node_name!r} is not a ROS 2 node "
+                               "name (letters, digits and '_', not starting with a digit)")
         self.check_limits()
 
     @property
