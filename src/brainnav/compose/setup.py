@@ -68,6 +68,10 @@ class RunConfig:
     reports: bool = True  # write map.png and report.html
 
     def __post_init__(self) -> None:
+        if self.instruction is not None:  # control characters never reach a brain or the log
+            from brainnav.tasks import clean_instruction
+
+            object.__setattr__(self, "instruction", clean_instruction(self.instruction))
         unknown = sorted(set(self.without) - set(MODULES))
         if unknown:
             raise InvalidValue("without", f"--without takes {', '.join(MODULES)}; got "
@@ -76,6 +80,8 @@ class RunConfig:
         _names("brain", self.brain, BRAINS)
         if self.max_steps is not None and self.max_steps < 1:
             raise InvalidValue("max_steps", "--max-steps must be at least 1")
+        if self.seed < 0:
+            raise InvalidValue("seed", f"the seed must be 0 or more, not {self.seed}")
 
 
 @dataclass(frozen=True)

@@ -23,11 +23,13 @@ def builtin_scenes() -> list[str]:
 
 
 def format_validation_error(source: str, error: ValidationError) -> str:
-    lines = [f"{source}: invalid scene"]
+    """One line: the source, then each problem's field and reason."""
+    problems = []
     for problem in error.errors():
         where = ".".join(str(part) for part in problem["loc"]) or "(top level)"
-        lines.append(f"  {where}: {problem['msg']}")
-    return "\n".join(lines)
+        message = str(problem["msg"]).removeprefix("Value error, ")
+        problems.append(f"{where}: {message}")
+    return f"{source}: invalid scene: {'; '.join(problems)}"
 
 
 def parse_scene(data: Any, source: str) -> SceneSpec:
@@ -46,6 +48,9 @@ def load_scene_file(path: str | Path) -> SceneSpec:
         text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise SceneError(f"{path}: cannot read scene file: {error.strerror}") from None
+    except UnicodeDecodeError as error:
+        raise SceneError(f"{path}: a scene file is UTF-8 text; byte {error.start} is not "
+                         "(is it a YAML file?)") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
@@ -70,6 +75,8 @@ def load_scene(name: str | Path) -> SceneSpec:
             seed = int(text[len(RANDOM_PREFIX):])
         except ValueError:
             raise SceneError(f"{text}: the seed after 'random:' must be an integer") from None
+        if seed < 0:
+            raise SceneError(f"{text}: the seed after 'random:' must be 0 or more")
         from brainnav.sim.procedural import generate_scene
 
         return generate_scene(seed)
