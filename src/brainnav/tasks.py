@@ -15,9 +15,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from pydantic import ValidationError
 
-from brainnav.errors import ConfigError, SceneError, UsageError
+from brainnav.errors import ConfigError, UsageError
 from brainnav.goals import Goal
 from brainnav.sim.layout import Layout
 from brainnav.sim.schema import DynamicObstacle, Person, SceneSpec, Start
@@ -200,10 +199,7 @@ def scene_for_task(task: Task, spec: SceneSpec) -> SceneSpec:
         update["persons"] = (*spec.persons, *persons)
     # model_copy skips validation: validate again so duplicate ids (and a start pose inside
     # a wall or an object) are caught here
-    try:
-        return SceneSpec.model_validate(spec.model_copy(update=update).model_dump())
-    except ValidationError as error:
-        from brainnav.sim.loader import format_validation_error
+    from brainnav.sim.loader import parse_scene
 
-        raise SceneError(format_validation_error(f"scene {spec.name!r} with the task's changes",
-                                                 error)) from None
+    return parse_scene(spec.model_copy(update=update).model_dump(),
+                       f"scene {spec.name!r} with the task's changes")

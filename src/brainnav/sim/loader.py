@@ -11,6 +11,7 @@ import yaml
 from pydantic import ValidationError
 
 from brainnav.errors import SceneError, UnknownSceneError
+from brainnav.sim.layout import start_obstruction
 from brainnav.sim.schema import SceneSpec
 
 RANDOM_PREFIX = "random:"
@@ -37,9 +38,16 @@ def parse_scene(data: Any, source: str) -> SceneSpec:
     if not isinstance(data, dict):
         raise SceneError(f"{source}: a scene must be a mapping, got {type(data).__name__}")
     try:
-        return SceneSpec.model_validate(data)
+        spec = SceneSpec.model_validate(data)
     except ValidationError as error:
         raise SceneError(format_validation_error(source, error)) from None
+    # checked on the geometry the layout is built from, so after the schema's own checks
+    inside = start_obstruction(spec)
+    if inside is not None:
+        raise SceneError(f"{source}: invalid scene: start: ({spec.start.x:g}, "
+                         f"{spec.start.y:g}) is inside {inside}; the robot must start on "
+                         "free floor")
+    return spec
 
 
 def load_scene_file(path: str | Path) -> SceneSpec:

@@ -236,10 +236,4 @@ class SceneSpec(_Strict):
                 if item.id in ids:
                     raise ValueError(f"duplicate id {item.id!r}")
                 ids.add(item.id)
-        from brainnav.sim.layout import start_obstruction  # the layout is built from this
-
-        inside = start_obstruction(self)
-        if inside is not None:
-            raise ValueError(f"start: ({self.start.x:g}, {self.start.y:g}) is inside {inside}; "
-                             "the robot must start on free floor")
         return self
