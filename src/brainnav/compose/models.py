@@ -56,7 +56,7 @@ def _check(section: str, values: Mapping[str, Any], sections: Sections) -> dict[
         try:
             ModelSettings.model_validate({key: value})
         except ValidationError as error:
-            reason = error.errors()[0]["msg"]
+            reason = str(error.errors()[0]["msg"]).removeprefix("Value error, ")
             raise ConfigError(f"{where(key)}: {reason} (got {value!r})") from None
         checked[key] = value
     return checked

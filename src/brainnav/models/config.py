@@ -18,9 +18,10 @@ import sys
 import tomllib
 from pathlib import Path
 from typing import Any, Literal
+from urllib.parse import urlsplit
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, SecretStr, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, SecretStr, ValidationError, field_validator
 
 from brainnav.errors import ModelConfigError
 
@@ -72,6 +73,16 @@ class ModelSettings(BaseModel):
     replay_dir: Path | None = None
     cache_dir: Path | None = None
     prices: dict[str, Price] = Field(default_factory=lambda: dict(DEFAULT_PRICES))
+
+    @field_validator("base_url")
+    @classmethod
+    def _http_url(cls, value: str) -> str:
+        # refused here, before any episode starts, not after five retries against nothing
+        parts = urlsplit(value.strip())
+        if parts.scheme not in ("http", "https") or not parts.hostname:
+            raise ValueError("base_url must be an http:// or https:// address such as "
+                             "http://127.0.0.1:8000/v1")
+        return value.strip()
 
     def price(self) -> Price | None:
         return self.prices.get(self.model)
