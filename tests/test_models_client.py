@@ -262,6 +262,20 @@ def test_a_200_with_an_html_page_says_to_check_the_base_url() -> None:
     assert record["requests"] == 1 and "HTML page" in record["error"]
 
 
+def test_a_run_against_a_web_page_exits_2_with_one_line(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The wrong base URL is bad input: exit 2, one line, no traceback."""
+    from brainnav.cli import main
+
+    script = {"replies": [{"body": "<html><body>Web UI</body></html>"}] * 4}
+    with ScriptedServer(script) as server:
+        code = main(["run", "Find a chair", "--brain", "llm", "--base-url", server.base_url,
+                     "--width", "64", "--height", "48", "--no-experience", "--max-steps", "1",
+                     "--out", str(tmp_path / "run")])
+    err = capsys.readouterr().err
+    assert code == 2 and "HTML page" in err and "Traceback" not in err
+
+
 def test_a_json_body_that_is_not_an_object_is_a_clear_error() -> None:
     script = {"replies": [{"body": "[1, 2]", "content_type": "application/json"}]}
     with ScriptedServer(script) as server, pytest.raises(ModelError, match="not a JSON object"):

@@ -150,6 +150,13 @@ class ModelConfigError(ConfigError):
     """Model settings that cannot work: no API key for a hosted endpoint, a bad config file."""
 
 
+class ModelEndpointError(ModelError, ConfigError):
+    """The base URL answers, but not as a chat-completions API (an HTML page, a body that is no
+    JSON object): the user pointed at the wrong address, so exit 2."""
+
+    exit_code = 2
+
+
 class RecordingError(ModelUnavailableError, ConfigError):
     """A ``--record`` folder that cannot be written or a ``--replay`` recording that cannot be
     read (missing, truncated, not UTF-8): the user named the wrong folder, so exit 2."""

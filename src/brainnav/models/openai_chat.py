@@ -17,7 +17,12 @@ import time
 from datetime import UTC, datetime
 from typing import Any
 
-from brainnav.errors import MissingDependencyError, ModelConfigError, ModelError
+from brainnav.errors import (
+    MissingDependencyError,
+    ModelConfigError,
+    ModelEndpointError,
+    ModelError,
+)
 from brainnav.models.base import FormatRefused, Reply, Request, TransientError
 from brainnav.models.config import ModelSettings, redact
 from brainnav.models.wire import OpenAIWire
@@ -75,9 +80,10 @@ class OpenAIModel:
             request.trace.unanswered()
             kind = "an HTML page" if "html" in content_type or text.lstrip()[:1] == "<" \
                 else f"a body that is not a JSON object ({content_type or 'no content type'})"
-            raise ModelError(f"{self.settings.base_url} answered with {kind} instead of a chat "
-                             "completion: is the base URL right (it usually ends in /v1)? "
-                             f"It said: {redact(text[:_SNIPPET], self.settings)!r}")
+            raise ModelEndpointError(
+                f"{self.settings.base_url} answered with {kind} instead of a chat completion: "
+                "is the base URL right (it usually ends in /v1)? "
+                f"It said: {redact(text[:_SNIPPET], self.settings)!r}")
         return data
 
     def _status_error(self, error: Any, body: dict[str, Any]) -> Exception:
