@@ -169,5 +169,10 @@ class ExperienceMemoryError(ConfigError):
     message says how to move a damaged one aside (``brainnav memory clear --move-aside``)."""
 
 
+class RecordWriteError(UsageError):
+    """The episode record could not be written (a full disk, a folder that became read-only).
+    The robot is stopped; what was written before stays readable."""
+
+
 class ExperienceMemoryBusy(BrainNavError):
     """The experience database stayed locked by another process through every retry."""

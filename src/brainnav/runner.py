@@ -281,7 +281,7 @@ def _run_in(run_dir: Path, made: Path | None, setup: Setup, composer: Composer, 
                 try:
                     summary = agent.run(text, subgoals)
                 finally:
-                    if run.reports:
+                    if run.reports and not episode_log.write_failed:  # no room for them
                         _write_reports(run_dir)
     except BaseException:
         _discard_unbegun(run_dir, made)  # only when the episode had not begun

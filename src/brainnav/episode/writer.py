@@ -21,6 +21,7 @@ from brainnav.episode.records import (
     EventRecord,
     StepRecord,
 )
+from brainnav.errors import RecordWriteError
 
 
 class CameraView(Protocol):
@@ -46,13 +47,17 @@ class EpisodeWriter:
         self.header: EpisodeHeader | None = None
         self.entries: list[Entry] = []
         self.summary: EpisodeSummary | None = None
+        self.write_failed = False
 
     # ------------------------------------------------------------------------ lines
     def _write(self, record: EpisodeHeader | Entry | EpisodeSummary) -> None:
         if self._file is None:
             raise ValueError("the episode log is closed")
-        self._file.write(record.model_dump_json() + "\n")
-        self._file.flush()
+        try:
+            self._file.write(record.model_dump_json() + "\n")
+            self._file.flush()
+        except OSError as error:
+            raise self._failed(self.path, error) from error
 
     def write_header(self, header: EpisodeHeader) -> None:
         if self.header is not None:
@@ -85,8 +90,21 @@ class EpisodeWriter:
         relative = f"{IMAGE_DIR}/step{step:03d}_{view}.jpg"
         buffer = io.BytesIO()
         Image.fromarray(rgb).save(buffer, format="JPEG", quality=self._quality)
-        (self.run_dir / relative).write_bytes(buffer.getvalue())
+        try:
+            (self.run_dir / relative).write_bytes(buffer.getvalue())
+        except OSError as error:
+            raise self._failed(self.run_dir / relative, error) from error
         return relative
+
+    def _failed(self, path: Path, error: OSError) -> RecordWriteError:
+        """One line for a write that failed; the OSError stays the cause (eval reads its
+        errno to count the episode as errored, not as the agent's failure)."""
+        self.write_failed = True
+        steps = sum(isinstance(e, StepRecord) for e in self.entries)
+        return RecordWriteError(
+            f"cannot write the episode record {path}: {error.strerror or error}; the robot was "
+            f"told to stop; {steps} step(s) are in {self.path} (free space or choose another "
+            "--out)")
 
     def save_views(self, step: int, views: Iterable[CameraView]) -> dict[str, str]:
         """Every view of an observation, by view name (front, right, back, left)."""
@@ -105,9 +123,15 @@ class EpisodeWriter:
 
     # -------------------------------------------------------------------------- close
     def close(self) -> None:
-        if self._file is not None:
-            self._file.close()
-            self._file = None
+        if self._file is None:
+            return
+        file, self._file = self._file, None
+        try:
+            file.close()
+        except OSError as error:
+            # a close that cannot flush still closes the file; say so once
+            if not self.write_failed:
+                raise self._failed(self.path, error) from error
 
     def __enter__(self) -> EpisodeWriter:
         return self
