@@ -67,3 +67,36 @@ def test_an_evaluation_counts_a_full_disk_as_errored_not_as_the_agents_failure(
     finally:
         writer._file = real
         writer.close()
+
+
+@pytest.fixture
+def read_only_disk(tmp_path: Path) -> Iterator[Path]:
+    """A tmpfs mounted read-only."""
+    point = tmp_path / "ro"
+    point.mkdir()
+    made = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k,ro", "tmpfs", str(point)],
+                          capture_output=True, text=True)
+    if made.returncode != 0:
+        pytest.skip(f"cannot mount a read-only tmpfs here ({made.stderr.strip() or 'not root'})")
+    try:
+        yield point
+    finally:
+        subprocess.run(["umount", str(point)], check=False)
+
+
+@pytest.mark.parametrize("command", [
+    ["run", "--no-experience", "--max-steps", "1", "Find a chair"],
+    ["eval", "--suite", "paper", "--agents", "random", "--limit", "1"],
+    ["render", "lab"],
+])
+def test_an_out_folder_on_a_read_only_disk_is_refused_before_anything_runs(
+        read_only_disk: Path, tmp_path: Path, command: list[str]) -> None:
+    result = brainnav([*BRAINNAV, *command, "--out", str(read_only_disk / "out")], cwd=tmp_path)
+    assert_refused(result, "cannot write to", "Read-only file system")
+
+
+def test_eval_out_that_is_a_file_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "results").write_text("not a folder", encoding="utf-8")
+    result = brainnav([*BRAINNAV, "eval", "--suite", "paper", "--agents", "random", "--limit",
+                       "1", "--out", str(tmp_path / "results")], cwd=tmp_path)
+    assert_refused(result, "is a file, not a folder")

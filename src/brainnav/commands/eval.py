@@ -40,6 +40,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     from brainnav.eval.agents import resolve_agents
     from brainnav.eval.integrity import EvalLock, check_settings, fresh_out
     from brainnav.eval.suites import check_tasks, load_suite
+    from brainnav.folders import make_folder
     from brainnav.signals import stop_on_signals
 
     if args.trials < 1:
@@ -60,6 +61,7 @@ def _cmd_eval(args: argparse.Namespace) -> int:
         if out != Path(args.out):
             print(f"note: {args.out} holds results of other settings; running into {out}",
                   file=sys.stderr)
+    make_folder(out)  # a file in the way or a read-only disk: one line, exit 2
     with stop_on_signals(), EvalLock(out):  # SIGTERM, SIGHUP: stop the workers, as Ctrl-C
         check_settings(out, wanted)
         return _evaluate(args, tasks, agents, notes, out)
