@@ -6,6 +6,7 @@ from __future__ import annotations
 import shutil
 import subprocess
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -16,22 +17,28 @@ from .conftest import BRAINNAV
 from .test_bad_input import assert_refused, brainnav
 
 
-@pytest.fixture
-def small_disk(tmp_path: Path) -> Iterator[Path]:
-    """A 160 kB tmpfs: room for the header and a step or two of 320x240 views, no more."""
-    mount = shutil.which("mount")
-    point = tmp_path / "small"
+@contextmanager
+def tmpfs(point: Path, options: str) -> Iterator[Path]:
+    """A tmpfs mounted at ``point`` for the test (skipped where mounting is not allowed)."""
     point.mkdir()
+    mount = shutil.which("mount")
     if mount is None:
         pytest.skip("no mount command here")
-    made = subprocess.run([mount, "-t", "tmpfs", "-o", "size=160k", "tmpfs", str(point)],
+    made = subprocess.run([mount, "-t", "tmpfs", "-o", options, "tmpfs", str(point)],
                           capture_output=True, text=True)
     if made.returncode != 0:
-        pytest.skip(f"cannot mount a small tmpfs here ({made.stderr.strip() or 'not root'})")
+        pytest.skip(f"cannot mount a tmpfs here ({made.stderr.strip() or 'not root'})")
     try:
         yield point
     finally:
         subprocess.run(["umount", str(point)], check=False)
+
+
+@pytest.fixture
+def small_disk(tmp_path: Path) -> Iterator[Path]:
+    """A 160 kB tmpfs: room for the header and a step or two of 320x240 views, no more."""
+    with tmpfs(tmp_path / "small", "size=160k") as point:
+        yield point
 
 
 def test_a_disk_that_fills_up_stops_the_episode_with_one_line(small_disk: Path,
@@ -72,16 +79,8 @@ def test_an_evaluation_counts_a_full_disk_as_errored_not_as_the_agents_failure(
 @pytest.fixture
 def read_only_disk(tmp_path: Path) -> Iterator[Path]:
     """A tmpfs mounted read-only."""
-    point = tmp_path / "ro"
-    point.mkdir()
-    made = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k,ro", "tmpfs", str(point)],
-                          capture_output=True, text=True)
-    if made.returncode != 0:
-        pytest.skip(f"cannot mount a read-only tmpfs here ({made.stderr.strip() or 'not root'})")
-    try:
+    with tmpfs(tmp_path / "ro", "size=64k,ro") as point:
         yield point
-    finally:
-        subprocess.run(["umount", str(point)], check=False)
 
 
 @pytest.mark.parametrize("command", [
