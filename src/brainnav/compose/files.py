@@ -19,6 +19,7 @@ from brainnav.compose.config import Sections
 from brainnav.compose.models import ROLES
 from brainnav.compose.setup import SECTIONS
 from brainnav.errors import ConfigError
+from brainnav.textfiles import read_text_file
 
 #: Section names a file may also use (the episode header names parts by role).
 ALIASES = {"perceiver": "perception"}
@@ -29,16 +30,13 @@ NOT_REPEATED = ("out",)
 
 def _parse(path: Path) -> Any:
     suffix = path.suffix.lower()
-    try:
-        if suffix == ".jsonl":  # an episode log: only its header line
+    if suffix == ".jsonl":  # an episode log: only its header line
+        try:
             with path.open(encoding="utf-8") as log:
                 return _header_configs(path, log.readline())
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise ConfigError(f"cannot read run config {path}: {error.strerror or error}") from None
-    except UnicodeDecodeError as error:
-        raise ConfigError(f"{path}: a run config is UTF-8 text; byte {error.start} is not "
-                          "(is it a .toml or .yaml file?)") from None
+        except (OSError, UnicodeDecodeError) as error:
+            raise ConfigError(f"{path}: cannot read the episode log's header: {error}") from None
+    text = read_text_file(path, "run config", "a .toml or .yaml file")
     if suffix == ".toml":
         try:
             return tomllib.loads(text)

@@ -42,6 +42,7 @@ from pydantic import (
 from brainnav.errors import ConfigError
 from brainnav.sim.schema import DynamicObstacle, Person
 from brainnav.tasks import CATEGORIES, Task, clean_instruction
+from brainnav.textfiles import read_text_file
 from brainnav.types import MacroAction
 
 Category = Literal["targeted-search", "path", "multi-step", "avoidance", "multi-target",
@@ -245,13 +246,7 @@ def _scene_beside(task: Task, path: Path) -> Task:
 def load_tasks(path: str | Path) -> list[Task]:
     """Every task of a ``.yaml``/``.yml`` or ``.jsonl`` file; ids must be unique."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise ConfigError(f"{path}: cannot read the task file: {error.strerror}") from None
-    except UnicodeDecodeError as error:
-        raise ConfigError(f"{path}: a task file is UTF-8 text; byte {error.start} is not "
-                          "(is it a .yaml or .jsonl file?)") from None
+    text = read_text_file(path, "task file", "a .yaml or .jsonl file")
     if path.suffix in (".jsonl", ".json"):
         tasks = _jsonl_tasks(text, str(path))
     elif path.suffix in (".yaml", ".yml"):

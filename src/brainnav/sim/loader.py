@@ -13,6 +13,7 @@ from pydantic import ValidationError
 from brainnav.errors import SceneError, UnknownSceneError
 from brainnav.sim.layout import start_obstruction
 from brainnav.sim.schema import SceneSpec
+from brainnav.textfiles import read_text_file
 
 RANDOM_PREFIX = "random:"
 
@@ -52,13 +53,7 @@ def parse_scene(data: Any, source: str) -> SceneSpec:
 
 def load_scene_file(path: str | Path) -> SceneSpec:
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as error:
-        raise SceneError(f"{path}: cannot read scene file: {error.strerror}") from None
-    except UnicodeDecodeError as error:
-        raise SceneError(f"{path}: a scene file is UTF-8 text; byte {error.start} is not "
-                         "(is it a YAML file?)") from None
+    text = read_text_file(path, "scene file", "a YAML file", SceneError)
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
