@@ -180,6 +180,8 @@ class ObjectSighting:
     distance: float  # metres from the camera to the nearest point of the object's footprint
     bearing: float  # degrees, relative to the view's centre, clockwise positive
     visible_fraction: float  # share of the object's sample points in the frustum and unoccluded
+    label: str | None = None  # the scene's own free-text label ("red fire extinguisher")
+    attributes: tuple[str, ...] = ()  # the scene's free-text attributes ("metal", "small")
 
 
 @dataclass(frozen=True, eq=False)
@@ -247,14 +249,34 @@ class MotionResult:
 # --------------------------------------------------------------------------- perception
 @dataclass(frozen=True, slots=True)
 class PerceivedObject:
-    """One object a perceiver reports in a view (a vision model fills the same fields)."""
+    """One object a perceiver reports in a view (a vision model fills the same fields).
 
-    category: str  # canonical category, e.g. "trash_can" (see brainnav.ontology)
+    ``label`` is the free text the perceiver used; ``category`` is the ontology kind that label
+    fits (:mod:`brainnav.ontology`) or, when none fits, the label's own words as a slug
+    ("fire_hydrant"), never a kind it was forced into (:attr:`in_ontology` tells which).
+    """
+
+    category: str  # ontology kind, e.g. "trash_can", or the label slugged when none fits
     colour: str | None = None
     name: str | None = None  # e.g. "main door"
     distance: float | None = None  # metres, None when the perceiver cannot tell
     bearing: float = 0.0  # degrees from the view's centre, clockwise positive
     label: str = ""  # free text as perceived ("blue plastic bin")
+    attributes: tuple[str, ...] = ()  # free words: colour, material, size ("plastic", "small")
+
+    @property
+    def in_ontology(self) -> bool:
+        from brainnav.ontology import KINDS  # the ontology is data; imported late, no cycle
+
+        return self.category in KINDS
+
+    @property
+    def words(self) -> str:
+        """What to match a description against: the label, else colour and category."""
+        if self.label:
+            return self.label
+        return " ".join(w for w in ((self.colour or "").replace("_", " "),
+                                    self.category.replace("_", " ")) if w)
 
 
 @dataclass(frozen=True, slots=True)
@@ -285,29 +307,51 @@ class SubgoalKind(Enum):
     BETWEEN = "between"  # go to the middle of two objects
     FOLLOW = "follow"  # find a person and follow them
     MOTIONS = "motions"  # carry out literal motion commands ("move forward, turn left")
+    PASS = "pass"  # go by an object and carry on beyond it ("pass the printer")
+    ALONG = "along"  # keep going along a wall or corridor until a target, or the way ends
+    STOP = "stop"  # stop (and wait) where the robot is
     TEXT = "text"  # the instruction in words, for a planner that reads it itself (a model)
 
 
 @dataclass(frozen=True, slots=True)
 class TargetSpec:
-    """An object the instruction refers to, as words grounded to the vocabulary."""
+    """An object the instruction refers to: its words and, where they fit, the ontology.
+
+    ``category`` is an ontology kind, or "" for a target known only by its words (``text``),
+    as a model plans it ("the red fire hose reel"). Spatial qualifiers: ``relation`` is a
+    direction relative to the start ("left", "back" for "the bin behind you"), ``near`` what
+    it stands next to, ``ordinal`` which one in the order they come ("the second door" = 2),
+    ``extreme`` "far" or "near" ("the table at the far end").
+    """
 
     category: str
     colour: str | None = None
     name: str | None = None  # a proper name to match ("main door")
     relation: str | None = None  # where, relative to the start: "left_front", "right", ...
-    near: str | None = None  # a category it stands with ("the table where the flowerpot is")
+    near: str | None = None  # what it stands with ("the table where the flowerpot is")
     text: str = ""  # the phrase it came from
+    attributes: tuple[str, ...] = ()  # free words beyond the colour ("metal", "small")
+    ordinal: int | None = None  # 1-based: "the second door on the left" -> 2
+    extreme: Literal["far", "near"] | None = None  # "the table at the far end" -> "far"
 
     def describe(self) -> str:
+        if not self.category:
+            return self.text or "something"
         words = [self.colour.replace("_", " ") if self.colour else "",
                  self.name or self.category.replace("_", " ")]
         text = " ".join(w for w in words if w)
+        if self.ordinal:
+            text = f"{_ORDINAL_WORDS.get(self.ordinal, f'#{self.ordinal}')} {text}"
+        if self.extreme:
+            text += f" at the {self.extreme} end"
         if self.relation:
             text += f" on the {self.relation.replace('_', ' ')}"
         if self.near:
             text += f" with the {self.near.replace('_', ' ')}"
         return text
+
+
+_ORDINAL_WORDS = {1: "first", 2: "second", 3: "third", 4: "fourth", 5: "fifth"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -343,6 +387,7 @@ class Subgoal:
     targets: tuple[TargetSpec, ...] = ()
     motions: tuple[MotionCommand, ...] = ()
     hints: tuple[str, ...] = ()  # "turn_left", "turn_right", "avoid_obstacle", "corridor", ...
+    distance_m: float | None = None  # how far, where the instruction says ("3 m past the door")
 
     @classmethod
     def in_words(cls, text: str) -> Subgoal:
@@ -362,6 +407,16 @@ class Subgoal:
             return "go between " + " and ".join(t.describe() for t in self.targets)
         if self.kind is SubgoalKind.FOLLOW:
             return "find and follow " + self.targets[0].describe()
+        if self.kind is SubgoalKind.STOP:
+            return "stop here"
+        if self.kind is SubgoalKind.PASS:
+            return "pass " + (self.targets[0].describe() if self.targets else "by")
+        if self.kind is SubgoalKind.ALONG:
+            until = (" until " + self.targets[0].describe()) if self.targets else \
+                " until the way ends"
+            return "keep going along" + until
+        if not self.targets:
+            return self.text
         return "go to " + self.targets[0].describe()
 
 

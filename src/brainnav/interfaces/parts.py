@@ -42,6 +42,9 @@ class DecisionContext:
     steps_left: int
     step_length: float
     last_collided: bool = False
+    #: why the last chosen move was not carried out, when a guard refused it ("depth: an
+    #: obstacle 0.3 m ahead on the front view"); None when nothing was refused
+    refusal: str | None = None
     #: the raw views, for decision centres that look at images themselves (MapGPT)
     observation: Observation | None = None
 
