@@ -194,3 +194,18 @@ def test_an_experience_stored_before_legs_is_not_replayed(tmp_path: Path) -> Non
     found = store.lookup("Find a chair.", "env", None, 0.5)
     assert found is not None and found.cells == ((0, 0), (1, 0)) and len(store.all()) == 1
     store.close()
+
+
+def test_memory_keeps_the_perceivers_label_and_attributes() -> None:
+    memory = Memory()
+    seen = PerceivedObject("fire_extinguisher", "red", None, 2.0, 0.0,
+                           label="red fire extinguisher", attributes=("metal", "small"))
+    memory.observe(0, 0, Pose(0, 0, 0), _views((seen,)))
+    (kept,) = memory.recall(0).objects
+    assert (kept.label, kept.attributes) == ("red fire extinguisher", ("metal", "small"))
+    assert kept.describe().startswith("red fire extinguisher at (")
+    # without a label the description is colour and category, as before
+    memory.observe(1, 0, Pose(0, 0, 0), _views((PerceivedObject("trash_can", "blue", None,
+                                                                2.0, 0.0),)))
+    unlabelled = [o for o in memory.recall(0).objects if o.category == "trash_can"]
+    assert unlabelled[0].label == "" and unlabelled[0].describe().startswith("blue trash can")

@@ -55,6 +55,16 @@ class RememberedObject:
     times_seen: int = 1
     misses: int = 0  # looks that should have shown it and did not
     weight: float = 0.0  # evidence behind the position: sum of 1 / distance^2 of sightings
+    label: str = ""  # the perceiver's own words for it, newest sighting's ("blue plastic bin")
+    attributes: tuple[str, ...] = ()  # free words: colour, material, size
+
+    @property
+    def words(self) -> str:
+        """What to match a description against: the label, else colour and category."""
+        if self.label:
+            return self.label
+        return " ".join(w for w in ((self.colour or "").replace("_", " "),
+                                    self.category.replace("_", " ")) if w)
 
     @property
     def credible(self) -> bool:
@@ -63,8 +73,7 @@ class RememberedObject:
         return self.times_seen > self.misses
 
     def describe(self) -> str:
-        words = " ".join(w for w in ((self.colour or "").replace("_", " "),
-                                     self.category.replace("_", " ")) if w)
+        words = self.words
         if self.name:
             words += f" ({self.name})"
         where = f" at ({self.position[0]:.1f}, {self.position[1]:.1f})" if self.position else ""
@@ -132,9 +141,14 @@ class Memory:
             known.position, known.place, known.heading = position, place, heading
             known.distance, known.last_step = obj.distance, step
             known.times_seen += 1
+            if obj.label:
+                known.label = obj.label
+            if obj.attributes:
+                known.attributes = obj.attributes
             return known
         remembered = RememberedObject(obj.category, obj.colour, obj.name, position, place,
-                                      heading, obj.distance, step, weight=weight)
+                                      heading, obj.distance, step, weight=weight,
+                                      label=obj.label, attributes=obj.attributes)
         self.objects.append(remembered)
         return remembered
 

@@ -1,0 +1,122 @@
+"""Ontology kinds for words the lexicon was never given ("refrigerator", "garbage receptacle").
+
+The kinds, their synonyms and descriptions are read from :mod:`brainnav.ontology` at each call,
+so kinds added there are grounded too. A kind's score is its best phrase's; the margin is over
+the best kind that is neither the same nor a broader or narrower one (a flowerpot is a plant:
+"fern" scoring both is no ambiguity).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from brainnav import ontology
+from brainnav.grounding.grounder import (
+    LEXICAL_MIN_MARGIN,
+    LEXICAL_MIN_SCORE,
+    Grounder,
+    lexical_grounder,
+)
+from brainnav.grounding.lexical import words as content_words
+
+
+@dataclass(frozen=True, slots=True)
+class KindMatch:
+    """An ontology kind a phrase was grounded to."""
+
+    kind: str
+    score: float
+    margin: float  # over the best unrelated kind
+    via: str  # "lexicon", or how and which phrase: "embedding 'garbage can'"
+
+
+def kind_phrases() -> tuple[list[str], list[str]]:
+    """Every phrase that names a kind (its name, synonyms and description) and, parallel to
+    it, the kind each names."""
+    phrases: list[str] = []
+    owners: list[str] = []
+    for kind, spec in ontology.KINDS.items():
+        named = [kind.replace("_", " "), ontology.describe_category(kind),
+                 *ontology.CATEGORY_SYNONYMS.get(kind, ()), spec.description]
+        for phrase in dict.fromkeys(p.strip() for p in named if p.strip()):
+            phrases.append(phrase)
+            owners.append(kind)
+    return phrases, owners
+
+
+def _related(a: str, b: str) -> bool:
+    return ontology.answers_to(a, b) or ontology.answers_to(b, a)
+
+
+def _without_colours(text: str) -> str:
+    """The phrase with its colour words dropped (a colour names no kind), unless that
+    leaves nothing."""
+    found = content_words(text)
+    kept: list[str] = []
+    i = 0
+    while i < len(found):
+        if " ".join(found[i:i + 2]) in ontology.COLOUR_WORDS and i + 1 < len(found):
+            i += 2  # "dark blue" before "blue"
+        elif found[i] in ontology.COLOUR_WORDS:
+            i += 1
+        else:
+            kept.append(found[i])
+            i += 1
+    return " ".join(kept) or text
+
+
+def _kind_scores(text: str, grounder: Grounder) -> list[tuple[str, float, str, str]]:
+    """(kind, score, phrase, how) per kind, best kind first."""
+    phrases, owners = kind_phrases()
+    best: dict[str, tuple[float, str, str]] = {}
+    for match in grounder.rank(text, phrases):
+        kind = owners[match.index]
+        if kind not in best:
+            best[kind] = (match.score, match.text, match.how)
+    return sorted(((k, s, p, h) for k, (s, p, h) in best.items()), key=lambda r: -r[1])
+
+
+def _pick(text: str, grounder: Grounder, min_score: float,
+          min_margin: float) -> KindMatch | None:
+    scores = _kind_scores(text, grounder)
+    if not scores:
+        return None
+    kind, score, phrase, how = scores[0]
+    rival = next((s for k, s, _, _ in scores[1:] if not _related(k, kind)), 0.0)
+    if score < min_score or score - rival < min_margin:
+        return None
+    return KindMatch(kind, score, score - rival, f"{how} {phrase!r}")
+
+
+def ground_kind(words: str, grounder: Grounder) -> KindMatch | None:
+    """The ontology kind a noun phrase names, or None when none clearly fits.
+
+    The lexicon first ("bins", "office chair": ``via="lexicon"``, score 1). Otherwise the
+    phrase (colour words dropped) is matched against every kind's phrases; the best kind must
+    clear the grounder's floor and margin. An embedder's miss gets a spelling try ("bokshelf").
+    """
+    text = words.strip()
+    if not text:
+        return None
+    known = ontology.category_of(text)
+    if known is not None:
+        return KindMatch(known, 1.0, 1.0, "lexicon")
+    text = _without_colours(text)
+    found = _pick(text, grounder, grounder.min_score, grounder.min_margin)
+    if found is None and grounder.semantic:
+        found = _pick(text, lexical_grounder(), LEXICAL_MIN_SCORE, LEXICAL_MIN_MARGIN)
+    return found
+
+
+def closest_kinds(words: str, grounder: Grounder, n: int = 3) -> list[str]:
+    """The ``n`` kinds nearest to a phrase, in human words ("trash can", "table"), nearest
+    first: for "did you mean ..." messages. Always ``n`` of them (fewer only when the ontology
+    has fewer kinds), however far."""
+    text = _without_colours(words.strip()) if words.strip() else words
+    scores = _kind_scores(text, grounder) if text else []
+    if not scores:
+        return [ontology.describe_category(k) for k in list(ontology.KINDS)[:n]]
+    return [ontology.describe_category(kind) for kind, *_ in scores[:n]]
+
+
+__all__ = ["KindMatch", "closest_kinds", "ground_kind", "kind_phrases"]
