@@ -24,10 +24,11 @@ log = logging.getLogger(__name__)
 
 How = Literal["embedding", "lexical", "exact"]
 
-#: Floors and margins per way of scoring. Measured with ``benchmarks/grounding.py``: MiniLM
-#: cosines of a phrase and its synonym are mostly 0.45-0.8, of unrelated nouns 0.1-0.4.
-EMBEDDING_MIN_SCORE = 0.40
-EMBEDDING_MIN_MARGIN = 0.03
+#: Floors and margins per way of scoring, chosen with ``benchmarks/grounding.py`` (60 phrases
+#: the lexicon lacks): MiniLM cosines of a noun and a synonym of its kind run 0.37-0.8, of
+#: nouns naming no kind 0.27-0.7, so the margin over the runner-up does most of the sorting.
+EMBEDDING_MIN_SCORE = 0.35
+EMBEDDING_MIN_MARGIN = 0.04
 LEXICAL_MIN_SCORE = 0.6
 LEXICAL_MIN_MARGIN = 0.1
 #: A lexicon hit scores at least this (and at most 1.0, by how alike the spelling is); any

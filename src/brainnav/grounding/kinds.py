@@ -19,6 +19,15 @@ from brainnav.grounding.grounder import (
 )
 from brainnav.grounding.lexical import words as content_words
 
+#: Parts of a building, not objects in it: never grounded to a kind (an embedder puts
+#: "hallway" nearest to "doorway" and "end" nearest to "exit").
+NOT_OBJECTS = frozenset({
+    "end", "hallway", "hall", "corridor", "room", "wall", "corner", "area", "side", "middle",
+    "centre", "center", "space", "floor", "ceiling", "building", "office", "lab",
+    "laboratory", "kitchen", "lobby", "passage", "passageway", "aisle", "spot", "place",
+    "point", "way", "left", "right", "front", "back",
+})
+
 
 @dataclass(frozen=True, slots=True)
 class KindMatch:
@@ -91,7 +100,8 @@ def _pick(text: str, grounder: Grounder, min_score: float,
 def ground_kind(words: str, grounder: Grounder) -> KindMatch | None:
     """The ontology kind a noun phrase names, or None when none clearly fits.
 
-    The lexicon first ("bins", "office chair": ``via="lexicon"``, score 1). Otherwise the
+    Parts of a building (:data:`NOT_OBJECTS`: "hallway", "the end") name none. The lexicon
+    first ("bins", "office chair": ``via="lexicon"``, score 1). Otherwise the
     phrase (colour words dropped) is matched against every kind's phrases; the best kind must
     clear the grounder's floor and margin. An embedder's miss gets a spelling try ("bokshelf").
     """
@@ -102,6 +112,8 @@ def ground_kind(words: str, grounder: Grounder) -> KindMatch | None:
     if known is not None:
         return KindMatch(known, 1.0, 1.0, "lexicon")
     text = _without_colours(text)
+    if all(w in NOT_OBJECTS for w in content_words(text)):
+        return None
     found = _pick(text, grounder, grounder.min_score, grounder.min_margin)
     if found is None and grounder.semantic:
         found = _pick(text, lexical_grounder(), LEXICAL_MIN_SCORE, LEXICAL_MIN_MARGIN)
@@ -119,4 +131,4 @@ def closest_kinds(words: str, grounder: Grounder, n: int = 3) -> list[str]:
     return [ontology.describe_category(kind) for kind, *_ in scores[:n]]
 
 
-__all__ = ["KindMatch", "closest_kinds", "ground_kind", "kind_phrases"]
+__all__ = ["NOT_OBJECTS", "KindMatch", "closest_kinds", "ground_kind", "kind_phrases"]

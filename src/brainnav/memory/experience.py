@@ -1,7 +1,9 @@
-"""Experience reuse: successful trajectories kept in SQLite, replayed on an exact match.
+"""Experience reuse: successful trajectories kept in SQLite, replayed for the same instruction.
 
 The key is (instruction, environment signature, start pose). The instruction is compared after
 normalising case, spaces and end punctuation; the start pose is rounded to 5 cm and 5 degrees.
+With a semantic grounder (:mod:`brainnav.grounding`), a paraphrase of a stored instruction from
+the same start in the same scene is reused too: see :meth:`ExperienceStore.lookup`.
 
 A trajectory is kept as legs, one per subgoal, each ending where its subgoal was reached: the
 replay passes every place a subgoal needed, and loops are removed only inside a leg. A leg
@@ -19,12 +21,14 @@ import sqlite3
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any, TypeVar
 
 from brainnav.errors import ExperienceMemoryBusy, ExperienceMemoryError
+from brainnav.grounding import Grounder
+from brainnav.memory.paraphrase import choose_paraphrase
 from brainnav.types import MacroAction, Pose
 
 Cell = tuple[int, int]
@@ -34,6 +38,12 @@ T = TypeVar("T")
 LOCK_TIMEOUT = 2.0
 LOCK_ATTEMPTS = 3
 LOCK_PAUSE = 0.5  # seconds between attempts
+#: A paraphrase is reused when its content slots agree and the embedding cosine reaches this,
+#: beating the next agreeing candidate by the margin. Slots do most of the work: paraphrases
+#: score as low as 0.58 ("go to the blue trash can" / "head over to the blue bin") while a
+#: different walk scores 0.89 ("turn left" / "turn right"). See benchmarks/grounding.py.
+PARAPHRASE_MIN_SCORE = 0.55
+PARAPHRASE_MIN_MARGIN = 0.02
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS experiences (
@@ -136,6 +146,15 @@ class Experience:
     created_at: str
     uses: int
     legs: tuple[Leg, ...] = ()  # empty: stored before legs were kept (not replayed)
+    match: str = "exact"  # how lookup() found it: "exact" (the key) or "paraphrase"
+    score: float = 1.0  # the instructions' similarity (1.0 for the exact key)
+
+    @property
+    def how(self) -> str:
+        """How it was matched, for a log line."""
+        if self.match == "exact":
+            return "exact instruction"
+        return f"paraphrase of {self.instruction!r} (similarity {self.score:.2f})"
 
     @property
     def moves(self) -> int:
@@ -143,8 +162,11 @@ class Experience:
 
 
 class ExperienceStore:
+    """``grounder``: with a semantic one, :meth:`lookup` also reuses paraphrases."""
+
     def __init__(self, path: str | Path | None = None, *,
-                 lock_timeout: float = LOCK_TIMEOUT) -> None:
+                 lock_timeout: float = LOCK_TIMEOUT, grounder: Grounder | None = None) -> None:
+        self.grounder = grounder
         self.path = Path(path) if path is not None else default_memory_path()
         if self.path.is_dir():
             raise ExperienceMemoryError(f"{self.path}: the experience memory is a file, and "
@@ -230,15 +252,44 @@ class ExperienceStore:
         return aside
 
     def lookup(self, instruction: str, environment: str, start: Pose | None,
-               step_length: float) -> Experience | None:
-        """The experience stored for this key, if one with legs is (an older one is not
-        offered: it may skip a place a subgoal needed)."""
+               step_length: float, *, grounder: Grounder | None = None) -> Experience | None:
+        """The experience stored for this instruction here, if one with legs is (an older one
+        is not offered: it may skip a place a subgoal needed).
+
+        The exact key first. Then, with a semantic grounder (``grounder``, else the store's),
+        a paraphrase: among the experiences from the same start in the same scene with the
+        same step length, those whose content slots agree with the instruction's
+        (:func:`~brainnav.memory.paraphrase.slots_agree`: colours, numbers, ordinals,
+        directions, negations, relations, the objects' kinds), the most similar one if it
+        reaches :data:`PARAPHRASE_MIN_SCORE` and beats the next by
+        :data:`PARAPHRASE_MIN_MARGIN`. ``match`` and ``score`` on the result say which.
+        """
         row = self._retrying(lambda: self._connection.execute(
             f"SELECT {_COLUMNS} FROM experiences WHERE instruction_key = ? AND environment = ? "
             "AND start_key = ? AND abs(step_length - ?) < 1e-6 AND legs IS NOT NULL",
             (instruction_key(instruction), environment, start_key(start), step_length),
         ).fetchone())
-        return self._experience(row) if row else None
+        if row:
+            return self._experience(row)
+        grounder = grounder if grounder is not None else self.grounder
+        if grounder is None or not grounder.semantic:
+            return None
+        return self._paraphrase(instruction, environment, start, step_length, grounder)
+
+    def _paraphrase(self, instruction: str, environment: str, start: Pose | None,
+                    step_length: float, grounder: Grounder) -> Experience | None:
+        rows = self._retrying(lambda: self._connection.execute(
+            f"SELECT {_COLUMNS} FROM experiences WHERE environment = ? AND start_key = ? "
+            "AND abs(step_length - ?) < 1e-6 AND legs IS NOT NULL ORDER BY id",
+            (environment, start_key(start), step_length)).fetchall())
+        stored = [self._experience(r) for r in rows]
+        chosen = choose_paraphrase(instruction, [e.instruction for e in stored], grounder,
+                                   PARAPHRASE_MIN_SCORE, PARAPHRASE_MIN_MARGIN)
+        if chosen is None:
+            return None
+        index, score = chosen
+        best = stored[index]
+        return replace(best, match="paraphrase", score=score)
 
     def store(self, instruction: str, environment: str, start: Pose | None, step_length: float,
               cells: list[Cell] | None, final_heading: float,
