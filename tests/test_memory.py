@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
@@ -209,3 +210,56 @@ def test_memory_keeps_the_perceivers_label_and_attributes() -> None:
                                                                 2.0, 0.0),)))
     unlabelled = [o for o in memory.recall(0).objects if o.category == "trash_can"]
     assert unlabelled[0].label == "" and unlabelled[0].describe().startswith("blue trash can")
+
+
+def _seen(memory: Memory, *objects: PerceivedObject) -> None:
+    memory.observe(0, 0, Pose(0, 0, 0), _views(objects))
+
+
+def test_recall_like_finds_what_was_seen_by_its_words() -> None:
+    from brainnav.grounding import lexical_grounder
+
+    memory = Memory()
+    _seen(memory,
+          PerceivedObject("trash_can", "blue", None, 2.0, -10.0, label="blue plastic bin"),
+          PerceivedObject("fire_extinguisher", "red", None, 3.0, 10.0,
+                          label="red fire extinguisher"),
+          PerceivedObject("chair", None, None, 1.5, 0.0))
+    grounder = lexical_grounder()
+    (hit,) = memory.recall_like("a rubbish bin", grounder)  # the lexicon: a bin is a trash can
+    assert hit[0].label == "blue plastic bin" and hit[1] >= 0.95
+    # words no lexicon has: spelling finds them, and the score comes along
+    found = memory.recall_like("fire extinguishr", grounder)
+    assert [o.label for o, _ in found] == ["red fire extinguisher"]
+    assert memory.recall_like("a red bin", grounder) == []  # the bin seen was blue
+    assert memory.recall_like("refrigerator", grounder) == []
+    assert memory.recall_like("", grounder) == []
+    assert Memory().recall_like("a bin", grounder) == []
+
+
+def test_recall_like_by_meaning_with_an_embedder() -> None:
+    import numpy as np
+
+    from brainnav.grounding import Grounder
+
+    axes = {"extinguisher": 0, "fire": 0, "hose": 0, "chair": 1, "seat": 1}
+
+    class Synonyms:
+        """Words on one axis each; "extinguisher" and "fire" share the axis of safety kit."""
+
+        name, dimension = "synonyms", 3
+
+        def embed(self, texts: Sequence[str]) -> np.ndarray:
+            out = np.full((len(texts), 3), 0.05, dtype=np.float32)
+            for row, text in enumerate(texts):
+                for word in text.lower().split():
+                    out[row, axes.get(word, 2)] += 1.0
+            return out / np.linalg.norm(out, axis=1, keepdims=True)
+
+    memory = Memory()
+    _seen(memory, PerceivedObject("fire_extinguisher", "red", None, 3.0, 10.0,
+                                  label="red extinguisher"),
+          PerceivedObject("chair", None, None, 1.5, 0.0))
+    found = memory.recall_like("fire hose", Grounder(Synonyms()), limit=3)
+    assert [o.category for o, _ in found] == ["fire_extinguisher"]
+    assert found[0][1] > 0.5

@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from brainnav import ontology
+from brainnav.grounding import Grounder
 from brainnav.types import (
     MacroAction,
     PerceivedObject,
@@ -30,6 +32,9 @@ EXPECT_RANGE = (0.6, 4.0)
 EXPECT_CLEARANCE = 0.6  # metres short of the object the free distance may end
 #: Things that walk: their newest sighting is where they are, not an average of the old ones.
 MOVING_CATEGORIES = frozenset({"person"})
+#: recall_like() lists objects scoring at most this far below the best one: a clear match
+#: does not come with a tail of weak ones, a close call shows every candidate.
+RECALL_BAND = 0.2
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,6 +83,10 @@ class RememberedObject:
             words += f" ({self.name})"
         where = f" at ({self.position[0]:.1f}, {self.position[1]:.1f})" if self.position else ""
         return f"{words}{where}, seen from place {self.place} at step {self.last_step}"
+
+
+def _colour(obj: RememberedObject) -> str | None:
+    return obj.colour or (ontology.colour_of(obj.label) if obj.label else None)
 
 
 @dataclass(frozen=True, slots=True)
@@ -188,6 +197,33 @@ class Memory:
         if others:
             lines.append("Remembered elsewhere: " + "; ".join(o.describe() for o in others[:8]))
         return Recall(tuple(self.trajectory), tuple(objects), "\n".join(lines))
+
+    def recall_like(self, description: str, grounder: Grounder,
+                    limit: int = 5) -> list[tuple[RememberedObject, float]]:
+        """Where was something like ``description`` seen: credible remembered objects that
+        match it by meaning, best first, with their scores.
+
+        Each object is matched by its words (the perceiver's label, else colour and category,
+        and its name). A lexicon hit ("bin" for a trash can) or an exact match always counts;
+        otherwise an object must reach the grounder's ``min_score`` and lie within
+        :data:`RECALL_BAND` of the best. An object whose colour contradicts a colour in the
+        description is left out ("the red bin" is not the blue one, however alike).
+        """
+        objects = self.credible_objects()
+        if not objects or not description.strip():
+            return []
+        texts = [o.words if not o.name or o.name in o.words else f"{o.words} {o.name}"
+                 for o in objects]
+        wanted = ontology.colour_of(description)
+        ranked = [m for m in grounder.rank(description, texts)
+                  if wanted is None or _colour(objects[m.index]) in (None, wanted)]
+        if not ranked:
+            return []
+        top = ranked[0].score
+        kept = [(objects[m.index], m.score) for m in ranked
+                if m.how == "exact" or (m.score >= grounder.min_score
+                                        and m.score >= top - RECALL_BAND)]
+        return kept[:limit]
 
     def revisits(self) -> int:
         """How many times the trajectory came back to a place it had left."""
