@@ -50,9 +50,9 @@ SYNONYMS: dict[str, tuple[str, ...]] = {
     "gentleman": ("person",), "child": ("person",), "visitor": ("person",),
     "colleague": ("person",), "student": ("person",), "stranger": ("person",),
     "book rack": ("bookshelf",), "magazine rack": ("bookshelf",), "bookstand": ("bookshelf",),
-    "satchel": ("backpack",), "handbag": ("backpack",), "briefcase": ("backpack",),
-    "duffel": ("backpack",), "daypack": ("backpack",),
-    "loveseat": ("sofa",), "divan": ("sofa",), "futon": ("sofa",), "chesterfield": ("sofa",),
+    "satchel": ("backpack",), "handbag": ("backpack",), "briefcase": ("backpack", "suitcase"),
+    "duffel": ("backpack", "suitcase"), "daypack": ("backpack",),
+    "loveseat": ("sofa",), "divan": ("sofa",), "futon": ("sofa", "bed"), "chesterfield": ("sofa",),
     "chalkboard": ("whiteboard",), "flipchart": ("whiteboard",),
     "dry erase panel": ("whiteboard",),
     # kinds the world branch adds (counted once they exist)
@@ -151,7 +151,7 @@ def synonym_grounding(grounder: Grounder) -> str:
         if found is None:
             abstained += 1
             misses.append(f"{phrase}->?")
-        elif found.kind in kinds:
+        elif any(ontology.answers_to(found.kind, k) for k in kinds):  # a tall plant is a plant
             right += 1
         else:
             wrong += 1

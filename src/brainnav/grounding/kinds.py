@@ -1,9 +1,9 @@
 """Ontology kinds for words the lexicon was never given ("refrigerator", "garbage receptacle").
 
 The kinds, their synonyms and descriptions are read from :mod:`brainnav.ontology` at each call,
-so kinds added there are grounded too. A kind's score is its best phrase's; the margin is over
-the best kind that is neither the same nor a broader or narrower one (a flowerpot is a plant:
-"fern" scoring both is no ambiguity).
+so kinds added there are grounded too. A kind scores by its best phrases (see
+:func:`_kind_scores`); the margin is over the best kind that is neither the same nor a broader
+or narrower one (a flowerpot is a plant: "fern" scoring both is no ambiguity).
 """
 
 from __future__ import annotations
@@ -75,14 +75,21 @@ def _without_colours(text: str) -> str:
 
 
 def _kind_scores(text: str, grounder: Grounder) -> list[tuple[str, float, str, str]]:
-    """(kind, score, phrase, how) per kind, best kind first."""
+    """(kind, score, best phrase, how) per kind, best kind first.
+
+    By embedding a kind scores the mean of its two best phrases (its best twice when it has
+    one): one phrase that happens to lie near ("doormat" by "door") counts less than a kind
+    whose words agree. By spelling, and for a lexicon hit, the best phrase alone counts (a
+    misspelling resembles one phrase, not two)."""
     phrases, owners = kind_phrases()
-    best: dict[str, tuple[float, str, str]] = {}
+    found: dict[str, list[tuple[float, str, str]]] = {}
     for match in grounder.rank(text, phrases):
-        kind = owners[match.index]
-        if kind not in best:
-            best[kind] = (match.score, match.text, match.how)
-    return sorted(((k, s, p, h) for k, (s, p, h) in best.items()), key=lambda r: -r[1])
+        found.setdefault(owners[match.index], []).append((match.score, match.text, match.how))
+    rows = []
+    for kind, hits in found.items():
+        (score, phrase, how), second = hits[0], hits[1][0] if len(hits) > 1 else hits[0][0]
+        rows.append((kind, (score + second) / 2 if how == "embedding" else score, phrase, how))
+    return sorted(rows, key=lambda r: -r[1])
 
 
 def _pick(text: str, grounder: Grounder, min_score: float,
