@@ -212,3 +212,13 @@ def test_default_grounder_is_minilm_when_the_extra_is_installed() -> None:
     grounder = default_grounder()
     assert grounder.semantic and "MiniLM" in grounder.name
     assert default_grounder() is grounder
+
+
+def test_the_lexicon_agrees_on_kinds_and_colours() -> None:
+    from brainnav.grounding import lexicon_agrees
+
+    assert lexicon_agrees("a bin", "blue plastic bin")
+    assert lexicon_agrees("a plant", "flowerpot")  # a flowerpot counts as a plant
+    assert not lexicon_agrees("a flowerpot", "plant")  # not every plant is a flowerpot
+    assert not lexicon_agrees("the red bin", "blue trash can")
+    assert not lexicon_agrees("fire extinguisher", "red fire extinguisher")  # not in the lexicon

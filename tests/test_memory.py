@@ -263,3 +263,16 @@ def test_recall_like_by_meaning_with_an_embedder() -> None:
     found = memory.recall_like("fire hose", Grounder(Synonyms()), limit=3)
     assert [o.category for o, _ in found] == ["fire_extinguisher"]
     assert found[0][1] > 0.5
+
+
+def test_recall_like_lists_every_close_candidate_up_to_the_limit() -> None:
+    from brainnav.grounding import lexical_grounder
+
+    memory = Memory()
+    _seen(memory, *(PerceivedObject("chair", colour, None, 2.0, bearing)
+                    for colour, bearing in (("red", -15.0), ("blue", 0.0), ("green", 15.0))))
+    found = memory.recall_like("a chair", lexical_grounder())
+    assert sorted(o.colour for o, _ in found) == ["blue", "green", "red"]
+    assert len(memory.recall_like("a chair", lexical_grounder(), limit=2)) == 2
+    (blue,) = memory.recall_like("the blue chair", lexical_grounder())
+    assert blue[0].colour == "blue"
