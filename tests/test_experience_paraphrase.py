@@ -156,6 +156,10 @@ def test_slots_are_what_changes_the_walk() -> None:
     assert slots_agree("find the blue bin", "find the red bin", grounder) == "colour"
     assert slots_agree("go to the bin", "go to the garbage can", grounder) is None
     assert canonical("Look for the rucksack") == "look for the backpack"
+    # a repeat in the next word is one ("straight ahead"), a repeat later is another leg
+    assert slots("turn left, then left again", grounder).get("direction") == ("left", "left")
+    assert slots_agree("go forward 2 metres, then 2 metres", "go forward 2 metres",
+                       grounder) == "number"
 
 
 def test_minilm_reuses_paraphrases_and_not_near_misses(tmp_path: Path) -> None:

@@ -89,12 +89,15 @@ def _words(text: str) -> list[str]:
     return _TOKEN.findall(text)
 
 
-def _collapse(values: list[str]) -> tuple[str, ...]:
-    """Consecutive repeats said once ("straight ahead" is one forward)."""
+def _collapse(values: list[tuple[int, str]]) -> tuple[str, ...]:
+    """The values in order, a repeat in the very next word said once ("straight ahead" is one
+    forward; "left, then left" stays two lefts)."""
     out: list[str] = []
-    for v in values:
-        if not out or out[-1] != v:
-            out.append(v)
+    last = -2
+    for index, value in values:
+        if not (out and out[-1] == value and index == last + 1):
+            out.append(value)
+        last = index
     return tuple(out)
 
 
@@ -103,7 +106,7 @@ def slots(instruction: str, grounder: Grounder) -> Slots:
     text = " ".join(_words(instruction))
     mentions = ontology.find_mentions(text)
     covered: list[tuple[int, int, str]] = [(m.start, m.end, m.category) for m in mentions]
-    found: dict[str, list[str]] = {}
+    found: dict[str, list[tuple[int, str]]] = {}  # slot -> (word index, value)
     objects: list[tuple[int, str]] = [(m.start, m.category) for m in mentions]
     pending: list[tuple[int, str]] = []  # leftover content words (position, word)
 
@@ -124,27 +127,27 @@ def slots(instruction: str, grounder: Grounder) -> Slots:
             i += 1
             continue
         if pair == "far end":  # the far end of the room is its farthest part
-            found.setdefault("extreme", []).append("far")
+            found.setdefault("extreme", []).append((i, "far"))
             flush()
             i += 2
             continue
         if pair in ontology.COLOUR_WORDS or pair in _NUMBERS:
             slot, value = ("colour", ontology.COLOUR_WORDS[pair]) if pair in \
-                ontology.COLOUR_WORDS else ("number", _NUMBERS[pair])
-            found.setdefault(slot, []).append(value)
+                ontology.COLOUR_WORDS else ("number", str(float(_NUMBERS[pair])))
+            found.setdefault(slot, []).append((i, value))
             i += 2
             continue
         if word in ontology.COLOUR_WORDS:
-            found.setdefault("colour", []).append(ontology.COLOUR_WORDS[word])
+            found.setdefault("colour", []).append((i, ontology.COLOUR_WORDS[word]))
         elif re.fullmatch(r"\d+(st|nd|rd|th)", word):
-            found.setdefault("ordinal", []).append(word[:-2])
+            found.setdefault("ordinal", []).append((i, word[:-2]))
         elif word in _ORDINALS:
-            found.setdefault("ordinal", []).append(_ORDINALS[word])
+            found.setdefault("ordinal", []).append((i, _ORDINALS[word]))
         elif re.fullmatch(r"\d+(\.\d+)?", word) or word in _NUMBERS:
-            found.setdefault("number", []).append(_NUMBERS.get(word, word))
+            found.setdefault("number", []).append((i, str(float(_NUMBERS.get(word, word)))))
         elif word in _CLASSES:
             slot, value = _CLASSES[word]
-            found.setdefault(slot, []).append(value)
+            found.setdefault(slot, []).append((i, value))
         elif word not in _FILLER:
             pending.append((start, singular(word)))
             i += 1
@@ -152,7 +155,6 @@ def slots(instruction: str, grounder: Grounder) -> Slots:
         flush()
         i += 1
     flush()
-    found["number"] = [str(float(v)) for v in found.get("number", [])]
     values = tuple(sorted((slot, _collapse(v)) for slot, v in found.items() if v))
     return Slots(values, tuple(kind for _, kind in sorted(objects)))
 
