@@ -204,11 +204,12 @@ def test_minilm_grounds_words_the_lexicon_never_had() -> None:
     assert match is not None and match.text == "loveseat" and match.how == "embedding"
 
 
-def test_default_grounder_is_minilm_when_the_extra_is_installed() -> None:
+def test_default_grounder_is_minilm_when_the_extra_is_installed(
+        monkeypatch: pytest.MonkeyPatch) -> None:
     _minilm()
     from brainnav.grounding import grounder as module
 
-    module._DEFAULT = None  # as in a fresh process
+    monkeypatch.setattr(module, "_DEFAULT", None)  # as in a fresh process
     grounder = default_grounder()
     assert grounder.semantic and "MiniLM" in grounder.name
     assert default_grounder() is grounder
