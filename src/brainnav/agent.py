@@ -29,17 +29,30 @@ from brainnav.episode import (
     summarise,
 )
 from brainnav.episode.recorder import model_calls as typed_calls
+from brainnav.episode.records import DepthVeto
 from brainnav.errors import BrainNavError
 from brainnav.goals import Goal
 from brainnav.interfaces import Capability, DecisionCenter, DecisionContext, Perceiver, Robot
 from brainnav.mapping import DualMap, MapState
 from brainnav.memory import ExperienceStore, Memory
 from brainnav.motion import MotionReport, MotionUnit
+from brainnav.perception.depth import DepthFreeSpace
 from brainnav.replay import ExperienceReplay
 from brainnav.signals import deferred, describe, reason_of
-from brainnav.types import ActionKind, Decision, MacroAction, Observation, Perception, Pose, Subgoal
+from brainnav.types import (
+    ActionKind,
+    Decision,
+    Direction,
+    MacroAction,
+    Observation,
+    Perception,
+    Pose,
+    Subgoal,
+    heading_of,
+    normalize_heading,
+)
 
-__all__ = ["Agent", "EpisodeSummary", "ModelCalls", "StepCallback"]
+__all__ = ["Agent", "DepthGuard", "EpisodeSummary", "ModelCalls", "StepCallback"]
 
 log = logging.getLogger(__name__)
 
@@ -57,13 +70,105 @@ def seen_by(part: object, observation: Observation) -> Observation:
     return dataclasses.replace(observation, truth=None)
 
 
+class DepthGuard:
+    """Refuses a move that depth says runs into something: checked before the motion unit
+    carries a decision out, whatever perceived the scene.
+
+    Only the move's first straight run is checked (the turns before it, then its forward or
+    backward steps in one direction): after that the robot stands somewhere its views were not
+    taken from. Unknown depth never refuses; only an obstacle seen within the run (+ margin).
+
+    A refused way is remembered by place and heading: when the robot senses there again and
+    depth still shows the obstacle, that view is perceived blocked (:meth:`temper`), so a
+    decision centre that trusts its views does not choose it again and again.
+    """
+
+    def __init__(self, estimator: DepthFreeSpace | None = None, margin: float = 0.1) -> None:
+        self.estimator = estimator or DepthFreeSpace()
+        self.margin = margin
+        self._refused: set[tuple[int, int, int]] = set()  # cell (step units), quarter heading
+
+    @staticmethod
+    def _key(pose: Pose, heading: float, step_length: float) -> tuple[int, int, int]:
+        return (round(pose.x / step_length), round(pose.y / step_length),
+                round(normalize_heading(heading) / 90.0) % 4)
+
+    def temper(self, observation: Observation, perception: Perception,
+               step_length: float) -> Perception:
+        """The perception with each refused way that depth still shows blocked, blocked."""
+        if not self._refused:
+            return perception
+        views = list(perception.views)
+        for index, (view, seen) in enumerate(zip(observation.views, views, strict=True)):
+            key = self._key(observation.pose, seen.heading, step_length)
+            if key not in self._refused or view.depth is None:
+                continue
+            obstacle = self.estimator.measure(view.depth).obstacle
+            if obstacle is None or obstacle >= step_length + self.margin:
+                self._refused.discard(key)  # it moved away (a person), or is gone
+                continue
+            views[index] = dataclasses.replace(
+                seen, walkable=False, free_distance=min(seen.free_distance, obstacle),
+                description=f"{seen.description} (depth: blocked at {obstacle:.2f} m)")
+        return Perception(tuple(views))
+
+    def check(self, decision: Decision, observation: Observation, state: MapState,
+              step_length: float) -> DepthVeto | None:
+        run = self._first_run(decision, state)
+        if run is None:
+            return None
+        direction, steps = run
+        depth = observation.view(direction).depth
+        if depth is None:
+            return None
+        obstacle = self.estimator.measure(depth).obstacle
+        distance = steps * step_length
+        if obstacle is None or obstacle >= distance + self.margin:
+            return None
+        self._refused.add(self._key(observation.pose, observation.view(direction).heading,
+                                    step_length))
+        return DepthVeto(
+            view=direction, free_distance=round(obstacle, 3), step_length=distance,
+            margin=self.margin,
+            reason=f"depth: an obstacle {obstacle:.2f} m ahead on the {direction.label} view, "
+                   f"within the {distance:g} m move (+{self.margin:g} m margin); the robot "
+                   "did not move and that way is marked blocked")
+
+    @staticmethod
+    def _first_run(decision: Decision, state: MapState) -> tuple[Direction, int] | None:
+        """The view the first translation drives along, and how many steps in a row it is."""
+        action = decision.action
+        if action.kind is ActionKind.BACKTRACK:
+            a, b = (state.position(p) for p in action.path[:2]) if len(action.path) > 1 \
+                else (None, None)
+            if a is None or b is None:
+                return None
+            return Direction.towards(heading_of(b[0] - a[0], b[1] - a[1]) - state.heading), 1
+        if action.kind not in (ActionKind.MOVE, ActionKind.MACRO):
+            return None
+        turn, sign, steps = 0.0, 0, 0
+        for command in decision.commands:
+            if command.translation == 0:
+                if steps:
+                    break
+                turn += command.turn
+            elif steps and command.translation != sign:
+                break
+            else:
+                sign, steps = command.translation, steps + 1
+        if not steps:
+            return None
+        return Direction.towards(turn + (180.0 if sign < 0 else 0.0)), steps
+
+
 class Agent:
     def __init__(self, robot: Robot, perceiver: Perceiver, spatial_map: DualMap, memory: Memory,
                  decision: DecisionCenter, motion: MotionUnit, episode_log: EpisodeWriter, *,
                  experience: ExperienceStore | None = None, goals: tuple[Goal, ...] = (),
                  max_steps: int = 25, header: dict[str, Any] | None = None,
                  forget_map: bool = False, on_step: StepCallback | None = None,
-                 model_calls: ModelCalls | None = None) -> None:
+                 model_calls: ModelCalls | None = None,
+                 guard: DepthGuard | None = None) -> None:
         self.robot = robot
         self.perceiver = perceiver
         self.map = spatial_map
@@ -80,6 +185,8 @@ class Agent:
         self.forget_map = forget_map
         self.on_step = on_step
         self.model_calls: ModelCalls = model_calls or list
+        self.guard = guard
+        self._refusal: str | None = None  # why the last step's move was refused
         self.instruction = ""
         self.subgoals: tuple[Subgoal, ...] = ()
         self.stopped = False  # the agent chose to stop
@@ -174,10 +281,12 @@ class Agent:
             pose=observation.pose, perception=perception, map=state, recall=recall,
             steps_left=self.max_steps - self._step, step_length=self.robot.step_length,
             last_collided=bool(self.memory.history and self.memory.history[-1].collided),
-            observation=seen_by(self.decision, observation))
+            refusal=self._refusal, observation=seen_by(self.decision, observation))
         decision = self.decision.decide(context)
         decided = time.perf_counter()
-        report = self.motion.execute(decision, state)
+        veto = self._vetoed(decision, observation, state)
+        report = self.motion.execute(decision, state) if veto is None else self._refused(
+            veto, state)
         for origin, target, arrived in report.legs:
             self.map.record_move(origin, target, arrived)
         self.memory.record(self._step, state.current, report.actions, report.collided)
@@ -187,12 +296,30 @@ class Agent:
         return self._record(observation, perception, state, recall.text, decision, report,
                             timings={"sense": sensed - begin, "decide": decided - sensed,
                                      "motion": moved - decided},
-                            stopped=decision.action.kind is ActionKind.STOP)
+                            stopped=decision.action.kind is ActionKind.STOP, veto=veto)
+
+    def _vetoed(self, decision: Decision, observation: Observation,
+                state: MapState) -> DepthVeto | None:
+        veto = (self.guard.check(decision, observation, state, self.robot.step_length)
+                if self.guard is not None and self.motion.enabled else None)
+        self._refusal = veto.reason if veto is not None else None
+        if veto is not None:
+            log.warning("step %d: move refused: %s", self._step, veto.reason)
+        return veto
+
+    @staticmethod
+    def _refused(veto: DepthVeto, state: MapState) -> MotionReport:
+        """Nothing moves; the way is recorded as a failed move, so the map holds it blocked."""
+        candidate = next((c for c in state.candidates if c.direction is veto.view), None)
+        legs = [(state.current, candidate.place, False)] if candidate is not None else []
+        return MotionReport(legs=legs, note=f"refused: {veto.reason}")
 
     def _sense(self) -> tuple[Observation, Perception, MapState]:
         observation = self.robot.capture()
         self._true_before = self.robot.ground_truth()
         perception = self.perceiver.perceive(seen_by(self.perceiver, observation))
+        if self.guard is not None:
+            perception = self.guard.temper(observation, perception, self.robot.step_length)
         if self.forget_map:
             self.map.forget()
         state = self.map.update(observation.pose, perception)
@@ -202,12 +329,13 @@ class Agent:
     def _record(self, observation: Observation, perception: Perception, state: MapState,
                 recall: str, decision: Decision | None, report: MotionReport, *,
                 timings: dict[str, float] | None = None, reused: bool = False,
-                stopped: bool = False) -> StepRecord:
+                stopped: bool = False, veto: DepthVeto | None = None) -> StepRecord:
         record = self.recorder.record(StepFacts(
             step=self._step, observation=observation, true_pose=self._true_before,
             perception=perception, map=state, recall=recall, decision=decision,
             motion=report.results, motion_note=report.note, reused_experience=reused,
-            stopped=stopped, dynamic=self.robot.ground_truth_objects(), timings=timings),
+            stopped=stopped, dynamic=self.robot.ground_truth_objects(), timings=timings,
+            veto=veto),
             self.model_calls())
         if report.results:
             self._last_odometry = report.results[-1].pose

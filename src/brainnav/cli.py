@@ -62,6 +62,8 @@ def run_settings(args: argparse.Namespace) -> list[Setting]:
                                for dest in RUN_FLAGS if getattr(args, dest, None) is not None]
     if args.no_experience:
         settings.append(("run", "experience", False, "--no-experience"))
+    if args.depth_veto is False:
+        settings.append(("run", "depth_veto", False, "--no-depth-veto"))
     if args.without:
         settings.append(("run", "without", tuple(args.without), "--without"))
     for hook in getattr(args, "settings_hooks", ()):
@@ -229,6 +231,9 @@ def _add_run(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
                      help="keep both maps (default) or only one")
     run.add_argument("--relative-only", action="store_true", default=None,
                      help="ablation: backtrack with relative orientation only")
+    run.add_argument("--no-depth-veto", dest="depth_veto", action="store_false", default=None,
+                     help="let moves through that depth says run into something (the veto "
+                     "is on where the robot gives depth)")
     run.add_argument("--width", type=int, help="camera image width (sim, limo; default 320)")
     run.add_argument("--height", type=int, help="camera image height (sim, limo; default 240)")
     run.add_argument("--capture-mode", choices=["rig", "turn"],

@@ -29,7 +29,7 @@ from brainnav.errors import UsageError
 from brainnav.interfaces import Capability, missing_capabilities
 
 if TYPE_CHECKING:
-    from brainnav.agent import Agent, StepCallback
+    from brainnav.agent import Agent, DepthGuard, StepCallback
     from brainnav.episode import EpisodeWriter
     from brainnav.goals import Goal
     from brainnav.interfaces import DecisionCenter, Perceiver, Robot
@@ -164,7 +164,23 @@ class Composer:
                             relative_only=run.relative_only)
         return Agent(robot, perceiver, spatial_map, memory, decision, motion, episode_log,
                      experience=experience, goals=goals, max_steps=max_steps, header=header,
-                     forget_map=no_mapping, on_step=on_step, model_calls=self.models.drain)
+                     forget_map=no_mapping, on_step=on_step, model_calls=self.models.drain,
+                     guard=self.depth_guard(robot))
+
+    def depth_guard(self, robot: Robot) -> DepthGuard | None:
+        """The depth veto, when it is on and the robot gives depth; its camera from the
+        robot's settings (the simulator's and the Limo's DaBai by default)."""
+        if not self.setup.run.depth_veto or Capability.DEPTH not in robot.provides:
+            return None
+        from brainnav.agent import DepthGuard
+        from brainnav.perception.depth import DepthCamera, DepthFreeSpace
+
+        config = self.setup.robot.config
+        defaults = DepthCamera()
+        camera = DepthCamera(
+            hfov=float(getattr(config, "depth_hfov", getattr(config, "hfov", defaults.hfov))),
+            height=float(getattr(config, "camera_height", defaults.height)))
+        return DepthGuard(DepthFreeSpace(camera))
 
 
 def world_of(robot: Robot, goals: tuple[Goal, ...] = ()) -> World:

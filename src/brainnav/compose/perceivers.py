@@ -59,6 +59,24 @@ class VlmConfig:
     """A vision model describes the views; its client settings are the ``[model]`` section."""
 
 
+@dataclass(frozen=True, slots=True)
+class DepthConfig:
+    """Walkable ways and free distances from the depth image alone (no objects)."""
+
+    hfov: float = 71.0  # the depth camera's horizontal field of view, degrees (Limo's DaBai)
+    camera_height: float = 0.23  # metres above the floor
+    floor_clearance: float = 0.05  # metres: lower points are floor
+    max_range: float = 10.0  # metres: depth farther than this is not trusted
+
+    def __post_init__(self) -> None:
+        if not 1.0 <= self.hfov <= 170.0:
+            raise InvalidValue("hfov", f"hfov is from 1 to 170 degrees, not {self.hfov}")
+        for key in ("camera_height", "floor_clearance", "max_range"):
+            if not 0 < getattr(self, key) < 100:
+                raise InvalidValue(key, f"{key} must be a positive number of metres, "
+                                   f"not {getattr(self, key)}")
+
+
 @PERCEIVERS.register("ground-truth", config=GroundTruthConfig,
                      target="brainnav.perception.ground_truth:GroundTruthPerceiver")
 def make_ground_truth(config: GroundTruthConfig, *, step_length: float,
@@ -93,6 +111,18 @@ def make_vlm(config: VlmConfig, *, step_length: float, model: ModelFactory) -> P
     return VlmPerceiver(model("perception"), step_length)
 
 
+@PERCEIVERS.register("depth", config=DepthConfig,
+                     target="brainnav.perception.depth:DepthPerceiver",
+                     hint="depth alone, no objects")
+def make_depth(config: DepthConfig, *, step_length: float, model: ModelFactory) -> Perceiver:
+    from brainnav.perception.depth import DepthCamera, DepthFreeSpace, DepthPerceiver
+
+    estimator = DepthFreeSpace(DepthCamera(config.hfov, config.camera_height),
+                               floor_clearance=config.floor_clearance,
+                               max_range=config.max_range)
+    return DepthPerceiver(step_length, estimator)
+
+
 # ------------------------------------------------------------------------ noise wrapper
 #: The heaviest hallucination level (every error at its full rate; see perception.noise).
 MAX_LEVEL = 1.0
@@ -121,5 +151,5 @@ def with_noise(perceiver: Perceiver, config: NoiseConfig, seed: int) -> Perceive
     return NoisyPerceiver(perceiver, config.level, seed=seed)
 
 
-__all__ = ["PERCEIVERS", "BlindConfig", "FreeSpaceConfig", "GroundTruthConfig", "ModelFactory",
-           "NoiseConfig", "PerceiverFactory", "VlmConfig", "with_noise"]
+__all__ = ["PERCEIVERS", "BlindConfig", "DepthConfig", "FreeSpaceConfig", "GroundTruthConfig",
+           "ModelFactory", "NoiseConfig", "PerceiverFactory", "VlmConfig", "with_noise"]

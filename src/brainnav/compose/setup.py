@@ -10,7 +10,7 @@ named compositions of a perceiver and a decision centre; ``--perception`` / ``--
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any, Literal
 
@@ -66,6 +66,9 @@ class RunConfig:
     map_mode: MapMode = "dual"  # both maps, or only one
     relative_only: bool = False  # backtrack with relative orientation only
     reports: bool = True  # write map.png and report.html
+    #: refuse a move that depth says runs into something (robots with depth; the simulator
+    #: then renders depth unless [robot] depth is set)
+    depth_veto: bool = True
 
     def __post_init__(self) -> None:
         if self.instruction is not None:  # control characters never reach a brain or the log
@@ -163,9 +166,14 @@ def resolve(sections: Sections) -> Setup:
         robot_type = _type(sections, "robot") or "sim"
     except InvalidValue as error:
         raise ConfigError(str(error)) from None
+    robot = _part(ROBOTS, sections, "robot", robot_type)
+    if (robot_type == "sim" and (run.depth_veto or perception == "depth")
+            and ("robot", "depth") not in sections.origins):
+        # the veto and the depth perceiver read depth: the simulator renders it on request
+        robot = Part(robot.type, replace(robot.config, depth=True))
     return Setup(
         run=run,
-        robot=_part(ROBOTS, sections, "robot", robot_type),
+        robot=robot,
         perceiver=_part(PERCEIVERS, sections, "perception", perception),
         noise=build_config(NoiseConfig, sections.section("noise"), "the hallucination noise",
                            sections.where("noise")),

@@ -16,7 +16,7 @@ from brainnav.episode.parts import (
     PoseRecord,
     ViewRecord,
 )
-from brainnav.episode.records import StepRecord
+from brainnav.episode.records import DepthVeto, StepRecord
 from brainnav.episode.writer import CameraView, EpisodeWriter
 from brainnav.types import Decision, MotionResult, Observation, Perception, Pose
 
@@ -38,6 +38,7 @@ class StepFacts:
     stopped: bool = False
     dynamic: Mapping[str, tuple[float, float]] | None = None
     timings: Mapping[str, float] | None = None
+    veto: DepthVeto | None = None  # the move the depth guard refused
 
 
 def model_calls(calls: Iterable[Mapping[str, Any] | ModelCall]) -> tuple[ModelCall, ...]:
@@ -67,6 +68,7 @@ class StepRecorder:
             motion=tuple(MotionRecord.model_validate(m) for m in facts.motion),
             motion_note=facts.motion_note, reused_experience=facts.reused_experience,
             stopped=facts.stopped, dynamic=dict(facts.dynamic or {}),
-            timings=dict(facts.timings or {}), model_calls=model_calls(calls))
+            timings=dict(facts.timings or {}), model_calls=model_calls(calls),
+            veto=facts.veto)
         self.writer.write_step(record)
         return record

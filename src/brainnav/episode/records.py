@@ -25,6 +25,7 @@ from brainnav.episode.parts import (
     Record,
     ViewRecord,
 )
+from brainnav.types import Direction
 
 #: Version of the record layout. 1 was the untyped log (no ``schema_version`` in its header).
 SCHEMA_VERSION = 2
@@ -68,6 +69,17 @@ class EpisodeHeader(Record):
     configs: dict[str, dict[str, Any]] = Field(default_factory=dict)
 
 
+class DepthVeto(Record):
+    """A move the depth guard refused: depth showed something within the step (+ a margin)
+    along the view the move would have driven, so the robot did not move."""
+
+    view: Direction  # the view the move's translation runs along
+    free_distance: float  # metres from the body's front to the nearest obstacle depth saw
+    step_length: float  # metres the refused translation would have driven
+    margin: float  # metres kept clear beyond the step
+    reason: str  # what the decision centre is told at the next step
+
+
 class StepRecord(Record):
     """One loop iteration: what the robot sensed, perceived, mapped, recalled, decided, did."""
 
@@ -91,6 +103,8 @@ class StepRecord(Record):
     #: sense, decide, motion: seconds of the agent's own time
     timings: dict[str, float] = Field(default_factory=dict)
     model_calls: tuple[ModelCall, ...] = ()
+    #: the move this step chose and the depth guard refused (None: nothing was refused)
+    veto: DepthVeto | None = None
 
 
 EventKind = str  # replay | memory | model | interrupted | error | crash
