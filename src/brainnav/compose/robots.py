@@ -56,11 +56,15 @@ def make_limo(config: LimoConfig, *, scene: str | None, seed: int) -> Robot:
 
 def _ros2_provides(config: Ros2Config) -> frozenset[Capability]:
     """A ROS 2 robot gives colour images; with ``--sim-topics`` (``brainnav sim serve``) it
-    also reads the simulator's truth."""
+    also reads the simulator's truth, and with a ``depth_topic`` depth."""
     from brainnav.robots.ros2 import Ros2Robot
 
-    provided = frozenset(Ros2Robot.provides)
-    return provided | {Capability.SIM_TRUTH} if config.sim else provided
+    provided = set(Ros2Robot.provides)
+    if config.sim:
+        provided.add(Capability.SIM_TRUTH)
+    if config.depth_topic:
+        provided.add(Capability.DEPTH)
+    return frozenset(provided)
 
 
 @ROBOTS.register("ros2", config="brainnav.robots.ros2:Ros2Config",

@@ -8,7 +8,10 @@ Building the robot opens nothing; :meth:`Ros2Robot.connect` (``with robot:``) st
 and waits for odometry. Frames and message conversions are in :mod:`brainnav.ros2_protocol`;
 poses are anchored at the pose the robot had when it connected.
 
-A real robot's observations carry images only (``provides`` is RGB). Against
+A real robot's observations carry colour images (``provides`` RGB) and, with ``depth_topic``
+set (an RGB-D camera such as the Limo Pro's Orbbec DaBai: ``/camera/depth/image_raw``, 32FC1
+metres or 16UC1 millimetres, see :mod:`brainnav.robots.ros2_depth`), a depth image per view
+(DEPTH). Against
 ``brainnav sim serve --ros2`` with ``sim=True`` the robot also reads the simulator's side
 topics: the ground-truth pose (for evaluation only), the scene name (so the runner can resolve
 the task's goals from ``layout``) and the truth about each image (objects in view, free
@@ -25,8 +28,11 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
+import numpy as np
+
 from brainnav.errors import InvalidValue, MissingDependencyError, RobotConnectionError
 from brainnav.robots.base import Capability, Robot
+from brainnav.robots.ros2_depth import depth_to_metres
 from brainnav.robots.safety import (
     LinkMonitor,
     MotorGuard,
@@ -90,6 +96,11 @@ class Ros2Config(RobotSettings):
     odom_topic: str = "odom"  # the Limo driver publishes a relative "odom"
     image_topic: str = "/camera/color/image_raw"
     image_qos: QoS = "best_effort"  # cameras publish best effort; it also matches reliable
+    #: a depth image topic (sensor_msgs/Image 32FC1 m or 16UC1 mm), None: no depth is read
+    depth_topic: str | None = None
+    depth_qos: QoS = "best_effort"
+    depth_hfov: float = 71.0  # the depth camera's horizontal field of view, degrees (DaBai)
+    camera_height: float = 0.23  # metres from the floor to the depth camera
     odom_qos: QoS = "best_effort"
     odom_frame: str = ""  # expected header frame of odometry ("" = accept any)
     base_frame: str = ""  # expected child frame of odometry ("" = accept any)
@@ -116,11 +127,12 @@ class Ros2Config(RobotSettings):
     time_slack: float = 4.0  # ... plus 4 s, then it is stopped and reported
 
     def __post_init__(self) -> None:
-        for key in ("image_qos", "odom_qos"):
+        for key in ("image_qos", "odom_qos", "depth_qos"):
             qos = getattr(self, key)
             if qos not in ("best_effort", "reliable"):
                 raise InvalidValue(key, f"QoS is best_effort or reliable, not {qos!r}")
-        for key in ("cmd_vel_topic", "odom_topic", "image_topic", "ground_truth_topic"):
+        for key in ("cmd_vel_topic", "odom_topic", "image_topic", "ground_truth_topic",
+                    "depth_topic"):
             topic = getattr(self, key)
             if topic is not None and not _TOPIC.fullmatch(topic):
                 raise InvalidValue(key, f"{key} {topic!r} is not a ROS 2 topic name (words of "
@@ -204,6 +216,8 @@ class Ros2Link:
         self.cmd_vel = node.create_publisher(Twist, cfg.cmd_vel_topic, 10)
         self._subscribe(Odometry, cfg.odom_topic, "odom", self._qos(cfg.odom_qos))
         self._subscribe(Image, cfg.image_topic, "image", self._qos(cfg.image_qos, 2))
+        if cfg.depth_topic:
+            self._subscribe(Image, cfg.depth_topic, "depth", self._qos(cfg.depth_qos, 2))
         if cfg.truth_topic:
             self._subscribe(PoseStamped, cfg.truth_topic, "truth", self._qos("best_effort"))
         if cfg.sim:
@@ -262,14 +276,18 @@ class Ros2Robot(Robot):
     """A ROS 2 robot: four views by turning in place, closed-loop motion on odometry."""
 
     name = "ros2"
-    provides = frozenset({Capability.RGB})  # images; no depth topic is read yet
+    provides = frozenset({Capability.RGB})  # images; depth too when a depth topic is set
 
     def __init__(self, config: Ros2Config | None = None) -> None:
         self.config = config or Ros2Config()
         self.step_length = self.config.step_length
         self.tuning = self.config.tuning()
+        provided = {Capability.RGB}
         if self.config.sim:  # the simulator behind `sim serve` sends its truth on side topics
-            self.provides = frozenset({Capability.RGB, Capability.SIM_TRUTH})
+            provided.add(Capability.SIM_TRUTH)
+        if self.config.depth_topic:
+            provided.add(Capability.DEPTH)
+        self.provides = frozenset(provided)
         self._link: Ros2Link | None = None
         self._guard: MotorGuard | None = None
         self.monitor = LinkMonitor(LINK_CHECK.format(topic=self.config.odom_topic),
@@ -356,20 +374,28 @@ class Ros2Robot(Robot):
         return self._ros_pose(odom.message).relative_to(self._origin)
 
     # ---------------------------------------------------------------------- sensing
-    def _fresh_image(self, after: float) -> Any:
-        """The first image that arrived after ``after`` (monotonic): taken with the robot
-        still, not one queued during the turn."""
+    def _fresh_image(self, after: float, key: str = "image") -> Any:
+        """The first image (``key`` "depth": depth image) that arrived after ``after``
+        (monotonic): taken with the robot still, not one queued during the turn."""
+        topic, qos = ((self.config.depth_topic, self.config.depth_qos) if key == "depth"
+                      else (self.config.image_topic, self.config.image_qos))
         deadline = after + self.config.topic_timeout + 0.5
         while True:
-            image = self.link.latest("image")
+            image = self.link.latest(key)
             if image.time is not None and image.time > after:
                 return image.message
             if time.monotonic() > deadline:
                 raise self.monitor.lost(
-                    f"the camera went silent: no image on {self.config.image_topic!r} for "
-                    f"{time.monotonic() - after:.1f} s (QoS {self.config.image_qos})",
+                    f"the camera went silent: no {'depth ' if key == 'depth' else ''}image on "
+                    f"{topic!r} for {time.monotonic() - after:.1f} s (QoS {qos})",
                     self._guard)
             time.sleep(0.005)
+
+    def fresh_depth(self, after: float) -> np.ndarray | None:
+        """The first depth image after ``after``, in metres (None without a depth topic)."""
+        if not self.config.depth_topic:
+            return None
+        return depth_to_metres(self._fresh_image(after, "depth"))
 
     def _truth_for(self, message: Any) -> ViewTruth | None:
         """The simulator's truth about one image (it is published just before the image)."""
@@ -402,12 +428,14 @@ class Ros2Robot(Robot):
         truths: list[ViewTruth] = []
 
         def grab(direction: Direction, heading: float) -> View:
+            still = time.monotonic()
             if self.config.sim:
                 message, truth = self._grab_with_truth()
                 truths.append(truth)
             else:
-                message = self._fresh_image(time.monotonic())
-            return View(direction=direction, heading=heading, rgb=image_to_rgb(message))
+                message = self._fresh_image(still)
+            return View(direction=direction, heading=heading, rgb=image_to_rgb(message),
+                        depth=self.fresh_depth(still))
 
         views, pose = capture_turning(self, grab, self.tuning)
         truth = SimTruth(views=tuple(truths)) if self.config.sim else None
