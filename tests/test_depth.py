@@ -1,4 +1,4 @@
-"""Free space from depth: synthetic images, the simulator's truth, the depth perceiver, the guard."""
+"""Free space from depth: synthetic images, the simulator's truth, the perceiver, the guard."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from brainnav.agent import DepthGuard
 from brainnav.cli import main
 from brainnav.episode import read_episode
 from brainnav.interfaces import Capability
-from brainnav.mapping import DualMap
+from brainnav.mapping import DualMap, MapState
 from brainnav.perception.depth import (
     LIMO_CAMERA_HEIGHT,
     LIMO_HEIGHT,
@@ -239,10 +239,9 @@ def _views(blocked: Direction | None, ahead: float = 0.45) -> Observation:
                        Pose(0, 0, 0))
 
 
-def _map_state() -> tuple[DualMap, object]:
-    spatial = DualMap(0.5)
+def _map_state() -> MapState:
     views = tuple(ViewPerception(d, d.offset, (), True, 3.0) for d in Direction)
-    return spatial, spatial.update(Pose(0, 0, 0), Perception(views))
+    return DualMap(0.5).update(Pose(0, 0, 0), Perception(views))
 
 
 @pytest.mark.parametrize(("commands", "blocked", "refused"), [
@@ -257,9 +256,9 @@ def _map_state() -> tuple[DualMap, object]:
 ])
 def test_the_guard_checks_the_view_the_move_drives_along(
         commands: tuple[MacroAction, ...], blocked: Direction, refused: bool) -> None:
-    _, state = _map_state()
+    state = _map_state()
     veto = DepthGuard().check(_decision(ActionKind.MACRO, commands), _views(blocked),
-                              state, 0.5)  # type: ignore[arg-type]
+                              state, 0.5)
     assert (veto is not None) is refused
     if veto is not None:
         assert veto.view is blocked and veto.step_length == 0.5
@@ -267,35 +266,35 @@ def test_the_guard_checks_the_view_the_move_drives_along(
 
 
 def test_a_longer_run_is_checked_over_its_whole_length() -> None:
-    _, state = _map_state()
+    state = _map_state()
     guard = DepthGuard()
     observation = _views(Direction.FRONT, ahead=1.0)  # 0.84 m from the body's front
     one = _decision(ActionKind.MACRO, (MacroAction.FORWARD,))
     two = _decision(ActionKind.MACRO, (MacroAction.FORWARD, MacroAction.FORWARD))
-    assert guard.check(one, observation, state, 0.5) is None  # type: ignore[arg-type]
-    veto = guard.check(two, observation, state, 0.5)  # type: ignore[arg-type]
+    assert guard.check(one, observation, state, 0.5) is None
+    veto = guard.check(two, observation, state, 0.5)
     assert veto is not None and veto.step_length == 1.0
 
 
 def test_a_backtrack_is_checked_along_its_first_leg() -> None:
-    spatial, state = _map_state()
-    right = next(c for c in state.candidates  # type: ignore[attr-defined]
+    state = _map_state()
+    right = next(c for c in state.candidates
                  if c.direction is Direction.RIGHT)
-    path = (state.current, right.place)  # type: ignore[attr-defined]
+    path = (state.current, right.place)
     decision = _decision(ActionKind.BACKTRACK, (), right.place, path)
-    assert DepthGuard().check(decision, _views(Direction.RIGHT), state,  # type: ignore[arg-type]
+    assert DepthGuard().check(decision, _views(Direction.RIGHT), state,
                               0.5) is not None
-    assert DepthGuard().check(decision, _views(Direction.FRONT), state,  # type: ignore[arg-type]
+    assert DepthGuard().check(decision, _views(Direction.FRONT), state,
                               0.5) is None
 
 
 def test_unknown_depth_never_refuses() -> None:
-    _, state = _map_state()
+    state = _map_state()
     blank = Observation(tuple(View(d, d.offset, np.zeros((120, 160, 3), np.uint8),
                                    np.zeros((120, 160), np.float32)) for d in Direction),
                         Pose(0, 0, 0))
     forward = _decision(ActionKind.MACRO, (MacroAction.FORWARD,))
-    assert DepthGuard().check(forward, blank, state, 0.5) is None  # type: ignore[arg-type]
+    assert DepthGuard().check(forward, blank, state, 0.5) is None
 
 
 def test_the_sim_renders_depth_for_the_veto_unless_told_otherwise() -> None:

@@ -61,7 +61,7 @@ def _offline(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def _all_clear() -> dict[str, Any]:
     """A vision model's reply: every way walkable for 5 m, nothing in view."""
-    views = [{"view": name, "description": f"the {name} view: clear floor", "objects": [],
+    views: list[dict[str, Any]] = [{"view": name, "description": f"the {name} view: clear floor", "objects": [],
               "walkable": True, "walkable_label": "clear floor", "free_distance_m": 5.0}
              for name in ("front", "right", "back", "left")]
     return {"content": json.dumps({"views": views})}
@@ -158,7 +158,8 @@ def test_the_rule_brain_on_a_lying_perceiver_never_hits_the_box(tmp_path: Path) 
                             max_steps=10)
         assert agent.guard is not None  # on by default: the robot gives depth
         agent.perceiver = _Liar()
-        listener = agent.decision = _Listener(agent.decision)
+        listener = _Listener(agent.decision)
+        agent.decision = listener  # type: ignore[assignment]  (calls is read-only here)
         agent.begin("Find the blue trash can")
         while not agent.finished:
             agent.step()
