@@ -61,9 +61,10 @@ def _offline(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def _all_clear() -> dict[str, Any]:
     """A vision model's reply: every way walkable for 5 m, nothing in view."""
-    views: list[dict[str, Any]] = [{"view": name, "description": f"the {name} view: clear floor", "objects": [],
-              "walkable": True, "walkable_label": "clear floor", "free_distance_m": 5.0}
-             for name in ("front", "right", "back", "left")]
+    views: list[dict[str, Any]] = [
+        {"view": name, "description": f"the {name} view: clear floor", "objects": [],
+         "walkable": True, "walkable_label": "clear floor", "free_distance_m": 5.0}
+        for name in ("front", "right", "back", "left")]
     return {"content": json.dumps({"views": views})}
 
 
