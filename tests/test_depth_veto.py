@@ -160,7 +160,7 @@ def test_the_rule_brain_on_a_lying_perceiver_never_hits_the_box(tmp_path: Path) 
         assert agent.guard is not None  # on by default: the robot gives depth
         agent.perceiver = _Liar()
         listener = _Listener(agent.decision)
-        agent.decision = listener  # type: ignore[assignment]  (calls is read-only here)
+        agent.decision = listener  # type: ignore[assignment]
         agent.begin("Find the blue trash can")
         while not agent.finished:
             agent.step()
