@@ -45,7 +45,7 @@ def test_every_registered_part_has_a_config_with_defaults_and_a_class(registry: 
 
 def test_the_registered_names_are_the_documented_ones() -> None:
     assert ROBOTS.names() == ["limo", "ros2", "sim"]
-    assert PERCEIVERS.names() == ["blind", "free-space", "ground-truth", "vlm"]
+    assert PERCEIVERS.names() == ["blind", "depth", "free-space", "ground-truth", "vlm"]
     assert DECISIONS.names() == ["llm", "mapgpt", "oracle", "random", "reactive", "rule"]
 
 
@@ -394,6 +394,7 @@ def test_the_simulator_gives_depth_only_when_it_renders_it() -> None:
     from brainnav.interfaces import Capability
 
     sim = ROBOTS.get("sim")
-    assert Capability.DEPTH not in sim.provides(resolve(Sections()).robot.config)
+    flat = resolve(sections(robot={"depth": False})).robot.config  # (the veto asks for depth)
+    assert Capability.DEPTH not in sim.provides(flat)
     deep = resolve(sections(robot={"depth": True})).robot.config
     assert sim.provides(deep) == {Capability.RGB, Capability.DEPTH, Capability.SIM_TRUTH}
