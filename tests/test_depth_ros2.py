@@ -158,5 +158,20 @@ def test_a_ros2_robot_reads_a_depth_topic_with_each_view(ros_server: tuple[int, 
         assert obstacle is not None and math.isclose(obstacle, 1.0 - 0.161, abs_tol=0.01)
 
 
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(pytest.main([__file__, "-q"]))
+def test_a_ros2_robot_with_a_depth_topic_may_run_the_depth_perceiver() -> None:
+    from brainnav.cli import build_parser, run_settings
+    from brainnav.compose import Sections, resolve
+    from brainnav.compose.build import check_capabilities
+    from brainnav.errors import UsageError
+
+    def setup(*flags: str) -> Any:
+        args = build_parser().parse_args(["run", "Go forward", "--robot", "ros2",
+                                          "--perception", "depth", *flags])
+        sections = Sections()
+        for section, key, value, where in run_settings(args):
+            sections.set(section, key, value, where)
+        return resolve(sections)
+
+    with pytest.raises(UsageError, match="needs depth"):
+        check_capabilities(setup())
+    check_capabilities(setup("--depth-topic", DEPTH_TOPIC))  # refused no more

@@ -3,7 +3,8 @@
     step 0  DecisionCenter.plan(instruction)          -> subgoals (unless composition did)
     step 1  ExperienceReplay.lookup(...)               -> replay through the motion unit, or not
     loop:   Agent.step(): Robot.capture -> Perceiver.perceive -> DualMap.update -> Memory.recall
-            -> DecisionCenter.decide -> MotionUnit.execute -> DualMap / Memory -> StepRecord
+            -> DecisionCenter.decide -> DepthGuard.check (a move depth says runs into something
+            is refused) -> MotionUnit.execute -> DualMap / Memory -> StepRecord
 
 What a step did goes to the episode record (:mod:`brainnav.episode`), which also judges the
 episode; storing and replaying experience is :mod:`brainnav.replay`'s.

@@ -33,6 +33,9 @@ _ROBOT_OPTIONS: tuple[tuple[str, str, Any, str], ...] = (
     ("--image-topic", "image_topic", str,
      "ROS 2 camera topic (default /camera/color/image_raw)"),
     ("--image-qos", "image_qos", str, "camera QoS: best_effort (default) or reliable"),
+    ("--depth-topic", "depth_topic", str,
+     "ROS 2 depth image topic (32FC1 m or 16UC1 mm, e.g. /camera/depth/image_raw): the robot "
+     "then gives depth, for the depth veto and --perception depth"),
     ("--ground-truth-topic", "ground_truth_topic", str,
      "ROS 2 PoseStamped with the true pose, for evaluation"),
     ("--topic-timeout", "topic_timeout", float,
