@@ -311,3 +311,30 @@ def test_the_sim_renders_depth_for_the_veto_unless_told_otherwise() -> None:
     sections.set("robot", "depth", False)
     assert not resolve(sections).robot.config.depth  # said so: no depth, no veto
     assert SimRobot("lab", SimConfig(width=32, height=24)).provides >= {Capability.RGB}
+
+
+def pitched(pitch: float, width: int = 160, height: int = 120,
+            wall: float | None = None) -> np.ndarray:
+    """Depth a camera pitched ``pitch`` degrees down sees of a floor and a wall ``wall`` m
+    ahead (along its optical axis, as a driver publishes it)."""
+    focal = (width / 2) / math.tan(math.radians(LIMO_HFOV) / 2)
+    up = ((height / 2 - np.arange(height) - 0.5) / focal)[:, None] * np.ones((1, width))
+    tilt = math.radians(pitch)
+    ahead = math.cos(tilt) + up * math.sin(tilt)  # per metre along the optical axis
+    rise = up * math.cos(tilt) - math.sin(tilt)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        depth = np.where(rise < 0, LIMO_CAMERA_HEIGHT / -rise, np.inf)
+        if wall is not None:
+            depth = np.minimum(depth, np.where(ahead > 0, wall / ahead, np.inf))
+    return depth.astype(np.float32)
+
+
+def test_a_pitched_camera_needs_its_pitch_and_then_measures_as_a_level_one() -> None:
+    from brainnav.perception.depth import DepthCamera
+
+    tilted = DepthFreeSpace(DepthCamera(pitch=15.0))
+    assert tilted.measure(pitched(15.0)).obstacle is None  # the floor stays floor
+    wall = tilted.measure(pitched(15.0, wall=1.2)).obstacle
+    assert wall == pytest.approx(1.2 - FRONT, abs=0.02)
+    # read as if level, the floor ahead rises into the body's height: a phantom obstacle
+    assert DepthFreeSpace().measure(pitched(15.0)).obstacle is not None

@@ -179,7 +179,8 @@ class Composer:
         defaults = DepthCamera()
         camera = DepthCamera(
             hfov=float(getattr(config, "depth_hfov", getattr(config, "hfov", defaults.hfov))),
-            height=float(getattr(config, "camera_height", defaults.height)))
+            height=float(getattr(config, "camera_height", defaults.height)),
+            pitch=float(getattr(config, "camera_pitch", defaults.pitch)))
         return DepthGuard(DepthFreeSpace(camera))
 
 

@@ -65,12 +65,16 @@ class DepthConfig:
 
     hfov: float = 71.0  # the depth camera's horizontal field of view, degrees (Limo's DaBai)
     camera_height: float = 0.23  # metres above the floor
+    camera_pitch: float = 0.0  # degrees the camera looks below the horizon
     floor_clearance: float = 0.05  # metres: lower points are floor
     max_range: float = 10.0  # metres: depth farther than this is not trusted
 
     def __post_init__(self) -> None:
         if not 1.0 <= self.hfov <= 170.0:
             raise InvalidValue("hfov", f"hfov is from 1 to 170 degrees, not {self.hfov}")
+        if not -60.0 <= self.camera_pitch <= 60.0:
+            raise InvalidValue("camera_pitch", f"camera_pitch is from -60 to 60 degrees, not "
+                               f"{self.camera_pitch}")
         for key in ("camera_height", "floor_clearance", "max_range"):
             if not 0 < getattr(self, key) < 100:
                 raise InvalidValue(key, f"{key} must be a positive number of metres, "
@@ -117,7 +121,8 @@ def make_vlm(config: VlmConfig, *, step_length: float, model: ModelFactory) -> P
 def make_depth(config: DepthConfig, *, step_length: float, model: ModelFactory) -> Perceiver:
     from brainnav.perception.depth import DepthCamera, DepthFreeSpace, DepthPerceiver
 
-    estimator = DepthFreeSpace(DepthCamera(config.hfov, config.camera_height),
+    estimator = DepthFreeSpace(DepthCamera(config.hfov, config.camera_height,
+                                           pitch=config.camera_pitch),
                                floor_clearance=config.floor_clearance,
                                max_range=config.max_range)
     return DepthPerceiver(step_length, estimator)

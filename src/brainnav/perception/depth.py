@@ -1,8 +1,9 @@
 """Free space from a depth image: how far the robot's footprint can travel along a view.
 
-Each pixel is back-projected through a level pinhole camera (intrinsics from the horizontal
-field of view, square pixels, principal point at the image centre; depth is the distance along
-the optical axis, as MuJoCo renders it and RGB-D drivers publish it). A point is an obstacle
+Each pixel is back-projected through a pinhole camera (intrinsics from the horizontal field of
+view, square pixels, principal point at the image centre; depth is the distance along the
+optical axis, as MuJoCo renders it and RGB-D drivers publish it), level or pitched down by a
+known angle. A point is an obstacle
 when it lies in the corridor the robot's body sweeps driving straight ahead: within half the
 body's width (plus a margin) of the view's centre line, and between the floor clearance and the
 body's height. The floor, and what hangs above the body, are not obstacles.
@@ -41,17 +42,20 @@ LIMO_WIDTH, LIMO_LENGTH, LIMO_HEIGHT = 0.220, 0.322, 0.251
 
 @dataclass(frozen=True, slots=True)
 class DepthCamera:
-    """Where the depth camera sits and what it sees: level, looking along the view."""
+    """Where the depth camera sits and what it sees, looking along the view."""
 
     hfov: float = LIMO_HFOV  # horizontal field of view, degrees
     height: float = LIMO_CAMERA_HEIGHT  # metres above the floor
     forward: float = 0.0  # metres ahead of the robot's centre (the sim's rig is at the centre)
+    pitch: float = 0.0  # degrees the optical axis points below the horizon (the sim's: level)
 
     def __post_init__(self) -> None:
         if not 1.0 <= self.hfov <= 170.0:
             raise ValueError(f"the depth camera's field of view {self.hfov} deg is out of range")
         if not 0.0 < self.height < 5.0:
             raise ValueError(f"the depth camera's height {self.height} m is out of range")
+        if not -60.0 <= self.pitch <= 60.0:
+            raise ValueError(f"the depth camera's pitch {self.pitch} deg is out of range")
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,29 +103,34 @@ class DepthFreeSpace:
         self.front = self.footprint.length / 2 - self.camera.forward
 
     @functools.lru_cache(maxsize=8)  # noqa: B019  (a handful of image sizes per process)
-    def _rays(self, height: int, width: int) -> tuple[np.ndarray, np.ndarray]:
-        """Per pixel: sideways (right) and upward offset per metre of depth."""
+    def _rays(self, height: int, width: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per pixel and metre of depth: how far right, ahead (level) and up the point is."""
         focal = (width / 2) / math.tan(math.radians(self.camera.hfov) / 2)
         right = (np.arange(width, dtype=np.float32) + 0.5 - width / 2) / focal
         up = (height / 2 - np.arange(height, dtype=np.float32) - 0.5) / focal
-        return right[None, :], up[:, None]
+        pitch = math.radians(self.camera.pitch)
+        # the optical axis tilted down by the pitch: rotate (up, along the axis) about the
+        # camera's sideways axis into (up, ahead) of the level robot
+        ahead = math.cos(pitch) + up * math.sin(pitch)
+        rise = up * math.cos(pitch) - math.sin(pitch)
+        return right[None, :], ahead[:, None].astype(np.float32), rise[:, None].astype(np.float32)
 
     def measure(self, depth: np.ndarray) -> FreeSpace:
         if depth.ndim != 2 or depth.size == 0:
             raise PerceptionError(f"a depth image is (H, W) metres, not shape {depth.shape}")
         z = np.asarray(depth, dtype=np.float32)
-        right, up = self._rays(*z.shape)
+        right, ahead_per_metre, rise = self._rays(*z.shape)
         with np.errstate(invalid="ignore"):
             valid = np.isfinite(z) & (z > 1e-3)
             zs = np.where(valid, z, 0.0)
-            height = self.camera.height + up * zs
+            height = self.camera.height + rise * zs
+            ahead = ahead_per_metre * zs
             corridor = valid & (np.abs(right * zs) <= self.half_width) & (height <= self.top)
         known = float(valid.mean())
         if not corridor.any():
             return FreeSpace(None, None, 0.0, known)
-        ahead = zs[corridor]
-        seen = float(min(ahead.max(), self.max_range))
-        solid = zs[corridor & (height >= self.floor_clearance)]
+        seen = float(min(ahead[corridor].max(), self.max_range))
+        solid = ahead[corridor & (height >= self.floor_clearance)]
         obstacle: float | None = None
         if solid.size >= self.min_points:
             nearest = float(np.partition(solid, self.min_points - 1)[self.min_points - 1])

@@ -26,7 +26,7 @@ import re
 import threading
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 import numpy as np
 
@@ -101,6 +101,8 @@ class Ros2Config(RobotSettings):
     depth_qos: QoS = "best_effort"
     depth_hfov: float = 71.0  # the depth camera's horizontal field of view, degrees (DaBai)
     camera_height: float = 0.23  # metres from the floor to the depth camera
+    camera_pitch: float = 0.0  # degrees the depth camera looks below the horizon
+    _signed: ClassVar[frozenset[str]] = RobotSettings._signed | {"camera_pitch"}
     odom_qos: QoS = "best_effort"
     odom_frame: str = ""  # expected header frame of odometry ("" = accept any)
     base_frame: str = ""  # expected child frame of odometry ("" = accept any)
@@ -138,6 +140,13 @@ class Ros2Config(RobotSettings):
                 raise InvalidValue(key, f"{key} {topic!r} is not a ROS 2 topic name (words of "
                                    "letters, digits and '_', not starting with a digit, "
                                    "joined by '/'; optionally starting with '/' or '~/')")
+        if not 1.0 <= self.depth_hfov <= 170.0:
+            raise InvalidValue("depth_hfov", f"depth_hfov is from 1 to 170 degrees, not "
+                               f"{self.depth_hfov}")
+        if not 0.0 < self.camera_height < 5.0 or not -60.0 <= self.camera_pitch <= 60.0:
+            raise InvalidValue("camera_height", "the depth camera sits 0 to 5 m above the floor "
+                               f"(not {self.camera_height}) and looks at most 60 degrees down "
+                               f"or up (not {self.camera_pitch})")
         if not _NODE.fullmatch(self.node_name):
             raise InvalidValue("node_name", f"node_name {self.node_name!r} is not a ROS 2 node "
                                "name (letters, digits and '_', not starting with a digit)")
