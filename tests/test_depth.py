@@ -297,16 +297,24 @@ def test_unknown_depth_never_refuses() -> None:
     assert DepthGuard().check(forward, blank, state, 0.5) is None
 
 
-def test_the_sim_renders_depth_for_the_veto_unless_told_otherwise() -> None:
+def test_the_sim_renders_depth_for_the_veto_where_perception_can_be_wrong() -> None:
     from brainnav.compose import Sections, resolve
 
-    def robot_depth(**run: object) -> bool:
+    def robot_depth(perception: str | None = None, level: float = 0.0, **run: object) -> bool:
         sections = Sections()
         for key, value in run.items():
             sections.set("run", key, value)
+        if perception:
+            sections.set("perception", "type", perception)
+        if level:
+            sections.set("noise", "level", level)
         return bool(resolve(sections).robot.config.depth)
 
-    assert robot_depth() and not robot_depth(depth_veto=False)
+    # the simulator's own free distances: depth could only agree, so no depth is rendered
+    assert not robot_depth() and not robot_depth("blind")
+    # a perceiver that can be wrong gets the veto, and so depth, unless it is turned off
+    assert robot_depth(level=0.5) and robot_depth("depth")
+    assert not robot_depth(level=0.5, depth_veto=False)
     sections = Sections()
     sections.set("robot", "depth", False)
     assert not resolve(sections).robot.config.depth  # said so: no depth, no veto

@@ -353,8 +353,9 @@ class Agent:
         experience = self.replay.lookup(self.instruction, self._start) if self.replay else None
         if self.replay is None or experience is None:
             return
-        self.log.event(self._step, "replay", f"reusing experience {experience.id}: "
-                       f"{len(experience.legs)} legs, {experience.moves} moves, no reasoning")
+        self.log.event(self._step, "replay", f"reusing experience {experience.id} "
+                       f"({experience.how}): {len(experience.legs)} legs, "
+                       f"{experience.moves} moves, no reasoning")
         observation, perception, _ = self._sense()
         walk = self.replay.walk(experience, self._step, observation.pose)
         self._record(observation, perception, walk.state, "replaying a stored experience",

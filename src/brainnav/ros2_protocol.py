@@ -95,6 +95,7 @@ def truth_to_json(stamp: Stamp, truth: ViewTruth) -> str:
 def truth_from_json(text: str) -> tuple[Stamp, ViewTruth]:
     """Inverse of :func:`truth_to_json`: (stamp, the truth about that image)."""
     data = json.loads(text)
-    objects = tuple(ObjectSighting(**o) for o in data["objects"])
+    objects = tuple(ObjectSighting(**{**o, "attributes": tuple(o.get("attributes", ()))})
+                    for o in data["objects"])
     stamp = (int(data["stamp"][0]), int(data["stamp"][1]))
     return stamp, ViewTruth(objects=objects, free_distance=float(data["free_distance"]))

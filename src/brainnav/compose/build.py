@@ -135,9 +135,12 @@ class Composer:
         run = self.setup.run
         if not run.experience or "memory" in run.without:
             return None
+        from brainnav.grounding import default_grounder
         from brainnav.memory import ExperienceStore
 
-        return ExperienceStore(run.memory)
+        # a paraphrase of a stored instruction reuses it; the embedder loads only on a lookup
+        # that has a candidate to compare
+        return ExperienceStore(run.memory, grounder=default_grounder())
 
     def configs(self) -> dict[str, dict[str, Any]]:
         return self.setup.configs(self.models)

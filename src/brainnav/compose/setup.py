@@ -152,6 +152,16 @@ def _part(registry: Registry[Any], sections: Sections, section: str, name: str) 
     return Part(name, entry.make_config(values, where))
 
 
+#: Perceivers whose free distances are the simulator's own (depth could only agree with them, so
+#: the veto would cost a depth render per view, about +90 % per step, and never refuse), and the
+#: blind ablation, which must see nothing, depth included.
+_EXACT_FREE_SPACE = frozenset({"ground-truth", "free-space", "blind"})
+
+
+def _exact_free_space(perception: str, noise: NoiseConfig) -> bool:
+    return perception in _EXACT_FREE_SPACE and noise.level == 0.0
+
+
 def resolve(sections: Sections) -> Setup:
     """The validated setup; ConfigError / UsageError name the file and key or the flag."""
     from brainnav.errors import ConfigError
@@ -167,16 +177,18 @@ def resolve(sections: Sections) -> Setup:
     except InvalidValue as error:
         raise ConfigError(str(error)) from None
     robot = _part(ROBOTS, sections, "robot", robot_type)
-    if (robot_type == "sim" and (run.depth_veto or perception == "depth")
-            and ("robot", "depth") not in sections.origins):
+    noise = build_config(NoiseConfig, sections.section("noise"), "the hallucination noise",
+                         sections.where("noise"))
+    if robot_type == "sim" and ("robot", "depth") not in sections.origins and (
+            perception == "depth" or (run.depth_veto and not _exact_free_space(perception,
+                                                                                noise))):
         # the veto and the depth perceiver read depth: the simulator renders it on request
         robot = Part(robot.type, replace(robot.config, depth=True))
     return Setup(
         run=run,
         robot=robot,
         perceiver=_part(PERCEIVERS, sections, "perception", perception),
-        noise=build_config(NoiseConfig, sections.section("noise"), "the hallucination noise",
-                           sections.where("noise")),
+        noise=noise,
         decision=_part(DECISIONS, sections, "decision", decision),
         model=model_config(sections))
 
