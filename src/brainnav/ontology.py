@@ -40,6 +40,7 @@ KINDS: dict[str, ObjectKind] = {k.name: k for k in (
     ObjectKind("backpack", description="a backpack"),
     ObjectKind("sofa", description="a sofa"),
     ObjectKind("whiteboard", description="a whiteboard"),
+    ObjectKind("fire_extinguisher", description="a red fire extinguisher"),
 )}
 
 #: Colour keys objects are described with (the simulator gives each an RGBA value).
@@ -78,6 +79,8 @@ CATEGORY_SYNONYMS: dict[str, tuple[str, ...]] = {
     "backpack": ("backpack", "bag", "rucksack", "schoolbag", "knapsack"),
     "sofa": ("sofa", "couch", "settee"),
     "whiteboard": ("whiteboard", "board", "white board", "blackboard"),
+    "fire_extinguisher": ("fire extinguisher", "extinguisher", "fire extinguisher cylinder",
+                          "fire safety extinguisher"),
 }
 
 #: Irregular plurals (regular ones get "s"/"es" automatically).
@@ -116,6 +119,7 @@ _DESCRIPTIONS: dict[str, str] = {
     "trash_can": "trash can",
     "plant": "pot of green plants",
     "intersection": "intersection",
+    "fire_extinguisher": "fire extinguisher",
 }
 
 _TOKEN = re.compile(r"[a-z0-9]+(?:'[a-z]+)?")

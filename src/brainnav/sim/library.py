@@ -102,6 +102,15 @@ def _euler_z_to(dx: float, dy: float, dz: float) -> tuple[float, float, float]:
     return (math.degrees(a), math.degrees(b), 0.0)
 
 
+def _rod(a: tuple[float, float, float], b: tuple[float, float, float], radius: float,
+         rgba: RGBA) -> Prim:
+    """A capsule from point ``a`` to point ``b`` (a hose, a pipe, a slanted leg)."""
+    dx, dy, dz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    length = math.sqrt(dx * dx + dy * dy + dz * dz)
+    return Prim("capsule", ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2),
+                (radius, length / 2), rgba, _euler_z_to(dx, dy, dz))
+
+
 def chair(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
     w, d, h = size
     seat_h = h * 0.52
@@ -518,6 +527,36 @@ def whiteboard(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
     return prims
 
 
+def fire_extinguisher(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
+    """A fire extinguisher standing against a wall (local y from the wall at 0 to the front):
+    a red cylinder with a domed top and a black foot, a white label, a metal valve with a black
+    carrying handle and squeeze lever, a pressure gauge, and a black hose down to its nozzle."""
+    w, d, h = size
+    r = min(w, d) * 0.4
+    cy = d / 2
+    body_h = h * 0.76
+    dark = _c("black")
+    prims = [
+        Prim("cylinder", (0, cy, body_h / 2), (r, body_h / 2), rgba),
+        Prim("ellipsoid", (0, cy, body_h), (r, r, h * 0.08), rgba),
+        Prim("cylinder", (0, cy, 0.015), (r * 1.03, 0.015), dark),  # the foot ring
+        _box(0, cy + r * 0.93, body_h * 0.5, r * 1.1, r * 0.16, body_h * 0.3, _c("white")),
+        _box(0, cy + r * 1.0, body_h * 0.52, r * 0.8, 0.004, body_h * 0.05, rgba),  # label text
+        Prim("cylinder", (0, cy, h * 0.88), (r * 0.3, h * 0.05), _c("metal")),  # valve neck
+        _box(0, cy + r * 0.25, h * 0.955, r * 0.35, r * 1.5, h * 0.025, dark, yaw=0.0),
+        _box(0, cy + r * 0.3, h * 0.91, r * 0.35, r * 1.3, h * 0.02, dark),  # squeeze lever
+        Prim("cylinder", (r * 0.45, cy + r * 0.3, h * 0.88), (r * 0.22, 0.008), _c("white"),
+             (0, 90, 0)),  # gauge
+    ]
+    # the hose leaves the valve at the front, runs down the front-right of the body and ends
+    # in a nozzle clipped near the foot
+    top = (r * 0.3, cy + r * 0.8, h * 0.86)
+    bottom = (r * 0.95, cy + r * 0.7, h * 0.3)
+    prims.append(_rod(top, bottom, 0.011, dark))
+    prims.append(Prim("cylinder", (bottom[0], bottom[1], bottom[2] - 0.04), (0.016, 0.04), dark))
+    return prims
+
+
 def _row_builder(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
     return chair_row(size, rgba)
 
@@ -546,6 +585,8 @@ CATEGORIES: dict[str, Category] = {
         Category("backpack", (0.32, 0.2, 0.45), "white", backpack),
         Category("sofa", (1.8, 0.85, 0.85), "dark_grey", sofa),
         Category("whiteboard", (1.8, 0.1, 2.0), "grey", whiteboard, solid=False,
+                 against_wall=True),
+        Category("fire_extinguisher", (0.18, 0.18, 0.55), "red", fire_extinguisher,
                  against_wall=True),
     )
 }
