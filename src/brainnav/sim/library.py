@@ -9,52 +9,17 @@ has legs, a seat and a back; a trash can is an open cylinder; a door has a frame
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 from brainnav import ontology
-
-RGBA = tuple[float, float, float, float]
-
-COLOURS: dict[str, RGBA] = {
-    "white": (0.93, 0.93, 0.92, 1.0),
-    "light_grey": (0.72, 0.72, 0.70, 1.0),
-    "grey": (0.50, 0.50, 0.52, 1.0),
-    "dark_grey": (0.25, 0.25, 0.27, 1.0),
-    "black": (0.08, 0.08, 0.09, 1.0),
-    "red": (0.80, 0.12, 0.10, 1.0),
-    "orange": (0.95, 0.50, 0.10, 1.0),
-    "yellow": (0.95, 0.85, 0.15, 1.0),
-    "green": (0.15, 0.60, 0.20, 1.0),
-    "dark_green": (0.08, 0.38, 0.12, 1.0),
-    "blue": (0.10, 0.30, 0.85, 1.0),
-    "light_blue": (0.55, 0.75, 0.95, 1.0),
-    "purple": (0.50, 0.20, 0.65, 1.0),
-    "pink": (0.95, 0.55, 0.70, 1.0),
-    "brown": (0.55, 0.35, 0.18, 1.0),
-    "wood": (0.70, 0.52, 0.32, 1.0),
-    "beige": (0.85, 0.78, 0.62, 1.0),
-    "cardboard": (0.76, 0.60, 0.38, 1.0),
-    "terracotta": (0.72, 0.36, 0.22, 1.0),
-    "skin": (0.87, 0.68, 0.55, 1.0),
-    "metal": (0.62, 0.64, 0.67, 1.0),
-    "glass": (0.62, 0.80, 0.90, 0.55),
-}
-
-
-@dataclass(frozen=True, slots=True)
-class Prim:
-    """One MuJoCo primitive in an object's local frame (sizes follow MuJoCo's conventions)."""
-
-    shape: str  # box (half sizes), cylinder (radius, half height), sphere (radius),
-    # capsule (radius, half length), ellipsoid (three radii)
-    pos: tuple[float, float, float]
-    size: tuple[float, ...]
-    rgba: RGBA
-    euler: tuple[float, float, float] = (0.0, 0.0, 0.0)  # degrees, MuJoCo's xyz convention
-
-
-Builder = Callable[[tuple[float, float, float], RGBA], list[Prim]]
+from brainnav.sim import library_home as home
+from brainnav.sim import library_office as office
+from brainnav.sim.library_shapes import COLOURS, RGBA, Builder, Prim
+from brainnav.sim.library_shapes import box as _box
+from brainnav.sim.library_shapes import colour as _c
+from brainnav.sim.library_shapes import euler_z_to as _euler_z_to
+from brainnav.sim.library_shapes import rod as _rod
+from brainnav.sim.library_shapes import shade as _shade
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,39 +41,6 @@ class Category:
     @property
     def description(self) -> str:
         return ontology.KINDS[self.name].description
-
-
-def _c(name: str) -> RGBA:
-    return COLOURS[name]
-
-
-def _shade(rgba: RGBA, factor: float) -> RGBA:
-    return (min(rgba[0] * factor, 1.0), min(rgba[1] * factor, 1.0), min(rgba[2] * factor, 1.0),
-            rgba[3])
-
-
-def _box(x: float, y: float, z: float, sx: float, sy: float, sz: float, rgba: RGBA,
-         yaw: float = 0.0) -> Prim:
-    """A box from its centre and full sizes, turned ``yaw`` degrees counter-clockwise."""
-    return Prim("box", (x, y, z), (sx / 2, sy / 2, sz / 2), rgba, (0.0, 0.0, yaw))
-
-
-def _euler_z_to(dx: float, dy: float, dz: float) -> tuple[float, float, float]:
-    """MuJoCo xyz Euler angles (degrees) turning a primitive's local z axis onto (dx, dy, dz)."""
-    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
-    dx, dy, dz = dx / norm, dy / norm, dz / norm
-    b = math.asin(max(-1.0, min(1.0, dx)))
-    a = math.atan2(-dy, dz)
-    return (math.degrees(a), math.degrees(b), 0.0)
-
-
-def _rod(a: tuple[float, float, float], b: tuple[float, float, float], radius: float,
-         rgba: RGBA) -> Prim:
-    """A capsule from point ``a`` to point ``b`` (a hose, a pipe, a slanted leg)."""
-    dx, dy, dz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-    length = math.sqrt(dx * dx + dy * dy + dz * dz)
-    return Prim("capsule", ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2),
-                (radius, length / 2), rgba, _euler_z_to(dx, dy, dz))
 
 
 def chair(size: tuple[float, float, float], rgba: RGBA) -> list[Prim]:
@@ -588,6 +520,42 @@ CATEGORIES: dict[str, Category] = {
                  against_wall=True),
         Category("fire_extinguisher", (0.18, 0.18, 0.55), "red", fire_extinguisher,
                  against_wall=True),
+        # office, lab and corridor
+        Category("printer", (0.5, 0.42, 0.32), "light_grey", office.printer),
+        Category("copier", (0.75, 0.6, 1.15), "light_grey", office.copier),
+        Category("monitor", (0.56, 0.2, 0.45), "black", office.monitor, solid=False),
+        Category("laptop", (0.34, 0.3, 0.24), "dark_grey", office.laptop, solid=False),
+        Category("tv", (1.2, 0.45, 1.25), "black", office.tv),
+        Category("lamp", (0.4, 0.4, 1.6), "beige", office.lamp),
+        Category("desk_lamp", (0.18, 0.3, 0.45), "black", office.desk_lamp, solid=False),
+        Category("clock", (0.34, 0.06, 2.1), "black", office.clock, solid=False,
+                 against_wall=True),
+        Category("sign", (0.6, 0.3, 1.5), "blue", office.sign),
+        Category("wall_sign", (0.4, 0.04, 2.2), "green", office.wall_sign, solid=False,
+                 against_wall=True),
+        Category("wet_floor_sign", (0.3, 0.35, 0.62), "yellow", office.wet_floor_sign),
+        Category("notice_board", (1.2, 0.05, 1.9), "cardboard", office.notice_board,
+                 solid=False, against_wall=True),
+        Category("radiator", (1.0, 0.1, 0.7), "white", office.radiator, against_wall=True),
+        Category("elevator", (1.6, 0.08, 2.2), "metal", office.elevator, against_wall=True),
+        Category("water_dispenser", (0.32, 0.32, 1.35), "white", office.water_dispenser),
+        Category("vending_machine", (0.9, 0.8, 1.85), "red", office.vending_machine),
+        Category("coat_rack", (0.55, 0.55, 1.8), "wood", office.coat_rack),
+        Category("umbrella_stand", (0.3, 0.3, 0.85), "black", office.umbrella_stand),
+        Category("bench", (1.5, 0.45, 0.45), "wood", office.bench),
+        Category("bicycle", (1.7, 0.5, 1.0), "blue", office.bicycle),
+        Category("suitcase", (0.42, 0.26, 0.68), "dark_grey", office.suitcase),
+        # plants, kitchen, washroom, home
+        Category("cactus", (0.35, 0.35, 0.95), "green", home.cactus),
+        Category("tall_plant", (0.7, 0.7, 1.6), "green", home.tall_plant),
+        Category("potted_tree", (0.8, 0.8, 2.0), "green", home.potted_tree),
+        Category("fridge", (0.7, 0.7, 1.8), "white", home.fridge),
+        Category("microwave", (0.5, 0.38, 0.3), "white", home.microwave),
+        Category("oven", (0.6, 0.6, 0.9), "white", home.oven),
+        Category("sink", (0.6, 0.5, 1.75), "wood", home.sink, against_wall=True),
+        Category("toilet", (0.4, 0.7, 0.8), "white", home.toilet, against_wall=True),
+        Category("bed", (1.4, 2.0, 0.9), "blue", home.bed),
+        Category("piano", (1.5, 0.6, 1.25), "black", home.piano),
     )
 }
 
