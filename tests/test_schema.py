@@ -41,6 +41,20 @@ def test_valid_scene_resolves(box_room) -> None:
          "dynamic_obstacles.0.trigger", "exactly one of 'step' or 'near'"),
         ({"persons": [{"id": "p", "waypoints": []}]}, "persons.0.waypoints", "at least 1"),
         ({"colour_scheme": "dark"}, "colour_scheme", "Extra inputs are not permitted"),
+        ({"objects": [{"category": "box", "x": 0, "y": 0, "label": "  \n "}]},
+         "objects.0.label", "label must not be blank"),
+        ({"objects": [{"category": "box", "x": 0, "y": 0, "label": "x" * 121}]},
+         "objects.0.label", "label is 121 characters long; at most 120"),
+        ({"objects": [{"category": "box", "x": 0, "y": 0, "label": 7}]},
+         "objects.0.label", "valid string"),
+        ({"objects": [{"category": "box", "x": 0, "y": 0, "attributes": ["metal", ""]}]},
+         "objects.0.attributes", "an attribute must not be blank"),
+        ({"objects": [{"category": "box", "x": 0, "y": 0, "attributes": ["y" * 41]}]},
+         "objects.0.attributes", "at most 40"),
+        ({"objects": [{"category": "box", "x": 0, "y": 0, "attributes": ["a"] * 13}]},
+         "objects.0.attributes", "13 attributes; at most 12"),
+        ({"objects": [{"category": "box", "x": 0, "y": 0, "attributes": "metal"}]},
+         "objects.0.attributes", "valid tuple"),
     ],
 )
 def test_schema_errors_name_source_field_and_reason(box_room_data, change, field,
@@ -81,3 +95,11 @@ def test_placed_on_stacks_objects(box_room_data) -> None:
         {"id": "pot", "category": "flowerpot", "x": 1.2, "y": 0, "placed_on": "t"},
     ]}, "t"))
     assert layout.object("pot").z == pytest.approx(layout.object("t").height)
+
+
+def test_labels_and_attributes_are_kept_trimmed(box_room_data) -> None:
+    box_room_data["objects"][0].update(label=" blue\tmoving box ", attributes=["heavy", "heavy"])
+    spec = parse_scene(box_room_data, "my-scene.yaml")
+    assert spec.objects[0].label == "blue moving box"
+    assert spec.objects[0].attributes == ("heavy",)
+    assert spec.objects[1].label is None and spec.objects[1].attributes == ()

@@ -12,9 +12,11 @@ from typing import ClassVar
 
 from brainnav.errors import PerceptionError
 from brainnav.interfaces import Capability
+from brainnav.ontology import describe_category
 from brainnav.perception.base import describe_view
 from brainnav.types import (
     Direction,
+    ObjectSighting,
     Observation,
     PerceivedObject,
     Perception,
@@ -26,11 +28,21 @@ from brainnav.types import (
 MIN_VISIBLE_FRACTION = 0.1
 
 
+def label_of(sighting: ObjectSighting) -> str:
+    """The free text a perfect vision model would use: the scene's own label, else the kind's
+    words with the colour ("red fire extinguisher", "grey row of chairs")."""
+    if sighting.label:
+        return sighting.label
+    colour = sighting.colour.replace("_", " ") if sighting.colour else ""
+    return " ".join(w for w in (colour, describe_category(sighting.category)) if w)
+
+
 class GroundTruthPerceiver:
     """What a perfect vision model would say, read from the simulator's per-view object lists.
 
-    It reports categories, colours, names, distances and bearings, never the simulator's object
-    ids, so a decision centre built on it works unchanged on a vision model's output.
+    It reports categories, colours, names, free-text labels and attributes (the scene file's
+    own, where it gives them), distances and bearings, never the simulator's object ids, so a
+    decision centre built on it works unchanged on a vision model's output.
     """
 
     name = "ground-truth"
@@ -48,7 +60,8 @@ class GroundTruthPerceiver:
         for view, known in zip(observation.views, truth.views, strict=True):
             objects = tuple(
                 PerceivedObject(category=s.category, colour=s.colour, name=s.name,
-                                distance=s.distance, bearing=s.bearing)
+                                distance=s.distance, bearing=s.bearing, label=label_of(s),
+                                attributes=s.attributes)
                 for s in known.objects
                 if s.visible_fraction >= self.min_visible and s.distance <= self.max_range
             )

@@ -59,9 +59,9 @@ def copier(size: Size, rgba: RGBA) -> list[Prim]:
         prims.append(box(bx, front + 0.002, z + 0.05, body_w * 0.94, 0.006, 0.008, dark))
         prims.append(box(bx, front + 0.006, z, body_w * 0.3, 0.012, 0.025, dark))
     # the control panel, tilted towards the user, with a lit display
-    prims.append(Prim("box", (bx + body_w * 0.3, front - 0.02, h * 0.86),
+    prims.append(Prim("box", (bx + body_w * 0.3, front - 0.05, h * 0.86),
                       (body_w * 0.16, d * 0.12, 0.02), colour("dark_grey"), (-30.0, 0.0, 0.0)))
-    prims.append(Prim("box", (bx + body_w * 0.3, front - 0.01, h * 0.875),
+    prims.append(Prim("box", (bx + body_w * 0.3, front - 0.04, h * 0.875),
                       (body_w * 0.08, d * 0.06, 0.004), _SCREEN, (-30.0, 0.0, 0.0)))
     # the output tray on the left, with paper in it
     tray_w = w - body_w
@@ -278,7 +278,7 @@ def wet_floor_sign(size: Size, rgba: RGBA) -> list[Prim]:
         # a panel's foot stands out at side * d/2, its top meets the other's over the middle
         angle = side * tilt
         cy, cz = side * (d / 4 - 0.01), h / 2
-        prims.append(Prim("box", (0, cy, cz), (w / 2, 0.008, panel / 2), rgba,
+        prims.append(Prim("box", (0, cy, cz), (w / 2, 0.008, panel / 2 - 0.01), rgba,
                           (angle, 0.0, 0.0)))
         # on its outer face: a black triangle's three sides and a bar of writing
         out = side * 0.01

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from brainnav.sim.library import CATEGORIES, COLOURS
 
@@ -29,6 +29,22 @@ def _check_colour(value: str | None) -> str | None:
     if value is not None and value not in COLOURS:
         raise ValueError(f"unknown colour {value!r}; one of {', '.join(sorted(COLOURS))}")
     return value
+
+
+#: Longest free-text label of an object, and of one attribute word; most attributes per object.
+MAX_LABEL_LENGTH = 120
+MAX_ATTRIBUTE_LENGTH = 40
+MAX_ATTRIBUTES = 12
+
+
+def _check_text(value: str, what: str, limit: int) -> str:
+    """Free text from a scene file, stripped: one line, not blank, not too long."""
+    text = " ".join(value.split())  # tabs and line breaks become single spaces
+    if not text:
+        raise ValueError(f"{what} must not be blank")
+    if len(text) > limit:
+        raise ValueError(f"{what} is {len(text)} characters long; at most {limit}")
+    return text
 
 
 class Opening(_Strict):
@@ -127,6 +143,23 @@ class SceneObject(_Strict):
     placed_on: str | None = None  # id of an object this one stands on (z is then its top)
     size: tuple[Positive, Positive, Positive] | None = None  # width, depth, height
     count: Annotated[int, Field(ge=1, le=20)] = 1  # for categories that come in rows
+    # free text a perceiver reports for this object ("red fire extinguisher by the lift"), and
+    # free words about it ("metal", "small"); the category stays what the simulator draws
+    label: str | None = None
+    attributes: tuple[str, ...] = ()
+
+    @field_validator("label")
+    @classmethod
+    def _label(cls, value: str | None) -> str | None:
+        return None if value is None else _check_text(value, "label", MAX_LABEL_LENGTH)
+
+    @field_validator("attributes")
+    @classmethod
+    def _attributes(cls, value: tuple[str, ...]) -> tuple[str, ...]:
+        if len(value) > MAX_ATTRIBUTES:
+            raise ValueError(f"{len(value)} attributes; at most {MAX_ATTRIBUTES}")
+        words = tuple(_check_text(v, "an attribute", MAX_ATTRIBUTE_LENGTH) for v in value)
+        return tuple(dict.fromkeys(words))  # each once, in the order given
 
     @model_validator(mode="after")
     def _valid(self) -> SceneObject:

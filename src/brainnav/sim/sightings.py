@@ -10,7 +10,7 @@ vectorised over all objects at once, since this runs for every view of every ste
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -97,8 +97,11 @@ class SightingModel:
     """Per-view object lists of one scene: static objects once, movers at each call."""
 
     def __init__(self, scene: SceneModel, static: Sequence[PlacedObject],
-                 movers: Callable[[], list[PlacedObject]], config: SimConfig) -> None:
+                 movers: Callable[[], list[PlacedObject]], config: SimConfig,
+                 labels: Mapping[str, tuple[str | None, tuple[str, ...]]] | None = None) -> None:
         self._scene = scene
+        # object id -> the scene file's free-text label and attributes, where it gave any
+        self._labels = dict(labels or {})
         self._movers = movers
         self._config = config
         self._index = {name: i for i, name in enumerate(scene.instance_names)}
@@ -148,12 +151,14 @@ class SightingModel:
         for index in np.flatnonzero(visible):
             obj = table.objects[index]
             cx, cy = table.centres[index]
+            label, attributes = self._labels.get(obj.id, (None, ()))
             sightings.append(ObjectSighting(
                 object_id=obj.id, category=obj.category, colour=obj.colour, name=obj.name,
                 distance=round(float(distances[index]), 3),
                 bearing=round(heading_difference(heading_of(cx - robot.x, cy - robot.y),
                                                  heading), 2),
                 visible_fraction=round(int(visible[index]) / _POINTS_PER_OBJECT, 3),
+                label=label, attributes=attributes,
             ))
         sightings.sort(key=lambda s: s.distance)
         return tuple(sightings)

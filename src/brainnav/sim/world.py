@@ -89,9 +89,13 @@ class SimWorld:
         self._renderer: OffscreenRenderer | None = None
         scene_model = SceneModel(self.model, self.data, self.geom_instance,
                                  self.instance_names, self._robot_body)
+        # the layout keeps the scene's object order, so the two line up one to one
+        labels = {placed.id: (obj.label, obj.attributes)
+                  for placed, obj in zip(self.layout.objects, self.spec.objects, strict=True)
+                  if obj.label is not None or obj.attributes}
         self._sightings = SightingModel(scene_model, self.layout.objects,
                                         lambda: [o for o in self.objects() if o.dynamic],
-                                        self.config)
+                                        self.config, labels)
         self.start = Pose(self.spec.start.x, self.spec.start.y, self.spec.start.heading)
         self.reset(seed)
 
