@@ -211,3 +211,12 @@ def test_labels_and_attributes_reach_the_ground_truth_perception(tmp_path: Path)
 
 def front_all(observation) -> list[tuple]:
     return [v.objects for v in GroundTruthPerceiver().perceive(observation).views]
+
+
+def test_the_scene_docs_list_every_kind_and_show_the_contact_sheet() -> None:
+    docs = Path(__file__).parents[1] / "docs"
+    text = (docs / "scenes.md").read_text(encoding="utf-8")
+    missing = [name for name in CATEGORIES if f"| `{name}` |" not in text]
+    assert not missing, f"docs/scenes.md lacks a row for {missing}"
+    assert "](images/library.png)" in text and (docs / "images" / "library.png").is_file()
+    assert "`label`, `attributes`" in text

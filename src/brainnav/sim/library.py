@@ -526,9 +526,9 @@ CATEGORIES: dict[str, Category] = {
         Category("monitor", (0.56, 0.2, 0.45), "black", office.monitor, solid=False),
         Category("laptop", (0.34, 0.3, 0.24), "dark_grey", office.laptop, solid=False),
         Category("tv", (1.2, 0.45, 1.25), "black", office.tv),
-        Category("lamp", (0.4, 0.4, 1.6), "beige", office.lamp),
+        Category("lamp", (0.45, 0.45, 1.6), "beige", office.lamp),
         Category("desk_lamp", (0.18, 0.3, 0.45), "black", office.desk_lamp, solid=False),
-        Category("clock", (0.34, 0.06, 2.1), "black", office.clock, solid=False,
+        Category("clock", (0.4, 0.06, 2.1), "black", office.clock, solid=False,
                  against_wall=True),
         Category("sign", (0.6, 0.3, 1.5), "blue", office.sign),
         Category("wall_sign", (0.4, 0.04, 2.2), "green", office.wall_sign, solid=False,
@@ -542,7 +542,7 @@ CATEGORIES: dict[str, Category] = {
         Category("vending_machine", (0.9, 0.8, 1.85), "red", office.vending_machine),
         Category("coat_rack", (0.55, 0.55, 1.8), "wood", office.coat_rack),
         Category("umbrella_stand", (0.3, 0.3, 0.85), "black", office.umbrella_stand),
-        Category("bench", (1.5, 0.45, 0.45), "wood", office.bench),
+        Category("bench", (1.5, 0.5, 0.8), "wood", office.bench),
         Category("bicycle", (1.7, 0.5, 1.0), "blue", office.bicycle),
         Category("suitcase", (0.42, 0.26, 0.68), "dark_grey", office.suitcase),
         # plants, kitchen, washroom, home
@@ -554,7 +554,7 @@ CATEGORIES: dict[str, Category] = {
         Category("oven", (0.6, 0.6, 0.9), "white", home.oven),
         Category("sink", (0.6, 0.5, 1.75), "wood", home.sink, against_wall=True),
         Category("toilet", (0.4, 0.7, 0.8), "white", home.toilet, against_wall=True),
-        Category("bed", (1.4, 2.0, 0.9), "blue", home.bed),
+        Category("bed", (1.4, 2.0, 1.1), "blue", home.bed),
         Category("piano", (1.5, 0.6, 1.25), "black", home.piano),
     )
 }

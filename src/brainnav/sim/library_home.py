@@ -65,7 +65,7 @@ def tall_plant(size: Size, rgba: RGBA) -> list[Prim]:
     pot_h = h * 0.28
     prims = _pot(w * 0.3, pot_h, colour("white"))
     light, dark = shade(rgba, 1.2), shade(rgba, 0.75)
-    leaf_len = w * 0.22
+    leaf_len = w * 0.3
     canes = ((0.0, 0.0, h - leaf_len * 1.4), (w * 0.08, w * 0.05, h * 0.7),
              (-w * 0.07, -w * 0.04, h * 0.55))
     for index, (x, y, top) in enumerate(canes):
@@ -81,7 +81,7 @@ def potted_tree(size: Size, rgba: RGBA) -> list[Prim]:
     """A small indoor tree in a square planter: a brown trunk and a round crown of foliage."""
     w, _, h = size
     planter = h * 0.22
-    crown_r = w * 0.42
+    crown_r = w * 0.48
     crown_z = h - crown_r
     trunk = colour("brown")
     prims = [
@@ -227,17 +227,16 @@ def bed(size: Size, rgba: RGBA) -> list[Prim]:
     a blanket of the main colour over the foot end and two pillows."""
     w, d, h = size
     wood = colour("wood")
-    frame_top = h * 0.38
+    frame_top = min(0.34, h * 0.38)
     mattress_top = frame_top + 0.18
     prims = [
         box(0, 0, frame_top - 0.1, w, d, 0.2, wood),
         box(0, -d / 2 + 0.03, h / 2, w, 0.06, h, wood),  # headboard
-        box(0, d / 2 - 0.03, (frame_top + 0.15) / 2, w, 0.06, frame_top + 0.15, wood),
-        box(0, 0, (frame_top + mattress_top) / 2, w - 0.08, d - 0.14, mattress_top - frame_top,
+        box(0, -0.02, (frame_top + mattress_top) / 2, w - 0.08, d - 0.1, mattress_top - frame_top,
             colour("white")),
-        # the blanket over the lower two thirds, hanging a little over the sides
-        box(0, d * 0.12, mattress_top - 0.06, w - 0.04, d * 0.6, 0.14, rgba),
-        box(0, d * 0.12 - d * 0.3 + 0.03, mattress_top + 0.006, w - 0.04, 0.06, 0.016,
+        # the blanket over the lower two thirds, hanging over the sides and the foot end
+        box(0, d * 0.17, mattress_top - 0.08, w - 0.02, d * 0.66, 0.2, rgba),
+        box(0, d * 0.17 - d * 0.33 + 0.03, mattress_top + 0.006, w - 0.02, 0.06, 0.016,
             shade(rgba, 1.25)),  # the turned-down edge
     ]
     for sx in (-1, 1):
@@ -270,6 +269,9 @@ def piano(size: Size, rgba: RGBA) -> list[Prim]:
     for sx in (-1, 1):
         prims.append(box(sx * (w / 2 - 0.04), ky, (key_z - 0.09) / 2 + 0.03, 0.06, 0.06,
                          key_z - 0.09 - 0.03, rgba))
+    for x in (-0.08, 0.0, 0.08):  # the pedals
+        prims.append(box(x, d / 2 - keys_d * 0.6, 0.07, 0.035, keys_d * 0.8, 0.02,
+                         (0.8, 0.65, 0.25, 1.0)))
     octaves = 3
     white_w = keys_w / (octaves * 7)
     black = colour("black")

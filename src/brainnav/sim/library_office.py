@@ -158,20 +158,26 @@ def lamp(size: Size, rgba: RGBA) -> list[Prim]:
 
 
 def desk_lamp(size: Size, rgba: RGBA) -> list[Prim]:
-    """An angle-poise desk lamp: a round foot, two arm segments and a cone head pointing down
-    to the front, with its bulb showing."""
+    """An angle-poise desk lamp in profile (its arm swings along local x): a round foot, two
+    arm segments with a joint, and a head tilted to shine down, its bulb showing."""
     w, d, h = size
-    foot = (0.0, -d * 0.3, 0.02)
-    elbow = (0.0, -d * 0.45, h * 0.65)
-    head = (0.0, d * 0.15, h * 0.85)
+    foot = (-w * 0.25, 0.0, 0.02)
+    elbow = (-w * 0.32, 0.0, h * 0.62)
+    joint = (w * 0.12, 0.0, h * 0.9)
+    head = (w * 0.24, 0.0, h * 0.8)
+    tilt = -30.0  # the head's mouth faces down and out, towards +x
+    half = h * 0.07
+    mx, mz = math.sin(math.radians(-tilt)), -math.cos(math.radians(-tilt))  # the mouth's way
     return [
-        Prim("cylinder", (0, -d * 0.3, 0.01), (w * 0.45, 0.01), rgba),
+        Prim("cylinder", (foot[0], 0, 0.01), (min(d * 0.45, w * 0.25), 0.01), rgba),
         rod(foot, elbow, 0.01, rgba),
-        rod(elbow, head, 0.01, rgba),
+        rod(elbow, joint, 0.01, rgba),
         Prim("sphere", elbow, (0.018,), shade(rgba, 0.7)),
-        # the head: a short cylinder tilted to shine down and forward, a bulb at its mouth
-        Prim("cylinder", (0, d * 0.25, h * 0.8), (w * 0.35, h * 0.08), rgba, (35.0, 0.0, 0.0)),
-        Prim("sphere", (0, d * 0.29, h * 0.74), (w * 0.2,), (1.0, 0.95, 0.7, 1.0)),
+        Prim("cylinder", head, (w * 0.16, half), rgba, (0.0, tilt, 0.0)),  # the shade
+        Prim("cylinder", (head[0] - mx * half * 1.5, 0, head[2] - mz * half * 1.5),
+             (w * 0.08, half * 0.6), rgba, (0.0, tilt, 0.0)),  # its narrow back
+        Prim("sphere", (head[0] + mx * half * 0.8, 0, head[2] + mz * half * 0.8), (w * 0.09,),
+             (1.0, 0.95, 0.7, 1.0)),
     ]
 
 
@@ -280,13 +286,14 @@ def wet_floor_sign(size: Size, rgba: RGBA) -> list[Prim]:
         cy, cz = side * (d / 4 - 0.01), h / 2
         prims.append(Prim("box", (0, cy, cz), (w / 2, 0.008, panel / 2 - 0.01), rgba,
                           (angle, 0.0, 0.0)))
-        # on its outer face: a black triangle's three sides and a bar of writing
+        # on its outer face: a black warning triangle (three bars) and a bar of writing
         out = side * 0.01
         rad = math.radians(angle)
-        for offset, length, turn in ((0.1, w * 0.45, 0.0), (0.28, w * 0.3, 60.0),
-                                     (0.28, w * 0.3, -60.0)):
-            z = h * (0.3 + offset) if turn == 0 else h * 0.58
-            x = 0.0 if turn == 0 else (-1 if turn > 0 else 1) * w * 0.11
+        length = w * 0.5
+        base = h * 0.45
+        rise = length * math.sin(math.radians(60))
+        for x, z, turn in ((0.0, base, 0.0), (-length / 4, base + rise / 2, -60.0),
+                           (length / 4, base + rise / 2, 60.0)):
             y = side * (d / 2 - 0.02) * (1 - z / h) + out * math.cos(rad)
             prims.append(Prim("box", (x, y, z), (length / 2, 0.003, 0.012), ink,
                               (angle, turn, 0.0)))
@@ -449,7 +456,7 @@ def umbrella_stand(size: Size, rgba: RGBA) -> list[Prim]:
     """An umbrella stand: an open tube holding three closed umbrellas with crook handles."""
     w, _, h = size
     r = w * 0.42
-    tube_h = h * 0.55
+    tube_h = h * 0.45
     prims = [
         Prim("cylinder", (0, 0, tube_h / 2), (r, tube_h / 2), rgba),
         Prim("cylinder", (0, 0, tube_h - 0.005), (r * 0.85, 0.006), shade(rgba, 0.3)),  # mouth
@@ -461,8 +468,8 @@ def umbrella_stand(size: Size, rgba: RGBA) -> list[Prim]:
         foot = (cx * r * 0.3, cy * r * 0.3, 0.05)
         tip = (cx * r * 0.7, cy * r * 0.7, h - 0.1 - 0.03 * index)
         canopy = colour(name)
-        mid = tuple(foot[i] + (tip[i] - foot[i]) * 0.62 for i in range(3))
-        prims.append(rod(foot, (mid[0], mid[1], mid[2]), 0.032, canopy))  # the furled canopy
+        mid = tuple(foot[i] + (tip[i] - foot[i]) * 0.78 for i in range(3))
+        prims.append(rod(foot, (mid[0], mid[1], mid[2]), 0.036, canopy))  # the furled canopy
         prims.append(rod((mid[0], mid[1], mid[2]), tip, 0.008, colour("metal")))
         hook = (tip[0] + cx * 0.06, tip[1] + cy * 0.06, tip[2] + 0.03)
         prims.append(rod(tip, hook, 0.012, colour("black")))
@@ -472,19 +479,24 @@ def umbrella_stand(size: Size, rgba: RGBA) -> list[Prim]:
 
 
 def bench(size: Size, rgba: RGBA) -> list[Prim]:
-    """A waiting bench: three wooden slats on two metal leg frames."""
+    """A waiting bench: three wooden seat slats and two back slats on metal frames."""
     w, d, h = size
+    seat_h = min(0.45, h * 0.55)
     metal = colour("dark_grey")
+    seat_d = d * 0.8
     prims: list[Prim] = []
     for index in range(3):
-        y = -d / 2 + d * (index + 0.5) / 3
-        prims.append(box(0, y, h - 0.02, w, d / 3 - 0.02, 0.04, rgba))
+        y = d / 2 - seat_d * (index + 0.5) / 3
+        prims.append(box(0, y, seat_h - 0.02, w, seat_d / 3 - 0.02, 0.04, rgba))
+    back_y = -d / 2 + 0.04
+    for z in (seat_h + (h - seat_h) * 0.45, h - 0.06):
+        prims.append(box(0, back_y, z, w, 0.03, (h - seat_h) * 0.3, rgba))
     for sx in (-1, 1):
         x = sx * (w / 2 - 0.15)
-        for sy in (-1, 1):
-            prims.append(box(x, sy * (d / 2 - 0.05), (h - 0.04) / 2, 0.04, 0.04, h - 0.04, metal))
-        prims.append(box(x, 0, h - 0.06, 0.05, d - 0.06, 0.04, metal))
-        prims.append(box(x, 0, 0.08, 0.03, d - 0.1, 0.03, metal))
+        prims.append(box(x, d / 2 - 0.06, (seat_h - 0.04) / 2, 0.04, 0.04, seat_h - 0.04, metal))
+        prims.append(box(x, back_y - 0.02, h / 2, 0.04, 0.04, h, metal))  # leg and back post
+        prims.append(box(x, (d / 2 - 0.06 + back_y) / 2, seat_h - 0.06, 0.05, seat_d, 0.04,
+                         metal))
     return prims
 
 

@@ -37,11 +37,12 @@ def showcase_scene(category: str, *, colour: str | None = None,
     tan_v = tan_h * aspect
     top = max(h - camera_height, camera_height, 0.2)
     # the object's near face must leave room for its width and its top above the camera
-    distance = max(w * 0.6 / tan_h, top * 1.15 / tan_v, 0.8) + (d if not kind.against_wall
-                                                                else 0.0) / 2
+    # from the object's front face: room for its width, and its top above the camera
+    distance = max(w * 0.6 / tan_h, top * 1.3 / tan_v, 0.8)
     wall_y = _ROOM - 0.05
     y = wall_y if kind.against_wall else wall_y - 0.6 - d / 2
-    start_y = max(0.3, y - distance - (0 if kind.against_wall else d / 2))
+    front = y - d if kind.against_wall else y - d / 2
+    start_y = max(-1.7, front - distance)
     obj = SceneObject(id="shown", category=category, colour=colour,
                       x=_ROOM / 2, y=y, heading=180.0)
     return SceneSpec(name=f"showcase-{category}", start=Start(x=_ROOM / 2, y=start_y),
@@ -64,13 +65,18 @@ def render_kind(category: str, *, width: int = 320, height: int = 240,
 
 
 def contact_sheet(categories: Sequence[str] | None = None, *, columns: int = 7,
-                  width: int = 320, height: int = 240, camera_height: float = 0.6) -> np.ndarray:
-    """Every kind rendered and labelled with its name, tiled in a grid, (H, W, 3) uint8."""
-    from PIL import Image, ImageDraw
+                  width: int = 320, height: int = 240, camera_height: float = 0.23) -> np.ndarray:
+    """Every kind rendered and labelled with its name, tiled in a grid, (H, W, 3) uint8.
+
+    The default camera is the robot's own (0.23 m up): the sheet shows each kind as the robot
+    and its vision model see it.
+    """
+    from PIL import Image, ImageDraw, ImageFont
 
     names = list(categories or CATEGORIES)
     rows = math.ceil(len(names) / columns)
-    caption = 18
+    caption = 22
+    font = ImageFont.load_default(size=17)
     sheet = Image.new("RGB", (columns * width, rows * (height + caption)), (255, 255, 255))
     draw = ImageDraw.Draw(sheet)
     for index, name in enumerate(names):
@@ -78,7 +84,7 @@ def contact_sheet(categories: Sequence[str] | None = None, *, columns: int = 7,
         col, row = index % columns, index // columns
         x, y = col * width, row * (height + caption)
         sheet.paste(Image.fromarray(image), (x, y + caption))
-        draw.text((x + 4, y + 3), name.replace("_", " "), fill=(0, 0, 0))
+        draw.text((x + 5, y + 2), name, fill=(0, 0, 0), font=font)
     return np.asarray(sheet)
 
 
@@ -86,16 +92,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description="render the object library")
     parser.add_argument("--out", type=Path, default=Path("docs/images/library.png"))
     parser.add_argument("--kind", action="append", help="render only these kinds, one PNG each")
-    parser.add_argument("--camera-height", type=float, default=0.6)
+    parser.add_argument("--camera-height", type=float, default=0.23)
     args = parser.parse_args(argv)
     from PIL import Image
 
     if args.kind:
         args.out.mkdir(parents=True, exist_ok=True)
         for kind in args.kind:
-            for height in (0.23, args.camera_height):
-                image = render_kind(kind, camera_height=height)
-                Image.fromarray(image).save(args.out / f"{kind}-{height:g}.png")
+            image = render_kind(kind, camera_height=args.camera_height)
+            Image.fromarray(image).save(args.out / f"{kind}.png")
         return
     args.out.parent.mkdir(parents=True, exist_ok=True)
     Image.fromarray(contact_sheet(camera_height=args.camera_height)).save(args.out)
