@@ -531,7 +531,7 @@ CATEGORIES: dict[str, Category] = {
         Category("clock", (0.4, 0.06, 2.1), "black", office.clock, solid=False,
                  against_wall=True),
         Category("sign", (0.6, 0.3, 1.5), "blue", office.sign),
-        Category("wall_sign", (0.4, 0.04, 2.2), "green", office.wall_sign, solid=False,
+        Category("wall_sign", (0.45, 0.04, 2.2), "green", office.wall_sign, solid=False,
                  against_wall=True),
         Category("wet_floor_sign", (0.3, 0.35, 0.62), "yellow", office.wet_floor_sign),
         Category("notice_board", (1.2, 0.05, 1.9), "cardboard", office.notice_board,

@@ -65,7 +65,7 @@ def tall_plant(size: Size, rgba: RGBA) -> list[Prim]:
     pot_h = h * 0.28
     prims = _pot(w * 0.3, pot_h, colour("white"))
     light, dark = shade(rgba, 1.2), shade(rgba, 0.75)
-    leaf_len = w * 0.3
+    leaf_len = w * 0.26
     canes = ((0.0, 0.0, h - leaf_len * 1.4), (w * 0.08, w * 0.05, h * 0.7),
              (-w * 0.07, -w * 0.04, h * 0.55))
     for index, (x, y, top) in enumerate(canes):
