@@ -17,6 +17,7 @@ from brainnav.sim._mujoco import mujoco
 from brainnav.sim.config import SimConfig
 from brainnav.sim.library import CATEGORIES, COLOURS, build_prims
 from brainnav.sim.library_sheet import showcase_scene
+from brainnav.sim.library_text import GLYPHS, sign_text
 from brainnav.sim.loader import load_scene_file
 from brainnav.sim.schema import Room, SceneObject, SceneSpec, Start
 from brainnav.sim.world import SimWorld
@@ -220,3 +221,43 @@ def test_the_scene_docs_list_every_kind_and_show_the_contact_sheet() -> None:
     assert not missing, f"docs/scenes.md lacks a row for {missing}"
     assert "](images/library.png)" in text and (docs / "images" / "library.png").is_file()
     assert "`label`, `attributes`" in text
+
+
+@pytest.mark.parametrize(("label", "text"), [
+    ("EXIT sign", "EXIT"),
+    ("green EXIT sign above the door", "EXIT"),  # colours and places are not its words
+    ("Room 3.14 sign", "ROOM 3.14"),
+    ('a sign saying "Lab 2"', "LAB 2"),
+    ("sign reading Toilets", "TOILETS"),
+    ("Emergency exit sign", "EMERGENCY EXIT"),
+    ("Conference room B west wing sign", "CONFERENCE"),  # cut at a word to fit
+    ("a big blue sign", None),
+    (None, None),
+])
+def test_what_a_sign_reads_comes_from_its_label(label: str | None, text: str | None) -> None:
+    assert sign_text(label) == text
+
+
+def test_a_labelled_sign_carries_its_letters_in_the_scene() -> None:
+    """The label's words are drawn on the sign (a stroke per line of each letter), inside it."""
+    def strokes(word: str) -> int:
+        return sum(len(GLYPHS[c]) for c in word)
+
+    for kind in ("sign", "wall_sign"):
+        size, colour = CATEGORIES[kind].size, CATEGORIES[kind].colour
+        plain = build_prims(kind, size, colour)
+        exit_sign = build_prims(kind, size, colour, label="EXIT sign")
+        assert len(exit_sign) != len(plain)
+        letters = [p for p in exit_sign if p.shape == "box" and p.size[1] == 0.002]
+        assert len(letters) >= strokes("EXIT")
+        w = size[0]
+        for p in letters:  # each stroke is turned about y only
+            turn = np.radians(p.euler[1])
+            reach = abs(np.cos(turn)) * p.size[0] + abs(np.sin(turn)) * p.size[2]
+            assert abs(p.pos[0]) + reach <= w / 2, (kind, p)
+    spec = showcase_scene("wall_sign", label="Room 3.14 sign")
+    assert spec.objects[0].label == "Room 3.14 sign"
+    with SimWorld(spec, SimConfig(width=32, height=24)) as world:
+        body = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, "shown")
+        geoms = int(np.sum(world.model.geom_bodyid == body))
+    assert geoms >= strokes("ROOM3.14") + 3

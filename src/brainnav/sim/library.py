@@ -9,6 +9,7 @@ has legs, a seat and a back; a trash can is an open cylinder; a door has a frame
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from brainnav import ontology
@@ -20,6 +21,7 @@ from brainnav.sim.library_shapes import colour as _c
 from brainnav.sim.library_shapes import euler_z_to as _euler_z_to
 from brainnav.sim.library_shapes import rod as _rod
 from brainnav.sim.library_shapes import shade as _shade
+from brainnav.sim.library_text import sign_text
 
 
 @dataclass(frozen=True, slots=True)
@@ -560,11 +562,20 @@ CATEGORIES: dict[str, Category] = {
 }
 
 
+#: Kinds that carry lettering: what their scene label says they read (see library_text).
+LETTERED: dict[str, Callable[[tuple[float, float, float], RGBA, str | None], list[Prim]]] = {
+    "sign": office.sign,
+    "wall_sign": office.wall_sign,
+}
+
+
 def build_prims(category: str, size: tuple[float, float, float], colour: str,
-                count: int = 1) -> list[Prim]:
-    """The primitives of one object."""
+                count: int = 1, label: str | None = None) -> list[Prim]:
+    """The primitives of one object; a sign's ``label`` puts its words on the sign."""
     kind = CATEGORIES[category]
     rgba = COLOURS[colour]
+    if category in LETTERED:
+        return LETTERED[category](size, rgba, sign_text(label))
     if category == "chair_row":
         # a row of one would be drawn as a bench: without a count, seat one chair per 0.5 m
         if count <= 1:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 from brainnav.sim.library_shapes import RGBA, Prim, box, colour, rod, shade
+from brainnav.sim.library_text import lettering
 
 Size = tuple[float, float, float]
 
@@ -218,9 +219,9 @@ def _text_lines(x: float, y: float, z: float, width: float, height: float, rgba:
                 step * 0.45, rgba) for i in range(lines)]
 
 
-def sign(size: Size, rgba: RGBA) -> list[Prim]:
-    """A free-standing sign: a board on a post with a round foot, lettering and an arrow on the
-    front (what it says is the scene label's business)."""
+def sign(size: Size, rgba: RGBA, text: str | None = None) -> list[Prim]:
+    """A free-standing sign: a board on a post with a round foot. It reads ``text`` on its
+    front (the back shows lines and an arrow); without text, lines and an arrow both sides."""
     w, d, h = size
     board_h = min(h * 0.3, w * 0.7)
     zc = h - board_h / 2
@@ -234,6 +235,9 @@ def sign(size: Size, rgba: RGBA) -> list[Prim]:
     ]
     for side in (1, -1):
         face = side * 0.016
+        if text and side > 0:
+            prims += lettering(text, 0.0, face, zc, w * 0.88, board_h * 0.6, white)
+            continue
         prims += _text_lines(-w * 0.12, face, zc, w * 0.58, board_h * 0.55, white)
         # an arrow pointing right: a shaft and a chevron
         prims.append(box(w * 0.3, face, zc, w * 0.14, 0.004, board_h * 0.08, white))
@@ -243,9 +247,10 @@ def sign(size: Size, rgba: RGBA) -> list[Prim]:
     return prims
 
 
-def wall_sign(size: Size, rgba: RGBA) -> list[Prim]:
+def wall_sign(size: Size, rgba: RGBA, text: str | None = None) -> list[Prim]:
     """A sign on a wall, high up (an exit sign over a door, a room sign): a lit box with a
-    white border, lettering and a running-figure pictogram."""
+    white border and ``text`` in white letters, or without text a line of writing and a
+    running-figure pictogram."""
     w, d, h = size
     board_h = min(w * 0.45, 0.25)
     zc = h - board_h / 2 - 0.02
@@ -256,6 +261,8 @@ def wall_sign(size: Size, rgba: RGBA) -> list[Prim]:
         box(0, d - 0.002, zc + board_h * 0.42, w * 0.94, 0.004, board_h * 0.05, white),
         box(0, d - 0.002, zc - board_h * 0.42, w * 0.94, 0.004, board_h * 0.05, white),
     ]
+    if text:
+        return prims + lettering(text, 0.0, d, zc, w * 0.88, board_h * 0.6, white)
     prims += _text_lines(w * 0.12, d, zc, w * 0.5, board_h * 0.35, white, lines=1)
     # a little running figure on the left: a head, a body and two legs
     fx = -w * 0.32

@@ -24,7 +24,7 @@ from brainnav.types import Direction
 _ROOM = 8.0  # metres: the room the object stands in, big enough for the widest kind
 
 
-def showcase_scene(category: str, *, colour: str | None = None,
+def showcase_scene(category: str, *, colour: str | None = None, label: str | None = None,
                    camera_height: float = 0.23, hfov: float = 71.0,
                    aspect: float = 0.75) -> SceneSpec:
     """A room with one object, its front towards a camera at the south end looking north.
@@ -43,7 +43,7 @@ def showcase_scene(category: str, *, colour: str | None = None,
     y = wall_y if kind.against_wall else wall_y - 0.6 - d / 2
     front = y - d if kind.against_wall else y - d / 2
     start_y = max(-1.7, front - distance)
-    obj = SceneObject(id="shown", category=category, colour=colour,
+    obj = SceneObject(id="shown", category=category, colour=colour, label=label,
                       x=_ROOM / 2, y=y, heading=180.0)
     return SceneSpec(name=f"showcase-{category}", start=Start(x=_ROOM / 2, y=start_y),
                      rooms=(Room(name="room", x=0.0, y=-2.0, width=_ROOM, depth=_ROOM + 2.0,
@@ -52,12 +52,13 @@ def showcase_scene(category: str, *, colour: str | None = None,
 
 
 def render_kind(category: str, *, width: int = 320, height: int = 240,
-                camera_height: float = 0.23, colour: str | None = None) -> np.ndarray:
+                camera_height: float = 0.23, colour: str | None = None,
+                label: str | None = None) -> np.ndarray:
     """The robot's front view of one object of a kind, (H, W, 3) uint8."""
     from brainnav.sim.world import SimWorld  # heavy (MuJoCo): only when rendering
 
     config = SimConfig(width=width, height=height, camera_height=camera_height)
-    spec = showcase_scene(category, colour=colour, camera_height=camera_height,
+    spec = showcase_scene(category, colour=colour, label=label, camera_height=camera_height,
                           hfov=config.hfov, aspect=height / width)
     with SimWorld(spec, config) as world:
         view, _ = world.capture_view(Direction.FRONT)

@@ -57,9 +57,11 @@ def _hull(obj: PlacedObject) -> str:
     )
 
 
-def object_body(obj: PlacedObject, mocap: bool = False, trousers: str | None = None) -> str:
-    """An object as a MuJoCo body (a mocap body for anything that moves or appears)."""
-    prims = build_prims(obj.category, obj.size, obj.colour, obj.count)
+def object_body(obj: PlacedObject, mocap: bool = False, trousers: str | None = None,
+                label: str | None = None) -> str:
+    """An object as a MuJoCo body (a mocap body for anything that moves or appears); a sign's
+    scene label is drawn on it."""
+    prims = build_prims(obj.category, obj.size, obj.colour, obj.count, label)
     if trousers is not None:
         prims = person(obj.size, COLOURS[obj.colour], COLOURS[trousers])
     geoms = _prim_geoms(prims, obj.id)
@@ -126,7 +128,9 @@ def build_mjcf(layout: Layout, config: SimConfig, dynamic: Iterable[tuple[Placed
         f'group="{GROUP_WALL}" contype="1" conaffinity="1"/>'
         for index, w in enumerate(layout.walls)
     ]
-    objects = [object_body(obj) for obj in layout.objects]
+    labels = [o.label for o in spec.objects]  # the layout keeps the scene's object order
+    objects = [object_body(obj, label=label)
+               for obj, label in zip(layout.objects, labels, strict=True)]
     movers = [object_body(obj, mocap=True, trousers=trousers) for obj, trousers in dynamic]
     floor = _rgba(spec.floor_colour).split()
     light = " ".join(f"{min(float(v) * 1.15, 1):.3g}" for v in floor[:3])
