@@ -36,6 +36,22 @@ def test_ground_truth_perceiver_reports_what_the_views_show(box_room) -> None:
     assert [v.heading for v in perception.views] == [0, 90, 180, 270]
 
 
+def test_ground_truth_labels_are_the_scenes_own_or_the_kinds_words(box_room_data) -> None:
+    from brainnav.sim.schema import SceneSpec
+
+    box_room_data["objects"][0].update(label="moving box full of cables",
+                                       attributes=["heavy", "taped"])
+    with SimWorld(SceneSpec.model_validate(box_room_data),
+                  SimConfig(width=64, height=48)) as world:
+        perception = GroundTruthPerceiver().perceive(world.capture())
+    seen = {o.category: o for v in perception.views for o in v.objects}
+    assert seen["box"].label == "moving box full of cables"
+    assert seen["box"].attributes == ("heavy", "taped")
+    assert seen["trash_can"].label == "blue trash can" and seen["trash_can"].attributes == ()
+    assert "moving box full of cables 1.0 m straight ahead" in perception.view(
+        Direction.FRONT).description
+
+
 def test_walkable_needs_a_whole_step(box_room_data) -> None:
     from brainnav.sim.schema import SceneSpec
 
