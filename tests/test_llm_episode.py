@@ -12,7 +12,15 @@ from brainnav.cli import main
 from brainnav.episode import Episode, ModelCall, StepRecord, read_episode
 from brainnav.errors import UsageError
 from brainnav.language import parse_instruction
-from brainnav.models.demo import STOP, brainnav_script, decision, move, perception_reply
+from brainnav.models.demo import (
+    PLAN_RULE,
+    STOP,
+    brainnav_script,
+    decision,
+    move,
+    perception_reply,
+    plan_reply,
+)
 from brainnav.models.scripted import ScriptedServer
 
 SMALL = ["--width", "64", "--height", "48"]
@@ -62,23 +70,31 @@ def test_a_full_episode_reaches_the_goal(tmp_path: Path) -> None:
     summary = records.summary
     assert code == 0 and summary is not None
     assert summary.success is True and summary.stopped is True
-    assert summary.steps == 9 and summary.model_calls == 18
+    assert summary.steps == 9 and summary.model_calls == 19  # the plan, then 9 x 2
     assert summary.prompt_tokens == sum(c.prompt_tokens for s in steps(records)
                                         for c in s.model_calls)
     assert summary.model_cost_usd > 0  # gpt-4o has a default price
-    for step in steps(records):
+    assert [c.purpose for c in steps(records)[0].model_calls] == ["plan", "perception",
+                                                                  "decision"]
+    for step in steps(records)[1:]:
         assert [c.purpose for c in step.model_calls] == ["perception", "decision"]
         assert step.perception[0].objects[0].category == "trash_can"
         assert step.perception[0].objects[0].colour == "blue"
     decision = steps(records)[5].decision
     assert decision is not None
     assert [c.value for c in decision.commands] == ["turn_left", "forward"]
-    assert len(server.requests) == 18
+    assert len(server.requests) == 19
+    assert records.header.subgoals == ("go to blue trash can",)
+    assert decision.plan == ("[>] 0. go to blue trash can",)
 
 
 def test_the_exact_request_shape(tmp_path: Path) -> None:
     _, _, server = run(tmp_path, with_decisions(STOP), "--max-steps", "1")
-    perception, decide = (r["body"] for r in server.requests)
+    planning, perception, decide = (r["body"] for r in server.requests)
+    assert planning["response_format"]["json_schema"]["name"] == "PlanReply"
+    plan_system, plan_user = planning["messages"]
+    assert "route planner" in plan_system["content"] and "go_to" in plan_system["content"]
+    assert plan_user["content"].startswith('Instruction: "Find a blue trash can."')
     system, user = perception["messages"]
     assert "visual cortex" in system["content"] and "Walkable-area labelling" in system["content"]
     labels = [p["text"] for p in user["content"] if p["type"] == "text"][1:]
@@ -91,7 +107,7 @@ def test_the_exact_request_shape(tmp_path: Path) -> None:
     assert decide["response_format"]["json_schema"]["name"] == "DecisionReply"
     text = decide["messages"][1]["content"]
     assert isinstance(text, str)  # the decision is text only
-    for part in ("Instruction: Find a blue trash can.", "0. Find a blue trash can.",
+    for part in ("Instruction: Find a blue trash can.", "[>] 0. go to blue trash can",
                  "Place 0 (0.0, 0.0): connected with 1 (0°)", "facing 0° (north)",
                  "move to Place 1 (front, heading 0° (north) at (0.0, 0.5)", "- stop",
                  "blue trash can at (-0.6, 2.9)"):
@@ -100,21 +116,28 @@ def test_the_exact_request_shape(tmp_path: Path) -> None:
 
 def test_an_instruction_the_rule_parser_cannot_ground_reaches_the_model(tmp_path: Path) -> None:
     """The llm brain does not parse: "fire extinguisher" is no word of the rule brain's, and
-    the model is asked all the same (what it then does is the open-world issue's business)."""
-    with ScriptedServer(with_decisions(STOP)) as server:
+    the model is asked to plan it all the same."""
+    script = brainnav_script([STOP])
+    script["rules"][0] = {"when": PLAN_RULE, "replies": [plan_reply(
+        "fire extinguisher", None, "Find the fire extinguisher")]}
+    with ScriptedServer(script) as server:
         code = main(["run", "Find the fire extinguisher", "--brain", "llm", *SMALL,
                      "--no-experience", "--out", str(tmp_path / "run"), "--base-url",
                      server.base_url, "--max-steps", "1"])
     assert code == 0
-    decide = [r["body"] for r in server.requests
-              if r["body"]["response_format"]["json_schema"]["name"] == "DecisionReply"]
-    assert len(decide) == 1
-    text = decide[0]["messages"][1]["content"]
+    names = [r["body"]["response_format"]["json_schema"]["name"] for r in server.requests]
+    assert names == ["PlanReply", "PerceptionReply", "DecisionReply"]
+    assert 'Instruction: "Find the fire extinguisher"' in request_text(server.requests[0])
+    text = server.requests[2]["body"]["messages"][1]["content"]
     assert "Instruction: Find the fire extinguisher" in text
-    assert "0. Find the fire extinguisher" in text  # the one subgoal: the instruction in words
-    assert read_episode(tmp_path / "run").header.subgoals == ("Find the fire extinguisher",)
+    assert "[>] 0. go to fire extinguisher" in text
+    assert read_episode(tmp_path / "run").header.subgoals == ("go to fire extinguisher",)
     with pytest.raises(UsageError, match="'extinguisher'"):  # while the rule brain refuses it
         parse_instruction("Find the fire extinguisher")
+
+
+def request_text(request: dict[str, Any]) -> str:
+    return "\n".join(str(m["content"]) for m in request["body"]["messages"])
 
 
 def test_malformed_and_schema_breaking_replies_are_asked_again(tmp_path: Path) -> None:
@@ -133,7 +156,7 @@ def test_an_unknown_place_is_refused_never_turned_into_another_action(tmp_path: 
                                                          STOP), "--max-steps", "2")
     first = decision_calls(records)[0]
     assert code == 0 and "Place 999 is not an adjacent candidate" in first.rejected[0]
-    repair = server.requests[2]["body"]["messages"][-1]["content"]
+    repair = server.requests[3]["body"]["messages"][-1]["content"]
     assert "Place 999" in repair and "[1, 2, 3, 4]" in repair
     assert _action(records, 0) == {"kind": "move", "place": 1, "path": []}
 
@@ -142,6 +165,7 @@ def test_a_blocked_move_is_refused(tmp_path: Path) -> None:
     blocked_right = {"capture": r"Place (?P<p>\d+) \(right",
                      "content": '{"thought": "right", "action": "move", "place": ${p}}'}
     script = {"rules": [
+        {"when": PLAN_RULE, "replies": [plan_reply()]},
         {"when": "visual cortex", "replies": [perception_reply(blocked=("right",))]},
         {"when": "prefrontal", "replies": [blocked_right, move("front"), STOP]}]}
     code, records, _ = run(tmp_path, script, "--max-steps", "2")
@@ -191,8 +215,9 @@ def test_500_forever_ends_the_episode_cleanly(tmp_path: Path, monkeypatch: pytes
     events = {e.kind: e.message for e in records.events}
     assert events["error"].startswith("ModelUnavailableError")
     assert "decision" in events["model"] and "3 requests" in events["model"]
-    assert summary.model_calls == 2  # the perception that answered, the decision that did not
-    assert len(server.requests) == 4
+    # the plan and the perception that answered, the decision that did not
+    assert summary.model_calls == 3
+    assert len(server.requests) == 5
 
 
 def test_replies_that_stay_invalid_end_in_a_typed_failure(tmp_path: Path) -> None:
@@ -239,17 +264,17 @@ def test_per_view_perception_and_mixing_components(tmp_path: Path) -> None:
                              "--per-view", name="per-view")
     purposes = sorted(c.purpose for c in steps(records)[0].model_calls)
     assert purposes == ["decision", "perception:back", "perception:front", "perception:left",
-                        "perception:right"]
+                        "perception:right", "plan"]
     assert all(len([p for p in r["body"]["messages"][1]["content"]
-                    if p["type"] == "image_url"]) == 1 for r in server.requests[:4])
+                    if p["type"] == "image_url"]) == 1 for r in server.requests[1:5])
     _, records, server = run(tmp_path, with_decisions(STOP), "--max-steps", "1",
                              "--perception", "ground-truth", name="mixed")
-    assert [c.purpose for c in steps(records)[0].model_calls] == ["decision"]
+    assert [c.purpose for c in steps(records)[0].model_calls] == ["plan", "decision"]
     assert records.header.perception == "ground-truth" and records.header.decision == "llm"
 
 
 def test_calls_are_logged_through_the_hallucination_wrapper(tmp_path: Path) -> None:
     _, records, _ = run(tmp_path, with_decisions(STOP), "--max-steps", "1",
                         "--hallucination", "0.2")
-    assert [c.purpose for c in steps(records)[0].model_calls] == ["perception",
+    assert [c.purpose for c in steps(records)[0].model_calls] == ["plan", "perception",
                                                                       "decision"]

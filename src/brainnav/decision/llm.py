@@ -1,22 +1,26 @@
-"""The ``llm`` decision centre: a language model reasons and chooses (the paper's PDC).
+"""The ``llm`` decision centre: a language model plans, reasons and chooses (the paper's PDC).
 
-The prompt carries the instruction and its subgoal plan, the recent history, the trajectory,
-the dual map near the robot (connectivity *and* coordinates and absolute headings, which the
-paper's own code never showed its model), the perception, what memory recalls and the options:
-adjacent candidate places with direction words, backtracking to a named place with its path
-length, literal motion commands, stop. Every part is capped (recent history, nearest places),
-so the prompt stays the same size however long the episode runs.
+Step 0 (``plan()``): the model decomposes the instruction into ordered subgoals with the strict
+``plan_system``/``plan_user`` prompts and the :class:`~brainnav.decision.llm_plan.PlanReply`
+schema: kinds go to / pass / follow / along / motion / stop, targets in free words with
+attributes and relations, distances in metres. No parser and no closed vocabulary stand
+between the instruction and the model ("find the fire extinguisher" is planned like "find the
+blue bin"); an empty instruction is refused before any model is asked.
 
-The reply (thought, updated plan, action, motion commands) is checked against the options and
-the map: an unknown or blocked place, or commands that do not lead to the chosen place, are
-refused and the model is asked again with the reason; after the client's repairs run out the
-step fails with :class:`~brainnav.errors.ModelReplyError`. A bad reply never becomes a stop or
-another move.
+Each step the prompt carries the instruction, the plan with done/current markers, the recent
+history, the trajectory, the dual map near the robot (connectivity *and* coordinates and
+absolute headings, which the paper's own code never showed its model), the perception, what
+memory recalls and the options: adjacent candidate places with direction words, backtracking
+to a named place with its path length, literal motion commands, stop. Every part is capped
+(recent history, nearest places, subgoals shown), so the prompt stays the same size however
+long the episode runs.
 
-``plan()`` does not parse: it returns the instruction itself as one subgoal in words, with no
-closed vocabulary, so whatever the instruction names reaches the model ("find the fire
-extinguisher"). The model reads the instruction every step and rewrites the plan in its own
-words (``plan`` in its reply).
+The reply (thought, the subgoal worked on and those done, optionally a revised plan with its
+reason, action, motion commands) is checked against the plan, the options and the map: an
+unknown or blocked place, commands that do not lead to the chosen place, or a subgoal index
+that is not in the plan are refused and the model is asked again with the reason; after the
+client's repairs run out the step fails with :class:`~brainnav.errors.ModelReplyError`. A bad
+reply never becomes a stop or another move.
 """
 
 from __future__ import annotations
@@ -28,6 +32,13 @@ from typing import ClassVar, Literal
 from pydantic import BaseModel, Field
 
 from brainnav.decision.base import DecisionContext
+from brainnav.decision.llm_plan import (
+    PlanBook,
+    PlanReply,
+    PlanRevision,
+    check_subgoals,
+    to_subgoals,
+)
 from brainnav.errors import UsageError
 from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate, MapState
@@ -42,8 +53,9 @@ _COMPASS = ("north", "north-east", "east", "south-east", "south", "south-west", 
 
 class DecisionReply(BaseModel):
     thought: str
-    plan: list[str] = Field(default_factory=list)
-    subgoal_index: int = Field(default=0, ge=0)
+    subgoal_index: int = Field(default=0, ge=0, description="the subgoal worked on now")
+    done: list[int] = Field(default_factory=list, description="subgoals completed so far")
+    revised_plan: PlanRevision | None = None
     action: Literal["move", "backtrack", "macro", "stop"]
     place: int | None = None
     commands: list[Command] = Field(default_factory=list)
@@ -59,6 +71,9 @@ class PromptLimits:
     frontier: int = 6
     backtracks: int = 4
     objects: int = 8
+    subgoals: int = 12  # the most a plan may have, and the most the step prompt shows
+    revisions: int = 3  # earlier plan revisions the step prompt recalls
+    instruction_chars: int = 2000  # a longer instruction is cut (and says so)
 
 
 @dataclass
@@ -100,23 +115,36 @@ class LlmDecisionCenter:
         self.client = client
         self.limits = limits or PromptLimits()
         self.calls = 0
-        self._subgoals: tuple[Subgoal, ...] = ()
+        self.book = PlanBook()
+        self.plan_thought = ""
         self._history: list[str] = []
-        self._plan: tuple[str, ...] = ()
-        self._subgoal = 0
+
+    @property
+    def subgoals(self) -> tuple[Subgoal, ...]:
+        """The plan in force (a revision replaces the one ``plan()`` returned)."""
+        return self.book.subgoals
 
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
-        """The instruction as one subgoal in words: the model plans, not a parser."""
+        """Step 0: the model decomposes the instruction; no parser, no closed vocabulary."""
         if not instruction.strip():
             raise UsageError("the instruction is empty; say where to go, e.g. "
                              "'Find a blue trash can'")
-        self._subgoals = (Subgoal.in_words(instruction),)
-        self._history, self._subgoal = [], 0
-        self._plan = tuple(s.describe() for s in self._subgoals)
-        return self._subgoals
+        messages = [{"role": "system", "content": render(
+                        "plan_system", max_subgoals=self.limits.subgoals)},
+                    {"role": "user", "content": render(
+                        "plan_user", instruction=truncate(" ".join(instruction.split()),
+                                                          self.limits.instruction_chars))}]
+        self.calls += 1
+        reply = self.client.complete(
+            messages, PlanReply, purpose="plan",
+            check=lambda r: check_subgoals(r.subgoals, self.limits.subgoals))
+        self.book.start(to_subgoals(reply.subgoals))
+        self.plan_thought = reply.thought.strip()
+        self._history = []
+        return self.book.subgoals
 
     def decide(self, context: DecisionContext) -> Decision:
-        if not self._subgoals:
+        if not self.book.subgoals:
             self.plan(context.instruction)
         if context.last_collided and self._history:
             self._history[-1] += " (blocked: the robot collided and came back)"
@@ -135,6 +163,7 @@ class LlmDecisionCenter:
     # ------------------------------------------------------------------ the check
     def check(self, reply: DecisionReply, context: DecisionContext, options: Options) -> None:
         """Refuse a reply the robot cannot carry out, saying what it may do instead."""
+        self._check_plan(reply)
         moves = sorted(options.moves)
         if reply.action in ("move", "backtrack") and reply.place is None:
             raise ReplyRejected(f"a {reply.action} needs a place id; walkable places: {moves}")
@@ -151,6 +180,17 @@ class LlmDecisionCenter:
         elif reply.action == "macro" and (not reply.commands or "stop" in reply.commands):
             raise ReplyRejected("a macro needs motion commands (forward, backward, "
                                 "turn_left, turn_right, turn_around); to stop, use stop")
+
+    def _check_plan(self, reply: DecisionReply) -> None:
+        revised = reply.revised_plan
+        if revised is not None:
+            check_subgoals(revised.subgoals, self.limits.subgoals)
+        count = len(revised.subgoals) if revised is not None else len(self.book.subgoals)
+        which = "revised plan" if revised is not None else "plan"
+        wrong = [i for i in (reply.subgoal_index, *reply.done) if i >= count]
+        if wrong:
+            raise ReplyRejected(f"subgoal {wrong[0]} is not in the {which}: its subgoals are "
+                                f"0 to {count - 1} (subgoal_index and done count from 0)")
 
     def _check_move(self, reply: DecisionReply, options: Options, moves: list[int]) -> None:
         assert reply.place is not None
@@ -170,8 +210,10 @@ class LlmDecisionCenter:
 
     def _decision(self, reply: DecisionReply, context: DecisionContext,
                   options: Options) -> Decision:
-        self._subgoal = min(reply.subgoal_index, max(len(self._subgoals) - 1, 0))
-        self._plan = tuple(reply.plan) or self._plan
+        if reply.revised_plan is not None:
+            self.book.revise(context.step, reply.revised_plan.reason,
+                             to_subgoals(reply.revised_plan.subgoals))
+        self.book.advance(reply.subgoal_index, reply.done)
         if reply.action == "move":
             assert reply.place is not None
             action = Action(ActionKind.MOVE, reply.place)
@@ -185,16 +227,16 @@ class LlmDecisionCenter:
             commands = tuple(MacroAction.parse(c) for c in reply.commands)
         else:
             action, commands = Action(ActionKind.STOP), (MacroAction.STOP,)
-        return Decision(thought=reply.thought.strip(), plan=self._plan, action=action,
-                        commands=commands, subgoal_index=self._subgoal)
+        return Decision(thought=reply.thought.strip(), plan=self.book.record(), action=action,
+                        commands=commands, subgoal_index=self.book.current)
 
     # ----------------------------------------------------------------- the prompt
     def prompt(self, context: DecisionContext, options: Options) -> str:
         state, pose = context.map, context.pose
         return render(
             "decision_user", instruction=context.instruction,
-            subgoals="\n".join(f"{i}. {s.describe()}" for i, s in enumerate(self._subgoals)),
-            previous_plan="; ".join(self._plan) or "none yet",
+            plan="\n".join(self.book.lines(self.limits.subgoals)),
+            revisions=self._revisions_text(),
             step=context.step, steps_left=context.steps_left, place=state.current,
             position=f"({pose.x:.1f}, {pose.y:.1f})" if state.has_coordinates else "unknown",
             heading=heading_words(pose.heading),
@@ -205,6 +247,16 @@ class LlmDecisionCenter:
             map=self._map_text(state, options), frontier=self._frontier(options),
             perception=self._perception_text(context),
             recall=self._recall_text(context), options=self._options_text(state, options))
+
+    def _revisions_text(self) -> str:
+        shown = self.book.revisions[-self.limits.revisions:]
+        if not shown:
+            return ""
+        earlier = len(self.book.revisions) - len(shown)
+        lines = [f"You revised the plan before ({earlier} earlier revisions not shown):"
+                 if earlier else "You revised the plan before:"]
+        lines += [f"- at step {r.step}: {r.reason}" for r in shown]
+        return "\n".join(lines)
 
     def _trajectory(self, path: tuple[int, ...]) -> str:
         shown = path[-self.limits.trajectory:]
@@ -279,6 +331,12 @@ class LlmDecisionCenter:
         lines.append("- macro: literal motion commands the instruction spells out")
         lines.append("- stop: the instruction is complete")
         return "\n".join(lines)
+
+
+def truncate(text: str, limit: int) -> str:
+    """``text`` cut to ``limit`` characters, saying so (a bounded prompt)."""
+    return text if len(text) <= limit else f"{text[:limit]} [... {len(text) - limit} more " \
+        "characters cut]"
 
 
 def _steps(count: int) -> str:

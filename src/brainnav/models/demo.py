@@ -14,9 +14,26 @@ from typing import Any
 
 from brainnav.errors import UsageError
 
+PLAN_RULE = "route planner"  # words of the planning system prompt (step 0, llm brain)
 PERCEPTION_RULE = "visual cortex"  # words of the perception system prompt
 DECISION_RULE = "prefrontal decision center"  # words of the decision system prompt
 MAPGPT_RULE = "Action options"  # words of the MapGPT prompt
+
+
+def plan_reply(description: str = "blue trash can", colour: str | None = "blue",
+               clause: str = "Find a blue trash can") -> dict[str, Any]:
+    """The plan for one target: a single go_to subgoal."""
+    return {"json": {"thought": "one target to reach", "subgoals": [
+        {"kind": "go_to", "clause": clause, "target": {"description": description,
+                                                      "colour": colour}}]}}
+
+
+def echo_plan() -> dict[str, Any]:
+    """A plan of one go_to whose target is the instruction's own words, whatever they are."""
+    template = json.dumps({"thought": "one target", "subgoals": [
+        {"kind": "go_to", "clause": "WORDS", "target": {"description": "WORDS"}}]})
+    return {"capture": r'Instruction: "(?P<i>[^"\\\n]+)',
+            "content": template.replace("WORDS", "${i}")}
 
 
 def view(name: str, objects: list[dict[str, Any]] | None = None, walkable: bool = True,
@@ -66,6 +83,7 @@ LAB_BIN_ROUTE = ("front",) * 5 + ("left", "right", "front")
 def brainnav_script(decisions: list[dict[str, Any]] | None = None) -> dict[str, Any]:
     """``--brain llm`` on task paper-1: perception sees the bin; decisions walk to it."""
     return {"rules": [
+        {"when": PLAN_RULE, "replies": [plan_reply()]},
         {"when": PER_VIEW_RULE, "replies": [single_view_reply()]},
         {"when": PERCEPTION_RULE, "replies": [perception_reply()]},
         {"when": DECISION_RULE,
@@ -103,7 +121,8 @@ def explore_script() -> dict[str, Any]:
                           ("go forward", "turn left", "turn right", "turn around")],
               "content": '{"Thought": "I explore.", "New Planning": "Explore.", '
                          '"Action": "${l}"}'}
-    return {"rules": [{"when": PERCEPTION_RULE, "replies": [perception_reply()]},
+    return {"rules": [{"when": PLAN_RULE, "replies": [echo_plan()]},
+                      {"when": PERCEPTION_RULE, "replies": [perception_reply()]},
                       {"when": DECISION_RULE, "replies": [explore]},
                       {"when": MAPGPT_RULE, "replies": [wander]}]}
 
