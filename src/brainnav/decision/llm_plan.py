@@ -12,7 +12,6 @@ alone (``TargetSpec.category == ""``), so "the lava lamp" is planned like "the b
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
@@ -20,7 +19,8 @@ from typing import Literal
 from pydantic import BaseModel, Field
 
 from brainnav.models import ReplyRejected
-from brainnav.ontology import colour_of, find_mentions
+from brainnav.models.labels import kind_of
+from brainnav.ontology import colour_of
 from brainnav.types import MacroAction, MotionCommand, Subgoal, SubgoalKind, TargetSpec
 
 PlanKind = Literal["go_to", "pass", "follow", "along", "motion", "stop"]
@@ -32,12 +32,6 @@ KINDS: dict[str, SubgoalKind] = {
 }
 #: Kinds whose subgoal means nothing without a target.
 NEEDS_TARGET = frozenset({"go_to", "pass", "follow"})
-# words after which the rest of a description says where the thing is, not what it is
-_QUALIFIERS = frozenset({"with", "where", "that", "which", "on", "near", "next", "beside",
-                         "by", "under", "behind", "at", "in", "from", "of", "between",
-                         "opposite", "across", "against", "beyond", "past", "above", "below",
-                         "outside", "inside", "close", "to"})
-_WORD = re.compile(r"[a-z0-9]+(?:'[a-z]+)?")
 
 
 class PlannedTarget(BaseModel):
@@ -129,29 +123,6 @@ def to_target(target: PlannedTarget) -> TargetSpec:
     return TargetSpec(category=kind_of(description) or "",
                       colour=colour_of(target.colour or "") or colour_of(description),
                       text=description, attributes=attributes, relation=relation)
-
-
-def kind_of(phrase: str) -> str | None:
-    """The ontology kind a free description is, or None: only when the head noun is one.
-
-    "row of chairs by the door" is a chair row and "office chair" a chair, but "door handle"
-    is no door and "fire extinguisher next to the door" no door either: a kind named only in
-    a qualifier never becomes the target's kind.
-    """
-    text = phrase.lower()
-    mentions = find_mentions(text)
-    words = [(m.start(), m.end(), m.group()) for m in _WORD.finditer(text)]
-    covered = [(m.start, m.end) for m in mentions]
-    head_end = 0
-    for start, end, word in words:
-        inside = any(s <= start and end <= e for s, e in covered)
-        if word in _QUALIFIERS and not inside and head_end:
-            break
-        head_end = end
-    heads = [m for m in mentions if m.start < head_end]
-    if not heads or heads[-1].end < head_end:
-        return None
-    return heads[-1].category
 
 
 class PlanRevision(BaseModel):

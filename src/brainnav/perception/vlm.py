@@ -2,9 +2,14 @@
 
 One request carries the four labelled views (or, with ``per_view``, four requests in parallel,
 one view each). The model does the paper's structured multi-stage processing per view: object
-recognition into a semantic list, walkable-area labelling, relative distance estimation. Its
-words are grounded with :mod:`brainnav.ontology`, so the output is the same
-:class:`~brainnav.types.Perception` the ground-truth perceiver gives.
+recognition into a semantic list, walkable-area labelling, relative distance estimation.
+
+Objects are reported in free text: a label in the model's words ("red fire extinguisher"),
+the kind in a word or two, colour, material, size and other attributes, distance and bearing.
+The label stays what the model said (``PerceivedObject.label``); it is mapped to an ontology
+kind only when its head noun is one (:func:`brainnav.models.labels.kind_of`), otherwise the
+category is the label's head words slugged ("lava_lamp"), never a kind it was forced into.
+The output is the same :class:`~brainnav.types.Perception` the ground-truth perceiver gives.
 """
 
 from __future__ import annotations
@@ -19,10 +24,11 @@ from brainnav.errors import PerceptionError
 from brainnav.interfaces import Capability
 from brainnav.models import ModelClient, ReplyRejected
 from brainnav.models.images import encode_image, image_part, text_part
+from brainnav.models.labels import kind_of, slug
 from brainnav.models.messages import Part
 from brainnav.models.prompts import render
-from brainnav.ontology import NAMES, category_of, colour_of
-from brainnav.perception.base import describe_view
+from brainnav.ontology import NAMES, colour_of
+from brainnav.perception.base import describe_object
 from brainnav.types import (
     DirectionLabel,
     Observation,
@@ -41,12 +47,20 @@ MAX_RANGE = 10.0
 
 
 class SeenObject(BaseModel):
-    """Stage 1 and 3 for one object."""
+    """Stage 1 and 3 for one object, in free words."""
 
-    name: str = Field(min_length=1, description="short name, e.g. 'blue trash can'")
-    category: str = Field(description="the kind of object in one or two words, e.g. 'trash can'")
+    name: str = Field(min_length=1, description="what it is, in your own words, with its "
+                      "colour, e.g. 'red fire extinguisher', 'blue plastic trash can'")
+    category: str = Field(default="", description="the kind of object in one or two words, "
+                          "e.g. 'fire extinguisher', 'trash can'")
     colour: str | None = None
+    material: str | None = Field(default=None, description="e.g. 'metal', 'wood', 'plastic'")
+    size: str | None = Field(default=None, description="e.g. 'small', 'large', 'knee-high'")
+    attributes: list[str] = Field(default_factory=list, description="other visible qualities: "
+                                  "shape, state, text written on it")
     position: Where = "center"
+    bearing_deg: float | None = Field(default=None, ge=-60, le=60, description=(
+        "degrees from the image's centre, right positive, when you can tell more finely"))
     distance_m: float | None = Field(default=None, ge=0, le=50)
 
 
@@ -139,8 +153,9 @@ class VlmPerceiver:
     def _ground(self, view: View, report: ViewReport) -> ViewPerception:
         objects = tuple(_ground_object(o) for o in report.objects)
         free = min(report.free_distance_m, MAX_RANGE)
-        partial = ViewPerception(view.direction, view.heading, objects, report.walkable, free)
-        summary = describe_view(partial)
+        way = f"walkable for {free:.1f} m" if report.walkable else f"blocked at {free:.1f} m"
+        seen = "; ".join(_with_attributes(o) for o in objects[:8]) or "nothing notable"
+        summary = f"{view.direction.label}: {way}; sees {seen}"
         if report.walkable_label:
             summary += f" ({report.walkable_label})"
         description = f"{summary}. {report.description}".strip()
@@ -150,18 +165,39 @@ class VlmPerceiver:
 
 
 def _ground_object(seen: SeenObject) -> PerceivedObject:
-    """Free words to the vocabulary: "blue plastic bin" -> trash_can, blue."""
-    category = category_of(seen.category) or category_of(seen.name)
-    if category is None:  # not a category the robot knows: keep the words, slugged
-        category = "_".join(seen.category.lower().split()) or "object"
-    colour = colour_of(seen.colour or "") or colour_of(seen.name)
+    """The model's words kept, and grounded where they fit: "blue plastic bin" is a
+    trash_can; "lava lamp" stays lava_lamp (a kind it does not know is no kind it is)."""
+    label = " ".join(seen.name.split())
+    kind_words = " ".join(seen.category.split())
+    category = (kind_of(kind_words) if kind_words else None) or kind_of(label) or slug(
+        kind_words or label)
+    colour = colour_of(seen.colour or "") or colour_of(label)
     distance = seen.distance_m if seen.distance_m is None or math.isfinite(
         seen.distance_m) else None
-    words = seen.name.lower()
+    bearing = seen.bearing_deg if seen.bearing_deg is not None and math.isfinite(
+        seen.bearing_deg) else BEARINGS[seen.position]
+    words = label.lower()
     # a proper name the instructions use ("the main door"), as the scene names it
     name = next((named for phrase, (_, named) in NAMES.items() if phrase in words), None)
+    attributes = tuple(dict.fromkeys(
+        a for a in (_word(seen.colour), _word(seen.material), _word(seen.size),
+                    *(_word(a) for a in seen.attributes)) if a))
     return PerceivedObject(category=category, colour=colour, name=name, distance=distance,
-                           bearing=BEARINGS[seen.position], label=seen.name)
+                           bearing=bearing, label=label, attributes=attributes)
+
+
+def _word(text: str | None) -> str:
+    return " ".join((text or "").lower().split())
+
+
+def _with_attributes(obj: PerceivedObject) -> str:
+    """The object as the decision prompt reads it, attributes the label does not say added."""
+    text = describe_object(obj)
+    extra = [a for a in obj.attributes if a not in obj.label.lower()]
+    if not extra:
+        return text
+    words = obj.label or obj.category.replace("_", " ")
+    return text.replace(words, f"{words} ({', '.join(extra)})", 1)
 
 
 __all__ = ["PerceptionReply", "SeenObject", "ViewReport", "VlmPerceiver"]
