@@ -10,8 +10,6 @@ import pytest
 
 from brainnav.cli import main
 from brainnav.episode import Episode, ModelCall, StepRecord, read_episode
-from brainnav.errors import UsageError
-from brainnav.language import parse_instruction
 from brainnav.models.demo import (
     PLAN_RULE,
     STOP,
@@ -114,9 +112,9 @@ def test_the_exact_request_shape(tmp_path: Path) -> None:
         assert part in text
 
 
-def test_an_instruction_the_rule_parser_cannot_ground_reaches_the_model(tmp_path: Path) -> None:
-    """The llm brain does not parse: "fire extinguisher" is no word of the rule brain's, and
-    the model is asked to plan it all the same."""
+def test_an_instruction_with_a_new_kind_reaches_the_model(tmp_path: Path) -> None:
+    """The llm brain does not parse: the model plans "find the fire extinguisher" (the open
+    world's tests go further: tests/test_open_world.py)."""
     script = brainnav_script([STOP])
     script["rules"][0] = {"when": PLAN_RULE, "replies": [plan_reply(
         "fire extinguisher", None, "Find the fire extinguisher")]}
@@ -132,8 +130,6 @@ def test_an_instruction_the_rule_parser_cannot_ground_reaches_the_model(tmp_path
     assert "Instruction: Find the fire extinguisher" in text
     assert "[>] 0. go to fire extinguisher" in text
     assert read_episode(tmp_path / "run").header.subgoals == ("go to fire extinguisher",)
-    with pytest.raises(UsageError, match="'extinguisher'"):  # while the rule brain refuses it
-        parse_instruction("Find the fire extinguisher")
 
 
 def request_text(request: dict[str, Any]) -> str:

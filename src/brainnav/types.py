@@ -327,7 +327,9 @@ class TargetSpec:
     category: str
     colour: str | None = None
     name: str | None = None  # a proper name to match ("main door")
-    relation: str | None = None  # where, relative to the start: "left_front", "right", ...
+    #: where, relative to the start: "left_front", "right", ...; or, as a model plans it, free
+    #: words ("next to the window"), told apart by the space
+    relation: str | None = None
     near: str | None = None  # what it stands with ("the table where the flowerpot is")
     text: str = ""  # the phrase it came from
     attributes: tuple[str, ...] = ()  # free words beyond the colour ("metal", "small")
@@ -335,8 +337,9 @@ class TargetSpec:
     extreme: Literal["far", "near"] | None = None  # "the table at the far end" -> "far"
 
     def describe(self) -> str:
+        free = self.relation is not None and " " in self.relation.strip()
         if not self.category:
-            return self.text or "something"
+            return (self.text or "something") + (f", {self.relation}" if free else "")
         words = [self.colour.replace("_", " ") if self.colour else "",
                  self.name or self.category.replace("_", " ")]
         text = " ".join(w for w in words if w)
@@ -345,7 +348,8 @@ class TargetSpec:
         if self.extreme:
             text += f" at the {self.extreme} end"
         if self.relation:
-            text += f" on the {self.relation.replace('_', ' ')}"
+            text += f", {self.relation}" if free else \
+                f" on the {self.relation.replace('_', ' ')}"
         if self.near:
             text += f" with the {self.near.replace('_', ' ')}"
         return text

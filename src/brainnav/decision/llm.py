@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import ClassVar, Literal
+from typing import TYPE_CHECKING, ClassVar, Literal
 
 from pydantic import BaseModel, Field
 
@@ -45,6 +45,9 @@ from brainnav.mapping import Candidate, MapState
 from brainnav.models import ModelClient, ReplyRejected
 from brainnav.models.prompts import render
 from brainnav.types import Action, ActionKind, Decision, MacroAction, Subgoal, heading_of
+
+if TYPE_CHECKING:
+    from brainnav.memory import RememberedObject
 
 Command = Literal["forward", "backward", "turn_left", "turn_right", "turn_around", "stop"]
 _COMPASS = ("north", "north-east", "east", "south-east", "south", "south-west", "west",
@@ -304,7 +307,7 @@ class LlmDecisionCenter:
         here = (context.pose.x, context.pose.y)
         objects = sorted(context.recall.objects, key=lambda o: math.dist(here, o.position)
                          if o.position else (o.distance or 99.0))[:self.limits.objects]
-        return "\n".join(f"- {o.describe()}" for o in objects) or "nothing remembered yet"
+        return "\n".join(f"- {_remembered(o)}" for o in objects) or "nothing remembered yet"
 
     def _options_text(self, state: MapState, options: Options) -> str:
         lines = []
@@ -331,6 +334,13 @@ class LlmDecisionCenter:
         lines.append("- macro: literal motion commands the instruction spells out")
         lines.append("- stop: the instruction is complete")
         return "\n".join(lines)
+
+
+def _remembered(obj: RememberedObject) -> str:
+    """A remembered thing by the perceiver's own words, with what they leave out."""
+    text = obj.describe()
+    extra = [a for a in obj.attributes if a not in obj.words.lower()]
+    return text.replace(obj.words, f"{obj.words} ({', '.join(extra)})", 1) if extra else text
 
 
 def truncate(text: str, limit: int) -> str:
