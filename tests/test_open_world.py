@@ -433,3 +433,39 @@ def _limits(**changes: Any) -> Any:
     from brainnav.decision.llm import PromptLimits
 
     return PromptLimits(**changes)
+
+
+# ------------------------------------------------------------------ free-text perception
+def test_the_vision_models_words_are_kept_and_grounded_only_where_they_fit() -> None:
+    from brainnav.perception.vlm import SeenObject, _ground_object
+
+    extinguisher = _ground_object(SeenObject(
+        name="red fire extinguisher", category="fire extinguisher", colour="red",
+        material="Metal", size="small", attributes=["wall-mounted"], position="right",
+        bearing_deg=27.5, distance_m=2.4))
+    assert extinguisher.label == "red fire extinguisher"
+    assert extinguisher.category == "fire_extinguisher" and extinguisher.in_ontology
+    assert extinguisher.colour == "red" and extinguisher.distance == 2.4
+    assert extinguisher.bearing == 27.5  # the finer bearing wins over the position word
+    assert extinguisher.attributes == ("red", "metal", "small", "wall-mounted")
+    lamp = _ground_object(SeenObject(name="orange lava lamp", category="", colour="orange",
+                                     position="slightly left"))
+    assert lamp.category == "lava_lamp" and not lamp.in_ontology and lamp.bearing == -12.0
+    assert lamp.label == "orange lava lamp" and lamp.words == "orange lava lamp"
+    # a kind named only in a qualifier is not the thing's kind
+    handle = _ground_object(SeenObject(name="brass handle of the door", category="door handle"))
+    assert handle.category == "door_handle" and not handle.in_ontology
+    bin_ = _ground_object(SeenObject(name="blue plastic bin", category="bin"))
+    assert bin_.category == "trash_can" and bin_.colour == "blue"
+
+
+def test_the_perception_prompt_asks_for_free_words_and_attributes() -> None:
+    from brainnav.models.prompts import render
+    from brainnav.perception.vlm import ViewReport
+
+    text = render("perception_system", step_length=0.5)
+    for words in ("in your own words", "material", "size", "a fixed list"):
+        assert words in text
+    fields = ViewReport.model_json_schema()["$defs"]["SeenObject"]["properties"]
+    assert {"name", "category", "colour", "material", "size", "attributes", "position",
+            "bearing_deg", "distance_m"} <= set(fields)
