@@ -1,9 +1,9 @@
 """Ontology kinds for words the lexicon was never given ("refrigerator", "garbage receptacle").
 
 The kinds, their synonyms and descriptions are read from :mod:`brainnav.ontology` at each call,
-so kinds added there are grounded too. A kind's score is its best phrase's; the margin is over
-the best kind that is neither the same nor a broader or narrower one (a flowerpot is a plant:
-"fern" scoring both is no ambiguity).
+so kinds added there are grounded too. A kind scores by its best phrases (see
+:func:`_kind_scores`); the margin is over the best kind that is neither the same nor a broader
+or narrower one (a flowerpot is a plant: "fern" scoring both is no ambiguity).
 """
 
 from __future__ import annotations
@@ -18,6 +18,15 @@ from brainnav.grounding.grounder import (
     lexical_grounder,
 )
 from brainnav.grounding.lexical import words as content_words
+
+#: Parts of a building, not objects in it: never grounded to a kind (an embedder puts
+#: "hallway" nearest to "doorway" and "end" nearest to "exit").
+NOT_OBJECTS = frozenset({
+    "end", "hallway", "hall", "corridor", "room", "wall", "corner", "area", "side", "middle",
+    "centre", "center", "space", "floor", "ceiling", "building", "office", "lab",
+    "laboratory", "kitchen", "lobby", "passage", "passageway", "aisle", "spot", "place",
+    "point", "way", "left", "right", "front", "back",
+})
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,14 +75,21 @@ def _without_colours(text: str) -> str:
 
 
 def _kind_scores(text: str, grounder: Grounder) -> list[tuple[str, float, str, str]]:
-    """(kind, score, phrase, how) per kind, best kind first."""
+    """(kind, score, best phrase, how) per kind, best kind first.
+
+    By embedding a kind scores the mean of its two best phrases (its best twice when it has
+    one): one phrase that happens to lie near ("doormat" by "door") counts less than a kind
+    whose words agree. By spelling, and for a lexicon hit, the best phrase alone counts (a
+    misspelling resembles one phrase, not two)."""
     phrases, owners = kind_phrases()
-    best: dict[str, tuple[float, str, str]] = {}
+    found: dict[str, list[tuple[float, str, str]]] = {}
     for match in grounder.rank(text, phrases):
-        kind = owners[match.index]
-        if kind not in best:
-            best[kind] = (match.score, match.text, match.how)
-    return sorted(((k, s, p, h) for k, (s, p, h) in best.items()), key=lambda r: -r[1])
+        found.setdefault(owners[match.index], []).append((match.score, match.text, match.how))
+    rows = []
+    for kind, hits in found.items():
+        (score, phrase, how), second = hits[0], hits[1][0] if len(hits) > 1 else hits[0][0]
+        rows.append((kind, (score + second) / 2 if how == "embedding" else score, phrase, how))
+    return sorted(rows, key=lambda r: -r[1])
 
 
 def _pick(text: str, grounder: Grounder, min_score: float,
@@ -91,7 +107,8 @@ def _pick(text: str, grounder: Grounder, min_score: float,
 def ground_kind(words: str, grounder: Grounder) -> KindMatch | None:
     """The ontology kind a noun phrase names, or None when none clearly fits.
 
-    The lexicon first ("bins", "office chair": ``via="lexicon"``, score 1). Otherwise the
+    Parts of a building (:data:`NOT_OBJECTS`: "hallway", "the end") name none. The lexicon
+    first ("bins", "office chair": ``via="lexicon"``, score 1). Otherwise the
     phrase (colour words dropped) is matched against every kind's phrases; the best kind must
     clear the grounder's floor and margin. An embedder's miss gets a spelling try ("bokshelf").
     """
@@ -102,6 +119,8 @@ def ground_kind(words: str, grounder: Grounder) -> KindMatch | None:
     if known is not None:
         return KindMatch(known, 1.0, 1.0, "lexicon")
     text = _without_colours(text)
+    if all(w in NOT_OBJECTS for w in content_words(text)):
+        return None
     found = _pick(text, grounder, grounder.min_score, grounder.min_margin)
     if found is None and grounder.semantic:
         found = _pick(text, lexical_grounder(), LEXICAL_MIN_SCORE, LEXICAL_MIN_MARGIN)
@@ -119,4 +138,4 @@ def closest_kinds(words: str, grounder: Grounder, n: int = 3) -> list[str]:
     return [ontology.describe_category(kind) for kind, *_ in scores[:n]]
 
 
-__all__ = ["KindMatch", "closest_kinds", "ground_kind", "kind_phrases"]
+__all__ = ["NOT_OBJECTS", "KindMatch", "closest_kinds", "ground_kind", "kind_phrases"]
