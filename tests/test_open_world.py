@@ -234,7 +234,10 @@ def test_a_fire_extinguisher_is_planned_perceived_remembered_and_reached(
     # remembered by its label, and what the decision model read
     assert "red fire extinguisher" in records.steps[1].recall
     decisions = calls(records, "decision")
-    assert "red fire extinguisher" in decisions[1].prompt.split("Memory recalls:")[1]
+    recalled = decisions[1].prompt.split("Memory recalls:")[1]
+    assert "- red fire extinguisher (metal, small) at (" in recalled
+    assert "Remembered things like your current target (red fire extinguisher):\n" \
+        "- red fire extinguisher (metal, small) at (" in recalled
     # reached: the model stopped by it and the judge agrees
     assert summary.success is True and summary.stopped is True
     assert summary.steps >= 3
@@ -245,22 +248,23 @@ def test_a_fire_extinguisher_is_planned_perceived_remembered_and_reached(
 
 def test_a_target_in_no_vocabulary_is_planned_and_asked_about(
         tmp_path: Path, no_rule_parser: list[str]) -> None:
-    """`brainnav run "Find the lava lamp" --brain llm` reaches the model: planned with a target
-    known only by its words, and the model is asked every step."""
+    """`brainnav run "Find the theremin by the piano" --brain llm` reaches the model: planned
+    with a target known only by its words, and the model is asked every step."""
     script = brainnav_script([STOP])
     script["rules"][0] = {"when": PLAN_RULE, "replies": [{"json": {"subgoals": [
-        {"kind": "go_to", "clause": "Find the lava lamp",
-         "target": {"description": "lava lamp", "attributes": ["glowing", "tall"]}}]}}]}
+        {"kind": "go_to", "clause": "Find the theremin by the piano",
+         "target": {"description": "theremin", "attributes": ["wooden", "small"],
+                    "relation": "by the piano"}}]}}]}
     with ScriptedServer(script) as server:
-        code = main(["run", "Find the lava lamp", "--brain", "llm", *SMALL, "--no-experience",
-                     "--out", str(tmp_path / "run"), "--base-url", server.base_url,
-                     "--max-steps", "1"])
+        code = main(["run", "Find the theremin by the piano", "--brain", "llm", *SMALL,
+                     "--no-experience", "--out", str(tmp_path / "run"), "--base-url",
+                     server.base_url, "--max-steps", "1"])
     assert code == 0 and no_rule_parser == []
     names = [r["body"]["response_format"]["json_schema"]["name"] for r in server.requests]
     assert names == ["PlanReply", "PerceptionReply", "DecisionReply"]
     prompt = server.requests[2]["body"]["messages"][1]["content"]
-    assert "[>] 0. go to lava lamp (glowing, tall)" in prompt
-    assert read_episode(tmp_path / "run").header.subgoals == ("go to lava lamp",)
+    assert "[>] 0. go to theremin (wooden, small), by the piano" in prompt
+    assert read_episode(tmp_path / "run").header.subgoals == ("go to theremin, by the piano",)
 
 
 def test_find_the_fire_extinguisher_no_longer_exits_2_before_the_model_is_asked(
@@ -391,10 +395,11 @@ def test_every_kind_maps_to_subgoals_with_free_words() -> None:
          "distance_m": 1.5},
         {"kind": "follow", "target": {"description": "man in a green jacket"}},
         {"kind": "go_to", "target": {"description": "door handle"}},
+        {"kind": "go_to", "target": {"description": "lava lamp"}},
         {"kind": "stop", "clause": "wait there"}]})
     from brainnav.decision.llm_plan import to_subgoals
 
-    motion, passing, along, reach, follow, handle, stop = to_subgoals(reply.subgoals)
+    motion, passing, along, reach, follow, handle, lamp, stop = to_subgoals(reply.subgoals)
     assert motion.kind is SubgoalKind.MOTIONS
     assert [(m.action, m.distance_m) for m in motion.motions] == [
         (MacroAction.TURN_LEFT, None), (MacroAction.FORWARD, 2.0)]
@@ -408,6 +413,9 @@ def test_every_kind_maps_to_subgoals_with_free_words() -> None:
     assert follow.kind is SubgoalKind.FOLLOW and follow.targets[0].category == "person"
     # a kind named only as a qualifier is not the target's kind: never forced into one
     assert handle.targets[0].category == "" and handle.targets[0].text == "door handle"
+    # a kind that fits is kept, and the words stay as said
+    assert lamp.targets[0].category == "lamp" and lamp.describe() == "go to lava lamp"
+    assert reach.describe() == "go to fire extinguisher next to the door, second on the left"
     assert stop.kind is SubgoalKind.STOP
 
 
@@ -448,10 +456,10 @@ def test_the_vision_models_words_are_kept_and_grounded_only_where_they_fit() -> 
     assert extinguisher.colour == "red" and extinguisher.distance == 2.4
     assert extinguisher.bearing == 27.5  # the finer bearing wins over the position word
     assert extinguisher.attributes == ("red", "metal", "small", "wall-mounted")
-    lamp = _ground_object(SeenObject(name="orange lava lamp", category="", colour="orange",
-                                     position="slightly left"))
-    assert lamp.category == "lava_lamp" and not lamp.in_ontology and lamp.bearing == -12.0
-    assert lamp.label == "orange lava lamp" and lamp.words == "orange lava lamp"
+    theremin = _ground_object(SeenObject(name="black theremin", category="", colour="black",
+                                         position="slightly left"))
+    assert theremin.category == "theremin" and not theremin.in_ontology
+    assert theremin.label == "black theremin" and theremin.bearing == -12.0
     # a kind named only in a qualifier is not the thing's kind
     handle = _ground_object(SeenObject(name="brass handle of the door", category="door handle"))
     assert handle.category == "door_handle" and not handle.in_ontology

@@ -335,10 +335,13 @@ class TargetSpec:
     attributes: tuple[str, ...] = ()  # free words beyond the colour ("metal", "small")
     ordinal: int | None = None  # 1-based: "the second door on the left" -> 2
     extreme: Literal["far", "near"] | None = None  # "the table at the far end" -> "far"
+    #: planned in free words (a model's plan): ``text`` is the description as said, and
+    #: describe() gives it, not the kind's name ("lava lamp", not "lamp")
+    free_words: bool = False
 
     def describe(self) -> str:
         free = self.relation is not None and " " in self.relation.strip()
-        if not self.category:
+        if not self.category or (self.free_words and self.text):
             return (self.text or "something") + (f", {self.relation}" if free else "")
         words = [self.colour.replace("_", " ") if self.colour else "",
                  self.name or self.category.replace("_", " ")]

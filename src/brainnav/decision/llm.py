@@ -40,6 +40,7 @@ from brainnav.decision.llm_plan import (
     to_subgoals,
 )
 from brainnav.errors import UsageError
+from brainnav.grounding import Grounder, default_grounder, lexical_grounder
 from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate, MapState
 from brainnav.models import ModelClient, ReplyRejected
@@ -114,9 +115,13 @@ class LlmDecisionCenter:
     # it reads the perception's words, not images
     requires: ClassVar[frozenset[Capability]] = frozenset()
 
-    def __init__(self, client: ModelClient, limits: PromptLimits | None = None) -> None:
+    def __init__(self, client: ModelClient, limits: PromptLimits | None = None,
+                 grounder: Grounder | None = None) -> None:
         self.client = client
         self.limits = limits or PromptLimits()
+        #: matches the current target to what memory holds, by meaning where an embedder is
+        #: installed (the model reads the list; it is a pointer, not a decision)
+        self.grounder = grounder
         self.calls = 0
         self.book = PlanBook()
         self.plan_thought = ""
@@ -249,7 +254,8 @@ class LlmDecisionCenter:
             history="\n".join(self._history[-self.limits.history:]) or "none: this is the start",
             map=self._map_text(state, options), frontier=self._frontier(options),
             perception=self._perception_text(context),
-            recall=self._recall_text(context), options=self._options_text(state, options))
+            recall=self._recall_text(context), like_target=self._like_target(context),
+            options=self._options_text(state, options))
 
     def _revisions_text(self) -> str:
         shown = self.book.revisions[-self.limits.revisions:]
@@ -309,6 +315,25 @@ class LlmDecisionCenter:
                          if o.position else (o.distance or 99.0))[:self.limits.objects]
         return "\n".join(f"- {_remembered(o)}" for o in objects) or "nothing remembered yet"
 
+    def _like_target(self, context: DecisionContext) -> str:
+        """Remembered things like the current subgoal's target, however far (the recall list
+        above is only the nearest): where did I see something like it?"""
+        subgoals = self.book.subgoals
+        targets = subgoals[self.book.current].targets if self.book.current < len(subgoals) \
+            else ()
+        if not targets:
+            return ""
+        wanted = targets[0].text or targets[0].describe()
+        objects = context.recall.objects
+        grounder = self.grounder or _quiet_grounder()
+        matches = [m for m in grounder.rank(wanted, [o.words for o in objects])
+                   if m.how == "exact" or m.score >= grounder.min_score][:3]
+        if not matches:
+            return f"Nothing like your current target ({wanted}) remembered yet."
+        lines = [f"Remembered things like your current target ({wanted}):"]
+        lines += [f"- {_remembered(objects[m.index])} (match {m.score:.2f})" for m in matches]
+        return "\n".join(lines)
+
     def _options_text(self, state: MapState, options: Options) -> str:
         lines = []
         for candidate in state.candidates:
@@ -334,6 +359,14 @@ class LlmDecisionCenter:
         lines.append("- macro: literal motion commands the instruction spells out")
         lines.append("- stop: the instruction is complete")
         return "\n".join(lines)
+
+
+def _quiet_grounder() -> Grounder:
+    """The sentence embedder when installed, else spelling, without the fallback's warning:
+    the llm brain needs no embedder (the model reads the words itself)."""
+    from brainnav.grounding.minilm import available
+
+    return default_grounder() if available() else lexical_grounder()
 
 
 def _remembered(obj: RememberedObject) -> str:

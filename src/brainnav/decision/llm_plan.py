@@ -122,7 +122,8 @@ def to_target(target: PlannedTarget) -> TargetSpec:
     relation = " ".join((target.relation or "").split()) or None
     return TargetSpec(category=kind_of(description) or "",
                       colour=colour_of(target.colour or "") or colour_of(description),
-                      text=description, attributes=attributes, relation=relation)
+                      text=description, attributes=attributes, relation=relation,
+                      free_words=True)
 
 
 class PlanRevision(BaseModel):
