@@ -78,7 +78,8 @@ def scene_file(tmp_path: Path) -> Path:
         "start": {"x": 0.0, "y": 0.0, "heading": 0},
         "rooms": [{"name": "office", "x": -3.5, "y": -2.0, "width": 7.0, "depth": 7.0}],
         "objects": [
-            {"id": EXTINGUISHER, "category": "fire_extinguisher", "x": 2.0, "y": 3.0},
+            {"id": EXTINGUISHER, "category": "fire_extinguisher", "x": 2.0, "y": 3.0,
+             "label": "red fire extinguisher", "attributes": ["metal", "small"]},
             {"id": "desk", "category": "table", "colour": "wood", "x": -2.5, "y": 2.5},
             {"id": "chair", "category": "chair", "colour": "black", "x": -1.8, "y": 2.5},
             {"id": "bin", "category": "trash_can", "colour": "blue", "x": -3.0, "y": -1.5},
@@ -153,11 +154,14 @@ class OpenWorldModel(ScriptedServer):
         assert observation is not None and observation.truth is not None
         views = []
         for view, truth in zip(observation.views, observation.truth.views, strict=True):
-            objects = [{"name": "red fire extinguisher", "category": "fire extinguisher",
-                        "colour": "red", "material": "metal", "size": "small",
+            # the scene's own words for what the camera shows, as a capable model names it
+            objects = [{"name": s.label or s.category.replace("_", " "),
+                        "category": s.category.replace("_", " "), "colour": s.colour,
+                        "material": next(iter(s.attributes), None),
+                        "size": s.attributes[1] if len(s.attributes) > 1 else None,
                         "position": _where(s.bearing), "bearing_deg": round(s.bearing, 1),
                         "distance_m": round(s.distance, 2)}
-                       for s in truth.objects if s.object_id == EXTINGUISHER]
+                       for s in truth.objects if s.visible_fraction >= 0.2]
             free = min(truth.free_distance, 10.0)
             views.append({"view": view.direction.label, "description": "an office",
                           "objects": objects, "walkable": free >= 0.6,
@@ -222,7 +226,8 @@ def test_a_fire_extinguisher_is_planned_perceived_remembered_and_reached(
     assert records.header.subgoals == ("go to red fire extinguisher",)
     # perceived in the view that faces it, in free words with attributes
     first = records.steps[0]
-    seen = {v.direction: o for v in first.perception for o in v.objects}
+    seen = {v.direction: o for v in first.perception for o in v.objects
+            if o.category == "fire_extinguisher"}
     assert len(seen) == 1, "the extinguisher is in exactly one of the first four views"
     ((direction, obj),) = seen.items()
     assert obj.label == "red fire extinguisher" and obj.category == "fire_extinguisher"
