@@ -68,6 +68,15 @@ def no_rule_parser(monkeypatch: pytest.MonkeyPatch) -> list[str]:
     return calls
 
 
+def test_the_spy_catches_the_rule_brain(no_rule_parser: list[str]) -> None:
+    """The spy is no dummy: the rule brain's planning does reach it."""
+    from brainnav.decision.rule import RuleDecisionCenter, RuleSettings
+
+    with pytest.raises(AssertionError, match="the rule parser was called"):
+        RuleDecisionCenter(RuleSettings()).plan("Find a blue trash can")
+    assert no_rule_parser == ["Find a blue trash can"]
+
+
 # ----------------------------------------------------------------------------- the scene
 def scene_file(tmp_path: Path) -> Path:
     """A 7 x 7 m office: the extinguisher ahead on the right, out of the front view's middle,
