@@ -37,14 +37,15 @@ NEEDS_TARGET = frozenset({"go_to", "pass", "follow"})
 class PlannedTarget(BaseModel):
     """What to look for, in the instruction's own words."""
 
-    description: str = Field(min_length=1, description="what the thing is, in free words, "
-                             "e.g. 'red fire extinguisher', 'tall potted ficus'")
-    colour: str | None = Field(default=None, description="its colour word, if said")
-    attributes: list[str] = Field(default_factory=list, description="other qualities: "
-                                  "material, size, shape, text on it ('metal', 'small')")
-    relation: str | None = Field(default=None, description="where it is, in free words: "
-                                 "'next to the window', 'second on the left', 'at the far "
-                                 "end of the corridor', 'behind you'")
+    description: str = Field(min_length=1, max_length=160, description=(
+        "what the thing is, in free words, e.g. 'red fire extinguisher', 'tall potted ficus'"))
+    colour: str | None = Field(default=None, max_length=40,
+                               description="its colour word, if said")
+    attributes: list[str] = Field(default_factory=list, max_length=8, description=(
+        "other qualities: material, size, shape, text on it ('metal', 'small')"))
+    relation: str | None = Field(default=None, max_length=160, description=(
+        "where it is, in free words: 'next to the window', 'second on the left', 'at the far "
+        "end of the corridor', 'behind you'"))
 
 
 class PlannedMotion(BaseModel):
@@ -57,11 +58,12 @@ class PlannedMotion(BaseModel):
 
 class PlannedSubgoal(BaseModel):
     kind: PlanKind
-    clause: str = Field(default="", description="the words of the instruction it comes from")
+    clause: str = Field(default="", max_length=400,
+                        description="the words of the instruction it comes from")
     target: PlannedTarget | None = None
     distance_m: float | None = Field(default=None, gt=0, le=100, description=(
         "how far in metres, where the instruction says ('3 m past the door')"))
-    commands: list[PlannedMotion] = Field(default_factory=list)
+    commands: list[PlannedMotion] = Field(default_factory=list, max_length=20)
 
 
 class PlanReply(BaseModel):
@@ -129,7 +131,8 @@ def to_target(target: PlannedTarget) -> TargetSpec:
 class PlanRevision(BaseModel):
     """A decision reply's new plan, when what the robot sees contradicts the old one."""
 
-    reason: str = Field(min_length=1, description="what in the scene contradicts the plan")
+    reason: str = Field(min_length=1, max_length=400,
+                        description="what in the scene contradicts the plan")
     subgoals: list[PlannedSubgoal] = Field(min_length=1)
 
 

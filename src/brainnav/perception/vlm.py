@@ -49,15 +49,18 @@ MAX_RANGE = 10.0
 class SeenObject(BaseModel):
     """Stage 1 and 3 for one object, in free words."""
 
-    name: str = Field(min_length=1, description="what it is, in your own words, with its "
-                      "colour, e.g. 'red fire extinguisher', 'blue plastic trash can'")
-    category: str = Field(default="", description="the kind of object in one or two words, "
-                          "e.g. 'fire extinguisher', 'trash can'")
+    name: str = Field(min_length=1, max_length=160, description=(
+        "what it is, in your own words, with its colour, e.g. 'red fire extinguisher', "
+        "'blue plastic trash can'"))
+    category: str = Field(default="", max_length=80, description=(
+        "the kind of object in one or two words, e.g. 'fire extinguisher', 'trash can'"))
     colour: str | None = None
-    material: str | None = Field(default=None, description="e.g. 'metal', 'wood', 'plastic'")
-    size: str | None = Field(default=None, description="e.g. 'small', 'large', 'knee-high'")
-    attributes: list[str] = Field(default_factory=list, description="other visible qualities: "
-                                  "shape, state, text written on it")
+    material: str | None = Field(default=None, max_length=40,
+                                 description="e.g. 'metal', 'wood', 'plastic'")
+    size: str | None = Field(default=None, max_length=40,
+                             description="e.g. 'small', 'large', 'knee-high'")
+    attributes: list[str] = Field(default_factory=list, max_length=8, description=(
+        "other visible qualities: shape, state, text written on it"))
     position: Where = "center"
     bearing_deg: float | None = Field(default=None, ge=-60, le=60, description=(
         "degrees from the image's centre, right positive, when you can tell more finely"))
