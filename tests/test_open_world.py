@@ -317,7 +317,10 @@ def test_the_model_revises_the_plan_when_the_scene_contradicts_it(tmp_path: Path
                           "commands": ["stop"]}}
     finish = {"json": {"thought": "I wait by the bin.", "subgoal_index": 1, "done": [0, 1],
                        "action": "stop", "commands": ["stop"]}}
-    script = brainnav_script([revise, bad_index, finish])
+    no_target = {"json": {"thought": "revise", "action": "stop", "commands": ["stop"],
+                          "revised_plan": {"reason": "the bin is gone",
+                                           "subgoals": [{"kind": "go_to"}]}}}
+    script = brainnav_script([no_target, revise, bad_index, finish])
     script["rules"][0] = {"when": PLAN_RULE, "replies": [behind]}
     with ScriptedServer(script) as server:
         code = main(["run", "--task", "paper-1", "--brain", "llm", *SMALL, "--no-experience",
@@ -331,6 +334,8 @@ def test_the_model_revises_the_plan_when_the_scene_contradicts_it(tmp_path: Path
         "[>] 0. go to blue trash can, straight ahead (3 m)", "[ ] 1. stop here",
         "plan revised at step 0: the blue trash can is ahead of the robot, not behind it")
     assert first.action.kind.value == "move"
+    # a revised plan is checked like the plan: refused, asked again, never half applied
+    assert "subgoal 0 (go_to) needs a target" in calls(records, "decision")[0].rejected[0]
     # the second reply named a subgoal the revised plan does not have: refused, asked again
     call = calls(records, "decision")[1]
     assert "subgoal 7 is not in the plan: its subgoals are 0 to 1" in call.rejected[0]
@@ -449,6 +454,25 @@ def test_the_step_prompt_stays_bounded_with_a_long_plan(tmp_path: Path) -> None:
     assert "more characters cut" in sent and len(sent) < 6000
     assert lines[0] == "[>] 0. go to landmark number 0" and len(lines) == 5
     assert lines[-1] == "(8 later subgoals not shown)"
+
+
+def test_revisions_are_kept_whole_and_recalled_bounded() -> None:
+    from brainnav.decision.llm_plan import PlanBook
+    from brainnav.types import Subgoal
+
+    book = PlanBook()
+    book.start((Subgoal(SubgoalKind.STOP, "wait"),))
+    for step in range(6):
+        book.revise(step, f"reason {step}", (Subgoal(SubgoalKind.STOP, f"wait {step}"),))
+    assert [r.reason for r in book.revisions] == [f"reason {i}" for i in range(6)]
+    assert book.revisions[0].before == ("[>] 0. stop here",)
+    assert book.record()[-1] == "plan revised at step 5: reason 5"
+    with ScriptedServer({"replies": [VALID]}) as server:
+        centre = planner(server)
+    centre.book = book
+    text = centre._revisions_text()
+    assert text.startswith("You revised the plan before (3 earlier revisions not shown):")
+    assert text.count("\n- at step") == 3 and text.endswith("- at step 5: reason 5")
 
 
 def _limits(**changes: Any) -> Any:
