@@ -515,3 +515,27 @@ def test_the_perception_prompt_asks_for_free_words_and_attributes() -> None:
     fields = ViewReport.model_json_schema()["$defs"]["SeenObject"]["properties"]
     assert {"name", "category", "colour", "material", "size", "attributes", "position",
             "bearing_deg", "distance_m"} <= set(fields)
+
+
+def test_a_refused_move_is_told_to_the_model() -> None:
+    """A guard's refusal (the depth veto) reaches the decision prompt in words."""
+    import dataclasses
+
+    import numpy as np
+
+    from brainnav.decision.llm import build_options
+    from brainnav.testing.contracts import first_step_context
+    from brainnav.types import Direction, Perception, Pose, View, ViewPerception
+
+    views = tuple(View(d, d.offset, np.zeros((4, 4, 3), dtype=np.uint8)) for d in Direction)
+    seen = Perception(tuple(ViewPerception(d, d.offset, (), True, 3.0) for d in Direction))
+    context = first_step_context(Observation(views, Pose(0, 0, 0)), seen)
+    told = dataclasses.replace(context, refusal="depth: an obstacle 0.3 m ahead on the front "
+                               "view")
+    with ScriptedServer({"replies": [VALID]}) as server:
+        centre = planner(server)
+        centre.plan("Find the red fire extinguisher")
+    assert "not carried out" not in centre.prompt(context, build_options(context.map))
+    prompt = centre.prompt(told, build_options(told.map))
+    assert "Your last move was not carried out: depth: an obstacle 0.3 m ahead on the front " \
+        "view. Choose another way." in prompt

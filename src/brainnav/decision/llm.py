@@ -248,8 +248,7 @@ class LlmDecisionCenter:
             step=context.step, steps_left=context.steps_left, place=state.current,
             position=f"({pose.x:.1f}, {pose.y:.1f})" if state.has_coordinates else "unknown",
             heading=heading_words(pose.heading),
-            collision="Your last move was blocked: the robot collided and backed out."
-            if context.last_collided else "",
+            collision=_setback(context),
             trajectory=self._trajectory(context.recall.path),
             history="\n".join(self._history[-self.limits.history:]) or "none: this is the start",
             map=self._map_text(state, options), frontier=self._frontier(options),
@@ -359,6 +358,17 @@ class LlmDecisionCenter:
         lines.append("- macro: literal motion commands the instruction spells out")
         lines.append("- stop: the instruction is complete")
         return "\n".join(lines)
+
+
+def _setback(context: DecisionContext) -> str:
+    """What went wrong with the last move: a collision, or a guard that refused it (depth)."""
+    lines = []
+    if context.last_collided:
+        lines.append("Your last move was blocked: the robot collided and backed out.")
+    if context.refusal:
+        lines.append(f"Your last move was not carried out: {context.refusal}. Choose another "
+                     "way.")
+    return "\n".join(lines)
 
 
 def _quiet_grounder() -> Grounder:
