@@ -13,6 +13,7 @@ import json
 import math
 import re
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -46,26 +47,38 @@ def _offline(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 @pytest.fixture
-def no_rule_parser(monkeypatch: pytest.MonkeyPatch) -> list[str]:
+def no_rule_parser() -> Iterator[list[str]]:
     """Every loaded reference to the rule brain's parser replaced by a spy that fails the
-    test if called: the llm path must never reach it."""
+    test if called: the llm path must never reach it. A module imported during the test
+    takes a spy too, so afterwards every spy found anywhere is put back, not only those
+    patched here."""
     import brainnav.language as language
 
     calls: list[str] = []
-    originals = {id(getattr(language, n)) for n in ("parse", "parse_instruction")
-                 if hasattr(language, n)}
 
-    def spy(text: str, *args: Any, **kwargs: Any) -> Any:
-        calls.append(text)
-        raise AssertionError(f"the rule parser was called on {text!r}")
+    def spy_for(original: Any) -> Any:
+        def spy(text: str, *args: Any, **kwargs: Any) -> Any:
+            calls.append(text)
+            raise AssertionError(f"the rule parser was called on {text!r}")
 
+        return spy
+
+    spies = {id(f): (f, spy_for(f)) for f in (getattr(language, n, None)
+                                              for n in ("parse", "parse_instruction")) if f}
+    _swap({key: spy for key, (_, spy) in spies.items()})
+    try:
+        yield calls
+    finally:
+        _swap({id(spy): original for original, spy in spies.values()})
+
+
+def _swap(replacements: dict[int, Any]) -> None:
+    """Replace, in every loaded brainnav module, each value whose id is a key."""
     for name, module in list(sys.modules.items()):
-        if not name.startswith("brainnav") or module is None:
-            continue
-        for attr, value in list(vars(module).items()):
-            if callable(value) and id(value) in originals:
-                monkeypatch.setattr(module, attr, spy)
-    return calls
+        if name.startswith("brainnav") and module is not None:
+            for attr, value in list(vars(module).items()):
+                if id(value) in replacements:
+                    setattr(module, attr, replacements[id(value)])
 
 
 def test_the_spy_catches_the_rule_brain(no_rule_parser: list[str]) -> None:
