@@ -18,7 +18,7 @@ import yaml
 from brainnav.cli import main
 from brainnav.episode import Episode, EpisodeWriter, read_episode
 from brainnav.interfaces import Capability, DecisionContext
-from brainnav.models.demo import DECISION_RULE, PERCEPTION_RULE, STOP, move
+from brainnav.models.demo import DECISION_RULE, PERCEPTION_RULE, PLAN_RULE, STOP, move, plan_reply
 from brainnav.models.scripted import ScriptedServer
 from brainnav.perception import GroundTruthPerceiver
 from brainnav.robots.sim import SimRobot
@@ -69,7 +69,8 @@ def _all_clear() -> dict[str, Any]:
 
 
 def _llm_episode(tmp_path: Path, scene: Path, *extra: str) -> tuple[int, Episode]:
-    script = {"rules": [{"when": PERCEPTION_RULE, "replies": [_all_clear()]},
+    script = {"rules": [{"when": PLAN_RULE, "replies": [plan_reply()]},
+                        {"when": PERCEPTION_RULE, "replies": [_all_clear()]},
                         {"when": DECISION_RULE, "replies": [move("front", "The way is clear."),
                                                             STOP]}]}
     out = tmp_path / ("run" + "".join(extra))

@@ -151,7 +151,8 @@ def test_slots_are_what_changes_the_walk() -> None:
     assert said.get("number") == ("2.0",) and said.get("unit") == ("m",)
     assert said.objects == ("door",)
     assert slots("Don't touch the rucksack", grounder).get("negation") == ("not",)
-    assert slots("go to the fire extinguisher", grounder).objects == ("?fire extinguisher",)
+    assert slots("go to the fire extinguisher", grounder).objects == ("fire_extinguisher",)
+    assert slots("go to the fire hydrant", grounder).objects == ("?fire hydrant",)
     assert slots("go to the end of the hallway", grounder).objects == ("?end", "?hallway")
     assert slots_agree("find the blue bin", "find the red bin", grounder) == "colour"
     assert slots_agree("go to the bin", "go to the garbage can", grounder) is None

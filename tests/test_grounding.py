@@ -94,7 +94,7 @@ def test_ground_kind_takes_the_lexicon_first_then_spelling() -> None:
         found = ground_kind(words, grounder)
         assert found is not None and found.kind == kind, words
         assert found.via.startswith("lexical") and found.margin > 0
-    assert ground_kind("refrigerator", grounder) is None
+    assert ground_kind("hovercraft", grounder) is None  # spelling finds no kind for it
     assert ground_kind("   ", grounder) is None
 
 
@@ -222,4 +222,5 @@ def test_the_lexicon_agrees_on_kinds_and_colours() -> None:
     assert lexicon_agrees("a plant", "flowerpot")  # a flowerpot counts as a plant
     assert not lexicon_agrees("a flowerpot", "plant")  # not every plant is a flowerpot
     assert not lexicon_agrees("the red bin", "blue trash can")
-    assert not lexicon_agrees("fire extinguisher", "red fire extinguisher")  # not in the lexicon
+    assert lexicon_agrees("fire extinguisher", "red fire extinguisher")
+    assert not lexicon_agrees("fire hydrant", "red fire hydrant")  # not in the lexicon
