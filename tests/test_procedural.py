@@ -18,7 +18,9 @@ def test_scene_is_valid_and_reachable(seed: int) -> None:
     assert spec.name == f"random:{seed}"
     assert len(spec.objects) >= 6
     assert set(REQUIRED) <= {o.category for o in spec.objects}
-    assert 2 <= sum(1 for a in spec.areas if a.category == "room") <= 4
+    assert sum(1 for a in spec.areas if a.category == "room") >= 3
+    assert any(a.category == "corridor" for a in spec.areas)
+    assert 50.0 <= sum(a.width * a.depth for a in spec.areas) <= 200.0
     layout = resolve(spec)
     geometry = Geometry(layout)
     start = (spec.start.x, spec.start.y)
@@ -46,9 +48,9 @@ def test_same_seed_same_scene_and_seeds_differ() -> None:
     assert load_scene("random:5") == generate_scene(5)
     specs = [generate_scene(seed) for seed in range(6)]
     assert len({spec.model_dump_json(exclude={"name", "description"}) for spec in specs}) == 6
-    kinds = {any(a.category == "corridor" for a in spec.areas)
-             for spec in (generate_scene(seed) for seed in range(20))}
-    assert kinds == {True, False}  # both floor plans occur
+    corridors = {sum(1 for a in spec.areas if a.category == "corridor")
+                 for spec in (generate_scene(seed) for seed in range(20))}
+    assert corridors == {1, 2}  # straight corridors and turning or branching ones occur
 
 
 def test_world_builds_and_turns_at_the_start() -> None:
