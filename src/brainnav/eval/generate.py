@@ -3,7 +3,9 @@
 Task i of every category uses scene ``random:<i>`` (so N scenes serve 6N tasks); when a scene
 does not fit a category's template (no object to name unambiguously, no free room for a
 walker) the next seeds are tried, ``i + N``, ``i + 2N``... Every goal is checked reachable
-from the start on the simulator's occupancy grid. Generation is deterministic in N and i.
+from the start on the simulator's occupancy grid, and named targets are picked out of sight
+from the start when the building has one (:mod:`brainnav.sim.building_sight`), so that a task
+asks for a search. Generation is deterministic in N and i.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from collections.abc import Callable
 import numpy as np
 
 from brainnav.errors import SceneError
+from brainnav.sim.building_sight import hidden_from_start
 from brainnav.sim.geometry import Geometry
 from brainnav.sim.layout import Layout, PlacedObject, resolve
 from brainnav.sim.loader import load_scene
@@ -41,7 +44,8 @@ def _words(obj: PlacedObject, with_colour: bool = True) -> str:
 
 def _unique(layout: Layout, rng: np.random.Generator, exclude: frozenset[str] = frozenset()
             ) -> PlacedObject | None:
-    """A reachable object that its colour and category name unambiguously."""
+    """A reachable object that its colour and category name unambiguously; one out of sight
+    from the start when there is one (the agent should have to search for it)."""
     geometry = Geometry.for_layout(layout)
     start = (layout.spec.start.x, layout.spec.start.y)
     options = [o for o in layout.objects if o.category in NAMEABLE and o.id not in exclude
@@ -49,6 +53,7 @@ def _unique(layout: Layout, rng: np.random.Generator, exclude: frozenset[str] = 
                and geometry.object_reachable(start, o, 0.9)]
     if not options:
         return None
+    options = hidden_from_start(layout, options) or options
     return options[int(rng.integers(len(options)))]
 
 
