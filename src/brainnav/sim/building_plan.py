@@ -31,7 +31,8 @@ MAX_PLAN_TRIES = 40
 
 #: Room types a building may have; furnish.AFFINITY says what stands in each.
 ROOM_TYPES = ("office", "kitchen", "meeting room", "storage room", "lounge", "laboratory",
-              "library", "workshop", "classroom", "reception", "copy room", "break room")
+              "library", "workshop", "classroom", "reception", "copy room", "break room",
+              "washroom", "bedroom")
 
 Rect = tuple[float, float, float, float]  # xmin, ymin, xmax, ymax
 Axis = Literal["x", "y"]  # "x": the wall line x = const (runs along y); "y": y = const
@@ -141,7 +142,8 @@ class _Builder:
     names: list[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
-        self.names = [str(n) for n in self.rng.permutation(ROOM_TYPES)]
+        # offices are the commonest rooms: a building may have two
+        self.names = [str(n) for n in self.rng.permutation((*ROOM_TYPES, "office"))]
 
     def corridor(self, name: str, rect: Rect) -> Space:
         space = Space(name, "corridor", "corridor", tuple(tidy(v) for v in rect))  # type: ignore[arg-type]

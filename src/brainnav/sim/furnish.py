@@ -33,47 +33,53 @@ MAX_TRIES = 30  # per object
 
 #: What a room of each type holds, most characteristic first (kinds may be missing).
 AFFINITY: dict[str, tuple[str, ...]] = {
-    "office": ("table", "chair", "monitor", "cabinet", "printer", "lamp", "trash_can",
-               "bookshelf", "laptop", "plant", "coat_rack", "radiator", "box", "clock"),
-    "kitchen": ("fridge", "sink", "microwave", "table", "chair", "trash_can", "oven",
+    "office": ("table", "chair", "monitor", "cabinet", "printer", "desk_lamp", "lamp",
+               "trash_can", "bookshelf", "laptop", "plant", "coat_rack", "radiator",
+               "notice_board", "clock", "box"),
+    "kitchen": ("fridge", "sink", "microwave", "table", "chair", "oven", "trash_can",
                 "dishwasher", "water_dispenser", "cabinet", "clock", "plant"),
     "meeting room": ("table", "chair", "whiteboard", "tv", "monitor", "plant", "clock",
-                     "chair_row", "lamp", "trash_can"),
-    "storage room": ("box", "cabinet", "bookshelf", "filing_box", "umbrella_stand", "bicycle",
-                     "trash_can", "backpack"),
+                     "chair_row", "laptop", "trash_can"),
+    "storage room": ("box", "cabinet", "bookshelf", "suitcase", "umbrella_stand", "bicycle",
+                     "trash_can", "backpack", "filing_box"),
     "lounge": ("sofa", "tv", "lamp", "tall_plant", "potted_tree", "table", "bookshelf",
                "piano", "coat_rack", "clock", "plant"),
     "laboratory": ("table", "chair", "cabinet", "sink", "monitor", "box", "fire_extinguisher",
                    "trash_can", "whiteboard", "laptop", "fridge"),
-    "library": ("bookshelf", "table", "chair", "lamp", "sofa", "plant", "clock", "cactus"),
+    "library": ("bookshelf", "table", "chair", "lamp", "sofa", "desk_lamp", "plant", "clock",
+                "cactus"),
     "workshop": ("table", "box", "cabinet", "bicycle", "trash_can", "fire_extinguisher",
                  "radiator", "backpack", "chair"),
     "classroom": ("chair_row", "whiteboard", "table", "chair", "clock", "trash_can", "tv",
-                  "backpack", "plant"),
+                  "backpack", "notice_board", "plant"),
     "reception": ("sofa", "table", "plant", "coat_rack", "umbrella_stand", "water_dispenser",
-                  "sign", "tall_plant", "lamp", "clock", "chair"),
-    "copy room": ("printer", "copier", "cabinet", "box", "trash_can", "sign", "table"),
+                  "sign", "tall_plant", "lamp", "clock", "chair", "suitcase"),
+    "copy room": ("copier", "printer", "cabinet", "box", "trash_can", "notice_board", "table"),
     "break room": ("vending_machine", "water_dispenser", "microwave", "table", "chair", "sofa",
                    "fridge", "trash_can", "cactus", "tv"),
-    "corridor": ("fire_extinguisher", "sign", "bench", "water_dispenser", "plant",
-                 "tall_plant", "trash_can", "radiator", "clock", "vending_machine", "cactus",
-                 "umbrella_stand", "potted_tree", "box"),
+    "washroom": ("sink", "toilet", "trash_can", "wet_floor_sign", "radiator", "plant"),
+    "bedroom": ("bed", "lamp", "cabinet", "table", "desk_lamp", "chair", "plant", "clock",
+                "suitcase", "radiator"),
+    "corridor": ("fire_extinguisher", "wall_sign", "bench", "water_dispenser", "elevator",
+                 "sign", "notice_board", "plant", "tall_plant", "trash_can", "radiator",
+                 "clock", "vending_machine", "cactus", "umbrella_stand", "potted_tree",
+                 "wet_floor_sign"),
 }
 Mounting = Literal["wall", "backed", "corner", "table_top", "floor"]
 #: How a kind stands; kinds not named here: "wall" when the library draws them against a
 #: wall, else "backed" for flat tall things, else "floor".
 MOUNTING: dict[str, Mounting] = {
     "cabinet": "backed", "bookshelf": "backed", "sofa": "backed", "fridge": "backed",
-    "vending_machine": "backed", "printer": "backed", "copier": "backed",
-    "water_dispenser": "backed", "sink": "backed", "oven": "backed", "dishwasher": "backed",
-    "piano": "backed", "bed": "backed", "radiator": "backed", "fire_extinguisher": "backed",
+    "vending_machine": "backed", "copier": "backed", "water_dispenser": "backed",
+    "oven": "backed", "dishwasher": "backed", "piano": "backed", "bed": "backed",
     "bench": "backed", "tv": "backed", "filing_box": "backed", "bicycle": "backed",
+    "sign": "backed",
     "plant": "corner", "tall_plant": "corner", "potted_tree": "corner", "cactus": "corner",
     "coat_rack": "corner", "lamp": "corner", "umbrella_stand": "corner",
     "monitor": "table_top", "laptop": "table_top", "microwave": "table_top",
-    "flowerpot": "table_top",
+    "printer": "table_top", "desk_lamp": "table_top", "flowerpot": "table_top",
     "table": "floor", "chair": "floor", "box": "floor", "trash_can": "floor",
-    "backpack": "floor", "chair_row": "floor",
+    "backpack": "floor", "chair_row": "floor", "suitcase": "floor", "wet_floor_sign": "floor",
 }
 #: Never furnished: people walk (events), a staircase needs a stairwell, floor markings
 #: belong where corridors meet.
@@ -91,6 +97,24 @@ PALETTE: dict[str, tuple[str, ...]] = {
     "window": ("white", "grey"),
     "door": ("brown", "wood", "grey", "blue", "red"),
     "whiteboard": ("grey", "white"),
+    "printer": ("light_grey", "white", "dark_grey"),
+    "copier": ("light_grey", "white"),
+    "monitor": ("black", "dark_grey"),
+    "laptop": ("dark_grey", "metal", "black"),
+    "lamp": ("beige", "white", "black"),
+    "desk_lamp": ("black", "white", "red"),
+    "sign": ("blue", "green", "red"),
+    "wall_sign": ("green", "blue", "red"),
+    "vending_machine": ("red", "blue", "black"),
+    "coat_rack": ("wood", "black"),
+    "umbrella_stand": ("black", "grey", "red"),
+    "bench": ("wood", "grey", "brown"),
+    "bicycle": ("blue", "red", "black", "green", "yellow"),
+    "suitcase": ("dark_grey", "blue", "red", "black"),
+    "fridge": ("white", "metal"),
+    "microwave": ("white", "black", "metal"),
+    "bed": ("blue", "white", "grey", "beige"),
+    "piano": ("black", "wood"),
 }
 # heading that faces into the space from each side's wall
 INWARD = {"south": 0.0, "east": 270.0, "north": 180.0, "west": 90.0}
@@ -157,6 +181,7 @@ class Furnisher:
     placed: list[PlacedObject] = field(default_factory=list)
     used_colours: dict[str, set[str]] = field(default_factory=dict)
     table_slots: dict[str, list[float]] = field(default_factory=dict)  # free offsets on tables
+    footprints: dict[PlacedObject, tuple[np.ndarray, np.ndarray]] = field(default_factory=dict)
 
     def new_id(self, category: str) -> str:
         """The next free id of a category."""
@@ -176,22 +201,40 @@ class Furnisher:
         used.add(choice)
         return choice
 
+    def _footprint(self, obj: PlacedObject) -> tuple[np.ndarray, np.ndarray]:
+        """An object's footprint and its bounding box (lo, hi), computed once."""
+        cached = self.footprints.get(obj)  # by value: ids come back after a removal
+        if cached is None:
+            quad = obj.footprint()
+            cached = (quad, np.concatenate([quad.min(axis=0), quad.max(axis=0)]))
+            self.footprints[obj] = cached
+        return cached
+
     def fits(self, obj: PlacedObject, space: Space, partner: str | None = None) -> bool:
         quad = obj.footprint()
         if not _inside(quad, space.interior):
             return False
+        box = np.concatenate([quad.min(axis=0), quad.max(axis=0)])
+
+        def apart(other: np.ndarray, gap: float) -> bool:
+            # bounding boxes this far apart need no exact test (most pairs, cheaply)
+            return bool(other[0] - box[2] >= gap or box[0] - other[2] >= gap
+                        or other[1] - box[3] >= gap or box[1] - other[3] >= gap)
+
         if obj.solid:
             if float(rectangle_distance(np.array([self.start]), quad)[0]) < START_KEEPOUT:
                 return False
             for keepout in self.plan.keepouts:
-                if not separated(quad, _box_quad(keepout), 1e-6):
+                if not apart(np.array(keepout), 1e-6) and not separated(
+                        quad, _box_quad(keepout), 1e-6):
                     return False
         for other in self.placed:
             if other.z > 0.0:
                 continue  # things on tables sit inside their table's footprint
             both_solid = obj.solid and other.solid
             gap = THIN_GAP if (not both_solid or other.id == partner) else SOLID_GAP
-            if not separated(quad, other.footprint(), gap):
+            other_quad, other_box = self._footprint(other)
+            if not apart(other_box, gap) and not separated(quad, other_quad, gap):
                 return False
         return True
 
