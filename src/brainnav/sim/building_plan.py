@@ -210,7 +210,7 @@ def _u(rng: np.random.Generator, lo: float, hi: float) -> float:
 def _spine(rng: np.random.Generator) -> Plan:
     """One straight corridor, rooms along one or both sides."""
     b = _Builder(rng, "spine")
-    length, width = _u(rng, 8.0, 15.0), _u(rng, 1.6, 2.2)
+    length, width = _u(rng, 8.0, 13.0), _u(rng, 1.6, 2.2)
     hall = b.corridor("corridor", (0.0, 0.0, length, width))
     b.strip(hall, "north", 0.0, length, _u(rng, 3.0, 5.0))
     if rng.random() < 0.8:
@@ -221,7 +221,7 @@ def _spine(rng: np.random.Generator) -> Plan:
 def _ell(rng: np.random.Generator) -> Plan:
     """A corridor along x that turns north at its east end."""
     b = _Builder(rng, "L")
-    length, width, rise = _u(rng, 6.0, 11.0), _u(rng, 1.6, 2.1), _u(rng, 5.0, 10.0)
+    length, width, rise = _u(rng, 6.0, 10.0), _u(rng, 1.6, 2.1), _u(rng, 5.0, 9.0)
     main = b.corridor("main corridor", (0.0, 0.0, length, width))
     side = b.corridor("side corridor", (length, 0.0, length + width, width + rise))
     b.gaps.append(Gap("x", length, 0.0, width, (main.name, side.name), doorway=False))
@@ -238,14 +238,16 @@ def _ell(rng: np.random.Generator) -> Plan:
 def _tee(rng: np.random.Generator) -> Plan:
     """A corridor along x with a branch going north from somewhere along it."""
     b = _Builder(rng, "T")
-    length, width, rise = _u(rng, 9.0, 15.0), _u(rng, 1.6, 2.1), _u(rng, 4.0, 8.0)
+    length, width, rise = _u(rng, 9.0, 13.0), _u(rng, 1.6, 2.1), _u(rng, 4.0, 7.0)
     at = _u(rng, MIN_ROOM + 0.2, length - width - MIN_ROOM - 0.2)
+    north = _u(rng, 3.0, 4.5)
+    if rise - north < MIN_ROOM:
+        rise = north  # no room fits beyond the first rooms: the branch ends with them
     main = b.corridor("main corridor", (0.0, 0.0, length, width))
     branch = b.corridor("side corridor", (at, width, at + width, width + rise))
     b.gaps.append(Gap("y", width, at, at + width, (main.name, branch.name), doorway=False))
     if rng.random() < 0.7:
         b.strip(main, "south", 0.0, length, _u(rng, 3.0, 4.5))
-    north = _u(rng, 3.0, 4.5)
     b.strip(main, "north", 0.0, at, north)
     b.strip(main, "north", at + width, length, north)
     if rise - north >= MIN_ROOM:

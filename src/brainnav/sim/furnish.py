@@ -344,6 +344,8 @@ class Furnisher:
         if category == "table":
             self.table_slots[str(obj.id)] = [-0.3, 0.3]
             self._chairs(obj, space)
+            if rng.random() < 0.4 and "flowerpot" in CATEGORIES:
+                self._on_a_table("flowerpot", space)  # the paper's "table with a flowerpot"
         return True
 
     def _tables_in(self, space: Space) -> list[SceneObject]:
@@ -405,7 +407,7 @@ def wishlist(plan: Plan, rng: np.random.Generator) -> list[tuple[str, Space]]:
     for space in plan.rooms:
         kinds = available(AFFINITY.get(space.kind, ()))
         x0, y0, x1, y1 = space.interior
-        count = int(np.clip(round((x1 - x0) * (y1 - y0) / 3.5), 3, 7))
+        count = int(np.clip(round((x1 - x0) * (y1 - y0) / 5.0), 2, 5))
         head, rest = kinds[:2], kinds[2:]
         picks = list(head)
         if rest:
@@ -414,11 +416,17 @@ def wishlist(plan: Plan, rng: np.random.Generator) -> list[tuple[str, Space]]:
     for space in plan.corridors:
         kinds = available(AFFINITY["corridor"])
         x0, y0, x1, y1 = space.interior
-        count = max(2, round(max(x1 - x0, y1 - y0) / 2.5))
+        count = max(2, round(max(x1 - x0, y1 - y0) / 3.5))
         wanted += [(kinds[int(i)], space) for i in rng.permutation(len(kinds))[:count]]
+    # a few kinds from the whole library, each where it belongs (a kind no room type lists
+    # can stand anywhere), so that every kind turns up across buildings
     everything = furniture_kinds()
-    spaces = plan.spaces
-    for _ in range(3):
+    listed = {kind for kinds in AFFINITY.values() for kind in kinds}
+    for _ in range(2):
         kind = everything[int(rng.integers(len(everything)))]
-        wanted.append((kind, spaces[int(rng.integers(len(spaces)))]))
+        homes = [s for s in plan.spaces if kind in AFFINITY.get(s.kind, ())]
+        if kind not in listed:
+            homes = list(plan.spaces)
+        if homes:
+            wanted.append((kind, homes[int(rng.integers(len(homes)))]))
     return wanted
