@@ -116,6 +116,9 @@ PALETTE: dict[str, tuple[str, ...]] = {
     "bed": ("blue", "white", "grey", "beige"),
     "piano": ("black", "wood"),
 }
+#: What a sign pointing to a room says (other rooms: their type, capitalised).
+SIGN_TEXT = {"washroom": "Toilets", "copy room": "Copy room", "break room": "Break room",
+             "meeting room": "Meeting room", "storage room": "Storage"}
 # heading that faces into the space from each side's wall
 INWARD = {"south": 0.0, "east": 270.0, "north": 180.0, "west": 90.0}
 
@@ -338,7 +341,8 @@ class Furnisher:
                 heading = float(rng.integers(0, 360))
             heading = tidy(heading, 1.0)
         obj = SceneObject(id=self.new_id(category), category=category,
-                          colour=self.colour(category), name=name, x=x, y=y, heading=heading)
+                          colour=self.colour(category), name=name, x=x, y=y, heading=heading,
+                          label=self.sign_text(category))
         if not self.add(obj, space):
             return False
         if category == "table":
@@ -347,6 +351,16 @@ class Furnisher:
             if rng.random() < 0.4 and "flowerpot" in CATEGORIES:
                 self._on_a_table("flowerpot", space)  # the paper's "table with a flowerpot"
         return True
+
+    def sign_text(self, category: str) -> str | None:
+        """What a sign says: the way to one of the building's rooms, or a warning."""
+        if category == "wet_floor_sign":
+            return "Caution: wet floor"
+        if category not in ("sign", "wall_sign"):
+            return None
+        texts = [SIGN_TEXT.get(r.kind, r.kind.capitalize()) for r in self.plan.rooms]
+        texts += ["Fire exit", "Exit"]
+        return texts[int(self.rng.integers(len(texts)))]
 
     def _tables_in(self, space: Space) -> list[SceneObject]:
         x0, y0, x1, y1 = space.interior
