@@ -15,19 +15,26 @@ from brainnav.sim.building_plan import MAX_AREA, MIN_AREA, make_plan
 from brainnav.sim.building_sight import in_sight
 from brainnav.sim.furnish import AFFINITY, available, furniture_kinds
 from brainnav.sim.geometry import Geometry
-from brainnav.sim.layout import resolve
+from brainnav.sim.layout import Layout, resolve
 from brainnav.sim.library import CATEGORIES
 from brainnav.sim.procedural import generate_scene
+from brainnav.sim.schema import Area, SceneSpec
 
 SEEDS = tuple(range(1000, 1016))
 
 
 @pytest.fixture(scope="module")
-def scenes() -> dict[int, object]:
+def scenes() -> dict[int, SceneSpec]:
     return {seed: generate_scene(seed) for seed in SEEDS}
 
 
-def test_floor_area_corridors_and_rooms(scenes: dict) -> None:
+def inside_area(layout: Layout, area: Area) -> set[str]:
+    """The kinds of the objects standing in an area."""
+    return {o.category for o in layout.objects
+            if area.x <= o.x <= area.x + area.width and area.y <= o.y <= area.y + area.depth}
+
+
+def test_floor_area_corridors_and_rooms(scenes: dict[int, SceneSpec]) -> None:
     for seed, spec in scenes.items():
         rooms = [a for a in spec.areas if a.category == "room"]
         corridors = [a for a in spec.areas if a.category == "corridor"]
@@ -38,7 +45,7 @@ def test_floor_area_corridors_and_rooms(scenes: dict) -> None:
 
 
 def test_plans_stay_in_bounds_and_connected() -> None:
-    shapes = Counter()
+    shapes: Counter[str] = Counter()
     for seed in range(60):
         plan = make_plan(np.random.default_rng(seed))
         assert plan is not None
@@ -54,7 +61,7 @@ def test_plans_stay_in_bounds_and_connected() -> None:
     assert set(shapes) == {"spine", "L", "T"}
 
 
-def test_doorways_connect_every_room_and_stay_clear(scenes: dict) -> None:
+def test_doorways_connect_every_room_and_stay_clear(scenes: dict[int, SceneSpec]) -> None:
     for seed, spec in scenes.items():
         layout = resolve(spec)
         geometry = Geometry(layout)
@@ -75,7 +82,7 @@ def test_doorways_connect_every_room_and_stay_clear(scenes: dict) -> None:
                 assert geometry.reachable(start, (x, y)), (seed, x, y)
 
 
-def test_every_object_reachable_and_start_free(scenes: dict) -> None:
+def test_every_object_reachable_and_start_free(scenes: dict[int, SceneSpec]) -> None:
     for seed, spec in scenes.items():
         layout = resolve(spec)
         geometry = Geometry(layout)
@@ -85,7 +92,7 @@ def test_every_object_reachable_and_start_free(scenes: dict) -> None:
             assert geometry.object_reachable(start, obj), (seed, obj.id)
 
 
-def test_furnished_from_many_kinds_by_room_type(scenes: dict) -> None:
+def test_furnished_from_many_kinds_by_room_type(scenes: dict[int, SceneSpec]) -> None:
     kinds = Counter(o.category for spec in scenes.values() for o in spec.objects)
     furniture = set(furniture_kinds())
     # across a handful of buildings most of the library turns up
@@ -94,12 +101,13 @@ def test_furnished_from_many_kinds_by_room_type(scenes: dict) -> None:
         layout = resolve(spec)
         for area in spec.areas:
             wanted = set(available(AFFINITY.get(area.name.rstrip(" 0123456789"), ())))
-            inside = {o.category for o in layout.objects
-                      if area.x <= o.x <= area.x + area.width
-                      and area.y <= o.y <= area.y + area.depth}
+            inside = inside_area(layout, area)
             if area.category == "room" and wanted:
                 assert inside & wanted, (spec.name, area.name)
-        assert len(resolve(spec).objects) <= 90  # a CPU renderer draws every geom
+        for area in spec.areas:
+            if area.category == "corridor":  # no bare corridors: something besides doors
+                assert inside_area(layout, area) - {"door", "intersection"}, (spec.name, area)
+        assert len(layout.objects) <= 90  # a CPU renderer draws every geom
 
 
 def test_affinity_skips_kinds_the_library_lacks() -> None:
