@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import pytest
 
+from brainnav.sim.furnish import separated
 from brainnav.sim.geometry import Geometry, rectangle_distance
 from brainnav.sim.layout import resolve
 from brainnav.sim.loader import load_scene
-from brainnav.sim.procedural import REQUIRED, _separated, generate_scene
+from brainnav.sim.procedural import REQUIRED, generate_scene
 
 SEEDS = (0, 1, 2, 3, 7, 11, 42, 123)
 
@@ -29,7 +30,7 @@ def test_scene_is_valid_and_reachable(seed: int) -> None:
     solid = [o for o in floor if o.solid]
     for index, a in enumerate(solid):
         for b in solid[index + 1:]:
-            assert _separated(a.footprint(), b.footprint(), 1e-6), (a.id, b.id)
+            assert separated(a.footprint(), b.footprint(), 1e-6), (a.id, b.id)
     walls = [w for w in layout.walls if w.z_bottom < 0.3]
     for obj in floor:
         corners = obj.footprint()
@@ -37,7 +38,7 @@ def test_scene_is_valid_and_reachable(seed: int) -> None:
             # touching a wall is allowed (doors, windows stand against one): no overlap
             inside = rectangle_distance(corners.mean(axis=0)[None, :], wall.corners())[0]
             assert inside > 0.0, obj.id
-            assert _separated(corners, wall.corners(), -1e-6), (obj.id, wall)
+            assert separated(corners, wall.corners(), -1e-6), (obj.id, wall)
     for obj in layout.objects:
         assert geometry.object_reachable(start, obj), obj.id
         assert geometry.geodesic_to_object(start, obj).length < float("inf"), obj.id

@@ -146,7 +146,8 @@ class _Builder:
         self.names = [str(n) for n in self.rng.permutation((*ROOM_TYPES, "office"))]
 
     def corridor(self, name: str, rect: Rect) -> Space:
-        space = Space(name, "corridor", "corridor", tuple(tidy(v) for v in rect))  # type: ignore[arg-type]
+        x0, y0, x1, y1 = rect
+        space = Space(name, "corridor", "corridor", (tidy(x0), tidy(y0), tidy(x1), tidy(y1)))
         self.spaces.append(space)
         return space
 

@@ -17,7 +17,7 @@ from scipy import ndimage
 from brainnav.errors import SceneError
 from brainnav.sim.building_plan import Plan, Space, make_plan
 from brainnav.sim.config import ROBOT_TURN_RADIUS
-from brainnav.sim.furnish import Furnisher, separated, wishlist
+from brainnav.sim.furnish import Furnisher, wishlist
 from brainnav.sim.geometry import object_goal_cells, occupancy_grid
 from brainnav.sim.layout import resolve
 from brainnav.sim.library import CATEGORIES
@@ -27,8 +27,6 @@ REACH_RADIUS = 1.0  # a target counts as reachable from within this distance of 
 MAX_SCENE_TRIES = 10
 #: Kinds every building has (the generated tasks' templates name them).
 REQUIRED = ("trash_can", "chair", "table", "cabinet", "plant")
-
-_separated = separated  # the old name, for callers of the flat module
 
 
 # --------------------------------------------------------------------------- validation
