@@ -25,6 +25,8 @@ from brainnav.sim.schema import Area, SceneObject, SceneSpec, Start
 
 REACH_RADIUS = 1.0  # a target counts as reachable from within this distance of its footprint
 MAX_SCENE_TRIES = 10
+SHAPE_WORDS = {"spine": "a straight corridor", "L": "a corridor that turns a corner",
+               "T": "a corridor with a branch"}
 #: Kinds every building has (the generated tasks' templates name them).
 REQUIRED = ("trash_can", "chair", "table", "cabinet", "plant")
 
@@ -54,13 +56,10 @@ def _build(plan: Plan, furnisher: Furnisher, seed: int, heading: float) -> Scene
                        width=round(s.rect[2] - s.rect[0], 4),
                        depth=round(s.rect[3] - s.rect[1], 4))
                   for s in plan.spaces)
-    rooms = len(plan.rooms)
-    corridors = len(plan.corridors)
     return SceneSpec(
         name=f"random:{seed}",
-        description=(f"Procedural building (seed {seed}): {rooms} rooms along "
-                     f"{corridors} corridor{'s' if corridors > 1 else ''}, "
-                     f"{plan.area:.0f} m2"),
+        description=(f"Procedural building (seed {seed}): {len(plan.rooms)} rooms along "
+                     f"{SHAPE_WORDS[plan.shape]}, {plan.area:.0f} m2"),
         start=Start(x=furnisher.start[0], y=furnisher.start[1], heading=heading),
         walls=tuple(plan.walls),
         objects=tuple(furnisher.objects),
