@@ -355,7 +355,7 @@ class Furnisher:
     def sign_text(self, category: str) -> str | None:
         """What a sign says: the way to one of the building's rooms, or a warning."""
         if category == "wet_floor_sign":
-            return "Caution: wet floor"
+            return "Wet floor"  # short: the sign draws its label in capitals
         if category not in ("sign", "wall_sign"):
             return None
         texts = [SIGN_TEXT.get(r.kind, r.kind.capitalize()) for r in self.plan.rooms]
