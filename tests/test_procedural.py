@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import pytest
 
+from brainnav.sim.furnish import separated
 from brainnav.sim.geometry import Geometry, rectangle_distance
 from brainnav.sim.layout import resolve
 from brainnav.sim.loader import load_scene
-from brainnav.sim.procedural import REQUIRED, _separated, generate_scene
+from brainnav.sim.procedural import REQUIRED, generate_scene
 
 SEEDS = (0, 1, 2, 3, 7, 11, 42, 123)
 
@@ -18,7 +19,9 @@ def test_scene_is_valid_and_reachable(seed: int) -> None:
     assert spec.name == f"random:{seed}"
     assert len(spec.objects) >= 6
     assert set(REQUIRED) <= {o.category for o in spec.objects}
-    assert 2 <= sum(1 for a in spec.areas if a.category == "room") <= 4
+    assert sum(1 for a in spec.areas if a.category == "room") >= 3
+    assert any(a.category == "corridor" for a in spec.areas)
+    assert 50.0 <= sum(a.width * a.depth for a in spec.areas) <= 200.0
     layout = resolve(spec)
     geometry = Geometry(layout)
     start = (spec.start.x, spec.start.y)
@@ -27,7 +30,7 @@ def test_scene_is_valid_and_reachable(seed: int) -> None:
     solid = [o for o in floor if o.solid]
     for index, a in enumerate(solid):
         for b in solid[index + 1:]:
-            assert _separated(a.footprint(), b.footprint(), 1e-6), (a.id, b.id)
+            assert separated(a.footprint(), b.footprint(), 1e-6), (a.id, b.id)
     walls = [w for w in layout.walls if w.z_bottom < 0.3]
     for obj in floor:
         corners = obj.footprint()
@@ -35,7 +38,7 @@ def test_scene_is_valid_and_reachable(seed: int) -> None:
             # touching a wall is allowed (doors, windows stand against one): no overlap
             inside = rectangle_distance(corners.mean(axis=0)[None, :], wall.corners())[0]
             assert inside > 0.0, obj.id
-            assert _separated(corners, wall.corners(), -1e-6), (obj.id, wall)
+            assert separated(corners, wall.corners(), -1e-6), (obj.id, wall)
     for obj in layout.objects:
         assert geometry.object_reachable(start, obj), obj.id
         assert geometry.geodesic_to_object(start, obj).length < float("inf"), obj.id
@@ -46,9 +49,9 @@ def test_same_seed_same_scene_and_seeds_differ() -> None:
     assert load_scene("random:5") == generate_scene(5)
     specs = [generate_scene(seed) for seed in range(6)]
     assert len({spec.model_dump_json(exclude={"name", "description"}) for spec in specs}) == 6
-    kinds = {any(a.category == "corridor" for a in spec.areas)
-             for spec in (generate_scene(seed) for seed in range(20))}
-    assert kinds == {True, False}  # both floor plans occur
+    corridors = {sum(1 for a in spec.areas if a.category == "corridor")
+                 for spec in (generate_scene(seed) for seed in range(20))}
+    assert corridors == {1, 2}  # straight corridors and turning or branching ones occur
 
 
 def test_world_builds_and_turns_at_the_start() -> None:
