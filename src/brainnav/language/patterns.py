@@ -1,0 +1,106 @@
+"""The regular expressions of the rule parser: route phrases, motions, relations, colours."""
+
+from __future__ import annotations
+
+import re
+
+from brainnav.language.words import COLOUR_ALT, NUMBER, UNIT_WORDS, rx, wordset
+from brainnav.types import MacroAction
+
+# -------------------------------------------------------------------------- patterns
+PREAMBLE = rx(r"""
+      \b(?:follow|do|execute|perform|carry\s+out|complete)\s+(?:these|the\s+following|this|my
+         |the|following|those)?\s*(?:steps|instructions|directions|commands|moves|movements
+         |actions|sequence(?:\s+of\s+\w+)?)\b
+    | \b(?:do\s+)?the\s+following\b
+    | \bhere\s+(?:is|are)\s+(?:the\s+|your\s+)?(?:steps|instructions|directions)\b""")
+CORRIDOR = rx(r"""\b(?:(?:down|along|through|across|up|into|in|follow(?:s|ing)?)\s+)?
+    (?:the\s+|this\s+|that\s+|a\s+)?(?:hallway|corridor|hall|aisle|passageway|passage
+    |walkway)s?\b""")
+ENTER_ROOM = rx(r"""\b(?:enter(?:s|ing)?|go\s+into|walk\s+into|get\s+into|step\s+into|into)
+    \s+(?:the\s+|a\s+|this\s+)?(?:room|lab|laboratory|office|classroom)\b(?!')""")
+EXIT_ROOM = rx(r"""\b(?:leave|leaving|get\s+out\s+of|go\s+out\s+of|walk\s+out\s+of|out\s+of)
+    \s+(?:the\s+|this\s+)?(?:room|lab|laboratory|office|classroom)\b(?!')""")
+PASS = rx(r"""\b(?:pass(?:es|ing)?(?:\s+by)?|go(?:es|ing)?\s+past|walk(?:s|ing)?\s+past
+    |move\s+past|past)\s+(?:the\s+|an?\s+|some\s+|several\s+|two\s+)?""")
+ROOM = rx(r"(?:rooms?|offices?|labs?|laborator(?:y|ies)|classrooms?)\b(?!')")
+AVOID = rx(r"""\b(?:avoid(?:s|ing)?|go(?:es|ing)?\s+around|get\s+around|walk(?:s|ing)?\s+around
+    |move\s+around|steer\s+clear\s+of|dodge|detour\s+around|bypass|circumvent)
+    \s+(?:the\s+|an?\s+|any\s+|all\s+|that\s+|this\s+)?""")
+OBSTACLE = rx(r"""(?:obstacles?|obstructions?|barriers?|blockages?|collisions?|things?)
+    (?:\s+in\s+(?:the|your)\s+way)?\b""")
+FOLLOW = rx(r"""\b(?:follow(?:s|ing)?|track(?:s|ing)?|tail|chase|shadow|accompany|go\s+after
+    |keep\s+up\s+with|walk\s+behind|walk\s+with|stay\s+with|stick\s+with)\b""")
+BETWEEN = rx(r"""\b(?:(?:in\s+)?(?:the\s+)?(?:middle|midpoint|centre|center)\s+(?:point\s+)?
+    (?:between|of)|midway\s+between|halfway\s+between|(?:in\s+)?between)\b""")
+
+
+def turn_pattern(side: str) -> re.Pattern[str]:
+    return rx(rf"""\b(?:
+          (?:turn|rotate|veer|bear|swing|steer|go|head|move)\s+(?:to\s+)?(?:the\s+|your\s+)?{side}
+          (?!\s+(?:front|back|rear|hand|side|corner))
+        | (?:make|take|hang|do)\s+a\s+{side}(?:\s+turn)?
+        | {side}\s+turn
+        | turn\s+(?:by\s+)?90(?:\s+degrees)?\s+(?:to\s+(?:the\s+|your\s+)?)?{side})
+        (?:\s+(?P<times>once|twice|thrice|{NUMBER}\s+times))?\b""")
+
+
+MOTION_PATTERNS: tuple[tuple[MacroAction, re.Pattern[str]], ...] = (
+    (MacroAction.TURN_AROUND, rx(r"""\b(?:
+          (?:turn|spin|rotate|swing)\s+(?:yourself\s+)?(?:a)?round | turn\s+back | turn\s+about
+        | (?:make\s+a\s+|do\s+a\s+)?u\s*turn | about\s+face
+        | (?:turn|rotate|spin)\s+(?:by\s+)?180(?:\s+degrees)?
+        | face\s+the\s+other\s+way)\b""")),
+    (MacroAction.TURN_LEFT, turn_pattern("left")),
+    (MacroAction.TURN_RIGHT, turn_pattern("right")),
+)
+LINEAR = rx(rf"""\b(?:(?:move|go|walk|drive|step|head|advance|proceed|travel|roll|run|continue
+        |keep\s+going|keep\s+moving|take|make)\s+)?
+    (?:(?P<pre>{NUMBER})\s+(?P<preu>{UNIT_WORDS})\s+)?
+    (?P<dir>forwards?|ahead|straight(?:\s+ahead|\s+on)?|onwards?|backwards?|back(?:\s+up)?
+        |in\s+reverse|reverse)
+    (?:\s+(?:by\s+|for\s+)?(?P<post>{NUMBER})\s+(?P<postu>{UNIT_WORDS})
+        |\s+(?P<times>once|twice|thrice))?\b""")
+FORWARD_ALONE = rx(r"\b(?:advance|keep\s+going|keep\s+moving|go\s+on|move\s+on)\b")
+STOP = rx(r"""\b(?:come\s+to\s+a\s+(?:stop|halt)|stop(?:\s+(?:there|here|moving))?|halt
+    |freeze|stand\s+still|stay\s+(?:still|put|there|here)|wait(?:\s+(?:there|here))?|park)\b""")
+
+REL_PRE = r"(?:(?:on|to|at|in|towards?)\s+)?(?:the\s+|your\s+|my\s+)?"
+REL_SIDE = r"(?:\s+(?:hand\s+)?(?:side|corner|direction))?"
+RELATIONS: tuple[tuple[str, re.Pattern[str]], ...] = tuple(
+    (name, rx(rf"\b(?:{body})\b")) for name, body in (
+        ("left_front", rf"{REL_PRE}(?:left\s+front|front\s+left){REL_SIDE}"),
+        ("right_front", rf"{REL_PRE}(?:right\s+front|front\s+right){REL_SIDE}"),
+        ("left_back", rf"{REL_PRE}(?:left\s+(?:back|rear)|(?:back|rear)\s+left){REL_SIDE}"),
+        ("right_back", rf"{REL_PRE}(?:right\s+(?:back|rear)|(?:back|rear)\s+right){REL_SIDE}"),
+        ("left", r"(?:on|to|at|towards?)\s+(?:the\s+|your\s+|my\s+)?left(?:\s+hand)?(?:\s+side)?"
+                 r"|left\s+hand\s+side|your\s+left"),
+        ("right", r"(?:on|to|at|towards?)\s+(?:the\s+|your\s+|my\s+)?right(?:\s+hand)?(?:\s+side)?"
+                  r"|right\s+hand\s+side|your\s+right"),
+        ("back", r"behind\s+(?:you|me|us|the\s+robot)"
+                 r"|(?:at|to|on)\s+(?:the\s+|your\s+)?(?:back|rear)(?:\s+side)?(?!\s+of)"),
+        ("front", r"in\s+front\s+of\s+(?:you|me|us|the\s+robot)"
+                  r"|(?:straight\s+)?ahead(?:\s+of\s+(?:you|me|us))?"
+                  r"|in\s+front(?!\s+of)|(?:at|to|on)\s+(?:the\s+|your\s+)?front(?:\s+side)?(?!\s+of)"),
+    ))
+
+GARMENT = (r"(?:shirt|t\s+shirt|tshirt|jacket|coat|clothes|clothing|top|dress|sweater|hoodie"
+            r"|jumper|outfit|shoes|hat|trousers|pants|uniform)")
+POST_COLOUR = (
+    rx(rf"""\s+(?:(?:who|that|which)\s+(?:is|are)\s+)?(?:(?:dressed|clothed|clad)\s+in|in|wearing
+        |coloured|colored|painted)\s+(?:an?\s+|the\s+|all\s+)?(?P<c>{COLOUR_ALT})
+        (?:\s+{GARMENT})?\b"""),
+    rx(rf"\s+(?:who\s+(?:is\s+)?)?(?:with|has|having)\s+(?:an?\s+|the\s+)?(?P<c>{COLOUR_ALT})"
+        rf"\s+{GARMENT}\b"),
+    rx(rf"\s+(?:that|which)\s+(?:is|are)\s+(?P<c>{COLOUR_ALT})\b"),
+)
+# words after a noun that make a following noun a landmark of it ("the table with a vase")
+QUALIFIER_WORDS = wordset("""with where that which on near next beside by under behind at
+    holding containing having has against in of below above beneath close carrying placed
+    sits stands sitting standing""")
+SEPARATOR_WORDS = frozenset({"and", "or", "then", "plus"})
+NEAR_TAIL = rx(r"""(?:\s+(?:is|are|sits|stands|was))?(?:\s+(?:placed|located|put|kept|standing
+    |sitting|resting|lying))?(?:\s+on\s+(?:it|top(?:\s+of\s+it)?))?""")
+AT_LANDMARK = rx(r"""\s+(?:at|when\s+you\s+(?:reach|get\s+to|see|arrive\s+at)
+    |once\s+you\s+(?:reach|get\s+to)|after|upon\s+reaching)\b""")
+PRONOUN = re.compile(r"\b(?:them|him|her|it|that\s+one|this\s+one)\b")
