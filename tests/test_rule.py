@@ -184,7 +184,7 @@ def test_metres_become_steps_of_the_robot_at_decide_time(step_length: float,
 
 
 def test_plan_refuses_a_noun_it_cannot_ground() -> None:
-    with pytest.raises(UsageError, match="'printer'") as info:
-        RuleDecisionCenter().plan("Go to the printer near the window")
+    with pytest.raises(UsageError, match="'flux capacitor'") as info:
+        RuleDecisionCenter().plan("Go to the flux capacitor near the window")
     assert info.value.exit_code == 2
 

@@ -1,15 +1,25 @@
-"""Analysed clauses become subgoal drafts: route phrases join the target they lead to,
-motions run together, "find a person ... follow them" becomes one FOLLOW."""
+"""Analysed clauses become subgoal drafts.
+
+Route phrases join the target they lead to ("walk down the hallway to the bin"); motions run
+together; "find a person ... follow them" becomes one FOLLOW; a way to keep going that leads
+to no target ("follow the wall", "walk down the hallway, then turn left") is an ALONG of its
+own; a "stop" after reaching something adds nothing (reaching ends in a stop), after motions
+it is the last motion, and anywhere else it is a STOP of its own.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from brainnav.language.clause import PERSON, TURNS, Clause
+from brainnav.language.clause import PERSON
+from brainnav.language.motions import TURNS
+from brainnav.language.work import Clause
 from brainnav.types import MacroAction, MotionCommand, SubgoalKind, TargetSpec
 
+_ONE_PER_TARGET = (SubgoalKind.REACH, SubgoalKind.PASS)
+_STOP_ONLY = [MotionCommand(MacroAction.STOP)]
 
-# --------------------------------------------------------------------------- building
+
 @dataclass
 class Draft:
     kind: SubgoalKind
@@ -19,6 +29,7 @@ class Draft:
     targets: list[TargetSpec] = field(default_factory=list)
     motions: list[MotionCommand] = field(default_factory=list)
     hints: list[str] = field(default_factory=list)
+    distance_m: float | None = None
 
 
 def leads_to_target(clauses: list[Clause], index: int) -> bool:
@@ -65,6 +76,8 @@ class Builder:
                 self._follow_ref(i, clause)
             elif clause.kind == "target":
                 self._target(i, clause)
+            elif clause.kind == "along":
+                self._along(i, clause)
         self._finish()
         for draft in self.drafts:
             draft.hints = dedupe(draft.hints)
@@ -75,7 +88,18 @@ class Builder:
             draft.hints = [h for p in self.pending for h in p.hints] + draft.hints
             outer = [p.start for p in self.pending if not p.inline]
             draft.start = min([draft.start, *outer])
+            if draft.distance_m is None:
+                draft.distance_m = next((p.distance_m for p in self.pending if p.distance_m),
+                                        None)
             self.pending.clear()
+
+    def _flush_along(self, index: int) -> None:
+        """Pending ways to keep going that no target follows: an ALONG of their own ("walk
+        down the hallway, then turn left")."""
+        if any(p.along for p in self.pending):
+            draft = Draft(SubgoalKind.ALONG, self.pending[0].start, self.pending[-1].end, index)
+            self._take_pending(draft)
+            self.drafts.append(draft)
 
     def _follows_person(self, index: int) -> Draft | None:
         prev = self.drafts[-1] if self.drafts else None
@@ -91,17 +115,21 @@ class Builder:
             clause.hints = [clause.motions[0].action.value]
             self.pending.append(clause)
             return
+        self._flush_along(i)
         last = self.drafts[-1] if self.drafts else None
-        if (clause.motions == [MotionCommand(MacroAction.STOP)] and not self.pending and last
-                and last.kind in (SubgoalKind.REACH, SubgoalKind.BETWEEN)):
-            last.end = clause.end  # reaching a target already ends in a stop
-            return
+        if clause.motions == _STOP_ONLY and not self.pending:
+            if last and last.kind in (SubgoalKind.REACH, SubgoalKind.BETWEEN):
+                last.end = clause.end  # reaching a target already ends in a stop
+                return
+            if not (last and last.kind is SubgoalKind.MOTIONS):
+                self.drafts.append(Draft(SubgoalKind.STOP, clause.start, clause.end, i))
+                return
         if last and last.kind is SubgoalKind.MOTIONS and not self.pending:
             last.motions += clause.motions
             last.end, last.clause = clause.end, i
         else:
             self.drafts.append(Draft(SubgoalKind.MOTIONS, clause.start, clause.end, i,
-                                      motions=list(clause.motions)))
+                                     motions=list(clause.motions)))
 
     def _follow_ref(self, i: int, clause: Clause) -> None:
         prev = self._follows_person(i)
@@ -112,7 +140,13 @@ class Builder:
             self._take_pending(prev)
             return
         draft = Draft(SubgoalKind.FOLLOW, clause.start, clause.end, i,
-                       targets=list(clause.targets), hints=list(clause.hints))
+                      targets=list(clause.targets), hints=list(clause.hints))
+        self._take_pending(draft)
+        self.drafts.append(draft)
+
+    def _along(self, i: int, clause: Clause) -> None:
+        draft = Draft(SubgoalKind.ALONG, clause.start, clause.end, i, hints=list(clause.hints),
+                      distance_m=clause.distance_m)
         self._take_pending(draft)
         self.drafts.append(draft)
 
@@ -120,20 +154,21 @@ class Builder:
         kind = clause.subgoal_kind or SubgoalKind.REACH
         prev = self._follows_person(i) if kind is SubgoalKind.FOLLOW else None
         if prev:  # "find the man in red, then follow the man"
-            prev.targets = [merge_person(prev.targets[0], clause.targets[0])]
+            prev.targets = [_merge_person(prev.targets[0], clause.targets[0])]
             prev.kind = SubgoalKind.FOLLOW
             prev.end, prev.clause = clause.end, i
             prev.hints += clause.hints
             return
-        if kind is not SubgoalKind.REACH:
+        if kind not in _ONE_PER_TARGET:
             draft = Draft(kind, clause.start, clause.end, i, targets=list(clause.targets),
-                           hints=list(clause.hints))
+                          hints=list(clause.hints), distance_m=clause.distance_m)
             self._take_pending(draft)
             self.drafts.append(draft)
             return
         for n, target in enumerate(clause.targets):  # "go to the chair and the table": two
             draft = Draft(kind, clause.start, clause.end, i, targets=[target],
-                           hints=list(clause.hints) if n == 0 else [])
+                          hints=list(clause.hints) if n == 0 else [],
+                          distance_m=clause.distance_m if n == 0 else None)
             if n == 0:
                 self._take_pending(draft)
             self.drafts.append(draft)
@@ -142,21 +177,27 @@ class Builder:
         if not self.pending:
             return
         pending = self.pending
-        targets = [d for d in self.drafts if d.kind is not SubgoalKind.MOTIONS]
-        if targets:
+        targets = [d for d in self.drafts if d.kind not in (SubgoalKind.MOTIONS,
+                                                            SubgoalKind.STOP)]
+        explicit = any(p.along == "explicit" for p in pending)
+        if targets and not explicit:
             # route words after the last target still describe the way to it
             last = targets[-1]
             last.hints += [h for p in pending for h in p.hints]
             if last is self.drafts[-1]:
                 last.end = max(last.end, pending[-1].end)
+            self.pending = []
+            return
+        self._flush_along(len(self.clauses))
+        if not self.pending:
             return
         # nothing to reach: the route phrases' own motions are all there is to do
         motions = [m for p in pending for m in p.motions]
         if motions:
             self.drafts.append(Draft(SubgoalKind.MOTIONS, pending[0].start, pending[-1].end,
-                                      len(self.clauses), motions=motions))
+                                     len(self.clauses), motions=motions))
 
 
-def merge_person(old: TargetSpec, new: TargetSpec) -> TargetSpec:
+def _merge_person(old: TargetSpec, new: TargetSpec) -> TargetSpec:
     return TargetSpec(PERSON, new.colour or old.colour, new.name or old.name,
                       new.relation or old.relation, new.near or old.near, old.text or new.text)

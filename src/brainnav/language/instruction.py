@@ -1,24 +1,32 @@
 """Parse a navigation instruction into ordered subgoals, with words and rules only (no model).
 
 The rule decision centre reads an instruction as a sequence of clauses ("..., then ...",
-"... and finally ...") and grounds each clause to one of four kinds of subgoal:
+"... and finally ...") and grounds each clause to a kind of subgoal:
 
-* REACH an object: "find a blue trash can", "walk to the cabinet on the left front side";
+* REACH an object: "find a blue trash can", "walk to the cabinet on the left front side",
+  "go wait by the printer", "the second door on the left", "the table at the far end";
 * go BETWEEN two objects: "move in between the box and the chair";
 * FOLLOW a person: "find a person and follow them";
+* PASS an object and carry on beyond it: "pass the sofa", "walk 3 metres past the door";
+* keep going ALONG the way until a target or the end: "follow the wall until you reach the
+  end of the hallway", "keep going down the corridor until you reach the printer";
+* STOP where it is: "wait here" (after reaching something a stop adds nothing);
 * carry out literal MOTIONS: "move forward, move backward, turn left, and stop".
 
 Route phrases ("walk down the hallway", "pass by a room", "avoid the obstacle", and a turn that
-leads into a target: "turn right and enter the main door") are not subgoals of their own: they
-become hints on the subgoal they lead to.
+leads into a target: "turn right and enter the main door") that lead to a target are not
+subgoals of their own: they become hints on the subgoal they lead to.
 
-A distance said in metres stays in metres on the motion (``MotionCommand.distance_m``): the
-robot's step length turns it into steps when the decision centre acts on it. A target clause
-that holds a word where a noun stands and that nothing grounds ("go to the printer near the
-window") is refused with that word named, never read as the part it understands.
+A distance said in metres stays in metres (``MotionCommand.distance_m``, ``Subgoal.distance_m``):
+the robot's step length turns it into steps when the decision centre acts on it. A noun phrase
+the lexicon does not know is grounded to an ontology kind by the ``grounder`` when one is
+given; one that nothing grounds ("go to the flux capacitor") is refused with that phrase named
+and the closest kinds offered, never read as the part that was understood.
 
 All string work happens on a same-length normalised copy of the instruction, so clause and
-noun-phrase texts are cut from the original with its casing kept.
+noun-phrase texts are cut from the original with its casing kept. The parts: ``words``
+(vocabulary, normalisation), ``patterns``, ``split`` (clauses), ``clause`` (one clause read,
+with ``route``, ``targets``, ``motions`` and ``nouns``), ``build`` (clauses to subgoals).
 """
 
 from __future__ import annotations
@@ -27,23 +35,42 @@ from dataclasses import dataclass
 
 from brainnav import ontology as vocab
 from brainnav.errors import UsageError
+from brainnav.grounding import Grounder, closest_kinds, lexical_grounder
 from brainnav.language.build import build
 from brainnav.language.clause import analyse
 from brainnav.language.split import split
 from brainnav.language.words import normalise
+from brainnav.language.work import Clause
 from brainnav.types import Subgoal, TargetSpec
 
-# ------------------------------------------------------------------------------ API
-EXAMPLES = ("'find a blue trash can', 'walk to the cabinet on the left front side', "
-             "'move in between the box and the chair', 'find a person and follow them', "
-             "'move forward, turn left, and stop'")
+_EXAMPLES = ("'find a blue trash can', 'walk to the cabinet on the left front side', "
+             "'go to the second door on the left', 'pass the sofa', 'follow the wall until "
+             "you reach the end of the hallway', 'move in between the box and the chair', "
+             "'find a person and follow them', 'move forward, turn left, and stop'")
 
 
-def help() -> str:
+def _help() -> str:
     objects = ", ".join(vocab.describe_category(c) for c in vocab.CATEGORY_NAMES)
     return (f"I understand objects ({objects}), colours, 'between' two objects, following a "
-            f"person, and motions (move forward/backward, turn left/right/around, stop); "
-            f"for example {EXAMPLES}")
+            f"person, passing things, keeping on along a wall or corridor until something, "
+            f"and motions (move forward/backward, turn left/right/around, stop); for example "
+            f"{_EXAMPLES}")
+
+
+def _refusal(text: str, clauses: list[Clause], grounder: Grounder | None) -> UsageError:
+    """ "cannot ground 'flux capacitor' in 'go to the flux capacitor'; did you mean: ...?" """
+    parts = []
+    for clause in clauses:
+        said = list(dict.fromkeys(clause.nouns + clause.unknown))
+        if said:
+            where = text[clause.start:clause.end].strip(" ,.;:!?")
+            parts.append(f"{', '.join(repr(w) for w in said)} in {where!r}")
+    message = "cannot ground " + "; nor ".join(parts)
+    nouns = [n for c in clauses for n in c.nouns]
+    if nouns:
+        near = closest_kinds(nouns[0], grounder or lexical_grounder())
+        message += f"; did you mean: {', '.join(near)}?"
+    return UsageError(f"{message} {_help()}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,35 +89,34 @@ class ParsedInstruction:
         return tuple(t for g in self.subgoals for t in g.targets)
 
 
-def parse(text: str) -> ParsedInstruction:
-    """Read ``text`` as ordered subgoals; raise :class:`UsageError` when it grounds nothing."""
+def parse(text: str, grounder: Grounder | None = None) -> ParsedInstruction:
+    """Read ``text`` as ordered subgoals; raise :class:`UsageError` naming any part it cannot
+    ground. ``grounder`` grounds noun phrases the lexicon does not know (None: lexicon only)."""
     if not isinstance(text, str) or not text.strip():
-        raise UsageError(f"the instruction is empty; {help()}")
+        raise UsageError(f"the instruction is empty; {_help()}")
     norm = normalise(text)
-    clauses = [c for s, e in split(norm) for c in analyse(norm, text, s, e)]
-    unknown = [w for c in clauses for w in c.unknown]
-    if unknown:
-        words = ", ".join(f"'{w}'" for w in dict.fromkeys(unknown))
-        raise UsageError(f"cannot ground {words} in the instruction {text.strip()!r}; {help()}")
+    clauses = [c for s, e in split(norm) for c in analyse(norm, text, s, e, grounder)]
+    if any(c.nouns or c.unknown for c in clauses):
+        raise _refusal(text, clauses, grounder)
     drafts = build(clauses)
     if not drafts:
         raise UsageError(f"the instruction {text.strip()!r} names no object, person or motion "
-                         f"I can act on; {help()}")
+                         f"I can act on; {_help()}")
     subgoals = tuple(
         Subgoal(kind=d.kind, text=text[d.start:d.end].strip(" ,.;:!?"),
-                targets=tuple(d.targets),
-                motions=tuple(d.motions), hints=tuple(d.hints))
+                targets=tuple(d.targets), motions=tuple(d.motions), hints=tuple(d.hints),
+                distance_m=d.distance_m)
         for d in drafts)
     return ParsedInstruction(text=text, subgoals=subgoals)
 
 
-def parse_instruction(text: str) -> tuple[Subgoal, ...]:
+def parse_instruction(text: str, grounder: Grounder | None = None) -> tuple[Subgoal, ...]:
     """The ordered subgoals of a navigation instruction (see the module doc for the rules).
 
     >>> [g.describe() for g in parse_instruction("Find a person and follow them.")]
     ['find and follow person']
     """
-    return parse(text).subgoals
+    return parse(text, grounder).subgoals
 
 
 __all__ = ["ParsedInstruction", "parse", "parse_instruction"]

@@ -21,8 +21,12 @@ ENTER_ROOM = rx(r"""\b(?:enter(?:s|ing)?|go\s+into|walk\s+into|get\s+into|step\s
     \s+(?:the\s+|a\s+|this\s+)?(?:room|lab|laboratory|office|classroom)\b(?!')""")
 EXIT_ROOM = rx(r"""\b(?:leave|leaving|get\s+out\s+of|go\s+out\s+of|walk\s+out\s+of|out\s+of)
     \s+(?:the\s+|this\s+)?(?:room|lab|laboratory|office|classroom)\b(?!')""")
-PASS = rx(r"""\b(?:pass(?:es|ing)?(?:\s+by)?|go(?:es|ing)?\s+past|walk(?:s|ing)?\s+past
-    |move\s+past|past)\s+(?:the\s+|an?\s+|some\s+|several\s+|two\s+)?""")
+PASS = rx(rf"""\b(?:
+      (?P<n>{NUMBER})\s+(?P<u>metres?|meters?|m|steps?|paces?)\s+(?:past|beyond|after)
+    | pass(?:es|ing|ed)?(?:\s+by)?
+    | (?:go(?:es|ing)?|walk(?:s|ing)?|move|drive|get|keep\s+going|carry\s+on|continue)
+      \s+(?:past|beyond)
+    | past | beyond)\s+(?:the\s+|an?\s+|some\s+|several\s+|two\s+)?""")
 ROOM = rx(r"(?:rooms?|offices?|labs?|laborator(?:y|ies)|classrooms?)\b(?!')")
 AVOID = rx(r"""\b(?:avoid(?:s|ing)?|go(?:es|ing)?\s+around|get\s+around|walk(?:s|ing)?\s+around
     |move\s+around|steer\s+clear\s+of|dodge|detour\s+around|bypass|circumvent)
@@ -104,3 +108,38 @@ NEAR_TAIL = rx(r"""(?:\s+(?:is|are|sits|stands|was))?(?:\s+(?:placed|located|put
 AT_LANDMARK = rx(r"""\s+(?:at|when\s+you\s+(?:reach|get\s+to|see|arrive\s+at)
     |once\s+you\s+(?:reach|get\s+to)|after|upon\s+reaching)\b""")
 PRONOUN = re.compile(r"\b(?:them|him|her|it|that\s+one|this\s+one)\b")
+
+
+# ------------------------------------------------------------- ways, ends and spatial words
+_WAY = r"(?:hallway|corridor|hall|aisle|passage(?:way)?|walkway|path|road|track|way)"
+_PLACE = rf"(?:{_WAY}|room|lab|laboratory|office|wall|row|line)"
+#: "along the wall", "follow the corridor": keep going the way the building leads
+ALONG_LEAD = rx(rf"""\b(?:
+      follow(?:s|ing)? | hug(?:s|ging)? | keep\s+following
+    | (?:walk|go|move|drive|stay|head|run|travel)(?:s|es|ing)?
+      \s+(?:along|beside|next\s+to|close\s+to|by)
+    | (?:keep|carry|continue|proceed)(?:s|ing)?(?:\s+(?:going|walking|moving|driving|heading|on))?
+      \s+(?:along|down|up|through|to))
+    \s+(?:the\s+|this\s+|that\s+|a\s+|your\s+)?(?:(?:left|right)(?:\s+hand)?\s+)?
+    (?P<what>walls?|{_WAY}s?|line|edge)\b""")
+#: "until you reach ...", "till you see ...": what ends an ALONG
+UNTIL = rx(r"""\b(?:until|till|til|untill)\s+(?:you(?:'ve|\s+have|\s+are)?\s+|it\s+|we\s+)?
+    (?:(?P<see>see|spot|notice|can\s+see|find|come\s+across)
+      |reach(?:ed)?|get\s+to|got\s+to|arrive\s+at|come\s+to|hit|are\s+(?:at|by|next\s+to)
+      |pass(?:ed)?|are\s+past|run\s+into|bump\s+into)?\b""")
+#: what an ALONG may run to instead of an object: the end of the way, or a wall ahead
+WAY_END = rx(rf"""\s*(?:the\s+|a\s+)?(?:
+      (?:very\s+)?end(?:\s+of\s+(?:the\s+|this\s+)?(?P<of>{_PLACE}))?
+    | dead\s+end | wall | (?:the\s+)?{_WAY}\s+ends? | it\s+ends
+    | (?:you\s+)?can(?:'t|not)\s+go\s+(?:any\s+)?(?:further|farther|on))\b""")
+#: "walk to the end of the hallway" with no object: an ALONG to the end
+TO_WAY_END = rx(rf"""\b(?:to|towards?|all\s+the\s+way\s+to)\s+the\s+(?:very\s+|far\s+|other\s+)?
+    end(?:\s+of\s+(?:the\s+|this\s+)?(?P<of>{_PLACE}))?\b""")
+#: "the table at the far end (of the room)", "the chair closest to you"
+EXTREME = rx(rf"""\b(?:
+      (?:at|on|in|to|towards?|by)\s+the\s+(?:(?P<which>far|near|other|very|opposite)\s+)?end
+      (?:\s+of\s+(?:the\s+|this\s+|that\s+)?(?P<of>{_PLACE}))?
+    | (?P<far>farthest|furthest)\s+(?:away(?:\s+from\s+(?:you|me|here))?|from\s+(?:you|me|here))
+    | (?P<near>nearest|closest)\s+to\s+(?:you|me|here|the\s+robot))\b""")
+#: "for 5 metres" on a way with no motion word ("walk along the corridor for 5 metres")
+FOR_DISTANCE = rx(rf"\b(?:for\s+)?(?P<n>{NUMBER})\s+(?P<u>metres?|meters?|m)\b")

@@ -33,6 +33,7 @@ VERB_BASES = (
     "rotate", "spin", "face", "park", "tail", "chase", "accompany", "identify", "spot", "see",
     "visit", "run", "freeze", "hang", "bear", "veer", "position", "roll", "exit", "do",
     "carry", "perform", "execute", "shadow", "swing", "steer", "check", "drop", "end",
+    "hug", "hit", "pause", "remain", "linger", "wander",
 )
 IRREGULAR = ("went", "gone", "made", "took", "taken", "came", "got", "gotten", "kept", "stood",
               "saw", "seen", "ran", "found", "left")
@@ -52,7 +53,8 @@ FILLER: frozenset[str] = VERBS | wordset("""
     once metres meters meter metre m paces pace degrees not don't no without anything careful
     safely close closer nearby beside against behind under above below between middle center
     centre point spot location place area position where's it's that's there's thank thanks
-    sure okay ok well good great yes ready go
+    sure okay ok well good great yes ready go very have has been til seconds minute minutes
+    moment while able
 """)
 
 NUMBERS: dict[str, float] = {
@@ -73,9 +75,24 @@ MODIFIERS: frozenset[str] = frozenset(
     {w for phrase in vocab.COLOUR_WORDS for w in phrase.split()} | wordset("""
     big small large little tall short plastic old new nearest closest nearby other open closed
     empty round square long wide huge tiny left right front back rear first second third last
-    same only single far near"""))
+    same only single far near fourth fifth 1st 2nd 3rd 4th 5th farthest furthest"""))
 DETERMINERS = wordset("the a an that this those these your my some any one")
 LEFT_RIGHT = {"left": "left", "right": "right"}
+#: "the second door on the left": which one, in the order they come
+ORDINALS: dict[str, int] = {"first": 1, "1st": 1, "second": 2, "2nd": 2, "third": 3, "3rd": 3,
+                            "fourth": 4, "4th": 4, "fifth": 5, "5th": 5}
+#: "the farthest table", "the nearest chair": the one at either end, seen from the start
+EXTREMES: dict[str, str] = {"far": "far", "farthest": "far", "furthest": "far", "last": "far",
+                            "near": "near", "nearest": "near", "closest": "near"}
+#: Nouns of the building itself, never objects to find: route phrases claim them ("down the
+#: hallway", "follow the wall"); left over, they are refused, never grounded to an object kind
+STRUCTURE = wordset("""wall walls hallway hallways corridor corridors hall halls aisle aisles
+    passage passages passageway walkway room rooms office offices lab labs laboratory
+    classroom kitchen bathroom toilet lobby floor ceiling end path road track line edge corner
+    obstacle obstacles obstruction barrier blockage collision thing things building""")
+#: What a person wears ("the man in a red jacket"): the colour is the person's, never a thing
+GARMENTS = wordset("""shirt shirts tshirt jacket jackets coat coats clothes clothing top dress
+    sweater hoodie jumper outfit shoes hat trousers pants uniform t""")
 
 
 def rx(pattern: str) -> re.Pattern[str]:
