@@ -100,9 +100,9 @@ def _read(norm: str, start: int, end: int, grounded: list[vocab.Mention],
     qualifiers = [Qualifier(m.start(), m.end(), "extreme", _extreme_of(m)) for m in ends]
     if not mentions:
         take_way_end(work, along)
-        for e in ends:  # "walk to the far end of the corridor": as far as the way goes
+        for way in ends:  # "walk to the far end of the corridor": as far as the way goes
             along.way_end = True
-            add_way_hint(along.hints, e.start(), e.group("of"))
+            add_way_hint(along.hints, way.start(), way.group("of"))
         qualifiers = []
     hints, passes, used = route_hints(work, mentions)
     hints += along.hints
