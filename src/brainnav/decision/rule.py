@@ -1,12 +1,17 @@
 """The offline ``rule`` decision centre: a deterministic planner with a model's output shape.
 
-``plan()`` reads the instruction with the rule parser (:mod:`brainnav.language`). Each step it
-grounds the current subgoal in what memory holds (objects seen, with positions on the
-coordinate map), asks the map for a route over its free-space belief (A*) and moves one place
-along it; while the target has not been seen it explores the nearest unvisited place, walking
-back along the topological map (backtracking, the map's fewest-steps path to its frontier)
-when the way ahead is a dead end. Without the coordinate map it falls back to steering by the
-bearing of what it sees. Literal motions become steps of the robot's step length here.
+``plan()`` reads the instruction with the rule parser (:mod:`brainnav.language`), grounding
+noun phrases the lexicon does not know with the optional grounder. Each step it grounds the
+current subgoal in what memory holds (objects seen, with positions on the coordinate map;
+:mod:`brainnav.decision.rule_match` picks "the second door on the left", "the table at the far
+end"), asks the map for a route over its free-space belief (A*) and moves one place along it;
+while the target has not been seen it explores the nearest unvisited place, walking back along
+the topological map (backtracking, the map's fewest-steps path to its frontier) when the way
+ahead is a dead end. PASS and ALONG (:mod:`brainnav.decision.rule_ways`) go by a thing and on
+beyond it, or keep on along the way until a target or the way's end. A move a guard refused
+(``DecisionContext.refusal``) counts as blocked. Without the coordinate map it falls back to
+steering by the bearing of what it sees. Literal motions become steps of the robot's step
+length here.
 """
 
 from __future__ import annotations
@@ -16,12 +21,13 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from brainnav.decision.base import DecisionContext
+from brainnav.decision.rule_match import RELATIONS, Matcher
+from brainnav.decision.rule_moves import Moves
+from brainnav.decision.rule_ways import Progress, WaySettings, pursue_along, pursue_pass
+from brainnav.grounding import Grounder
 from brainnav.interfaces import Capability
 from brainnav.language import parse_instruction
-from brainnav.mapping import Candidate, MapState
-from brainnav.mapping.coordinates import Cell
 from brainnav.memory import RememberedObject
-from brainnav.ontology import matches_category
 from brainnav.types import (
     Action,
     ActionKind,
@@ -32,12 +38,9 @@ from brainnav.types import (
     SubgoalKind,
     TargetSpec,
     heading_difference,
-    heading_of,
 )
 
-#: Bearing windows (degrees from the start heading) of the relation words.
-_RELATIONS = {"front": (-50, 50), "left_front": (-95, -5), "right_front": (5, 95),
-              "left": (-150, -30), "right": (30, 150), "back": (130, 230)}
+__all__ = ["RELATIONS", "RuleDecisionCenter", "RuleSettings"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,6 +50,9 @@ class RuleSettings:
     follow_steps: int = 6  # steps spent close behind a person before stopping
     follow_distance: float = 1.2
     near_radius: float = 1.2  # "the table where the flowerpot is": the two within this
+    pass_radius: float = 1.2  # an object this close counts as passed
+    beyond_steps: int = 2  # steps carried on past a passed object when no distance is said
+    along_max_steps: int = 40  # an ALONG with no end in sight gives up after this many moves
 
 
 class RuleDecisionCenter:
@@ -54,20 +60,31 @@ class RuleDecisionCenter:
     # it reads only the perception
     requires: ClassVar[frozenset[Capability]] = frozenset()
 
-    def __init__(self, settings: RuleSettings | None = None) -> None:
+    def __init__(self, settings: RuleSettings | None = None,
+                 grounder: Grounder | None = None) -> None:
         self.settings = settings or RuleSettings()
+        self.grounder = grounder
         self.calls = 0
         self._subgoals: tuple[Subgoal, ...] = ()
         self._index = 0
         self._motion_cursor = 0
         self._followed = 0
+        self._progress: Progress | None = None
+        self._matcher = Matcher(grounder, self.settings.near_radius)
+        self._moves = Moves(self._decision, self.settings.reach_distance,
+                            self.settings.between_tolerance)
+        self._ways = WaySettings(pass_radius=self.settings.pass_radius,
+                                 beyond_steps=self.settings.beyond_steps,
+                                 along_max_steps=self.settings.along_max_steps)
 
     # ----------------------------------------------------------------------- step 0
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         """The instruction as the rule parser reads it (UsageError naming what it cannot
         ground); the centre keeps these subgoals for the episode."""
-        self._subgoals = parse_instruction(instruction)
+        self._subgoals = parse_instruction(instruction, self.grounder)
         self._index = self._motion_cursor = self._followed = 0
+        self._progress = None
+        self._moves.reset()
         return self._subgoals
 
     # -------------------------------------------------------------------- each step
@@ -76,68 +93,63 @@ class RuleDecisionCenter:
         if not self._subgoals:
             self.plan(context.instruction)
         notes: list[str] = []
+        refused = self._moves.note_refusal(context)
+        if refused:
+            notes.append(refused)
         while self._index < len(self._subgoals):
             subgoal = self._subgoals[self._index]
+            if self._progress is None:
+                self._progress = Progress(context.pose, context.pose.heading)
             decision = self._pursue(subgoal, context, notes)
             if decision is not None:
                 return decision
             notes.append(f"done: {subgoal.describe()}")
             self._index += 1
             self._motion_cursor = self._followed = 0
-        return self._decision(" ".join(notes) + " Every subgoal is done, so I stop.",
-                              Action(ActionKind.STOP), (MacroAction.STOP,), context)
+            self._progress = None
+        return self._moves.stop(" ".join(notes) + " Every subgoal is done, so I stop.")
 
     def _plan_text(self) -> tuple[str, ...]:
         return tuple(("[done] " if i < self._index else "[now] " if i == self._index else "")
                      + s.describe() for i, s in enumerate(self._subgoals))
 
-    def _decision(self, thought: str, action: Action, commands: tuple[MacroAction, ...],
-                  context: DecisionContext) -> Decision:
+    def _decision(self, thought: str, action: Action,
+                  commands: tuple[MacroAction, ...]) -> Decision:
         return Decision(thought=thought.strip(), plan=self._plan_text(), action=action,
                         commands=commands, subgoal_index=min(self._index,
                                                              len(self._subgoals) - 1))
 
     # -------------------------------------------------------------------- knowledge
-    def _matches(self, obj: RememberedObject, target: TargetSpec) -> bool:
-        return (matches_category(obj.category, target.category)
-                and (target.colour is None or obj.colour == target.colour)
-                and (target.name is None or (obj.name is not None
-                                             and target.name.lower() in obj.name.lower())))
-
     def _ground(self, target: TargetSpec, context: DecisionContext) -> RememberedObject | None:
-        """The remembered object the words refer to, nearest first; None if not seen yet."""
-        objects = context.recall.objects
-        found = [o for o in objects if self._matches(o, target)]
-        if target.relation and target.relation in _RELATIONS:
-            low, high = _RELATIONS[target.relation]
-            found = [o for o in found if o.position is not None and low <= heading_difference(
-                heading_of(*o.position), 0.0) <= high] or found
-        if target.near:
-            near = [o.position for o in objects if matches_category(o.category, target.near)
-                    and o.position is not None]
-            with_near = [o for o in found if o.position is not None and any(
-                math.dist(o.position, n) <= self.settings.near_radius for n in near)]
-            # "the table where the flowerpot is": another table will not do; keep looking
-            found = with_near
-        if not found:
-            return None
-        here = (context.pose.x, context.pose.y)
-        return min(found, key=lambda o: math.dist(here, o.position) if o.position else
-                   (o.distance or 99.0))
+        """The remembered object the words refer to; None if not seen yet."""
+        origin = self._progress.start if self._progress else context.pose
+        return self._matcher.ground(target, context.recall.objects, context.pose, origin)
 
     # ---------------------------------------------------------------------- pursuit
     def _pursue(self, subgoal: Subgoal, context: DecisionContext,
                 notes: list[str]) -> Decision | None:
         """A decision for this subgoal, or None when it is already achieved."""
+        prefix = " ".join(notes)
         if subgoal.kind is SubgoalKind.MOTIONS:
             return self._next_motion(subgoal, context)
+        if subgoal.kind is SubgoalKind.STOP:
+            return self._stop_here(prefix)
         targets = [self._ground(t, context) for t in subgoal.targets]
-        prefix = " ".join(notes)
+        progress = self._progress
+        assert progress is not None
+        if subgoal.kind is SubgoalKind.ALONG:
+            return pursue_along(subgoal, targets[0] if targets else None, progress, context,
+                                self._moves, lambda o: self._distance_to(o, context),
+                                self._ways, self.settings.reach_distance, prefix)
+        if subgoal.kind is SubgoalKind.PASS:
+            return pursue_pass(subgoal, targets[0], progress, context, self._moves,
+                               lambda o: self._distance_to(o, context), self._ways, prefix)
         if any(t is None for t in targets):
             missing = [s.describe() for s, t in zip(subgoal.targets, targets, strict=True)
                        if t is None]
-            return self._explore(subgoal, context, f"{prefix} I have not seen the "
-                                 f"{' or the '.join(missing)} yet, so I explore.")
+            return self._moves.explore(subgoal, context, f"{prefix} I have not seen the "
+                                       f"{' or the '.join(missing)} yet, so I explore.",
+                                       self._search_heading(subgoal, progress))
         objects = [t for t in targets if t is not None]
         if subgoal.kind is SubgoalKind.BETWEEN:
             return self._go_between(subgoal, objects, context, prefix)
@@ -147,9 +159,27 @@ class RuleDecisionCenter:
             return self._follow(subgoal, target, distance, context, prefix)
         if distance <= self.settings.reach_distance:
             return None
-        return self._approach(target.position, target, context,
-                              f"{prefix} I see the {subgoal.targets[0].describe()} about "
-                              f"{distance:.1f} m away and head for it.", subgoal)
+        return self._moves.approach(target.position, target, context,
+                                    f"{prefix} I see the {subgoal.targets[0].describe()} "
+                                    f"about {distance:.1f} m away and head for it.", subgoal)
+
+    def _search_heading(self, subgoal: Subgoal, progress: Progress) -> float | None:
+        """Where to look first for a target not yet seen: behind for "the bin behind you",
+        straight on for "the second door" (counted along the way); else the hints decide."""
+        target = subgoal.targets[0] if subgoal.targets else None
+        if target is None:
+            return None
+        if target.relation == "back" and not target.ordinal:
+            return progress.start.heading + 180.0
+        if target.ordinal:
+            return progress.start.heading
+        return None
+
+    def _stop_here(self, prefix: str) -> Decision | None:
+        if self._index < len(self._subgoals) - 1:
+            return None  # "wait there, then ...": a pause, and the next subgoal goes on
+        self._index = len(self._subgoals)
+        return self._moves.stop(f"{prefix} The instruction says to stop here.")
 
     def _distance_to(self, target: RememberedObject, context: DecisionContext) -> float:
         # the freshest figure is in the current views, when the object is in one of them
@@ -166,7 +196,9 @@ class RuleDecisionCenter:
         return math.dist((context.pose.x, context.pose.y), target.position)
 
     def _next_motion(self, subgoal: Subgoal, context: DecisionContext) -> Decision | None:
-        # distances said in metres become steps of this robot's step length
+        # distances said in metres become steps of this robot's step length; a literal
+        # motion is no route choice, so a guard's refusal of it is not remembered as a way
+        self._moves.last = None
         commands = subgoal.commands(context.step_length)
         if self._motion_cursor >= len(commands):
             return None
@@ -174,27 +206,26 @@ class RuleDecisionCenter:
         self._motion_cursor += 1
         if command is MacroAction.STOP:
             self._index = len(self._subgoals)  # a spoken "stop" ends the instruction
-            return self._decision(f"The instruction says to stop now (command "
-                                  f"{self._motion_cursor} of {len(commands)}).",
-                                  Action(ActionKind.STOP), (MacroAction.STOP,), context)
+            return self._moves.stop(f"The instruction says to stop now (command "
+                                    f"{self._motion_cursor} of {len(commands)}).")
         return self._decision(
             f"Command {self._motion_cursor} of {len(commands)}: "
-            f"{command.value.replace('_', ' ')}.", Action(ActionKind.MACRO), (command,), context)
+            f"{command.value.replace('_', ' ')}.", Action(ActionKind.MACRO), (command,))
 
     def _go_between(self, subgoal: Subgoal, objects: list[RememberedObject],
                     context: DecisionContext, prefix: str) -> Decision | None:
         a, b = objects
         if a.position is None or b.position is None:
-            return self._steer(context, a.heading, f"{prefix} I steer towards the "
-                               f"{subgoal.targets[0].describe()}.", subgoal)
+            return self._moves.steer(context, a.heading, f"{prefix} I steer towards the "
+                                     f"{subgoal.targets[0].describe()}.")
         middle = ((a.position[0] + b.position[0]) / 2, (a.position[1] + b.position[1]) / 2)
         gap = math.dist((context.pose.x, context.pose.y), middle)
         if gap <= max(self.settings.between_tolerance, context.step_length * 0.75):
             return None
-        return self._approach(middle, None, context, f"{prefix} The middle between the "
-                              f"{subgoal.targets[0].describe()} and the "
-                              f"{subgoal.targets[1].describe()} is {gap:.1f} m away.", subgoal,
-                              exact=True)
+        return self._moves.approach(middle, None, context, f"{prefix} The middle between the "
+                                    f"{subgoal.targets[0].describe()} and the "
+                                    f"{subgoal.targets[1].describe()} is {gap:.1f} m away.",
+                                    subgoal, exact=True)
 
     def _follow(self, subgoal: Subgoal, person: RememberedObject, distance: float,
                 context: DecisionContext, prefix: str) -> Decision | None:
@@ -209,97 +240,12 @@ class RuleDecisionCenter:
             return self._decision(
                 f"{prefix} I am {distance:.1f} m from the person {progress}; I hold still and "
                 "let them lead.", Action(ActionKind.MACRO), (turn,) if turn else
-                (MacroAction.STOP,), context)
-        return self._approach(person.position, person, context,
-                              f"{prefix} The person is {distance:.1f} m away {progress}; I "
-                              "follow.", subgoal)
+                (MacroAction.STOP,))
+        return self._moves.approach(person.position, person, context,
+                                    f"{prefix} The person is {distance:.1f} m away "
+                                    f"{progress}; I follow.", subgoal)
 
     def _face(self, person: RememberedObject, context: DecisionContext) -> MacroAction | None:
         """A turn that brings the person in front, if they are not already."""
         turns = Direction.towards(person.heading - context.pose.heading).turns
         return turns[0] if turns else None
-
-    # --------------------------------------------------------------------- movement
-    def _approach(self, position: tuple[float, float] | None, target: RememberedObject | None,
-                  context: DecisionContext, thought: str, subgoal: Subgoal,
-                  exact: bool = False) -> Decision:
-        if position is None or not context.map.has_coordinates:
-            heading = target.heading if target else context.pose.heading
-            return self._steer(context, heading, thought, subgoal)
-        state = context.map
-        here = state.cell_of(context.pose.x, context.pose.y)
-        path = state.route(here, self._goal_cells(position, state, exact))
-        if path is None or len(path) < 2:
-            return self._explore(subgoal, context, thought + " I know no way there yet; "
-                                 "I explore instead.")
-        return self._move_towards(path[1], context, thought + f" Planned {len(path) - 1} "
-                                  "steps.")
-
-    def _goal_cells(self, position: tuple[float, float], state: MapState,
-                    exact: bool) -> set[Cell]:
-        """Cells to stand on: near enough to the object, not on it."""
-        step = state.step_length
-        cx, cy = position[0] / step, position[1] / step
-        reach = (self.settings.between_tolerance if exact else self.settings.reach_distance)
-        cells = set()
-        span = math.ceil(reach / step) + 1
-        for i in range(math.floor(cx) - span, math.ceil(cx) + span + 1):
-            for j in range(math.floor(cy) - span, math.ceil(cy) + span + 1):
-                gap = math.dist(state.cell_position((i, j)), position)
-                if gap <= max(reach, step * 0.75) and (exact or gap >= 0.25):
-                    cells.add((i, j))
-        if not cells:
-            cells.add(state.cell_of(*position))
-        return cells
-
-    def _move_towards(self, cell: Cell, context: DecisionContext, thought: str) -> Decision:
-        candidate = context.map.candidate_at(cell)
-        if candidate is None:  # cannot happen with a consistent map; never guess a move
-            return self._decision(thought + " The next place is not a candidate; I stop.",
-                                  Action(ActionKind.STOP), (MacroAction.STOP,), context)
-        return self._move(candidate, context, thought)
-
-    def _move(self, candidate: Candidate, context: DecisionContext, thought: str) -> Decision:
-        return self._decision(f"{thought} I go {candidate.direction.label} to place "
-                              f"{candidate.place}.", Action(ActionKind.MOVE, candidate.place),
-                              candidate.commands, context)
-
-    def _steer(self, context: DecisionContext, heading: float, thought: str,
-               subgoal: Subgoal) -> Decision:
-        """Without coordinates: take the walkable view closest to a heading."""
-        options = [c for c in context.map.candidates if c.walkable]
-        if not options:
-            return self._decision(thought + " Every way is blocked; I turn around.",
-                                  Action(ActionKind.MACRO), (MacroAction.TURN_AROUND,), context)
-        best = min(options, key=lambda c: abs(heading_difference(c.heading, heading)))
-        return self._move(best, context, thought)
-
-    def _explore(self, subgoal: Subgoal, context: DecisionContext, thought: str) -> Decision:
-        """Go to the nearest unvisited place, preferring the way the instruction hints at."""
-        state = context.map
-        order = self._preferred_directions(subgoal)
-        fresh = [c for c in state.candidates if c.walkable and not c.visited]
-        if fresh:
-            best = min(fresh, key=lambda c: (order.index(c.direction),
-                                             -min(c.free_distance, 5.0)))
-            return self._move(best, context, thought)
-        frontier = state.frontier()
-        if frontier:
-            place = frontier[0]
-            path = state.shortest_path(state.current, place)
-            assert path is not None  # the frontier is what the map can reach
-            return self._decision(
-                f"{thought} Nothing new is reachable from here (a dead end), so I backtrack "
-                f"along the map to unvisited place {place} ({len(path) - 1} steps).",
-                Action(ActionKind.BACKTRACK, place, path), (), context)
-        return self._decision(f"{thought} There is nowhere left to explore; I stop.",
-                              Action(ActionKind.STOP), (MacroAction.STOP,), context)
-
-    def _preferred_directions(self, subgoal: Subgoal) -> list[Direction]:
-        if "turn_left" in subgoal.hints:
-            return [Direction.LEFT, Direction.FRONT, Direction.RIGHT, Direction.BACK]
-        if "turn_right" in subgoal.hints:
-            return [Direction.RIGHT, Direction.FRONT, Direction.LEFT, Direction.BACK]
-        return [Direction.FRONT, Direction.LEFT, Direction.RIGHT, Direction.BACK]
-
-

@@ -1,0 +1,134 @@
+"""Which remembered object a target description means, for the rule brain.
+
+Exact category matches come first (colour and name must agree); only when none is remembered
+does an object whose free-text label the grounder places in the target's kind count ("blue
+recycling receptacle" for a trash can), and for a target known only by its words, the label
+the grounder finds closest. Then the qualifiers pick one: a side or direction seen from where
+the subgoal began ("the bin behind you"), a landmark within reach ("the chair next to the
+window"), an order along the way ("the second door on the left": doors on the left, in the
+order they come along the heading the subgoal began with) or an end ("the table at the far
+end": the farthest from where the subgoal began). Otherwise the nearest.
+"""
+
+from __future__ import annotations
+
+import math
+
+from brainnav.grounding import Grounder, ground_kind
+from brainnav.memory import RememberedObject
+from brainnav.ontology import answers_to, category_of, colour_of, matches_category
+from brainnav.types import Pose, TargetSpec, heading_difference, heading_of, heading_vector
+
+#: Bearing windows (degrees from the heading the subgoal began with) of the relation words.
+RELATIONS = {"front": (-50, 50), "left_front": (-95, -5), "right_front": (5, 95),
+             "left": (-150, -30), "right": (30, 150), "back": (130, 230)}
+#: How far to a side of the way an object must stand to count as "on the left" (metres).
+SIDE_OFFSET = 0.25
+
+
+def exact_match(obj: RememberedObject, target: TargetSpec) -> bool:
+    return (bool(target.category) and matches_category(obj.category, target.category)
+            and (target.colour is None or obj.colour == target.colour)
+            and (target.name is None or (obj.name is not None
+                                         and target.name.lower() in obj.name.lower())))
+
+
+class Matcher:
+    """Grounds targets in memory; remembers what the grounder made of each label."""
+
+    def __init__(self, grounder: Grounder | None, near_radius: float) -> None:
+        self.grounder = grounder
+        self.near_radius = near_radius
+        self._kinds: dict[str, str | None] = {}
+
+    def kind_of_label(self, label: str) -> str | None:
+        if label not in self._kinds:
+            kind = category_of(label)
+            if kind is None and self.grounder is not None:
+                found = ground_kind(label, self.grounder)
+                kind = found.kind if found else None
+            self._kinds[label] = kind
+        return self._kinds[label]
+
+    def _by_words(self, objects: tuple[RememberedObject, ...],
+                  target: TargetSpec) -> list[RememberedObject]:
+        """Objects the grounder says the target means, by their labels."""
+        if self.grounder is None:
+            return []
+        labelled = [o for o in objects if o.label]
+        if not target.category:  # known only by its words: the closest label, if clear
+            best = self.grounder.best(target.text, [o.label for o in labelled])
+            return [labelled[best.index]] if best else []
+        found = []
+        for obj in labelled:
+            kind = self.kind_of_label(obj.label)
+            colour = obj.colour or colour_of(obj.label)
+            if (kind is not None and answers_to(kind, target.category)
+                    and (target.colour is None or colour in (None, target.colour))):
+                found.append(obj)
+        return found
+
+    def candidates(self, target: TargetSpec,
+                   objects: tuple[RememberedObject, ...]) -> list[RememberedObject]:
+        """Objects the description fits, before the qualifiers pick one."""
+        return [o for o in objects if exact_match(o, target)] or self._by_words(objects, target)
+
+    def ground(self, target: TargetSpec, objects: tuple[RememberedObject, ...], here: Pose,
+               origin: Pose) -> RememberedObject | None:
+        """The remembered object the words refer to; None if not seen (or not enough seen:
+        the second door needs two doors on that side)."""
+        found = [o for o in self.candidates(target, objects) if o.position is not None
+                 or not (target.ordinal or target.extreme)]
+        if target.relation in RELATIONS and not target.ordinal:
+            low, high = RELATIONS[target.relation]
+            found = [o for o in found if o.position is not None and low <= heading_difference(
+                heading_of(o.position[0] - origin.x, o.position[1] - origin.y),
+                origin.heading) <= high] or found
+        if target.near:
+            near = [o.position for o in objects if o.position is not None
+                    and (matches_category(o.category, target.near)
+                         or (o.label and self.kind_of_label(o.label) == target.near))]
+            # "the table where the flowerpot is": another table will not do; keep looking
+            found = [o for o in found if o.position is not None and any(
+                math.dist(o.position, n) <= self.near_radius for n in near)]
+        if target.ordinal:
+            return _in_order(found, target, origin)
+        if not found:
+            return None
+        if target.extreme:
+            return _at_end(found, target.extreme, origin)
+        return min(found, key=lambda o: math.dist((here.x, here.y), o.position) if o.position
+                   else (o.distance or 99.0))
+
+
+def _along_and_aside(position: tuple[float, float], origin: Pose) -> tuple[float, float]:
+    """(metres ahead along the origin's heading, metres to its right)."""
+    fx, fy = heading_vector(origin.heading)
+    dx, dy = position[0] - origin.x, position[1] - origin.y
+    return dx * fx + dy * fy, dx * fy - dy * fx
+
+
+def _in_order(found: list[RememberedObject], target: TargetSpec,
+              origin: Pose) -> RememberedObject | None:
+    """The ordinal-th on the side named, in the order they come along the way."""
+    side = target.relation or ""
+    ranked = []
+    for obj in found:
+        assert obj.position is not None
+        ahead, right = _along_and_aside(obj.position, origin)
+        if ahead < -SIDE_OFFSET:
+            continue  # behind where the counting began
+        if side.startswith("left") and right > -SIDE_OFFSET:
+            continue
+        if side.startswith("right") and right < SIDE_OFFSET:
+            continue
+        ranked.append((ahead, obj))
+    ranked.sort(key=lambda item: item[0])
+    assert target.ordinal is not None
+    return ranked[target.ordinal - 1][1] if len(ranked) >= target.ordinal else None
+
+
+def _at_end(found: list[RememberedObject], extreme: str, origin: Pose) -> RememberedObject:
+    def gap(obj: RememberedObject) -> float:
+        return math.dist((origin.x, origin.y), obj.position) if obj.position else 0.0
+    return max(found, key=gap) if extreme == "far" else min(found, key=gap)

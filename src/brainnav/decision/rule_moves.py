@@ -1,0 +1,156 @@
+"""How the rule brain moves: along a planned route, towards a heading, exploring, and the
+ways a guard refused (a depth veto: that way counts as blocked for the rest of the episode)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+
+from brainnav.decision.base import DecisionContext
+from brainnav.mapping import Candidate, MapState
+from brainnav.mapping.coordinates import Cell
+from brainnav.memory import RememberedObject
+from brainnav.types import (
+    Action,
+    ActionKind,
+    Decision,
+    Direction,
+    MacroAction,
+    Subgoal,
+    heading_difference,
+    heading_of,
+    normalize_heading,
+)
+
+MakeDecision = Callable[[str, Action, tuple[MacroAction, ...]], Decision]
+
+
+def quarter(heading: float) -> int:
+    return round(normalize_heading(heading) / 90.0) % 4
+
+
+class Moves:
+    """Movement for the rule centre; ``make`` turns a thought and an action into a Decision."""
+
+    def __init__(self, make: MakeDecision, reach_distance: float,
+                 between_tolerance: float) -> None:
+        self.make = make
+        self.reach_distance = reach_distance
+        self.between_tolerance = between_tolerance
+        self.refused: set[tuple[int, int]] = set()  # (place, quarter heading) a guard refused
+        self.last: tuple[int, float] | None = None  # (place, heading) of the last move chosen
+
+    def reset(self) -> None:
+        self.refused.clear()
+        self.last = None
+
+    # ------------------------------------------------------------------ refusals
+    def note_refusal(self, context: DecisionContext) -> str:
+        """Record a refused move (the way it took counts as blocked); a note for the thought."""
+        if context.refusal is None or self.last is None:
+            return ""
+        place, heading = self.last
+        self.refused.add((place, quarter(heading)))
+        return (f"My last move was refused ({context.refusal}), so I take that way as "
+                "blocked.")
+
+    def open(self, candidate: Candidate, state: MapState) -> bool:
+        """Walkable, and not a way a guard refused from here."""
+        return candidate.walkable and (state.current, quarter(candidate.heading)) not in \
+            self.refused
+
+    def open_ways(self, state: MapState) -> list[Candidate]:
+        return [c for c in state.candidates if self.open(c, state)]
+
+    # -------------------------------------------------------------------- moving
+    def move(self, candidate: Candidate, context: DecisionContext, thought: str) -> Decision:
+        self.last = (context.map.current, candidate.heading)
+        return self.make(f"{thought} I go {candidate.direction.label} to place "
+                         f"{candidate.place}.", Action(ActionKind.MOVE, candidate.place),
+                         candidate.commands)
+
+    def stop(self, thought: str) -> Decision:
+        return self.make(thought, Action(ActionKind.STOP), (MacroAction.STOP,))
+
+    def steer(self, context: DecisionContext, heading: float, thought: str) -> Decision:
+        """Take the open view closest to a heading (without coordinates, or off the route)."""
+        options = self.open_ways(context.map)
+        if not options:
+            return self.make(thought + " Every way is blocked; I turn around.",
+                             Action(ActionKind.MACRO), (MacroAction.TURN_AROUND,))
+        best = min(options, key=lambda c: abs(heading_difference(c.heading, heading)))
+        return self.move(best, context, thought)
+
+    def approach(self, position: tuple[float, float] | None, target: RememberedObject | None,
+                 context: DecisionContext, thought: str, subgoal: Subgoal,
+                 exact: bool = False) -> Decision:
+        if position is None or not context.map.has_coordinates:
+            heading = target.heading if target else context.pose.heading
+            return self.steer(context, heading, thought)
+        state = context.map
+        here = state.cell_of(context.pose.x, context.pose.y)
+        path = state.route(here, self.goal_cells(position, state, exact))
+        if path is None or len(path) < 2:
+            return self.explore(subgoal, context, thought + " I know no way there yet; "
+                                "I explore instead.")
+        candidate = state.candidate_at(path[1])
+        if candidate is None:  # cannot happen with a consistent map; never guess a move
+            return self.stop(thought + " The next place is not a candidate; I stop.")
+        if not self.open(candidate, state):  # refused by a guard: go round it
+            heading = heading_of(position[0] - context.pose.x, position[1] - context.pose.y)
+            return self.steer(context, heading, thought + " The planned way was refused; I "
+                              "take the open way nearest the target.")
+        return self.move(candidate, context, thought + f" Planned {len(path) - 1} steps.")
+
+    def goal_cells(self, position: tuple[float, float], state: MapState,
+                   exact: bool) -> set[Cell]:
+        """Cells to stand on: near enough to the object, not on it."""
+        step = state.step_length
+        cx, cy = position[0] / step, position[1] / step
+        reach = self.between_tolerance if exact else self.reach_distance
+        cells = set()
+        span = math.ceil(reach / step) + 1
+        for i in range(math.floor(cx) - span, math.ceil(cx) + span + 1):
+            for j in range(math.floor(cy) - span, math.ceil(cy) + span + 1):
+                gap = math.dist(state.cell_position((i, j)), position)
+                if gap <= max(reach, step * 0.75) and (exact or gap >= 0.25):
+                    cells.add((i, j))
+        if not cells:
+            cells.add(state.cell_of(*position))
+        return cells
+
+    def explore(self, subgoal: Subgoal, context: DecisionContext, thought: str,
+                towards: float | None = None) -> Decision:
+        """Go to the nearest unvisited place, preferring the way the instruction hints at (or
+        the heading ``towards``), else backtrack along the map to its frontier."""
+        state = context.map
+        fresh = [c for c in self.open_ways(state) if not c.visited]
+        if fresh:
+            if towards is not None:
+                best = min(fresh, key=lambda c: (abs(heading_difference(c.heading, towards)),
+                                                 -min(c.free_distance, 5.0)))
+            else:
+                order = preferred_directions(subgoal.hints)
+                best = min(fresh, key=lambda c: (order.index(c.direction),
+                                                 -min(c.free_distance, 5.0)))
+            return self.move(best, context, thought)
+        frontier = state.frontier()
+        if frontier:
+            place = frontier[0]
+            path = state.shortest_path(state.current, place)
+            assert path is not None  # the frontier is what the map can reach
+            self.last = None
+            return self.make(
+                f"{thought} Nothing new is reachable from here (a dead end), so I backtrack "
+                f"along the map to unvisited place {place} ({len(path) - 1} steps).",
+                Action(ActionKind.BACKTRACK, place, path), ())
+        return self.stop(f"{thought} There is nowhere left to explore; I stop.")
+
+
+def preferred_directions(hints: Iterable[str]) -> list[Direction]:
+    hints = tuple(hints)
+    if "turn_left" in hints:
+        return [Direction.LEFT, Direction.FRONT, Direction.RIGHT, Direction.BACK]
+    if "turn_right" in hints:
+        return [Direction.RIGHT, Direction.FRONT, Direction.LEFT, Direction.BACK]
+    return [Direction.FRONT, Direction.LEFT, Direction.RIGHT, Direction.BACK]
