@@ -79,6 +79,8 @@ class Matcher:
         the second door needs two doors on that side)."""
         found = [o for o in self.candidates(target, objects) if o.position is not None
                  or not (target.ordinal or target.extreme)]
+        if target.attributes:  # "the coffee table": one labelled so first, any table else
+            found = [o for o in found if _has_words(o, target.attributes)] or found
         if target.relation in RELATIONS and not target.ordinal:
             low, high = RELATIONS[target.relation]
             found = [o for o in found if o.position is not None and low <= heading_difference(
@@ -99,6 +101,11 @@ class Matcher:
             return _at_end(found, target.extreme, origin)
         return min(found, key=lambda o: math.dist((here.x, here.y), o.position) if o.position
                    else (o.distance or 99.0))
+
+
+def _has_words(obj: RememberedObject, words: tuple[str, ...]) -> bool:
+    said = f"{obj.label} {' '.join(obj.attributes)}".lower().split()
+    return all(w.lower() in said for w in words)
 
 
 def _along_and_aside(position: tuple[float, float], origin: Pose) -> tuple[float, float]:

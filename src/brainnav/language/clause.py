@@ -15,7 +15,13 @@ from brainnav import ontology as vocab
 from brainnav.errors import UsageError
 from brainnav.grounding import Grounder
 from brainnav.language.motions import TURNS, find_motions
-from brainnav.language.nouns import ground_spans, phrase_spans, ungrounded_nouns, unknown_words
+from brainnav.language.nouns import (
+    describing_words,
+    ground_spans,
+    phrase_spans,
+    ungrounded_nouns,
+    unknown_words,
+)
 from brainnav.language.patterns import (
     AT_LANDMARK,
     BETWEEN,
@@ -84,12 +90,16 @@ def _sort_out_passes(read_mentions: list[vocab.Mention], passes: list[PassHit],
 
 
 def _read(norm: str, start: int, end: int, grounded: list[vocab.Mention],
-          refused: list[tuple[int, int]]) -> _Read:
+          refused: list[tuple[int, int]], describing: dict[int, str]) -> _Read:
     """Every rule over the clause in order; ``grounded`` are mentions of noun phrases the
-    lexicon did not know, ``refused`` the spans of those nothing grounds (set aside)."""
+    lexicon did not know, ``refused`` the spans of those nothing grounds (set aside), and
+    ``describing`` words that are part of a known noun's description."""
     work = Work(norm[start:end])
+    work.describing = describing
     for s, e in refused:
         work.claim(s, e)
+    for at, word in describing.items():
+        work.claim(at, at + len(word))
     preamble = bool(work.take(PREAMBLE))
     mentions = vocab.find_mentions(work.masked)
     for m in [*mentions, *grounded]:
@@ -134,13 +144,15 @@ def analyse(norm: str, original: str, start: int, end: int,
     """The clause between ``start`` and ``end``; a turn made at a landmark ("turn left at the
     bookshelf") comes back as a second, motion clause after it."""
     clause = Clause(start, end, "empty")
-    read = _read(norm, start, end, [], [])
-    spans = phrase_spans(read.work)
-    if spans:
+    read = _read(norm, start, end, [], [], {})
+    spans, describing = phrase_spans(read.work)
+    if spans or describing:
         # words no rule accounts for, where a noun stands: grounded, then read again with them
-        grounded, refused = ground_spans(read.work.text, spans, grounder)
-        clause.nouns += [read.work.text[s:e] for s, e in refused]
-        read = _read(norm, start, end, grounded, refused)
+        text = read.work.text
+        grounded, refused = ground_spans(text, spans, grounder)
+        clause.nouns += [text[s:e] for s, e in refused]
+        words = describing_words(text, describing, read.mentions, grounder)
+        read = _read(norm, start, end, grounded, refused, words)
     clause.distance_m = read.distance_m
     motions = read.motions
     after: list[Clause] = []

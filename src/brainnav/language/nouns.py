@@ -71,13 +71,14 @@ def _content(m: re.Match[str], free: set[int]) -> bool:
             and _base(word) not in STRUCTURE and _base(word) not in GARMENTS)
 
 
-def phrase_spans(work: Work) -> list[tuple[int, int]]:
+def phrase_spans(work: Work) -> tuple[list[tuple[int, int]], list[tuple[int, int]]]:
     """Spans of runs of words no rule claimed that stand where a noun does: led by a
-    determiner, a preposition or a verb ("find stapler"), and not just describing a known noun
-    after them ("the skin cabinet": 'skin' is refused as a word, not grounded as a thing)."""
+    determiner, a preposition or a verb ("find stapler"); and apart, the runs that describe a
+    known noun right after them ("the coffee table", "the skin cabinet")."""
     words = list(WORD.finditer(work.text))
     free = {m.start() for m in WORD.finditer(work.masked)}
     spans: list[tuple[int, int]] = []
+    describing: list[tuple[int, int]] = []
     i = 0
     while i < len(words):
         if not _content(words[i], free):
@@ -92,10 +93,12 @@ def phrase_spans(work: Work) -> list[tuple[int, int]]:
                      and not work.text[words[j].end():after.start()].strip())
         lead = next((w.group() for w in reversed(words[:i]) if w.group() not in MODIFIERS),
                     None)
-        if not describes and (lead in NOUN_LEADS or lead in VERBS):
+        if describes:
+            describing.append((words[i].start(), words[j].end()))
+        elif lead in NOUN_LEADS or lead in VERBS:
             spans.append((words[i].start(), words[j].end()))
         i = j + 1
-    return spans
+    return spans, describing
 
 
 def ground_spans(text: str, spans: list[tuple[int, int]], grounder: Grounder | None
@@ -112,3 +115,21 @@ def ground_spans(text: str, spans: list[tuple[int, int]], grounder: Grounder | N
         else:
             mentions.append(vocab.Mention(start, end, found.kind, None, phrase))
     return mentions, refused
+
+
+def describing_words(text: str, spans: list[tuple[int, int]], mentions: list[vocab.Mention],
+                     grounder: Grounder | None) -> dict[int, str]:
+    """Words before a known noun that a grounder accepts as part of its name ("coffee table"
+    is still a table): kept as the target's attributes, by position. Without a grounder none
+    are (the lexicon alone refuses 'skin' in "the skin cabinet")."""
+    if grounder is None:
+        return {}
+    kept: dict[int, str] = {}
+    for start, end in spans:
+        head = next((m for m in mentions if m.start > end), None)
+        if head is None:
+            continue
+        found = ground_kind(f"{text[start:end]} {head.phrase}", grounder)
+        if found is not None and found.kind == head.category:
+            kept.update({m.start() + start: m.group() for m in WORD.finditer(text[start:end])})
+    return kept

@@ -46,8 +46,13 @@ def noun_phrase(work: Work, group: list[vocab.Mention], qualifiers: dict[str, st
     # walk back over adjectives and one determiner: "the big blue bin", "the lab's main door"
     start = head.start
     modifiers: list[str] = []
+    attributes: list[str] = []
     for m in reversed(list(WORD.finditer(text, 0, head.start))):
         word = m.group()
+        if m.start() in work.describing:  # "coffee" in "the coffee table"
+            attributes.insert(0, word)
+            start = m.start()
+            continue
         if word in MODIFIERS or word.endswith("'s"):
             modifiers.insert(0, word)
             start = m.start()
@@ -76,7 +81,8 @@ def noun_phrase(work: Work, group: list[vocab.Mention], qualifiers: dict[str, st
         tail = NEAR_TAIL.match(text, group[1].end)
         end = max(end, tail.end() if tail else group[1].end)
     spec = TargetSpec(category=head.category, colour=colour, name=head.name, relation=relation,
-                      near=near, text="", ordinal=ordinals[-1] if ordinals else None,
+                      near=near, text="", attributes=tuple(attributes),
+                      ordinal=ordinals[-1] if ordinals else None,
                       extreme=_extreme(qualifiers.get("extreme") or
                                        (extremes[-1] if extremes else None)))
     return spec, start + offset, end + offset

@@ -36,6 +36,9 @@ class Work:
     def __init__(self, text: str) -> None:
         self.text = text
         self.masked = text
+        #: words before a noun that are part of its description ("coffee" in "coffee table"),
+        #: by position: the noun phrase keeps them as attributes
+        self.describing: dict[int, str] = {}
 
     def claim(self, start: int, end: int) -> None:
         self.masked = self.masked[:start] + "\x00" * (end - start) + self.masked[end:]
