@@ -208,6 +208,8 @@ def _other_clause(clause: Clause, read: _Read, original: str,
     """A clause that names no object: a way to keep going, a follow, a route, motions."""
     along = read.along
     hints = [h for _, h in sorted(read.hints + turn_hints)]
+    # "keep going until you reach the kitchen": a noun left over is refused here too
+    clause.nouns += ungrounded_nouns(read.work, [])
     if along.until is not None or along.way_end:
         clause.kind = "along"  # "follow the wall until you reach the end of the hallway"
         clause.hints = hints
