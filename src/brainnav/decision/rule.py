@@ -23,7 +23,13 @@ from typing import ClassVar
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.rule_match import RELATIONS, Matcher
 from brainnav.decision.rule_moves import Moves
-from brainnav.decision.rule_ways import Progress, WaySettings, pursue_along, pursue_pass
+from brainnav.decision.rule_ways import (
+    Progress,
+    WaySettings,
+    pursue_along,
+    pursue_pass,
+    straight_on,
+)
 from brainnav.grounding import Grounder
 from brainnav.interfaces import Capability
 from brainnav.language import parse_instruction
@@ -144,6 +150,13 @@ class RuleDecisionCenter:
         if subgoal.kind is SubgoalKind.PASS:
             return pursue_pass(subgoal, targets[0], progress, context, self._moves,
                                lambda o: self._distance_to(o, context), self._ways, prefix)
+        if any(t.extreme == "far" for t in subgoal.targets) and not progress.surveyed:
+            way = straight_on(self._moves, context, progress.heading)
+            if way is not None:  # the farthest one may not be in sight yet
+                return self._moves.move(way, context, f"{prefix} I go on to the end of the "
+                                        "way first, to see which one is farthest.")
+            progress.surveyed = True
+            targets = [self._ground(t, context) for t in subgoal.targets]
         if any(t is None for t in targets):
             missing = [s.describe() for s, t in zip(subgoal.targets, targets, strict=True)
                        if t is None]

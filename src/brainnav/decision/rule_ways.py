@@ -25,6 +25,7 @@ class Progress:
     heading: float  # the way of travel: the heading the subgoal began with, or since passing
     passed_at: tuple[float, float] | None = None  # PASS: where it went by the object
     steps: int = 0  # ALONG: moves made along the way
+    surveyed: bool = False  # "the far end": the way on has been walked to its end first
 
 
 @dataclass(frozen=True, slots=True)
@@ -38,7 +39,7 @@ class WaySettings:
 Distance = Callable[[RememberedObject], float]
 
 
-def _straight(moves: Moves, context: DecisionContext, heading: float) -> Candidate | None:
+def straight_on(moves: Moves, context: DecisionContext, heading: float) -> Candidate | None:
     ahead = [c for c in moves.open_ways(context.map)
              if abs(heading_difference(c.heading, heading)) < STRAIGHT]
     return min(ahead, key=lambda c: abs(heading_difference(c.heading, heading)), default=None)
@@ -75,7 +76,7 @@ def pursue_pass(subgoal: Subgoal, obj: RememberedObject | None, progress: Progre
     gone = math.dist(here, progress.passed_at)
     if gone >= beyond - context.step_length / 2:
         return None
-    way = _straight(moves, context, progress.heading)
+    way = straight_on(moves, context, progress.heading)
     if way is None:  # the way on is blocked: as far past it as it goes
         return None
     return moves.move(way, context, f"{prefix} I have passed the {spec.describe()}; I carry "
@@ -102,7 +103,7 @@ def pursue_along(subgoal: Subgoal, obj: RememberedObject | None, progress: Progr
         return None
     looking = f" looking for the {spec.describe()}" if spec else ""
     if progress.steps < settings.along_max_steps:
-        way = _straight(moves, context, progress.heading)
+        way = straight_on(moves, context, progress.heading)
         if way is None and (spec is not None or {"wall", "corridor"} & set(subgoal.hints)):
             way = _bend(moves, context, progress.heading)
             if way is not None:
