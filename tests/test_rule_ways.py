@@ -220,10 +220,9 @@ def test_pass_goes_by_and_carries_on_beyond(instruction: str, beyond: float) -> 
     run = Run(GridWorld(corridor(16), [SOFA]), instruction)
     assert run.subgoals[0].kind is SubgoalKind.PASS
     run.go()
-    passed = next(i for i, d in enumerate(run.decisions) if "passed" in d.thought)
-    at = run.trail[passed - 1]
-    assert run.pose.y > SOFA.y and abs(run.pose.x) < 0.01  # on beyond it, along the way
-    assert run.pose.y - at.y == pytest.approx(beyond, abs=STEP / 2 + 1e-6)
+    assert any("passed" in d.thought for d in run.decisions)
+    assert abs(run.pose.x) < 0.01  # on along the way, not over to the sofa
+    assert run.pose.y - SOFA.y == pytest.approx(beyond, abs=STEP / 2 + 1e-6)
 
 
 def test_pass_then_reach_in_a_chain_and_a_blocked_way_ends_the_pass() -> None:

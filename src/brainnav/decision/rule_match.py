@@ -81,7 +81,10 @@ class Matcher:
                  or not (target.ordinal or target.extreme)]
         if target.attributes:  # "the coffee table": one labelled so first, any table else
             found = [o for o in found if _has_words(o, target.attributes)] or found
-        if target.relation in RELATIONS and not target.ordinal:
+        along_the_way = bool(target.ordinal or target.extreme)
+        if along_the_way and target.relation:  # "the last door on the left": beside the way
+            found = [o for o in found if _beside(o, target.relation, origin)]
+        elif target.relation in RELATIONS:
             low, high = RELATIONS[target.relation]
             found = [o for o in found if o.position is not None and low <= heading_difference(
                 heading_of(o.position[0] - origin.x, o.position[1] - origin.y),
@@ -108,6 +111,18 @@ def _has_words(obj: RememberedObject, words: tuple[str, ...]) -> bool:
     return all(w.lower() in said for w in words)
 
 
+def _beside(obj: RememberedObject, side: str, origin: Pose) -> bool:
+    """On that side of the way the subgoal began along (left, right; else any side)."""
+    if obj.position is None:
+        return False
+    _, right = _along_and_aside(obj.position, origin)
+    if side.startswith("left"):
+        return right <= -SIDE_OFFSET
+    if side.startswith("right"):
+        return right >= SIDE_OFFSET
+    return True
+
+
 def _along_and_aside(position: tuple[float, float], origin: Pose) -> tuple[float, float]:
     """(metres ahead along the origin's heading, metres to its right)."""
     fx, fy = heading_vector(origin.heading)
@@ -118,18 +133,12 @@ def _along_and_aside(position: tuple[float, float], origin: Pose) -> tuple[float
 def _in_order(found: list[RememberedObject], target: TargetSpec,
               origin: Pose) -> RememberedObject | None:
     """The ordinal-th on the side named, in the order they come along the way."""
-    side = target.relation or ""
     ranked = []
     for obj in found:
         assert obj.position is not None
-        ahead, right = _along_and_aside(obj.position, origin)
-        if ahead < -SIDE_OFFSET:
-            continue  # behind where the counting began
-        if side.startswith("left") and right > -SIDE_OFFSET:
-            continue
-        if side.startswith("right") and right < SIDE_OFFSET:
-            continue
-        ranked.append((ahead, obj))
+        ahead, _ = _along_and_aside(obj.position, origin)
+        if ahead >= -SIDE_OFFSET:  # not behind where the counting began
+            ranked.append((ahead, obj))
     ranked.sort(key=lambda item: item[0])
     assert target.ordinal is not None
     return ranked[target.ordinal - 1][1] if len(ranked) >= target.ordinal else None

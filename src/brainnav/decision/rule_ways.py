@@ -11,7 +11,7 @@ from brainnav.decision.base import DecisionContext
 from brainnav.decision.rule_moves import Moves
 from brainnav.mapping import Candidate
 from brainnav.memory import RememberedObject
-from brainnav.types import Decision, Pose, Subgoal, heading_difference
+from brainnav.types import Decision, Pose, Subgoal, heading_difference, heading_vector
 
 #: A candidate this close to the way's heading goes straight on (degrees).
 STRAIGHT = 45.0
@@ -23,7 +23,7 @@ class Progress:
 
     start: Pose
     heading: float  # the way of travel: the heading the subgoal began with, or since passing
-    passed_at: tuple[float, float] | None = None  # PASS: where it went by the object
+    passed_at: tuple[float, float] | None = None  # PASS: the object passed (or where)
     steps: int = 0  # ALONG: moves made along the way
     surveyed: bool = False  # "the far end": the way on has been walked to its end first
 
@@ -70,10 +70,12 @@ def pursue_pass(subgoal: Subgoal, obj: RememberedObject | None, progress: Progre
             return moves.approach(obj.position, obj, context, f"{prefix} I see the "
                                   f"{spec.describe()} about {gap:.1f} m away and go by it.",
                                   subgoal)
-        progress.passed_at = here
+        # beyond is measured from the object itself where memory knows where it stands
+        progress.passed_at = obj.position or here
         progress.heading = context.pose.heading
     beyond = _beyond(subgoal, context.step_length, settings)
-    gone = math.dist(here, progress.passed_at)
+    fx, fy = heading_vector(progress.heading)
+    gone = (here[0] - progress.passed_at[0]) * fx + (here[1] - progress.passed_at[1]) * fy
     if gone >= beyond - context.step_length / 2:
         return None
     way = straight_on(moves, context, progress.heading)
