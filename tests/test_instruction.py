@@ -454,7 +454,7 @@ def test_a_motion_command_needs_a_straight_move_for_a_distance() -> None:
 # ------------------------------------------------------- nouns that cannot be grounded
 @pytest.mark.parametrize(("text", "word"), [
     ("Go to the flux capacitor near the window", "flux capacitor"),
-    ("Find the chair in the kitchen", "kitchen"),
+    ("Find the chair in the lounge, then go to the kitchen", "kitchen"),  # a room to go to
     ("walk to the skin cabinet", "skin"),  # a colour of the simulator, not a colour word
     ("go to the big capacitors by the door", "capacitors"),
     ("Find the blue trash can next to the flux capacitor", "flux capacitor"),

@@ -147,6 +147,25 @@ def test_a_distance_along_the_way() -> None:
     assert goal.kind is ALONG and goal.distance_m == 4.0
 
 
+# -------------------------------------------------------------------------------- rooms
+def test_a_room_says_where_a_target_is_and_is_kept_as_a_hint() -> None:
+    goal = only("go wait by the fridge in the kitchen")
+    assert goal.kind is REACH and goal.targets[0].category == "fridge"
+    assert goal.hints == ("room:kitchen",)
+    (copier,) = parse_instruction("go to the printer in the copy room")[:1]
+    assert copier.targets[0].category == "printer" and copier.hints == ("room:copy room",)
+    goals = parse_instruction("go into the meeting room and stand next to the plant")
+    assert [(g.kind, g.targets[0].category) for g in goals] == [(REACH, "plant")]
+
+
+@pytest.mark.parametrize("text", ["go to the kitchen", "Find the chair, then go to the lab",
+                                  "keep going until you reach the storage room"])
+def test_a_room_as_the_place_to_go_is_refused(text: str) -> None:
+    """The robot sees objects, not rooms: a room it is sent to cannot be grounded."""
+    with pytest.raises(UsageError, match="cannot ground"):
+        parse_instruction(text, LEXICAL)
+
+
 # ------------------------------------------------------------------------------- chains
 def test_a_chain_of_spoken_clauses() -> None:
     goals = parse_instruction("Walk past the sofa, then keep going down the corridor until "
@@ -189,6 +208,20 @@ SPOKEN = [
     ("Please go wait by the vending machine", [(REACH, "vending_machine", {})]),
     ("Walk along the wall till you find the clock, then go to the sink",
      [(ALONG, "clock", {}), (REACH, "sink", {})]),
+    # told of first, then asked for: the thing told of is the target
+    ("someone left a blue bike in the storage room, go find it",
+     [(REACH, "bicycle", {"colour": "blue"})]),
+    ("I left my backpack in the storage room, can you go get to it", [(REACH, "backpack", {})]),
+    # things in the way are to get round, not to reach
+    ("someone dropped a box somewhere, dodge it and go to the copier", [(REACH, "copier", {})]),
+    ("there might be boxes in the way, go round them and find the vending machine",
+     [(REACH, "vending_machine", {})]),
+    ("steer around the box and take me to the printer", [(REACH, "printer", {})]),
+    ("ok so go out, follow the corridor round the corner and stop at the fire extinguisher",
+     [(REACH, "fire_extinguisher", {})]),
+    ("keep up with the person in red, follow them wherever they go",
+     [(FOLLOW, "person", {"colour": "red"})]),
+    ("can you tag along behind the man walking around", [(FOLLOW, "person", {})]),
 ]
 
 

@@ -160,8 +160,11 @@ class RuleDecisionCenter:
         if any(t is None for t in targets):
             missing = [s.describe() for s, t in zip(subgoal.targets, targets, strict=True)
                        if t is None]
+            rooms = [h.removeprefix("room:") for h in subgoal.hints if h.startswith("room:")]
+            where = (f" I cannot tell which room is the {' or the '.join(rooms)}, so I search "
+                     "wherever it leads." if rooms else "")
             return self._moves.explore(subgoal, context, f"{prefix} I have not seen the "
-                                       f"{' or the '.join(missing)} yet, so I explore.",
+                                       f"{' or the '.join(missing)} yet, so I explore.{where}",
                                        self._search_heading(subgoal, progress))
         objects = [t for t in targets if t is not None]
         if subgoal.kind is SubgoalKind.BETWEEN:

@@ -63,6 +63,7 @@ class Builder:
         self.drafts: list[Draft] = []
         self.pending: list[Clause] = []  # route phrases waiting for the target they lead to
         self.literal = False  # after "follow these steps:" motions are carried out as said
+        self.told: Clause | None = None  # the last clause that told where something is
 
     def build(self) -> list[Draft]:
         for i, clause in enumerate(self.clauses):
@@ -78,6 +79,15 @@ class Builder:
                 self._target(i, clause)
             elif clause.kind == "along":
                 self._along(i, clause)
+            elif clause.kind == "context":
+                self.told = clause if clause.targets else self.told
+            elif clause.kind == "find_ref" and self.told is not None:
+                # "someone left a blue bike in the storage room, go find it"
+                draft = Draft(SubgoalKind.REACH, self.told.start, clause.end, i,
+                              targets=list(self.told.targets),
+                              hints=self.told.hints + clause.hints)
+                self._take_pending(draft)
+                self.drafts.append(draft)
         self._finish()
         for draft in self.drafts:
             draft.hints = dedupe(draft.hints)
@@ -103,7 +113,8 @@ class Builder:
 
     def _follows_person(self, index: int) -> Draft | None:
         prev = self.drafts[-1] if self.drafts else None
-        if (prev and prev.kind is SubgoalKind.REACH and prev.clause == index - 1
+        if (prev and prev.kind in (SubgoalKind.REACH, SubgoalKind.FOLLOW)
+                and prev.clause == index - 1
                 and len(prev.targets) == 1 and prev.targets[0].category == PERSON):
             return prev
         return None
@@ -174,6 +185,9 @@ class Builder:
             self.drafts.append(draft)
 
     def _finish(self) -> None:
+        for clause in self.pending:  # "..., then go to the kitchen": a room is no target
+            if clause.room_goal:
+                clause.nouns.append(clause.room_goal)
         if not self.pending:
             return
         pending = self.pending

@@ -26,10 +26,14 @@ from brainnav.language.patterns import (
     AT_LANDMARK,
     BETWEEN,
     EXTREME,
+    FIND_IT,
     FOLLOW,
+    NARRATIVE,
     PREAMBLE,
     PRONOUN,
     RELATIONS,
+    ROOM_COMPOUND,
+    ROOM_WORD,
 )
 from brainnav.language.route import (
     Along,
@@ -62,6 +66,27 @@ class _Read:
     motions: list[tuple[int, int, MotionCommand]]
     preamble: bool
     distance_m: float | None
+    rooms: list[tuple[int, str]]  # (where, "room:kitchen")
+
+
+def _room(m: re.Match[str]) -> str:
+    """A room the instruction places things in: a hint ("room:kitchen"), since the robot
+    sees objects, not rooms."""
+    return "room:" + " ".join(m.group("room").split())
+
+
+#: Words before a room that make it where to go ("go to the kitchen"), not where things are
+_TO_ROOM = frozenset(["to", "towards", "toward", "reach", "reached", "find", "visit", "until",
+                      "till"])
+
+
+def _room_goal(read: _Read) -> str | None:
+    for at, hint in read.rooms:
+        before = read.work.text[:at].split()
+        if before and (before[-1] in _TO_ROOM or (read.along.until is not None
+                                                  and at >= read.along.until.start())):
+            return hint.removeprefix("room:")
+    return None
 
 
 def _extreme_of(m: re.Match[str]) -> str:
@@ -101,6 +126,7 @@ def _read(norm: str, start: int, end: int, grounded: list[vocab.Mention],
     for at, word in describing.items():
         work.claim(at, at + len(word))
     preamble = bool(work.take(PREAMBLE))
+    rooms = [(m.start(), _room(m)) for m in work.take(ROOM_COMPOUND)]
     mentions = vocab.find_mentions(work.masked)
     for m in [*mentions, *grounded]:
         work.claim(m.start, m.end)
@@ -115,7 +141,8 @@ def _read(norm: str, start: int, end: int, grounded: list[vocab.Mention],
             add_way_hint(along.hints, way.start(), way.group("of"))
         qualifiers = []
     hints, passes, used = route_hints(work, mentions)
-    hints += along.hints
+    rooms += [(m.start(), _room(m)) for m in work.take(ROOM_WORD)]
+    hints += along.hints + rooms
     passing = _sort_out_passes(mentions, passes, used, along, hints)
     mentions = [m for i, m in enumerate(mentions) if i not in used]
     follow = work.take(FOLLOW)
@@ -136,7 +163,7 @@ def _read(norm: str, start: int, end: int, grounded: list[vocab.Mention],
     if passing is not None and passing.metres is not None:
         distance = passing.metres
     return _Read(work, mentions, along, qualifiers, hints, passing, follow, between, motions,
-                 preamble, distance)
+                 preamble, distance, rooms)
 
 
 def analyse(norm: str, original: str, start: int, end: int,
@@ -167,6 +194,9 @@ def analyse(norm: str, original: str, start: int, end: int,
     if read.mentions:
         clause.hints = [h for _, h in sorted(read.hints + turn_hints)]
         _target_clause(clause, read, original)
+        if NARRATIVE.match(read.work.text):  # "someone left a blue bike in the lab, ..."
+            clause.kind = "context"
+            clause.targets = [t for t in clause.targets if t.category != PERSON][-1:]
         return [clause, *after]
     if read.between:
         raise UsageError(f"'between' needs two objects, e.g. 'move between the box and the "
@@ -210,8 +240,16 @@ def _other_clause(clause: Clause, read: _Read, original: str,
     hints = [h for _, h in sorted(read.hints + turn_hints)]
     # "keep going until you reach the kitchen": a noun left over is refused here too
     clause.nouns += ungrounded_nouns(read.work, [])
+    goal = _room_goal(read)
+    if goal and along.until is not None:
+        clause.nouns.append(goal)  # a room to reach is not an object the robot can see
+    elif goal:
+        clause.room_goal = goal  # refused unless a target follows ("go to the kitchen and ...")
     if along.until is not None or along.way_end:
         clause.kind = "along"  # "follow the wall until you reach the end of the hallway"
+        clause.hints = hints
+    elif FIND_IT.search(read.work.text) and not read.follow:
+        clause.kind = "find_ref"  # "go find it": what an earlier clause told of
         clause.hints = hints
     elif read.follow:
         clause.kind = "follow_ref"

@@ -99,6 +99,8 @@ def parse(text: str, grounder: Grounder | None = None) -> ParsedInstruction:
     if any(c.nouns or c.unknown for c in clauses):
         raise _refusal(text, clauses, grounder)
     drafts = build(clauses)
+    if any(c.nouns for c in clauses):  # a room left as the place to go
+        raise _refusal(text, clauses, grounder)
     if not drafts:
         raise UsageError(f"the instruction {text.strip()!r} names no object, person or motion "
                          f"I can act on; {_help()}")

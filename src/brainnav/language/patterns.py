@@ -15,8 +15,9 @@ PREAMBLE = rx(r"""
     | \b(?:do\s+)?the\s+following\b
     | \bhere\s+(?:is|are)\s+(?:the\s+|your\s+)?(?:steps|instructions|directions)\b""")
 CORRIDOR = rx(r"""\b(?:(?:down|along|through|across|up|into|in|follow(?:s|ing)?)\s+)?
-    (?:the\s+|this\s+|that\s+|a\s+)?(?:hallway|corridor|hall|aisle|passageway|passage
-    |walkway)s?\b""")
+    (?:the\s+|this\s+|that\s+|a\s+)?(?:(?:main|side|long|next|other|same)\s+)?
+    (?:hallway|corridor|hall|aisle|passageway|passage|walkway)s?\b""")
+BEND = rx(r"\b(?:round|around)\s+(?:the\s+|a\s+)?(?:corner|bend)s?\b")
 ENTER_ROOM = rx(r"""\b(?:enter(?:s|ing)?|go\s+into|walk\s+into|get\s+into|step\s+into|into)
     \s+(?:the\s+|a\s+|this\s+)?(?:room|lab|laboratory|office|classroom)\b(?!')""")
 EXIT_ROOM = rx(r"""\b(?:leave|leaving|get\s+out\s+of|go\s+out\s+of|walk\s+out\s+of|out\s+of)
@@ -28,13 +29,17 @@ PASS = rx(rf"""\b(?:
       \s+(?:past|beyond)
     | past | beyond)\s+(?:the\s+|an?\s+|some\s+|several\s+|two\s+)?""")
 ROOM = rx(r"(?:rooms?|offices?|labs?|laborator(?:y|ies)|classrooms?)\b(?!')")
-AVOID = rx(r"""\b(?:avoid(?:s|ing)?|go(?:es|ing)?\s+around|get\s+around|walk(?:s|ing)?\s+around
-    |move\s+around|steer\s+clear\s+of|dodge|detour\s+around|bypass|circumvent)
+AVOID = rx(r"""\b(?:avoid(?:s|ing)?|(?:go(?:es|ing)?|get|walk(?:s|ing)?|move|steer|drive
+    |navigate)\s+a?round|steer\s+clear\s+of|dodge|detour\s+around|bypass|circumvent|mind
+    |watch\s+out\s+for|look\s+out\s+for|be\s+careful\s+of)
     \s+(?:the\s+|an?\s+|any\s+|all\s+|that\s+|this\s+)?""")
-OBSTACLE = rx(r"""(?:obstacles?|obstructions?|barriers?|blockages?|collisions?|things?)
-    (?:\s+in\s+(?:the|your)\s+way)?\b""")
+OBSTACLE = rx(r"""(?:obstacles?|obstructions?|barriers?|blockages?|collisions?|things?|stuff
+    |whatever(?:'s|\s+is)?|them|it|that)(?:\s+(?:in|on)\s+(?:the|your)\s+(?:way|floor))?\b""")
+#: "boxes in the way": a thing named as something to get round, not a target
+IN_THE_WAY = rx(r"\s+(?:(?:lying|left)\s+)?(?:in|on)\s+(?:the|your)\s+(?:way|floor|path)\b")
 FOLLOW = rx(r"""\b(?:follow(?:s|ing)?|track(?:s|ing)?|tail|chase|shadow|accompany|go\s+after
-    |keep\s+up\s+with|walk\s+behind|walk\s+with|stay\s+with|stick\s+with)\b""")
+    |keep\s+up\s+with|walk\s+behind|walk\s+with|stay\s+with|stick\s+with
+    |tag\s+along(?:\s+(?:behind|with))?)\b""")
 BETWEEN = rx(r"""\b(?:(?:in\s+)?(?:the\s+)?(?:middle|midpoint|centre|center)\s+(?:point\s+)?
     (?:between|of)|midway\s+between|halfway\s+between|(?:in\s+)?between)\b""")
 
@@ -143,3 +148,23 @@ EXTREME = rx(rf"""\b(?:
     | (?P<near>nearest|closest)\s+to\s+(?:you|me|here|the\s+robot))\b""")
 #: "for 5 metres" on a way with no motion word ("walk along the corridor for 5 metres")
 FOR_DISTANCE = rx(rf"\b(?:for\s+)?(?P<n>{NUMBER})\s+(?P<u>metres?|meters?|m)\b")
+
+#: Rooms are places, not objects the robot can see: "the fridge in the kitchen", "past the
+#: storage room". A room named with "room" ("the copy room") is taken before object words
+#: ("copy" is not the copier); a one-word room after the route phrases that use it ("enter the
+#: lab").
+ROOM_COMPOUND = rx(r"""\b(?:the\s+|a\s+|this\s+|that\s+)?(?P<room>(?:storage|break|meeting
+    |copy|print|living|dining|waiting|conference|server|staff|common|tea|bath|rest|mail|class
+    |changing|utility|computer|reading|music|play|store|supply|coffee|seminar|control)
+    \s+room)s?\b""")
+ROOM_WORD = rx(r"""\b(?:the\s+|a\s+|this\s+|that\s+)?(?P<room>kitchen(?:ette)?|office|lab
+    |laboratory|library|reception|lounge|lobby|washroom|bathroom|restroom|workshop|canteen
+    |cafeteria|foyer|studio|classroom|bedroom|entrance\s+hall)s?
+    (?:'s(?=\s+(?:somewhere|over|around|down|up|just|on|off|at|in|near|by|next|through)))?
+    \b(?!')""")
+#: "someone left a blue bike in the storage room, ...": a clause that tells where something is
+NARRATIVE = rx(r"""^\s*(?:(?:someone|somebody|i|we|they|he|she|you)\s+(?:have\s+|has\s+)?
+    (?:just\s+)?)?(?:left|dropped|put|placed|forgot|parked|hid|moved|stored|lost)\b""")
+#: "... go find it", "can you go get to it": the thing a narrative clause told of
+FIND_IT = rx(r"""\b(?:find|get|reach|fetch|bring|grab|locate|go\s+to|get\s+to|look\s+for
+    |search\s+for|bring\s+me)\s+(?:it|them|that(?:\s+one)?)\b""")

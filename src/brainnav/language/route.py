@@ -11,10 +11,12 @@ from brainnav.language.motions import amount, is_metres
 from brainnav.language.patterns import (
     ALONG_LEAD,
     AVOID,
+    BEND,
     CORRIDOR,
     ENTER_ROOM,
     EXIT_ROOM,
     FOR_DISTANCE,
+    IN_THE_WAY,
     OBSTACLE,
     PASS,
     ROOM,
@@ -103,9 +105,15 @@ def route_hints(work: Work, mentions: list[vocab.Mention]) -> tuple[list[tuple[i
     used: set[int] = set()
     passes: list[PassHit] = []
     hints += [(m.start(), "corridor") for m in work.take(CORRIDOR)]
+    hints += [(m.start(), "bend") for m in work.take(BEND)]
     hints += [(m.start(), "enter_room") for m in work.take(ENTER_ROOM)]
     hints += [(m.start(), "exit_room") for m in work.take(EXIT_ROOM)]
-    starts = {m.start: i for i, m in enumerate(mentions)}
+    for i, mention in enumerate(mentions):  # "there might be boxes in the way"
+        if IN_THE_WAY.match(work.masked, mention.end):
+            used.add(i)
+            hints.append((mention.start, "avoid_obstacle"))
+            work.take_at(IN_THE_WAY, mention.end)
+    starts = {m.start: i for i, m in enumerate(mentions) if i not in used}
     for lead, kind in ((PASS, "pass"), (AVOID, "avoid")):
         for m in list(lead.finditer(work.masked)):
             pos = m.end()

@@ -33,7 +33,8 @@ VERB_BASES = (
     "rotate", "spin", "face", "park", "tail", "chase", "accompany", "identify", "spot", "see",
     "visit", "run", "freeze", "hang", "bear", "veer", "position", "roll", "exit", "do",
     "carry", "perform", "execute", "shadow", "swing", "steer", "check", "drop", "end",
-    "hug", "hit", "pause", "remain", "linger", "wander",
+    "hug", "hit", "pause", "remain", "linger", "wander", "sit", "grab", "fetch", "bring",
+    "mind", "watch", "dodge", "tag", "show", "lead", "guide", "help", "try",
 )
 IRREGULAR = ("went", "gone", "made", "took", "taken", "came", "got", "gotten", "kept", "stood",
               "saw", "seen", "ran", "found", "left")
@@ -54,7 +55,8 @@ FILLER: frozenset[str] = VERBS | wordset("""
     safely close closer nearby beside against behind under above below between middle center
     centre point spot location place area position where's it's that's there's thank thanks
     sure okay ok well good great yes ready go very have has been til seconds minute minutes
-    moment while able
+    moment while able out off round somewhere anywhere everywhere wherever whatever there'll
+    think should might may maybe probably
 """)
 
 NUMBERS: dict[str, float] = {

@@ -17,7 +17,8 @@ AlongKind = Literal["", "corridor", "explicit"]
 class Clause:
     start: int  # span in the normalised text
     end: int
-    # "preamble", "target", "follow_ref", "motion", "route", "along", "empty", "unknown"
+    # "preamble", "target", "follow_ref", "motion", "route", "along", "context" (tells where
+    # something is), "find_ref" ("go find it"), "empty", "unknown"
     kind: str
     subgoal_kind: SubgoalKind | None = None
     targets: list[TargetSpec] = field(default_factory=list)
@@ -28,6 +29,7 @@ class Clause:
     inline: bool = False  # cut out of a target clause ("turn left at the bookshelf")
     along: AlongKind = ""
     distance_m: float | None = None  # "walk 3 metres past the door", "for 5 metres"
+    room_goal: str | None = None  # "go to the kitchen": a room as the place to go
 
 
 class Work:
