@@ -241,10 +241,9 @@ def _other_clause(clause: Clause, read: _Read, original: str,
     # "keep going until you reach the kitchen": a noun left over is refused here too
     clause.nouns += ungrounded_nouns(read.work, [])
     goal = _room_goal(read)
+    clause.room_goal = goal  # refused unless a target follows ("go to the kitchen and ...")
     if goal and along.until is not None:
         clause.nouns.append(goal)  # a room to reach is not an object the robot can see
-    elif goal:
-        clause.room_goal = goal  # refused unless a target follows ("go to the kitchen and ...")
     if along.until is not None or along.way_end:
         clause.kind = "along"  # "follow the wall until you reach the end of the hallway"
         clause.hints = hints

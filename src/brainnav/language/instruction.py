@@ -39,7 +39,7 @@ from brainnav.grounding import Grounder, closest_kinds, lexical_grounder
 from brainnav.language.build import build
 from brainnav.language.clause import analyse
 from brainnav.language.split import split
-from brainnav.language.words import normalise
+from brainnav.language.words import STRUCTURE, normalise
 from brainnav.language.work import Clause
 from brainnav.types import Subgoal, TargetSpec
 
@@ -64,7 +64,9 @@ def _refusal(text: str, clauses: list[Clause], grounder: Grounder | None) -> Usa
         said = list(dict.fromkeys(clause.nouns + clause.unknown))
         if said:
             where = text[clause.start:clause.end].strip(" ,.;:!?")
-            parts.append(f"{', '.join(repr(w) for w in said)} in {where!r}")
+            room = " (a room: I find objects, not rooms)" if clause.room_goal in said or any(
+                w in STRUCTURE for w in said) else ""
+            parts.append(f"{', '.join(repr(w) for w in said)} in {where!r}{room}")
     message = "cannot ground " + "; nor ".join(parts)
     nouns = [n for c in clauses for n in c.nouns]
     if nouns:
