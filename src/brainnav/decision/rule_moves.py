@@ -91,8 +91,14 @@ class Moves:
         here = state.cell_of(context.pose.x, context.pose.y)
         path = state.route(here, self.goal_cells(position, state, exact))
         if path is None or len(path) < 2:
-            return self.explore(subgoal, context, thought + " I know no way there yet; "
-                                "I explore instead.")
+            far = math.dist((context.pose.x, context.pose.y), position) > 1.0
+            if not far or any(not c.visited for c in self.open_ways(state)) or state.frontier():
+                return self.explore(subgoal, context, thought + " I know no way there yet; "
+                                    "I explore instead.")
+            # nothing left to explore, yet it is in sight: the open way nearest it, not a stop
+            heading = heading_of(position[0] - context.pose.x, position[1] - context.pose.y)
+            return self.steer(context, heading, thought + " I know no way there and nothing "
+                              "is left to explore; I take the open way nearest it.")
         candidate = state.candidate_at(path[1])
         if candidate is None:  # cannot happen with a consistent map; never guess a move
             return self.stop(thought + " The next place is not a candidate; I stop.")
