@@ -312,3 +312,13 @@ def test_the_centre_passes_its_grounder_to_the_parser() -> None:
     centre = RuleDecisionCenter(grounder=lexical_grounder())
     (goal,) = centre.plan("walk to the bokshelf")
     assert goal.targets[0].category == "bookshelf"
+
+
+def test_a_target_in_sight_with_no_way_there_is_not_given_up_on() -> None:
+    """Boxed in with the bin in sight beyond a wall: the brain keeps trying the open ways
+    towards it (the step budget ends the episode), where it used to stop on the spot."""
+    bin_ = Thing("trash_can", 2.5, 0.5, "blue")
+    run = Run(GridWorld(corridor(1), [bin_]), "Find the blue trash can")
+    decisions = [run.step(n) for n in range(6)]
+    assert all(d.action.kind is not ActionKind.STOP for d in decisions)
+    assert any("nearest it" in d.thought for d in decisions)
