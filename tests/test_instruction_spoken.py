@@ -314,3 +314,9 @@ def test_never_reads_only_the_part_it_understands() -> None:
 def test_a_follow_of_something_not_a_person_is_not_a_follow() -> None:
     goal = only("follow the wall")
     assert goal.kind is not FOLLOW
+
+
+def test_what_a_grounder_made_of_the_words_is_logged(caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level("INFO", logger="brainnav.language.nouns"):
+        parse_instruction("fetch me the garbage", LEXICAL)
+    assert "grounded 'garbage' as trash_can" in caplog.text

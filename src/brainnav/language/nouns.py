@@ -8,6 +8,7 @@ as the part that was understood.
 
 from __future__ import annotations
 
+import logging
 import re
 
 from brainnav import ontology as vocab
@@ -23,6 +24,8 @@ from brainnav.language.words import (
     wordset,
 )
 from brainnav.language.work import Work
+
+log = logging.getLogger(__name__)
 
 #: Words after which a word stands where a noun does: "the printer", "to printers".
 NOUN_LEADS = DETERMINERS | wordset("""to toward towards into onto in on at of for by near
@@ -113,6 +116,10 @@ def ground_spans(text: str, spans: list[tuple[int, int]], grounder: Grounder | N
         if found is None:
             refused.append((start, end))
         else:
+            # a grounding by meaning can be wrong with a fair margin ("light switch" -> lamp):
+            # say what was made of the words, so a surprising target can be traced
+            log.info("grounded %r as %s (%s, score %.2f, margin %.2f)", phrase, found.kind,
+                     found.via, found.score, found.margin)
             mentions.append(vocab.Mention(start, end, found.kind, None, phrase))
     return mentions, refused
 
