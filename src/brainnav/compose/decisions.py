@@ -91,8 +91,10 @@ class RandomConfig:
 def make_rule(config: RuleSettings, *, seed: int, model: ModelFactory,
               world: World | None) -> DecisionCenter:
     from brainnav.decision.rule import RuleDecisionCenter
+    from brainnav.grounding import default_grounder
 
-    return RuleDecisionCenter(config)
+    # words the lexicon lacks are grounded by meaning where the embed extra is installed
+    return RuleDecisionCenter(config, grounder=default_grounder())
 
 
 @DECISIONS.register("reactive", config=ReactiveConfig,
