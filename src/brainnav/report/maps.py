@@ -11,7 +11,6 @@ Uses matplotlib's object API (no pyplot), like :mod:`brainnav.sim.topdown`.
 
 from __future__ import annotations
 
-import textwrap
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +20,7 @@ from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Circle
+from matplotlib.patches import Circle, Polygon
 
 from brainnav.episode import (
     EdgeRecord,
@@ -35,7 +34,7 @@ from brainnav.episode import (
 from brainnav.errors import BrainNavError
 from brainnav.sim.layout import Layout, resolve
 from brainnav.sim.loader import load_scene
-from brainnav.sim.topdown import draw_path, draw_pose, draw_scene, new_figure
+from brainnav.sim.topdown import Labels, draw_path, draw_pose, draw_scene, fit_title, new_figure
 from brainnav.types import Pose
 
 MAP_NAME = "map.png"
@@ -49,6 +48,10 @@ TRUTH_COLOUR = "forestgreen"
 START_COLOUR = "darkcyan"
 FINAL_COLOUR = "purple"
 GOAL_COLOUR = "magenta"
+MOVER_COLOUR = "darkorange"
+TITLE_SIZE = 9
+LEGEND_WIDTH = 2.2  # inches right of the plan for the legend
+STEP_MAP_DIR = "maps"
 MIN_SPAN = 4.0  # metres shown at least along each axis
 # robot names that mean hardware: their scene (if any) is not the world they drove in
 REAL_ROBOTS = ("limo", "ros2", "real")
@@ -65,8 +68,13 @@ def layout_for(episode: Episode | None) -> Layout | None:
     """The scene the episode ran in, or None for a real robot, no scene or an unloadable one."""
     if episode is None:
         return None
-    scene = episode.header.scene
-    if not scene or is_real_robot(episode.header.robot):
+    header = episode.header
+    scene = header.scene
+    if is_real_robot(header.robot):
+        # a real robot's scene is not where it drove, unless the simulator served it (ROS 2
+        # against ``sim serve``): then the start pose is the simulator's truth
+        scene = (header.scene or header.task_scene) if header.start_true_pose else None
+    if not scene:
         return None
     try:
         return resolve(load_scene(scene))
@@ -126,7 +134,7 @@ def _draw_edges(axes: Axes, places: dict[int, Point], edges: Iterable[EdgeRecord
 
 
 def _draw_places(axes: Axes, places: dict[int, tuple[PlaceRecord, Point]], current: int,
-                 frame: Frame) -> list[Point]:
+                 frame: Frame, labels: Labels | None) -> list[Point]:
     points = [frame.point(*xy) for _, xy in places.values()]
     chosen_places = [p for p, _ in places.values()]
     styles: tuple[tuple[bool, dict[str, Any]], ...] = (
@@ -139,24 +147,32 @@ def _draw_places(axes: Axes, places: dict[int, tuple[PlaceRecord, Point]], curre
             xs, ys = zip(*chosen, strict=True)
             axes.scatter(xs, ys, s=30, marker="o", linewidths=1.5, zorder=7, **style)
     for (x, y), place in zip(points, chosen_places, strict=True):
-        axes.annotate(str(place.id), (x, y), xytext=(4, 4), textcoords="offset points",
-                      fontsize=7, color="navy" if place.visited else "darkorange", zorder=8)
+        if labels is not None:
+            labels.add(str(place.id), (x, y), fontsize=7, zorder=8,
+                       color="navy" if place.visited else "darkorange")
         if place.id == current:
             axes.scatter([x], [y], s=160, facecolors="none", edgecolors="black",
                          linewidths=1.2, zorder=7, label="current place")
     return points
 
 
-def _draw_dual_map(axes: Axes, snapshot: MapSnapshot | None, frame: Frame) -> list[Point]:
+def _draw_dual_map(axes: Axes, snapshot: MapSnapshot | None, frame: Frame,
+                   labels: Labels | None) -> list[Point]:
     if snapshot is None:
         return []
     # places without a position (the topological-only map) cannot be drawn
     places = {p.id: (p, p.position) for p in snapshot.places if p.position is not None}
     points = _draw_edges(axes, {k: xy for k, (_, xy) in places.items()}, snapshot.edges, frame)
-    return points + _draw_places(axes, places, snapshot.current, frame)
+    return points + _draw_places(axes, places, snapshot.current, frame, labels)
 
 
-def _draw_trajectories(axes: Axes, steps: Sequence[StepRecord], frame: Frame) -> list[Point]:
+def _draw_trajectories(axes: Axes, steps: Sequence[StepRecord], frame: Frame,
+                       finished: bool = True) -> list[Point]:
+    """The odometry and true paths; ``finished``: up to where the last motion ended, else
+    up to where the last step sensed (the robot as it was when it decided)."""
+    last = steps[-1] if steps else None
+    if not finished and last is not None:
+        steps = [*steps[:-1], last.model_copy(update={"motion": ()})]
     odometry = [frame.pose(p) for p in trajectory(steps)]
     draw_path(axes, [(p.x, p.y) for p in odometry], TRAJECTORY_COLOUR, "trajectory (odometry)")
     points = [(p.x, p.y) for p in odometry]
@@ -172,39 +188,67 @@ def _draw_trajectories(axes: Axes, steps: Sequence[StepRecord], frame: Frame) ->
     return points
 
 
-def _draw_goals(axes: Axes, goals: Iterable[GoalRecord]) -> list[Point]:
+def _goal_spots(goal: GoalRecord) -> list[Point]:
+    """Where to draw a goal: at each object it accepts ("any chair": every chair), not at
+    their mean, which may lie in no chair at all."""
+    if goal.footprints:
+        return [(sum(x for x, _ in f) / len(f), sum(y for _, y in f) / len(f))
+                for f in goal.footprints if f]
+    return [(goal.x, goal.y)]
+
+
+def _draw_goals(axes: Axes, goals: Iterable[GoalRecord], labels: Labels) -> list[Point]:
     points: list[Point] = []
     for goal in goals:
-        x, y, radius = goal.x, goal.y, goal.radius
-        axes.add_patch(Circle((x, y), radius, facecolor=GOAL_COLOUR, alpha=0.12, zorder=3))
-        axes.add_patch(Circle((x, y), radius, fill=False, edgecolor=GOAL_COLOUR, linewidth=1.5,
-                              linestyle="--", zorder=3, label="_nolegend_" if points else "goal"))
-        axes.annotate(goal.label or goal.kind, (x, y), fontsize=7, color=GOAL_COLOUR, ha="center",
-                      va="center", zorder=8)
-        points += [(x - radius, y - radius), (x + radius, y + radius)]
+        radius = goal.radius
+        for footprint in goal.footprints:
+            axes.add_patch(Polygon(footprint, closed=True, fill=False, edgecolor=GOAL_COLOUR,
+                                   linewidth=1.5, zorder=4))
+        for x, y in _goal_spots(goal):
+            axes.add_patch(Circle((x, y), radius, facecolor=GOAL_COLOUR, alpha=0.12, zorder=3))
+            axes.add_patch(Circle((x, y), radius, fill=False, edgecolor=GOAL_COLOUR,
+                                  linewidth=1.5, linestyle="--", zorder=3,
+                                  label="_nolegend_" if points else "goal (success area)"))
+            labels.add(goal.label or goal.kind, (x, y), fontsize=7, color=GOAL_COLOUR, zorder=8)
+            points += [(x - radius, y - radius), (x + radius, y + radius)]
     return points
 
 
-def _draw_movers(axes: Axes, steps: Sequence[StepRecord]) -> list[Point]:
-    """Where walking persons and appeared obstacles were at the end (scene frame)."""
-    movers = steps[-1].dynamic if steps else {}
+def mover_paths(header: EpisodeHeader, steps: Sequence[StepRecord]) -> dict[str, list[Point]]:
+    """Each moving thing's positions (scene frame): at the start, then after each step."""
+    paths: dict[str, list[Point]] = {k: [tuple(v)] for k, v in header.start_dynamic.items()}
+    for step in steps:
+        for name, (x, y) in step.dynamic.items():
+            paths.setdefault(name, []).append((x, y))
+    return paths
+
+
+def _draw_movers(axes: Axes, header: EpisodeHeader, steps: Sequence[StepRecord],
+                 labels: Labels) -> list[Point]:
+    """The path each walking person (or appeared obstacle) took, and where it was last."""
     points: list[Point] = []
-    for name, (x, y) in movers.items():
-        axes.plot([x], [y], marker="X", markersize=10, color="darkorange", zorder=7,
-                  label="_nolegend_" if points else "moving thing (at the end)")
-        axes.annotate(name, (x, y), xytext=(6, 6), textcoords="offset points",
-                      fontsize=7, color="darkorange", zorder=8)
-        points.append((x, y))
+    for name, path in mover_paths(header, steps).items():
+        xs, ys = zip(*path, strict=True)
+        first = not points
+        if len(path) > 1:
+            axes.plot(xs, ys, "-", color=MOVER_COLOUR, linewidth=1.2, alpha=0.8, zorder=6,
+                      label="person's path" if first else "_nolegend_")
+        axes.plot([xs[-1]], [ys[-1]], marker="X", markersize=10, color=MOVER_COLOUR, zorder=7,
+                  linestyle="none", label="moving thing (now)" if first else "_nolegend_")
+        labels.add(name, path[-1], fontsize=7, color=MOVER_COLOUR, zorder=8)
+        points += path
     return points
 
 
 def _legend(axes: Axes) -> None:
     handles, labels = axes.get_legend_handles_labels()
     # the pose arrows are patches without labels: stand-ins give them a legend entry
-    for colour, text in ((START_COLOUR, "start pose"), (FINAL_COLOUR, "final pose")):
+    for colour, text in ((START_COLOUR, "start pose"), (FINAL_COLOUR, "robot (odometry)")):
         handles.append(Line2D([], [], color=colour, marker=">", linestyle="none"))
         labels.append(text)
-    axes.legend(handles, labels, fontsize=7, loc="best", framealpha=0.85)
+    # outside the room, on the right: inside it would hide the very things it explains
+    axes.legend(handles, labels, fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0),
+                borderaxespad=0.0, framealpha=0.9)
 
 
 def _fit(axes: Axes, points: list[Point], layout: Layout | None, margin: float = 0.5) -> None:
@@ -223,19 +267,65 @@ def _fit(axes: Axes, points: list[Point], layout: Layout | None, margin: float =
     axes.set_aspect("equal")
 
 
-def _title(header: EpisodeHeader, frame: Frame) -> str:
+def _title(header: EpisodeHeader, frame: Frame, figure: Figure, prefix: str = "") -> str:
     instruction = header.instruction or "(no instruction)"
-    lines = textwrap.wrap(instruction, 90) or [instruction]
-    where = f"scene frame ({header.scene})" if frame.in_scene else "odometry frame"
-    return "\n".join([*lines[:4], where])
+    where = f"scene frame ({header.scene or header.task_scene})" if frame.in_scene else (
+        "odometry frame (no ground truth: the floor plan cannot be placed)")
+    text = fit_title(prefix + instruction, figure, TITLE_SIZE, max_lines=3)
+    return f"{text}\n{fit_title(where, figure, TITLE_SIZE, max_lines=1)}"
 
 
-def _new_axes(layout: Layout | None) -> tuple[Figure, Axes]:
+def _new_axes(layout: Layout | None, size: float, dpi: int) -> tuple[Figure, Axes]:
     if layout is not None:
-        return new_figure(layout)
-    figure = Figure(figsize=(8.0, 8.0), dpi=100)
-    FigureCanvasAgg(figure)
-    return figure, figure.add_subplot(1, 1, 1)
+        figure, axes = new_figure(layout, size, legend_width=LEGEND_WIDTH)
+    else:
+        figure = Figure(figsize=(size + LEGEND_WIDTH, size))
+        FigureCanvasAgg(figure)
+        axes = figure.add_subplot(1, 1, 1)
+    figure.set_dpi(dpi)
+    return figure, axes
+
+
+@dataclass(frozen=True)
+class MapView:
+    """What one drawing shows: the map up to a step (None: the whole episode)."""
+
+    step: int | None = None
+    size: float = 8.0  # inches of the plan (the legend adds LEGEND_WIDTH)
+    dpi: int = 100
+
+
+STEP_MAP_VIEW = MapView(size=5.0, dpi=80)
+
+
+def render_map(episode: Episode, layout: Layout | None, view: MapView = MapView()) -> Figure:
+    """The drawing as a matplotlib figure (not saved)."""
+    header = episode.header
+    steps = episode.steps if view.step is None else episode.steps[:view.step + 1]
+    start = header.start_true_pose
+    frame = Frame(start.to_pose() if start else None)
+    if not frame.in_scene:
+        layout = None  # the scene frame cannot be related to the odometry frame
+    figure, axes = _new_axes(layout, view.size, view.dpi)
+    labels = Labels()
+    if layout is not None:
+        draw_scene(axes, layout, placer=labels)
+    snapshot = episode.final_map() if view.step is None else episode.map_at(view.step)
+    points = _draw_dual_map(axes, snapshot, frame, labels)
+    points += _draw_trajectories(axes, steps, frame, finished=view.step is None)
+    if frame.in_scene:
+        points += _draw_goals(axes, header.goals, labels)
+        points += _draw_movers(axes, header, steps, labels)
+    _fit(axes, points, layout)
+    axes.set_xlabel("x (m)")
+    axes.set_ylabel("y (m)")
+    axes.grid(True, linewidth=0.3, alpha=0.5)
+    prefix = "" if view.step is None else f"step {view.step}: "
+    axes.set_title(_title(header, frame, figure, prefix), fontsize=TITLE_SIZE)
+    _legend(axes)
+    figure.tight_layout()
+    labels.place(axes)  # after the layout, so the label boxes are measured where they end up
+    return figure
 
 
 def draw_episode_map(episode: Episode, out_path: Path, layout: Layout | None = None) -> Path:
@@ -243,25 +333,24 @@ def draw_episode_map(episode: Episode, out_path: Path, layout: Layout | None = N
     out_path = Path(out_path)
     if out_path.is_dir():
         out_path = out_path / MAP_NAME
-    header, steps = episode.header, episode.steps
-    start = header.start_true_pose
-    frame = Frame(start.to_pose() if start else None)
-    if not frame.in_scene:
-        layout = None  # the scene frame cannot be related to the odometry frame
-    figure, axes = _new_axes(layout)
-    if layout is not None:
-        draw_scene(axes, layout)
-    points = _draw_dual_map(axes, episode.final_map(), frame)
-    points += _draw_trajectories(axes, steps, frame)
-    if frame.in_scene:
-        points += _draw_goals(axes, header.goals)
-        points += _draw_movers(axes, steps)
-    _fit(axes, points, layout)
-    axes.set_xlabel("x (m)")
-    axes.set_ylabel("y (m)")
-    axes.grid(True, linewidth=0.3, alpha=0.5)
-    axes.set_title(_title(header, frame), fontsize=9)
-    _legend(axes)
-    figure.tight_layout()
-    figure.savefig(out_path)
+    render_map(episode, layout).savefig(out_path)
     return out_path
+
+
+def step_map_name(step: int) -> str:
+    return f"{STEP_MAP_DIR}/step{step:03d}.png"
+
+
+def draw_step_maps(episode: Episode, run_dir: Path, layout: Layout | None = None,
+                   view: MapView = STEP_MAP_VIEW) -> list[str]:
+    """``maps/stepNNN.png`` for each step: the map as it was at that step with the robot on
+    it; returns the paths relative to ``run_dir`` (in step order)."""
+    folder = Path(run_dir) / STEP_MAP_DIR
+    folder.mkdir(parents=True, exist_ok=True)
+    names = []
+    for index, step in enumerate(episode.steps):
+        name = step_map_name(step.step)
+        figure = render_map(episode, layout, MapView(index, view.size, view.dpi))
+        figure.savefig(Path(run_dir) / name)
+        names.append(name)
+    return names

@@ -7,25 +7,85 @@ Other drawings (the agent's maps, evaluation trajectories) draw on top of :func:
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import FancyArrow, Polygon, Rectangle
+from matplotlib.transforms import Bbox
 
 from brainnav.sim.layout import Layout, PlacedObject
 from brainnav.sim.library import COLOURS
 from brainnav.types import Pose, heading_vector
 
+#: where a label may go relative to its point (points): right-up first, then around it
+LABEL_OFFSETS: tuple[tuple[float, float], ...] = (
+    (4, 4), (4, -11), (-4, 4), (-4, -11), (0, 12), (0, -18), (12, 0), (-12, 0), (8, 20),
+    (8, -26), (-8, 20), (-8, -26))
 
-def new_figure(layout: Layout, size: float = 8.0) -> tuple[Figure, Axes]:
+
+@dataclass
+class Labels:
+    """Text labels placed greedily so they do not overlap: each label takes the first offset
+    around its point whose box is free (the last one if none is), in the order added.
+
+    Placement needs the final axes limits (boxes are measured on screen), so callers add
+    labels while drawing and call :meth:`place` once the limits and layout are set."""
+
+    requests: list[tuple[str, tuple[float, float], dict[str, Any]]] = field(default_factory=list)
+
+    def add(self, text: str, xy: tuple[float, float], **style: Any) -> None:
+        self.requests.append((text, xy, style))
+
+    def place(self, axes: Axes) -> None:
+        renderer = axes.figure.canvas.get_renderer()  # type: ignore[attr-defined]
+        taken: list[Bbox] = []
+        for text, xy, style in self.requests:
+            box = None
+            for dx, dy in LABEL_OFFSETS:
+                note = axes.annotate(text, xy, xytext=(dx, dy), textcoords="offset points",
+                                     ha="left" if dx >= 0 else "right", va="bottom" if dy >= 0
+                                     else "top", annotation_clip=True, **style)
+                note.set_in_layout(False)  # labels must not push the legend or the title
+                box = note.get_window_extent(renderer)
+                if not any(box.overlaps(other) for other in taken) or (dx, dy) == \
+                        LABEL_OFFSETS[-1]:
+                    break
+                note.remove()
+            if box is not None:
+                taken.append(box)
+        self.requests.clear()
+
+
+def new_figure(layout: Layout, size: float = 8.0, legend_width: float = 0.0
+               ) -> tuple[Figure, Axes]:
+    """A figure for the layout's plan; ``legend_width`` inches are added on the right so a
+    legend can sit outside the room."""
     xmin, ymin, xmax, ymax = layout.bounds
     aspect = (ymax - ymin + 1) / max(xmax - xmin + 1, 1e-6)
-    figure = Figure(figsize=(size, max(3.0, size * aspect)), dpi=100)
+    figure = Figure(figsize=(size + legend_width, max(3.0, size * aspect)), dpi=100)
     FigureCanvasAgg(figure)
     axes = figure.add_subplot(1, 1, 1)
     return figure, axes
+
+
+def fit_title(text: str, figure: Figure, fontsize: float = 9.0, max_lines: int = 4) -> str:
+    """The title wrapped to the figure's width (about 0.55 em a character), at most
+    ``max_lines`` lines, the last one ending in an ellipsis when cut."""
+    import textwrap
+
+    width_points = figure.get_figwidth() * 72
+    columns = max(20, int(width_points / (fontsize * 0.55)))
+    lines: list[str] = []
+    for paragraph in text.splitlines():
+        lines += textwrap.wrap(paragraph, columns) or [""]
+    if len(lines) > max_lines:
+        lines = [*lines[:max_lines - 1], textwrap.shorten(" ".join(lines[max_lines - 1:]),
+                                                          columns, placeholder=" ...")]
+    return "\n".join(lines)
 
 
 def draw_pose(axes: Axes, pose: Pose, colour: str = "crimson", label: str | None = None,
@@ -39,21 +99,27 @@ def draw_pose(axes: Axes, pose: Pose, colour: str = "crimson", label: str | None
                       fontsize=8, color=colour, zorder=7)
 
 
-def _draw_object(axes: Axes, obj: PlacedObject, label: bool) -> None:
+def _draw_object(axes: Axes, obj: PlacedObject, labels: Labels | None) -> None:
     rgba = COLOURS[obj.colour]
     face = (rgba[0], rgba[1], rgba[2], 0.55 if obj.solid else 0.3)
     axes.add_patch(Polygon(obj.footprint(), closed=True, facecolor=face, edgecolor="black",
                            linewidth=0.8, linestyle="-" if obj.solid else "--", zorder=3))
-    if label:
+    if labels is not None:
         cx, cy = obj.footprint_centre()
-        axes.annotate(obj.name or obj.id, (cx, cy), fontsize=7, ha="center", va="center",
-                      zorder=5, bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
-                                      "alpha": 0.75})
+        labels.add(obj.name or obj.id, (float(cx), float(cy)), fontsize=7, zorder=5,
+                   bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none",
+                         "alpha": 0.75})
 
 
 def draw_scene(axes: Axes, layout: Layout, *, labels: bool = True,
-               extra_objects: Iterable[PlacedObject] = ()) -> None:
-    """Walls, areas, objects (labelled), persons' routes and the start pose."""
+               extra_objects: Iterable[PlacedObject] = (),
+               placer: Labels | None = None) -> None:
+    """Walls, areas, objects (labelled), persons' routes and the start pose.
+
+    Object labels go to ``placer`` when given (the caller places them once everything is
+    drawn); otherwise they are placed here, against the scene's own limits."""
+    own = placer is None
+    placer = Labels() if placer is None else placer
     for area in layout.spec.areas:
         axes.add_patch(Rectangle((area.x, area.y), area.width, area.depth, facecolor="none",
                                  edgecolor="steelblue", linestyle=":", linewidth=1, zorder=1))
@@ -66,7 +132,7 @@ def draw_scene(axes: Axes, layout: Layout, *, labels: bool = True,
         axes.add_patch(Polygon(wall.corners(), closed=True, facecolor="dimgray",
                                edgecolor="black", linewidth=0.5, zorder=2))
     for obj in list(layout.objects) + list(extra_objects):
-        _draw_object(axes, obj, labels)
+        _draw_object(axes, obj, placer if labels else None)
     for person in layout.spec.persons:
         points = list(person.waypoints) + ([person.waypoints[0]] if person.loop else [])
         xs, ys = zip(*points, strict=True)
@@ -82,6 +148,8 @@ def draw_scene(axes: Axes, layout: Layout, *, labels: bool = True,
     axes.set_xlabel("x (m)")
     axes.set_ylabel("y (m)")
     axes.grid(True, linewidth=0.3, alpha=0.5)
+    if own:
+        placer.place(axes)
 
 
 def draw_path(axes: Axes, points: Sequence[tuple[float, float]], colour: str = "royalblue",
@@ -95,9 +163,12 @@ def draw_path(axes: Axes, points: Sequence[tuple[float, float]], colour: str = "
 def save_topdown(layout: Layout, path: str | Path, title: str | None = None) -> Path:
     """Write the scene's top-down drawing as a PNG."""
     figure, axes = new_figure(layout)
-    draw_scene(axes, layout)
-    axes.set_title(title or f"{layout.spec.name}: {layout.spec.description}"[:90], fontsize=10)
+    labels = Labels()
+    draw_scene(axes, layout, placer=labels)
+    axes.set_title(fit_title(title or f"{layout.spec.name}: {layout.spec.description}", figure,
+                             fontsize=10), fontsize=10)
     figure.tight_layout()
+    labels.place(axes)  # after the layout: boxes are measured where they will be drawn
     path = Path(path)
     figure.savefig(path)
     return path
