@@ -112,7 +112,12 @@ def test_layout_for_scene_none_unknown_and_real_robot(tmp_path: Path) -> None:
     assert layout_for(read_episode(make_run(tmp_path / "b", scene=None, steps=1))) is None
     assert layout_for(read_episode(make_run(tmp_path / "c", scene="no-such-scene",
                                             steps=1))) is None
-    assert layout_for(read_episode(make_run(tmp_path / "d", robot="limo", steps=1))) is None
+    # a real robot: the floor plan only when the simulator's truth placed it (ROS 2 against
+    # ``sim serve``), else its odometry frame alone
+    assert layout_for(read_episode(make_run(tmp_path / "d", robot="limo", start=False,
+                                            steps=1))) is None
+    assert isinstance(layout_for(read_episode(make_run(tmp_path / "e", robot="ros2",
+                                                       steps=1))), Layout)
     assert layout_for(None) is None
 
 
@@ -151,15 +156,20 @@ def _read_report(run_dir: Path) -> str:
     return path.read_text(encoding="utf-8")
 
 
-def test_report_is_self_contained(tmp_path: Path) -> None:
+def test_report_links_its_images_as_lazy_files(tmp_path: Path) -> None:
     run = make_run(tmp_path / "run")
     text = _read_report(run)
     check_png(run / "map.png")  # drawn because it was missing
-    assert text.count("data:image/jpeg;base64,") == 3 * len(VIEWS)
-    assert "data:image/png;base64," in text  # the map
-    assert 'src="images/' not in text and "images/step" not in text
-    assert not re.search(r"https?://", text)
-    assert "<link" not in text and "<script" not in text.lower()
+    for step in range(3):
+        check_png(run / f"maps/step{step:03d}.png")  # the map as it was at each step
+        assert f'src="maps/step{step:03d}.png"' in text
+        for view in VIEWS:
+            assert f'src="images/step{step:03d}_{view}.jpg"' in text
+    assert 'src="map.png"' in text
+    assert "base64" not in text  # images are files beside the page, not inlined
+    images = re.findall(r"<img [^>]*>", text)
+    assert images and all('loading="lazy"' in tag for tag in images)
+    assert not re.search(r"https?://", text) and "<link" not in text  # nothing to fetch
 
 
 def test_report_content_and_escaping(tmp_path: Path) -> None:
@@ -167,13 +177,17 @@ def test_report_content_and_escaping(tmp_path: Path) -> None:
     assert "Go to the blue trash can beyond the intersection &amp; stop &lt;there&gt;." in text
     assert "thought 0: the bin is ahead" in text and "thought 1: the bin is ahead" in text
     assert "&lt;script&gt;alert(&#x27;x&#x27;)&lt;/script&gt;" in text
+    assert text.lower().count("<script") == 1  # the navigator's own, and no injected one
     assert "model timed out &lt;retrying&gt;" in text
     assert "replayed from experience" in text  # the last step has no decision
     assert 'class="collided"' in text and "collided with box" in text
+    assert '<span class="flag collision">collision</span>' in text
     assert "go to the blue trash can" in text
-    assert "navigation error" in text and "did not finish" not in text
+    assert "navigation error (NE)" in text and "did not finish" not in text
+    assert "0.40 m" in text and "1.50 m" in text  # NE and path length, with units
     for view in VIEWS:
         assert f'<div class="label">{view}</div>' in text
+    assert "bearing -12&deg;" in text and "heading 270&deg;" in text
 
 
 def test_report_of_a_killed_run_with_missing_images(tmp_path: Path) -> None:
@@ -182,7 +196,8 @@ def test_report_of_a_killed_run_with_missing_images(tmp_path: Path) -> None:
     text = _read_report(run)
     assert "episode did not finish" in text
     assert "image missing" in text
-    assert text.count("data:image/jpeg;base64,") == 3 * len(VIEWS) - 1
+    assert "images/step001_back.jpg" not in text  # a missing file is not linked
+    assert text.count('.jpg"') == 3 * len(VIEWS) - 1
 
 
 def test_report_keeps_an_existing_map(tmp_path: Path) -> None:

@@ -293,10 +293,12 @@ def _write_reports(run_dir: Path) -> None:
     from brainnav.episode import read_episode
     from brainnav.report.html import write_report
     from brainnav.report.maps import draw_episode_map, layout_for
+    from brainnav.report.video import write_video
 
     try:
         episode = read_episode(run_dir)
         draw_episode_map(episode, run_dir / "map.png", layout_for(episode))
-        write_report(run_dir)
+        write_report(run_dir)  # and the per-step maps, which the video reuses
+        write_video(run_dir, episode)
     except Exception as error:  # a report must never hide the episode's own outcome
         log.error("could not write the reports of %s: %s", run_dir, error)

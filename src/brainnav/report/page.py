@@ -78,7 +78,7 @@ SCRIPT = """
   var links = Array.prototype.slice.call(document.querySelectorAll('nav.steps ol a'));
   var jump = document.getElementById('jump');
   var index = 0;
-  function show(i) {
+  function show(i, initial) {
     if (!sections.length) { return; }
     index = Math.max(0, Math.min(sections.length - 1, i));
     sections.forEach(function (s, k) { s.classList.toggle('current', k === index); });
@@ -90,7 +90,9 @@ SCRIPT = """
     }
     if (jump) { jump.value = sections[index].getAttribute('data-step'); }
     document.body.setAttribute('data-current-step', sections[index].getAttribute('data-step'));
-    if (history.replaceState && location.protocol !== 'about:') {
+    // the address keeps the step for a reload or a link; not on the first show, where
+    // rewriting it moves headless Chromium's screenshot off the top of the page
+    if (!initial && history.replaceState) {
       history.replaceState(null, '', '#' + sections[index].id);
     }
   }
@@ -121,6 +123,6 @@ SCRIPT = """
     }
   });
   var start = location.hash ? byStep(location.hash.replace('#step-', '')) : -1;
-  show(start >= 0 ? start : 0);
+  show(start >= 0 ? start : 0, true);
 })();
 """
