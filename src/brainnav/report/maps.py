@@ -216,7 +216,7 @@ def _draw_goals(axes: Axes, goals: Iterable[GoalRecord], labels: Labels) -> list
 
 def mover_paths(header: EpisodeHeader, steps: Sequence[StepRecord]) -> dict[str, list[Point]]:
     """Each moving thing's positions (scene frame): at the start, then after each step."""
-    paths: dict[str, list[Point]] = {k: [tuple(v)] for k, v in header.start_dynamic.items()}
+    paths: dict[str, list[Point]] = {k: [(v[0], v[1])] for k, v in header.start_dynamic.items()}
     for step in steps:
         for name, (x, y) in step.dynamic.items():
             paths.setdefault(name, []).append((x, y))
@@ -271,8 +271,10 @@ def _title(header: EpisodeHeader, frame: Frame, figure: Figure, prefix: str = ""
     instruction = header.instruction or "(no instruction)"
     where = f"scene frame ({header.scene or header.task_scene})" if frame.in_scene else (
         "odometry frame (no ground truth: the floor plan cannot be placed)")
-    text = fit_title(prefix + instruction, figure, TITLE_SIZE, max_lines=3)
-    return f"{text}\n{fit_title(where, figure, TITLE_SIZE, max_lines=1)}"
+    # the title is centred over the plan, not the figure (the legend takes the right)
+    width = 0.9 * (figure.get_figwidth() - LEGEND_WIDTH)
+    text = fit_title(prefix + instruction, figure, TITLE_SIZE, max_lines=3, width=width)
+    return f"{text}\n{fit_title(where, figure, TITLE_SIZE, max_lines=1, width=width)}"
 
 
 def _new_axes(layout: Layout | None, size: float, dpi: int) -> tuple[Figure, Axes]:

@@ -72,13 +72,14 @@ def new_figure(layout: Layout, size: float = 8.0, legend_width: float = 0.0
     return figure, axes
 
 
-def fit_title(text: str, figure: Figure, fontsize: float = 9.0, max_lines: int = 4) -> str:
-    """The title wrapped to the figure's width (about 0.55 em a character), at most
-    ``max_lines`` lines, the last one ending in an ellipsis when cut."""
+def fit_title(text: str, figure: Figure, fontsize: float = 9.0, max_lines: int = 4,
+              width: float | None = None) -> str:
+    """The title wrapped to ``width`` inches (the figure's width by default; about 0.6 em a
+    character), at most ``max_lines`` lines, the last one ending in an ellipsis when cut."""
     import textwrap
 
-    width_points = figure.get_figwidth() * 72
-    columns = max(20, int(width_points / (fontsize * 0.55)))
+    width_points = (width or figure.get_figwidth()) * 72
+    columns = max(20, int(width_points / (fontsize * 0.6)))
     lines: list[str] = []
     for paragraph in text.splitlines():
         lines += textwrap.wrap(paragraph, columns) or [""]
