@@ -37,7 +37,13 @@ from brainnav.episode import (
     ViewRecord,
     read_episode,
 )
-from brainnav.report.maps import MAP_NAME, draw_episode_map, layout_for, step_map_name
+from brainnav.report.maps import (
+    MAP_NAME,
+    draw_episode_map,
+    draw_step_maps,
+    layout_for,
+    step_map_name,
+)
 from brainnav.report.page import SCRIPT, STYLE
 from brainnav.types import ActionKind, Direction
 
@@ -399,19 +405,10 @@ def render_report(episode: Episode, run_dir: Path) -> str:
 
 
 def write_step_maps(episode: Episode, run_dir: Path) -> None:
-    """Draw the per-step maps the page shows, those not drawn yet (a rewrite is cheap)."""
-    from brainnav.report.maps import STEP_MAP_VIEW, MapView, render_map
-
-    layout = None
-    for index, step in enumerate(episode.steps):
-        path = run_dir / step_map_name(step.step)
-        if path.is_file():
-            continue
-        if layout is None:
-            layout = layout_for(episode)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        view = MapView(index, STEP_MAP_VIEW.size, STEP_MAP_VIEW.dpi)
-        render_map(episode, layout, view).savefig(path)
+    """Draw the per-step maps the page shows, those not drawn yet."""
+    if episode.steps and not all((run_dir / step_map_name(s.step)).is_file()
+                                 for s in episode.steps):
+        draw_step_maps(episode, run_dir, layout_for(episode), missing_only=True)
 
 
 def write_report(run_dir: Path, *, maps: bool = True) -> Path:

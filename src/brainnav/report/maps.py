@@ -16,11 +16,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
+from PIL import Image
 
 from brainnav.episode import (
     EdgeRecord,
@@ -343,16 +345,89 @@ def step_map_name(step: int) -> str:
     return f"{STEP_MAP_DIR}/step{step:03d}.png"
 
 
+class StepMapPainter:
+    """Draws the map at each step on one reused figure: the scene, its labels, the limits,
+    the legend and the layout are those of the whole episode, set once (so the maps line up
+    frame to frame in the video); each step only adds its own map, paths, goals and labels,
+    saves, and takes them off again. About three times faster than a fresh figure a step."""
+
+    def __init__(self, episode: Episode, layout: Layout | None,
+                 view: MapView = STEP_MAP_VIEW) -> None:
+        self.episode = episode
+        start = episode.header.start_true_pose
+        self.frame = Frame(start.to_pose() if start else None)
+        self.layout = layout if self.frame.in_scene else None
+        self.figure, self.axes = _new_axes(self.layout, view.size, view.dpi)
+        labels = Labels()
+        if self.layout is not None:
+            draw_scene(self.axes, self.layout, placer=labels)
+        self._static = set(self.axes.get_children())
+        # the whole episode once, for the limits, the legend and the layout
+        points = self._draw(len(episode.steps) - 1, Labels(), finished=True)
+        _fit(self.axes, points, self.layout)
+        self.axes.set_xlabel("x (m)")
+        self.axes.set_ylabel("y (m)")
+        self.axes.grid(True, linewidth=0.3, alpha=0.5)
+        self.axes.set_title(_title(episode.header, self.frame, self.figure, "step 000: "),
+                            fontsize=TITLE_SIZE)
+        _legend(self.axes)
+        self.figure.tight_layout()
+        self._static.add(self.axes.get_legend())  # the whole episode's legend stays
+        self._clear()
+        self._taken = labels.place(self.axes)
+        self.axes.set_title(" ", fontsize=TITLE_SIZE)
+        # the static part drawn once; each step restores it and draws only its own artists
+        canvas = self.figure.canvas
+        canvas.draw()
+        self._background = canvas.copy_from_bbox(self.figure.bbox)  # type: ignore[attr-defined]
+        self._static = set(self.axes.get_children())
+
+    def _draw(self, index: int, labels: Labels, finished: bool = False) -> list[Point]:
+        episode, axes, frame = self.episode, self.axes, self.frame
+        steps = episode.steps[:index + 1]
+        points = _draw_dual_map(axes, episode.map_at(index), frame, labels)
+        points += _draw_trajectories(axes, steps, frame, finished=finished)
+        if frame.in_scene:
+            points += _draw_goals(axes, episode.header.goals, labels)
+            points += _draw_movers(axes, episode.header, steps, labels)
+        return points
+
+    def _clear(self) -> None:
+        for artist in set(self.axes.get_children()) - self._static:
+            artist.remove()
+
+    def save(self, index: int, path: Path) -> None:
+        """Write the map as it was at the step with this index (in the log's step order)."""
+        canvas, axes = self.figure.canvas, self.axes
+        labels = Labels()
+        try:
+            self._draw(index, labels)
+            labels.place(axes, self._taken)
+            canvas.restore_region(self._background)  # type: ignore[attr-defined]
+            for artist in sorted(set(axes.get_children()) - self._static,
+                                 key=lambda a: a.get_zorder()):
+                axes.draw_artist(artist)
+            axes.title.set_text(_title(self.episode.header, self.frame, self.figure,
+                                       f"step {self.episode.steps[index].step}: "))
+            axes.draw_artist(axes.title)
+            rgba = np.asarray(canvas.buffer_rgba())  # type: ignore[attr-defined]
+            Image.fromarray(rgba[..., :3]).save(path)
+        finally:
+            self._clear()
+
+
 def draw_step_maps(episode: Episode, run_dir: Path, layout: Layout | None = None,
-                   view: MapView = STEP_MAP_VIEW) -> list[str]:
+                   view: MapView = STEP_MAP_VIEW, *, missing_only: bool = False) -> list[str]:
     """``maps/stepNNN.png`` for each step: the map as it was at that step with the robot on
-    it; returns the paths relative to ``run_dir`` (in step order)."""
+    it; returns the paths relative to ``run_dir`` (in step order). ``missing_only``: keep
+    the maps already drawn."""
     folder = Path(run_dir) / STEP_MAP_DIR
     folder.mkdir(parents=True, exist_ok=True)
-    names = []
-    for index, step in enumerate(episode.steps):
-        name = step_map_name(step.step)
-        figure = render_map(episode, layout, MapView(index, view.size, view.dpi))
-        figure.savefig(Path(run_dir) / name)
-        names.append(name)
+    names = [step_map_name(step.step) for step in episode.steps]
+    todo = [i for i, name in enumerate(names)
+            if not (missing_only and (Path(run_dir) / name).is_file())]
+    if todo:
+        painter = StepMapPainter(episode, layout, view)
+        for index in todo:
+            painter.save(index, Path(run_dir) / names[index])
     return names

@@ -40,9 +40,11 @@ class Labels:
     def add(self, text: str, xy: tuple[float, float], **style: Any) -> None:
         self.requests.append((text, xy, style))
 
-    def place(self, axes: Axes) -> None:
+    def place(self, axes: Axes, avoid: Iterable[Bbox] = ()) -> list[Bbox]:
+        """Draw the labels added so far, clear of each other and of ``avoid`` (boxes of
+        labels placed before); returns the boxes taken, ``avoid``'s included."""
         renderer = axes.figure.canvas.get_renderer()  # type: ignore[attr-defined]
-        taken: list[Bbox] = []
+        taken: list[Bbox] = list(avoid)
         for text, xy, style in self.requests:
             box = None
             for dx, dy in LABEL_OFFSETS:
@@ -58,6 +60,7 @@ class Labels:
             if box is not None:
                 taken.append(box)
         self.requests.clear()
+        return taken
 
 
 def new_figure(layout: Layout, size: float = 8.0, legend_width: float = 0.0
