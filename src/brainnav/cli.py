@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 
 from brainnav import __version__
 from brainnav.errors import BrainNavError, UsageError
+from brainnav.sim.config import DEFAULT_IMAGE_SIZE
 
 if TYPE_CHECKING:  # the CLI imports the agent's parts only in the commands that run them
     from brainnav.motion import MotionReport
@@ -234,8 +235,10 @@ def _add_run(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
     run.add_argument("--no-depth-veto", dest="depth_veto", action="store_false", default=None,
                      help="let moves through that depth says run into something (the veto "
                      "is on where the robot gives depth)")
-    run.add_argument("--width", type=int, help="camera image width (sim, limo; default 320)")
-    run.add_argument("--height", type=int, help="camera image height (sim, limo; default 240)")
+    run.add_argument("--width", type=int, help="camera image width (sim, limo; default "
+                     f"{DEFAULT_IMAGE_SIZE[0]})")
+    run.add_argument("--height", type=int, help="camera image height (sim, limo; default "
+                     f"{DEFAULT_IMAGE_SIZE[1]})")
     run.add_argument("--capture-mode", choices=["rig", "turn"],
                      help="sim: four fixed cameras (default rig) or turning in place")
     run.set_defaults(handler=_cmd_run)
@@ -260,8 +263,8 @@ def build_parser() -> argparse.ArgumentParser:
         "render", help="write the four views from the start pose and a top-down map")
     render.add_argument("scene", help="built-in name, random:<seed>, or a scene .yaml file")
     render.add_argument("--out", required=True, help="folder for the PNG files")
-    render.add_argument("--width", type=int, default=640)
-    render.add_argument("--height", type=int, default=480)
+    render.add_argument("--width", type=int, default=DEFAULT_IMAGE_SIZE[0])
+    render.add_argument("--height", type=int, default=DEFAULT_IMAGE_SIZE[1])
     render.add_argument("--capture-mode", choices=["rig", "turn"], default="rig",
                         help="four fixed cameras (default) or turning in place")
     render.set_defaults(handler=_cmd_render)

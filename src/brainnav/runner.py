@@ -34,6 +34,7 @@ from brainnav.compose.robots import ROBOTS
 from brainnav.compose.setup import MODULES, MapMode
 from brainnav.errors import BrainNavError, ConfigError, UsageError
 from brainnav.folders import make_folder
+from brainnav.sim.config import DEFAULT_IMAGE_SIZE
 from brainnav.tasks import Task, builtin_task, clean_instruction, match_task, resolve_goals
 
 if TYPE_CHECKING:
@@ -71,8 +72,8 @@ class RunOptions:
     without: frozenset[str] = field(default_factory=frozenset)
     map_mode: MapMode = "dual"
     relative_only: bool = False
-    width: int = 320  # the robot's camera, where it has these settings (sim, limo)
-    height: int = 240
+    width: int = DEFAULT_IMAGE_SIZE[0]  # the robot's camera, where it has these settings
+    height: int = DEFAULT_IMAGE_SIZE[1]
     capture_mode: Literal["rig", "turn"] = "rig"
     hallucination: float = 0.0  # perception noise level, 0 = none (see perception.noise)
     reports: bool = True

@@ -7,6 +7,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from brainnav.sim.config import EVAL_IMAGE_SIZE
+
 if TYPE_CHECKING:
     from brainnav.tasks import Task
 
@@ -123,8 +125,11 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--max-steps", type=int, default=None,
                         help="step budget for every task (default each task's own)")
     parser.add_argument("--limit", type=int, default=None, help="only the first N tasks")
-    parser.add_argument("--width", type=int, default=160)
-    parser.add_argument("--height", type=int, default=120)
+    # downscaled from the default 320x240 for speed; each run's header records the size
+    parser.add_argument("--width", type=int, default=EVAL_IMAGE_SIZE[0],
+                        help="view width (default %(default)s: downscaled for speed)")
+    parser.add_argument("--height", type=int, default=EVAL_IMAGE_SIZE[1],
+                        help="view height (default %(default)s)")
     parser.add_argument("--reports", action="store_true",
                         help="also write each episode's map.png and report.html")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")

@@ -14,6 +14,7 @@ import time
 from typing import Any
 
 from brainnav.errors import UsageError
+from brainnav.sim.config import DEFAULT_IMAGE_SIZE
 
 #: (flag, key, type, help) of every robot option, shared by `run` and `robot check`.
 _ROBOT_OPTIONS: tuple[tuple[str, str, Any, str], ...] = (
@@ -198,8 +199,8 @@ def register(commands: argparse._SubParsersAction) -> None:
         "serve", help="serve the simulator as a robot (ROS 2: /cmd_vel in, odom and camera out)")
     serve.add_argument("--ros2", action="store_true", help="serve over ROS 2")
     serve.add_argument("--scene", default="lab", help="scene to serve (default lab)")
-    serve.add_argument("--width", type=int, default=320)
-    serve.add_argument("--height", type=int, default=240)
+    serve.add_argument("--width", type=int, default=DEFAULT_IMAGE_SIZE[0])
+    serve.add_argument("--height", type=int, default=DEFAULT_IMAGE_SIZE[1])
     serve.add_argument("--rate", type=float, default=50.0, help="odometry rate, Hz")
     serve.add_argument("--camera-rate", type=float, default=10.0, help="image rate, Hz")
     serve.add_argument("--seed", type=int, default=None)

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 from brainnav.compose.registry import Registry
 from brainnav.interfaces import Capability
+from brainnav.sim.config import DEFAULT_IMAGE_SIZE
 
 if TYPE_CHECKING:
     from brainnav.interfaces import Robot
@@ -26,7 +27,7 @@ class RobotFactory(Protocol):
 ROBOTS: Registry[RobotFactory] = Registry("robot", "--robot")
 
 #: The camera size of ``brainnav run`` (the simulator's and the Limo's own default is 640x480).
-CAMERA_DEFAULTS = {"width": 320, "height": 240}
+CAMERA_DEFAULTS = {"width": DEFAULT_IMAGE_SIZE[0], "height": DEFAULT_IMAGE_SIZE[1]}
 
 
 def _sim_provides(config: SimConfig | None) -> frozenset[Capability]:

@@ -31,6 +31,7 @@ from brainnav.errors import MissingDependencyError, UsageError
 from brainnav.eval.episode import JOB_FILE
 from brainnav.eval.integrity import infrastructure_error, write_atomic
 from brainnav.eval.metrics import EpisodeMetrics
+from brainnav.sim.config import EVAL_IMAGE_SIZE
 from brainnav.tasks import Task
 
 log = logging.getLogger(__name__)
@@ -45,8 +46,9 @@ class EvalSettings:
 
     brain: str = "rule"
     hallucination: float = 0.0
-    width: int = 160  # ground-truth perception does not depend on the image size
-    height: int = 120
+    # downscaled for speed (ground-truth perception does not depend on the image size)
+    width: int = EVAL_IMAGE_SIZE[0]
+    height: int = EVAL_IMAGE_SIZE[1]
     seed: int = 0
     reports: bool = False
     max_steps: int | None = None

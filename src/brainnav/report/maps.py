@@ -372,7 +372,9 @@ class StepMapPainter:
                             fontsize=TITLE_SIZE)
         _legend(self.axes)
         self.figure.tight_layout()
-        self._static.add(self.axes.get_legend())  # the whole episode's legend stays
+        legend = self.axes.get_legend()
+        if legend is not None:
+            self._static.add(legend)  # the whole episode's legend stays
         self._clear()
         self._taken = labels.place(self.axes)
         self.axes.set_title(" ", fontsize=TITLE_SIZE)

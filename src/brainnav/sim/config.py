@@ -21,6 +21,10 @@ CAMERA_HEIGHT = 0.23  # the DaBai sits on the top plate, just under the body's f
 MAX_STEP_LENGTH = 2.0
 #: Camera image sizes (width and height, pixels) a robot's camera accepts.
 MIN_IMAGE_SIZE, MAX_IMAGE_SIZE = 16, 4096
+#: The one default view size (width, height) of run, render, sim serve and the Gymnasium env
+#: (docs/reports.md); evaluation downscales to EVAL_IMAGE_SIZE for speed and says so.
+DEFAULT_IMAGE_SIZE = (320, 240)
+EVAL_IMAGE_SIZE = (160, 120)
 CHASSIS_LIFT = 0.005  # keep the body off the floor so the floor never counts as a contact
 
 
@@ -28,8 +32,8 @@ CHASSIS_LIFT = 0.005  # keep the body off the floor so the floor never counts as
 class SimConfig:
     """How the simulated robot looks, moves and senses."""
 
-    width: int = 640
-    height: int = 480
+    width: int = DEFAULT_IMAGE_SIZE[0]
+    height: int = DEFAULT_IMAGE_SIZE[1]
     hfov: float = DABAI_HFOV
     camera_height: float = CAMERA_HEIGHT
     capture_mode: Literal["rig", "turn"] = "rig"  # four fixed cameras, or turn in place

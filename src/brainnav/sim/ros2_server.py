@@ -35,6 +35,7 @@ from brainnav.ros2_protocol import (
     stamp_of,
     truth_to_json,
 )
+from brainnav.sim.config import DEFAULT_IMAGE_SIZE
 from brainnav.types import Direction
 
 log = logging.getLogger(__name__)
@@ -43,8 +44,8 @@ log = logging.getLogger(__name__)
 @dataclass(frozen=True)
 class ServeConfig:
     scene: str = "lab"
-    width: int = 320
-    height: int = 240
+    width: int = DEFAULT_IMAGE_SIZE[0]
+    height: int = DEFAULT_IMAGE_SIZE[1]
     rate: float = 50.0  # Hz: velocity integration and odometry
     camera_rate: float = 10.0  # Hz: camera images
     cmd_timeout: float = 0.5  # s: an older velocity command is dropped
