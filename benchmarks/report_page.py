@@ -4,7 +4,7 @@ Writes a synthetic 200-step run in the lab scene (a serpentine walk over a grid 
 320 x 240 views a step, a decision and a model call with a 3 kB prompt each step) and prints:
 seconds to draw the per-step maps and write report.html, the page's own bytes, the bytes a
 browser fetches to show the first step (images are lazy), the run folder's size, the load time
-in headless Chromium (navigation start to the load event, from the page's own clock) and
+in headless Chromium (navigation start to the load event, by the page's own clock) and
 seconds per step to write episode.mp4 once the maps exist.
 
     python benchmarks/report_page.py [--steps 200]
@@ -39,7 +39,7 @@ from brainnav.testing.browser import check_page, find_chromium
 
 VIEWS = ("front", "right", "back", "left")
 LOAD_TIME = ("(function () { var t = performance.getEntriesByType('navigation')[0];"
-             " return t ? t.loadEventEnd - t.startTime : null; })()")
+             " return t ? t.loadEventStart - t.startTime : null; })()")
 
 
 def _image(rng: np.random.Generator) -> np.ndarray:

@@ -54,6 +54,7 @@ MOVER_COLOUR = "darkorange"
 TITLE_SIZE = 9
 LEGEND_WIDTH = 2.2  # inches right of the plan for the legend
 STEP_MAP_DIR = "maps"
+MAX_PLACE_LABELS = 60  # a map with more places labels only the current one and its candidates
 MIN_SPAN = 4.0  # metres shown at least along each axis
 # robot names that mean hardware: their scene (if any) is not the world they drove in
 REAL_ROBOTS = ("limo", "ros2", "real")
@@ -136,7 +137,7 @@ def _draw_edges(axes: Axes, places: dict[int, Point], edges: Iterable[EdgeRecord
 
 
 def _draw_places(axes: Axes, places: dict[int, tuple[PlaceRecord, Point]], current: int,
-                 frame: Frame, labels: Labels | None) -> list[Point]:
+                 frame: Frame, labels: Labels | None, named: set[int] | None) -> list[Point]:
     points = [frame.point(*xy) for _, xy in places.values()]
     chosen_places = [p for p, _ in places.values()]
     styles: tuple[tuple[bool, dict[str, Any]], ...] = (
@@ -149,7 +150,7 @@ def _draw_places(axes: Axes, places: dict[int, tuple[PlaceRecord, Point]], curre
             xs, ys = zip(*chosen, strict=True)
             axes.scatter(xs, ys, s=30, marker="o", linewidths=1.5, zorder=7, **style)
     for (x, y), place in zip(points, chosen_places, strict=True):
-        if labels is not None:
+        if labels is not None and (named is None or place.id in named):
             labels.add(str(place.id), (x, y), fontsize=7, zorder=8,
                        color="navy" if place.visited else "darkorange")
         if place.id == current:
@@ -159,13 +160,19 @@ def _draw_places(axes: Axes, places: dict[int, tuple[PlaceRecord, Point]], curre
 
 
 def _draw_dual_map(axes: Axes, snapshot: MapSnapshot | None, frame: Frame,
-                   labels: Labels | None) -> list[Point]:
+                   labels: Labels | None, all_ids: bool = True) -> list[Point]:
+    """The places and edges; place ids on all of them when ``all_ids`` and the map is small,
+    else only on the current place and its candidates (hundreds of ids are clutter, and
+    placing them apart costs more than the rest of the drawing)."""
     if snapshot is None:
         return []
+    named: set[int] | None = None
+    if not all_ids or len(snapshot.places) > MAX_PLACE_LABELS:
+        named = {snapshot.current, *(c.place for c in snapshot.candidates)}
     # places without a position (the topological-only map) cannot be drawn
     places = {p.id: (p, p.position) for p in snapshot.places if p.position is not None}
     points = _draw_edges(axes, {k: xy for k, (_, xy) in places.items()}, snapshot.edges, frame)
-    return points + _draw_places(axes, places, snapshot.current, frame, labels)
+    return points + _draw_places(axes, places, snapshot.current, frame, labels, named)
 
 
 def _draw_trajectories(axes: Axes, steps: Sequence[StepRecord], frame: Frame,
@@ -387,7 +394,7 @@ class StepMapPainter:
     def _draw(self, index: int, labels: Labels, finished: bool = False) -> list[Point]:
         episode, axes, frame = self.episode, self.axes, self.frame
         steps = episode.steps[:index + 1]
-        points = _draw_dual_map(axes, episode.map_at(index), frame, labels)
+        points = _draw_dual_map(axes, episode.map_at(index), frame, labels, all_ids=False)
         points += _draw_trajectories(axes, steps, frame, finished=finished)
         if frame.in_scene:
             points += _draw_goals(axes, episode.header.goals, labels)
