@@ -24,7 +24,18 @@ from brainnav.types import Pose, heading_vector
 #: where a label may go relative to its point (points): right-up first, then around it
 LABEL_OFFSETS: tuple[tuple[float, float], ...] = (
     (4, 4), (4, -11), (-4, 4), (-4, -11), (0, 12), (0, -18), (12, 0), (-12, 0), (8, 20),
-    (8, -26), (-8, 20), (-8, -26))
+    (8, -26), (-8, 20), (-8, -26), (0, 30), (0, -36), (16, 38), (-16, -44))
+
+
+def _overlap(box: Bbox, others: Iterable[Bbox]) -> float:
+    """The area ``box`` shares with the others (square pixels)."""
+    total = 0.0
+    for other in others:
+        width = min(box.x1, other.x1) - max(box.x0, other.x0)
+        height = min(box.y1, other.y1) - max(box.y0, other.y0)
+        if width > 0 and height > 0:
+            total += width * height
+    return total
 
 
 @dataclass
@@ -44,23 +55,40 @@ class Labels:
         """Draw the labels added so far, clear of each other and of ``avoid`` (boxes of
         labels placed before); returns the boxes taken, ``avoid``'s included."""
         renderer = axes.figure.canvas.get_renderer()  # type: ignore[attr-defined]
+        axes.apply_aspect()  # an equal-aspect axes shrinks only when drawn: measure it shrunk
         taken: list[Bbox] = list(avoid)
         for text, xy, style in self.requests:
-            box = None
-            for dx, dy in LABEL_OFFSETS:
-                note = axes.annotate(text, xy, xytext=(dx, dy), textcoords="offset points",
-                                     ha="left" if dx >= 0 else "right", va="bottom" if dy >= 0
-                                     else "top", annotation_clip=True, **style)
-                note.set_in_layout(False)  # labels must not push the legend or the title
-                box = note.get_window_extent(renderer)
-                if not any(box.overlaps(other) for other in taken) or (dx, dy) == \
-                        LABEL_OFFSETS[-1]:
+            best: tuple[float, tuple[float, float]] | None = None
+            for offset in LABEL_OFFSETS:
+                box = self._box(axes, renderer, text, xy, offset, style)
+                cost = _overlap(box, taken)
+                if best is None or cost < best[0]:
+                    best = (cost, offset)
+                if cost == 0.0:
                     break
-                note.remove()
-            if box is not None:
-                taken.append(box)
+            assert best is not None
+            # where nothing is free, the spot that hides the least of the others
+            note = self._note(axes, text, xy, best[1], style)
+            taken.append(note.get_window_extent(renderer))
         self.requests.clear()
         return taken
+
+    @staticmethod
+    def _note(axes: Axes, text: str, xy: tuple[float, float], offset: tuple[float, float],
+              style: dict[str, Any]) -> Any:
+        dx, dy = offset
+        note = axes.annotate(text, xy, xytext=(dx, dy), textcoords="offset points",
+                             ha="left" if dx >= 0 else "right",
+                             va="bottom" if dy >= 0 else "top", annotation_clip=True, **style)
+        note.set_in_layout(False)  # labels must not push the legend or the title
+        return note
+
+    def _box(self, axes: Axes, renderer: Any, text: str, xy: tuple[float, float],
+             offset: tuple[float, float], style: dict[str, Any]) -> Bbox:
+        note = self._note(axes, text, xy, offset, style)
+        box: Bbox = note.get_window_extent(renderer)
+        note.remove()
+        return box
 
 
 def new_figure(layout: Layout, size: float = 8.0, legend_width: float = 0.0
@@ -141,8 +169,9 @@ def draw_scene(axes: Axes, layout: Layout, *, labels: bool = True,
         points = list(person.waypoints) + ([person.waypoints[0]] if person.loop else [])
         xs, ys = zip(*points, strict=True)
         axes.plot(xs, ys, linestyle="--", color="darkorange", linewidth=1, zorder=4)
-        axes.annotate(person.name or person.id, points[0], fontsize=7, color="darkorange",
-                      zorder=5)
+        if labels:
+            placer.add(person.name or person.id, points[0], fontsize=7, color="darkorange",
+                       zorder=5)
     start = layout.spec.start
     draw_pose(axes, Pose(start.x, start.y, start.heading), label="start")
     xmin, ymin, xmax, ymax = layout.bounds
