@@ -177,7 +177,7 @@ def test_report_content_and_escaping(tmp_path: Path) -> None:
     assert "Go to the blue trash can beyond the intersection &amp; stop &lt;there&gt;." in text
     assert "thought 0: the bin is ahead" in text and "thought 1: the bin is ahead" in text
     assert "&lt;script&gt;alert(&#x27;x&#x27;)&lt;/script&gt;" in text
-    assert text.lower().count("<script") == 1  # the navigator's own, and no injected one
+    assert text.lower().count("<script") == 2  # the navigator's own two, no injected one
     assert "model timed out &lt;retrying&gt;" in text
     assert "replayed from experience" in text  # the last step has no decision
     assert 'class="collided"' in text and "collided with box" in text

@@ -399,7 +399,11 @@ def render_report(episode: Episode, run_dir: Path) -> str:
     title = escape((episode.header.instruction or "episode")[:120])
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             '<meta name="viewport" content="width=device-width, initial-scale=1">'
-            f"<title>BrainNav: {title}</title><style>{STYLE}</style></head><body>"
+            f"<title>BrainNav: {title}</title>"
+            # hide the steps before they are laid out (the navigator shows one at a time);
+            # without scripts every step stays visible
+            '<script>document.documentElement.classList.add("js");</script>'
+            f"<style>{STYLE}</style></head><body>"
             f"{header_html(episode, run_dir)}{body_sections(episode, run_dir)}"
             f"<script>{SCRIPT}</script></body></html>\n")
 

@@ -11,6 +11,7 @@ Uses matplotlib's object API (no pyplot), like :mod:`brainnav.sim.topdown`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -120,19 +121,21 @@ def trajectory(steps: Sequence[StepRecord], truth: bool = False) -> list[Pose]:
 # ------------------------------------------------------------------------------ drawing
 def _draw_edges(axes: Axes, places: dict[int, Point], edges: Iterable[EdgeRecord],
                 frame: Frame) -> list[Point]:
-    labelled: set[str] = set()
+    """One line per edge kind, its segments split by NaN: a 200-step map has hundreds of
+    edges, and an artist each would cost most of the drawing's time."""
+    segments: dict[str, tuple[list[float], list[float]]] = {}
     points: list[Point] = []
     for edge in edges:
         if edge.a not in places or edge.b not in places:
             continue
-        kind = edge.kind
+        (ax, ay), (bx, by) = frame.point(*places[edge.a]), frame.point(*places[edge.b])
+        xs, ys = segments.setdefault(edge.kind, ([], []))
+        xs += [ax, bx, math.nan]
+        ys += [ay, by, math.nan]
+        points += [(ax, ay), (bx, by)]
+    for kind, (xs, ys) in segments.items():
         style = EDGE_STYLES.get(kind, EDGE_STYLES["perception"])
-        label = f"{kind} edge" if kind not in labelled else "_nolegend_"
-        labelled.add(kind)
-        ends = [frame.point(*places[edge.a]), frame.point(*places[edge.b])]
-        xs, ys = zip(*ends, strict=True)
-        axes.plot(xs, ys, label=label, zorder=4, **style)
-        points += ends
+        axes.plot(xs, ys, label=f"{kind} edge", zorder=4, **style)
     return points
 
 

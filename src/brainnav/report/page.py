@@ -73,7 +73,6 @@ details.call summary { cursor: pointer; font-size: 0.85em; }
 
 SCRIPT = """
 (function () {
-  document.documentElement.classList.add('js');
   var sections = Array.prototype.slice.call(document.querySelectorAll('section.step'));
   var links = Array.prototype.slice.call(document.querySelectorAll('nav.steps ol a'));
   var jump = document.getElementById('jump');
