@@ -53,3 +53,26 @@ def test_caption_says_action_thought_and_what_went_wrong(tmp_path: Path) -> None
     assert first[1] == "thought 0: the bin is ahead"
     assert "COLLISION" in caption(steps[2], 80)[0]  # step 2 hit the box
     assert caption(steps[2], 80)[0].startswith("step 2: replay")
+
+
+def test_a_run_writes_its_report_maps_and_video(tmp_path: Path) -> None:
+    """The runner writes the page, a map per step and the video beside the log."""
+    pytest.importorskip("mujoco")
+    from brainnav.runner import RunOptions, run_episode
+
+    run = tmp_path / "run"
+    summary = run_episode(None, RunOptions(task="paper-1", out=run, use_memory_store=False,
+                                           width=64, height=48))
+    video = run / (VIDEO_NAME if _has_ffmpeg() else GIF_NAME)
+    assert video.is_file() and (run / "report.html").is_file()
+    assert len(list((run / "maps").glob("step*.png"))) == summary.steps
+    if _has_ffmpeg():
+        import imageio_ffmpeg
+
+        assert imageio_ffmpeg.count_frames_and_secs(str(video))[0] == summary.steps
+
+
+def _has_ffmpeg() -> bool:
+    from brainnav.report.video import have_ffmpeg
+
+    return have_ffmpeg()
