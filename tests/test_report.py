@@ -226,3 +226,39 @@ def test_places_without_positions_are_left_out(tmp_path: Path) -> None:
             "edges": [{"a": 1, "b": 2, "kind": "perception"}]})
         log.write_step(StepRecord(step=0, place=1, pose=PoseRecord(x=0, y=0), map=change))
     check_png(draw_episode_map(read_episode(tmp_path), tmp_path / "map.png"))
+
+
+def test_vetoes_backtracking_and_model_calls_are_shown(tmp_path: Path) -> None:
+    from brainnav.episode import ModelCall
+    from brainnav.episode.records import DepthVeto
+
+    with EpisodeWriter(tmp_path) as log:
+        log.write_header(EpisodeHeader(instruction="go back", robot="sim", scene=None,
+                                       subgoals=("reach the door", "come back")))
+        change = MapChange.model_validate({"current": 0, "heading": 0.0,
+                                           "pose": {"x": 0, "y": 0}})
+        call = ModelCall(purpose="decision", model="gpt-4o", requests=3, replies=2,
+                         prompt_tokens=1200, completion_tokens=80, latency_s=1.5,
+                         cost_usd=0.0042, prompt="[system]\nYou decide <now>.",
+                         raw_reply='{"action": "backtrack"}', parsed_reply={"action": "back"},
+                         rejected=("not JSON",), images=2)
+        decision = DecisionRecord.model_validate(
+            {"thought": "back to the start", "action": {"kind": "backtrack", "place": 0,
+                                                        "path": [3, 0]},
+             "subgoal_index": 1})
+        log.write_step(StepRecord(
+            step=0, place=3, pose=PoseRecord(x=0, y=0, heading=-90.0), map=change,
+            decision=decision, model_calls=(call,),
+            veto=DepthVeto(view=0, free_distance=0.3, step_length=0.5, margin=0.1,
+                           reason="something is 0.3 m ahead")))
+    text = _read_report(tmp_path)
+    assert '<span class="flag veto">depth veto</span>' in text
+    assert '<span class="flag backtrack">backtrack</span>' in text
+    assert "something is 0.3 m ahead" in text and "Depth veto" in text
+    assert "heading 270&deg;" not in text and ", 270&deg;" in text  # -90 shown as 270
+    assert '<li class="done">reach the door</li>' in text
+    assert '<li class="current">come back</li>' in text
+    assert "1,200 + 80 tokens" in text and "$0.00420" in text and "2 retries" in text
+    assert "You decide &lt;now&gt;." in text and "not JSON" in text
+    assert "&quot;action&quot;: &quot;back&quot;" in text  # the parsed reply, pretty-printed
+    assert "image-0" in text and "image-1" in text
