@@ -205,9 +205,9 @@ def perception_html(view: ViewRecord | None) -> str:
     items = "".join(f"<li>{escape(object_name(o))}: {fmt(o.distance)} m, "
                     f"bearing {fmt(o.bearing, 0)}&deg;</li>" for o in view.objects)
     objects = f"<ul>{items}</ul>" if items else "<div>no objects</div>"
-    return (f"<div>heading {heading(view.heading)}, {way}</div>{objects}"
-            f'<div class="text">{escape(view.description)}</div>' if view.description else
-            f"<div>heading {heading(view.heading)}, {way}</div>{objects}")
+    described = (f'<div class="text">{escape(view.description)}</div>'
+                 if view.description else "")
+    return f"<div>heading {heading(view.heading)}, {way}</div>{objects}{described}"
 
 
 def views_html(step: StepRecord, run_dir: Path, hfov: float) -> str:
