@@ -34,6 +34,7 @@ from brainnav.compose.robots import ROBOTS
 from brainnav.compose.setup import MODULES, MapMode
 from brainnav.errors import BrainNavError, ConfigError, UsageError
 from brainnav.folders import make_folder
+from brainnav.sim.config import DEFAULT_IMAGE_SIZE
 from brainnav.tasks import Task, builtin_task, clean_instruction, match_task, resolve_goals
 
 if TYPE_CHECKING:
@@ -71,8 +72,8 @@ class RunOptions:
     without: frozenset[str] = field(default_factory=frozenset)
     map_mode: MapMode = "dual"
     relative_only: bool = False
-    width: int = 320  # the robot's camera, where it has these settings (sim, limo)
-    height: int = 240
+    width: int = DEFAULT_IMAGE_SIZE[0]  # the robot's camera, where it has these settings
+    height: int = DEFAULT_IMAGE_SIZE[1]
     capture_mode: Literal["rig", "turn"] = "rig"
     hallucination: float = 0.0  # perception noise level, 0 = none (see perception.noise)
     reports: bool = True
@@ -293,10 +294,12 @@ def _write_reports(run_dir: Path) -> None:
     from brainnav.episode import read_episode
     from brainnav.report.html import write_report
     from brainnav.report.maps import draw_episode_map, layout_for
+    from brainnav.report.video import write_video
 
     try:
         episode = read_episode(run_dir)
         draw_episode_map(episode, run_dir / "map.png", layout_for(episode))
-        write_report(run_dir)
+        write_report(run_dir)  # and the per-step maps, which the video reuses
+        write_video(run_dir, episode)
     except Exception as error:  # a report must never hide the episode's own outcome
         log.error("could not write the reports of %s: %s", run_dir, error)
