@@ -99,3 +99,66 @@ def test_free_words_are_grounded_in_the_vocabulary() -> None:
     assert door.category == "door" and door.name == "main door"
     odd = _ground_object(SeenObject(name="fire extinguisher", category="fire extinguisher"))
     assert odd.category == "fire_extinguisher" and odd.label == "fire extinguisher"
+
+
+# ------------------------------------------------------------- dry runs that work twice
+def test_models_check_passes_against_a_demo_script(capsys: pytest.CaptureFixture[str]) -> None:
+    from brainnav.models.demo import resolve_script
+
+    with ScriptedServer(resolve_script("demo:paper-1")) as server:
+        code = main(["models", "check", "--base-url", server.base_url])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    assert "answer       ok" in out and "images       yes (it saw: blue)" in out
+
+
+def _episode(out: Path, base_url: str, *extra: str) -> int:
+    return main(["run", "--task", "paper-1", "--brain", "llm", "--width", "64", "--height",
+                 "48", "--no-experience", "--out", str(out), "--base-url", base_url,
+                 "--model-backoff", "0.01", *extra])
+
+
+def test_one_scripted_server_serves_episode_after_episode(tmp_path: Path,
+                                                          capsys: pytest.CaptureFixture[str]
+                                                          ) -> None:
+    from brainnav.episode import read_episode
+    from brainnav.models.demo import resolve_script
+
+    with ScriptedServer(resolve_script("demo:paper-1")) as server:
+        codes = [_episode(tmp_path / f"run{i}", server.base_url) for i in range(3)]
+    summaries = [read_episode(tmp_path / f"run{i}").summary for i in range(3)]
+    assert codes == [0, 0, 0]
+    assert all(s is not None and s.success for s in summaries)
+    assert [s.steps for s in summaries if s] == [summaries[0].steps] * 3  # type: ignore[union-attr]
+    assert server.script.restarts == 2
+    out = capsys.readouterr().out
+    # the default model name is gpt-4o, but the scripted server's answers cost nothing
+    assert all(s is not None and s.model_cost_usd == 0.0 and s.model_calls > 0
+               for s in summaries)
+    assert "cost $0.0000" in out
+
+
+def test_mapgpt_demo_cycles_across_episodes(tmp_path: Path) -> None:
+    from brainnav.episode import read_episode
+    from brainnav.models.demo import resolve_script
+
+    with ScriptedServer(resolve_script("demo:paper-1-mapgpt")) as server:
+        for i in range(2):
+            assert _episode(tmp_path / f"m{i}", server.base_url, "--agent", "mapgpt") == 0
+    ends = [read_episode(tmp_path / f"m{i}").summary for i in range(2)]
+    assert all(e is not None and e.success for e in ends)
+
+
+def test_cycle_and_restart_in_a_script() -> None:
+    from brainnav.models.scripted import Script
+
+    cycling = Script.load({"cycle": True, "replies": ["a", "b"]})
+    assert [cycling.pick("x")["content"] for _ in range(5)] == ["a", "b", "a", "b", "a"]
+    repeating = Script.load({"replies": ["a", "b"]})
+    assert [repeating.pick("x")["content"] for _ in range(3)] == ["a", "b", "b"]
+    restarting = Script.load({"restart": "^begin", "rules": [
+        {"when": "step", "replies": ["one", "two", "end"]}], "replies": ["ok"]})
+    picks = [restarting.pick(t)["content"]
+             for t in ("begin", "step", "step", "step", "step", "begin", "step")]
+    assert picks == ["ok", "one", "two", "end", "end", "ok", "one"]
+    assert restarting.restarts == 1

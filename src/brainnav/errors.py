@@ -6,6 +6,7 @@ CLI, which maps them to exit codes) can tell a known failure from a bug.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 
 
@@ -44,6 +45,16 @@ class SceneError(ConfigError):
     """A scene file or scene description that is invalid."""
 
 
+def did_you_mean(name: str, choices: Iterable[str]) -> str:
+    """The words " (did you mean 'lab'?)" for a name close to one of ``choices``, else ""."""
+    import difflib
+
+    close = difflib.get_close_matches(name, list(choices), n=2, cutoff=0.6)
+    if not close:
+        return ""
+    return " (did you mean " + " or ".join(repr(c) for c in close) + "?)"
+
+
 class UnknownSceneError(UsageError):
     """A scene name that is neither built in, a file, nor ``random:<seed>``."""
 
@@ -51,7 +62,8 @@ class UnknownSceneError(UsageError):
         self.name = name
         self.valid = valid
         super().__init__(
-            f"unknown scene {name!r}; valid scenes: {', '.join(valid)}, random:<seed> "
+            f"unknown scene {name!r}{did_you_mean(name, valid)}; valid scenes: "
+            f"{', '.join(valid)}, random:<seed> "
             "or a path to a .yaml scene file"
         )
 

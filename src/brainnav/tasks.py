@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from brainnav.errors import ConfigError, UsageError
+from brainnav.errors import ConfigError, UsageError, did_you_mean
 from brainnav.goals import Goal
 from brainnav.sim.layout import Layout
 from brainnav.sim.schema import DynamicObstacle, Person, SceneSpec, Start
@@ -99,7 +99,8 @@ def builtin_task(task_id: str) -> Task:
     for task in BUILTIN_TASKS:
         if task.id == task_id:
             return task
-    raise UsageError(f"unknown task {task_id!r}; built-in tasks: "
+    ids = [t.id for t in BUILTIN_TASKS]
+    raise UsageError(f"unknown task {task_id!r}{did_you_mean(task_id, ids)}; built-in tasks: "
                      f"{', '.join(t.id for t in BUILTIN_TASKS)}")
 
 

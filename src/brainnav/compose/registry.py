@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any, Generic, TypeVar
 
 from brainnav.compose.config import Where, build_config
-from brainnav.errors import UsageError
+from brainnav.errors import UsageError, did_you_mean
 from brainnav.interfaces import Capability
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -95,7 +95,8 @@ class Registry(Generic[F]):
     def get(self, name: str, where: str | None = None) -> Entry[F]:
         if name not in self._entries:
             prefix = f"{where}: " if where else ""
-            raise UsageError(f"{prefix}unknown {self.role} {name!r}; one of "
+            raise UsageError(f"{prefix}unknown {self.role} {name!r}"
+                             f"{did_you_mean(name, self._entries)}; one of "
                              f"{', '.join(sorted(self._entries))}")
         return self._entries[name]
 

@@ -20,6 +20,7 @@ from brainnav.compose.models import ModelClients, ModelConfig, model_config
 from brainnav.compose.perceivers import PERCEIVERS, NoiseConfig
 from brainnav.compose.registry import Registry
 from brainnav.compose.robots import ROBOTS
+from brainnav.errors import did_you_mean
 
 MODULES = ("memory", "mapping", "perception", "decision", "motion")
 MapMode = Literal["dual", "coordinate", "topological"]
@@ -45,7 +46,8 @@ SECTIONS = ("run", "robot", "perception", "noise", "decision", "model", "model.p
 
 def _names(kind: str, value: str, table: dict[str, Any]) -> None:
     if value not in table:
-        raise InvalidValue(kind, f"unknown {kind} {value!r}; one of {', '.join(sorted(table))}")
+        raise InvalidValue(kind, f"unknown {kind} {value!r}{did_you_mean(value, table)}; one "
+                           f"of {', '.join(sorted(table))}")
 
 
 @dataclass(frozen=True, slots=True)

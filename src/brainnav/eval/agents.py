@@ -9,7 +9,7 @@ import importlib.util
 import os
 from typing import Any
 
-from brainnav.errors import UsageError
+from brainnav.errors import UsageError, did_you_mean
 
 #: name -> (RunOptions overrides, the label tables use)
 VARIANTS: dict[str, tuple[dict[str, Any], str]] = {
@@ -60,7 +60,9 @@ def resolve_agents(text: str) -> tuple[list[str], list[str]]:
     for part in (p.strip() for p in text.split(",") if p.strip()):
         for name in GROUPS.get(part, (part,)):
             if name not in VARIANTS:
-                raise UsageError(f"unknown agent {name!r}; one of {', '.join(VARIANTS)} or a "
+                raise UsageError(f"unknown agent {name!r}"
+                                 f"{did_you_mean(name, [*VARIANTS, *GROUPS])}; one of "
+                                 f"{', '.join(VARIANTS)} or a "
                                  f"group: {', '.join(GROUPS)}")
             if name not in names:
                 names.append(name)

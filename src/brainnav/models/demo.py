@@ -82,7 +82,8 @@ LAB_BIN_ROUTE = ("front",) * 5 + ("left", "right", "front")
 
 def brainnav_script(decisions: list[dict[str, Any]] | None = None) -> dict[str, Any]:
     """``--brain llm`` on task paper-1: perception sees the bin; decisions walk to it."""
-    return {"rules": [
+    # every episode of the llm brain begins with one plan request: the route starts over there
+    return {"restart": PLAN_RULE, "rules": [
         {"when": PLAN_RULE, "replies": [plan_reply()]},
         {"when": PER_VIEW_RULE, "replies": [single_view_reply()]},
         {"when": PERCEPTION_RULE, "replies": [perception_reply()]},
@@ -103,7 +104,8 @@ _MAPGPT_WORDS = {"front": "go forward", "left": "turn left", "right": "turn righ
 
 def mapgpt_script() -> dict[str, Any]:
     """``--agent mapgpt`` on task paper-1, along the same route."""
-    return {"rules": [{"when": MAPGPT_RULE, "replies": [
+    # MapGPT asks no plan first; its route starts over after the stop, episode after episode
+    return {"cycle": True, "rules": [{"when": MAPGPT_RULE, "replies": [
         *(mapgpt_move(_MAPGPT_WORDS[d]) for d in LAB_BIN_ROUTE), MAPGPT_STOP]}]}
 
 

@@ -13,7 +13,17 @@ so a test can check the exact request shape. A script (YAML or JSON, or a dict):
         replies: [...]
     replies: [...]             # when no rule matches
 
-Replies in a list answer requests in order and the last one repeats. A reply::
+    restart: "route planner"   # a request matching this starts the script over (every rule
+                               #   from its first reply): one script serves any number of
+                               #   episodes when each begins with such a request
+    cycle: true                # lists start over after their last reply (default: the last
+                               #   reply repeats); also per rule
+
+Replies in a list answer requests in order and the last one repeats (or the list starts over,
+with ``cycle``). Requests of ``brainnav models check`` that no rule matches get the colour it
+asks for, so the check passes against any script. Answers carry ``system_fingerprint``
+:data:`FINGERPRINT`, so the client prices them at zero whatever model name it asked for. A
+reply::
 
     content: '{"place": ${place}}'   # the text; ${name} is filled from `capture`
     json: {...}                      # or an object, sent as its JSON text
@@ -46,6 +56,7 @@ import yaml
 
 from brainnav.errors import ConfigError
 from brainnav.models.tokens import message_tokens, text_tokens
+from brainnav.models.usage import SCRIPTED
 
 
 @dataclass(frozen=True)
@@ -59,16 +70,25 @@ class Answer:
     content_type: str = "application/json"
 
 
+#: What a scripted answer says it is: the client charges nothing for it.
+FINGERPRINT = SCRIPTED
+#: The probes of ``brainnav models check`` (models.checks), answered when no rule matches.
+_CHECK_PROBE = re.compile(r"What colour is this image\?|Name the colour of a clear daytime sky")
+_CHECK_REPLY: dict[str, Any] = {"content": '{"colour": "blue"}'}
+
+
 @dataclass
 class _Queue:
     replies: list[dict[str, Any]]
     when: re.Pattern[str] | None = None
     served: int = 0
+    cycle: bool = False
 
     def next(self) -> dict[str, Any]:
-        reply = self.replies[min(self.served, len(self.replies) - 1)]
+        index = (self.served % len(self.replies) if self.cycle
+                 else min(self.served, len(self.replies) - 1))
         self.served += 1
-        return reply
+        return self.replies[index]
 
 
 @dataclass
@@ -79,23 +99,37 @@ class Script:
     images: bool = True
     rules: list[_Queue] = field(default_factory=list)
     default: _Queue | None = None
+    restart: re.Pattern[str] | None = None
+    restarts: int = 0  # episodes begun again (the first request matching ``restart`` is none)
 
     @classmethod
     def load(cls, source: str | Path | dict[str, Any]) -> Script:
         data = source if isinstance(source, dict) else _read(Path(source))
-        rules = [_Queue(_replies(r.get("replies"), f"rule {i}"), re.compile(r["when"]))
+        cycle = bool(data.get("cycle", False))
+        rules = [_Queue(_replies(r.get("replies"), f"rule {i}"), re.compile(r["when"]),
+                        cycle=bool(r.get("cycle", cycle)))
                  for i, r in enumerate(data.get("rules", []))]
-        default = (_Queue(_replies(data["replies"], "replies")) if data.get("replies")
-                   else None)
+        default = (_Queue(_replies(data["replies"], "replies"), cycle=cycle)
+                   if data.get("replies") else None)
+        restart = re.compile(data["restart"]) if data.get("restart") else None
         return cls(model=str(data.get("model", "scripted")),
                    json_schema=bool(data.get("json_schema", True)),
                    json_object=bool(data.get("json_object", True)),
-                   images=bool(data.get("images", True)), rules=rules, default=default)
+                   images=bool(data.get("images", True)), rules=rules, default=default,
+                   restart=restart)
 
     def pick(self, text: str) -> dict[str, Any] | None:
+        if self.restart is not None and self.restart.search(text):
+            queues = [*self.rules, *([self.default] if self.default else [])]
+            if any(q.served for q in queues):
+                self.restarts += 1
+            for queue in queues:
+                queue.served = 0
         for rule in self.rules:
             if rule.when is not None and rule.when.search(text):
                 return rule.next()
+        if _CHECK_PROBE.search(text):
+            return _CHECK_REPLY
         return self.default.next() if self.default else None
 
 
@@ -208,6 +242,7 @@ class ScriptedServer:
         usage = {**usage, "total_tokens": usage["prompt_tokens"] + usage["completion_tokens"]}
         return Answer(200, {"id": f"chatcmpl-scripted-{index}", "object": "chat.completion",
                             "created": 0, "model": self.script.model,
+                            "system_fingerprint": FINGERPRINT,
                             "choices": [{"index": 0, "finish_reason": "stop",
                                          "message": {"role": "assistant", "content": content}}],
                             "usage": usage}, delay, extra)

@@ -20,6 +20,8 @@ from brainnav.models.config import Price, redact
 from brainnav.models.messages import Message, all_images, render_prompt
 from brainnav.models.repair import truncate
 
+#: The ``system_fingerprint`` of brainnav.models.scripted's answers (priced at zero).
+SCRIPTED = "brainnav-scripted"
 #: Characters of a raw reply kept in a record (a runaway reply must not bloat the log).
 RAW_REPLY_LIMIT = 20_000
 
@@ -136,11 +138,14 @@ class Metered(Wrapper):
         trace = request.trace
         sent = trace.sent or request.messages  # a call that failed before any answer
         value = reply.value if reply is not None else None
+        # a scripted server costs nothing, whatever model name the settings asked it for
+        scripted = reply is not None and reply.response.get("system_fingerprint") == SCRIPTED
         return CallRecord(
             purpose=request.purpose, model=self.model, source=trace.source,
             requests=trace.requests, replies=trace.replies, prompt_tokens=trace.prompt_tokens,
             completion_tokens=trace.completion_tokens, latency_s=round(trace.latency_s, 6),
-            cost_usd=self.cost(trace), response_format=trace.response_format, error=error,
+            cost_usd=0.0 if scripted else self.cost(trace),
+            response_format=trace.response_format, error=error,
             rejected=tuple(trace.rejected), prompt=render_prompt(sent), images=images_of(sent),
             raw_reply=truncate(trace.raw_reply, RAW_REPLY_LIMIT),
             parsed_reply=(value.model_dump(mode="json", by_alias=True)

@@ -1,0 +1,65 @@
+"""What the command line prints: lines that fit the terminal, and logging that shows
+BrainNav's own debug lines rather than its libraries'."""
+
+from __future__ import annotations
+
+import logging
+import shutil
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from brainnav.motion import MotionReport
+    from brainnav.types import Decision, Pose
+
+ELLIPSIS = "…"
+#: Loggers of libraries that are chatty at DEBUG (font scans, GL probing, HTTP internals):
+#: ``-v`` is for BrainNav's own lines, so these stay at WARNING.
+NOISY_LOGGERS = ("matplotlib", "PIL", "OpenGL", "mujoco", "urllib3", "httpx", "httpcore",
+                 "openai", "asyncio", "fsspec", "numba", "h5py", "imageio")
+
+
+def columns(default: int = 100) -> int:
+    """The terminal's width; ``default`` when output is not a terminal (COLUMNS wins)."""
+    return max(shutil.get_terminal_size((default, 24)).columns, 20)
+
+
+def shorten(text: str, width: int) -> str:
+    """``text`` in at most ``width`` characters: cut at a word boundary with an ellipsis.
+    A single word longer than half the room is cut inside it, so something stays visible."""
+    text = " ".join(text.split())
+    if len(text) <= width:
+        return text
+    if width <= 1:
+        return ELLIPSIS[:width]
+    room = width - 1
+    cut = text.rfind(" ", 0, room + 1)
+    if cut < room // 2:
+        cut = room
+    return text[:cut].rstrip(" ,;:.-") + ELLIPSIS
+
+
+def step_line(step: int, decision: Decision | None, report: MotionReport, pose: Pose,
+              width: int) -> str:
+    """One step of ``brainnav run``: where the robot is, what it chose and did, then as much
+    of its thought as fits ``width``."""
+    actions = ", ".join(a.value for a in report.actions) or "-"
+    bump = " (blocked)" if report.collided else ""
+    what = decision.action.describe() if decision is not None else "replay"
+    head = (f"step {step:>2}  ({pose.x:5.2f}, {pose.y:5.2f}) {round(pose.heading) % 360:3d}°  "
+            f"{shorten(what, 26):<26} [{actions}]{bump}")
+    if len(head) > width:
+        return shorten(head, width)
+    thought = decision.thought if decision is not None else ""
+    room = width - len(head) - 2
+    return head + (f"  {shorten(thought, room)}" if thought and room >= 8 else "")
+
+
+def configure_logging(verbose: bool) -> None:
+    """DEBUG for BrainNav with ``-v`` (WARNING otherwise); libraries stay at WARNING."""
+    logging.basicConfig(level=logging.DEBUG if verbose else logging.WARNING,
+                        format="%(levelname)s %(name)s: %(message)s")
+    for name in NOISY_LOGGERS:
+        logging.getLogger(name).setLevel(logging.WARNING)
+
+
+__all__ = ["ELLIPSIS", "NOISY_LOGGERS", "columns", "configure_logging", "shorten", "step_line"]
