@@ -21,6 +21,7 @@ from brainnav import __version__
 from brainnav.errors import BrainNavError, UsageError
 
 if TYPE_CHECKING:  # the CLI imports the agent's parts only in the commands that run them
+    from brainnav.episode import EpisodeSummary
     from brainnav.motion import MotionReport
     from brainnav.types import Decision, Pose
 
@@ -117,12 +118,24 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _print_step(step: int, decision: Decision | None, report: MotionReport, pose: Pose) -> None:
-    actions = ", ".join(a.value for a in report.actions) or "-"
-    bump = "  (blocked)" if report.collided else ""
-    what = decision.action.describe() if decision is not None else "replay"
-    thought = f"  {decision.thought[:90]}" if decision is not None else ""
-    print(f"step {step:>2}  at ({pose.x:5.2f}, {pose.y:5.2f}) {pose.heading:5.1f}°  "
-          f"{what:<28} [{actions}]{bump}{thought}", flush=True)
+    from brainnav.terminal import columns, step_line
+
+    print(step_line(step, decision, report, pose, columns()), flush=True)
+
+
+def _print_summary(summary: EpisodeSummary) -> None:
+    print(f"\n{summary.reason}: {summary.steps} steps, {summary.path_length:.2f} m travelled, "
+          f"{summary.decision_calls} decision calls, {summary.collisions} collisions"
+          + (", reused a stored experience" if summary.reused_experience else ""))
+    if summary.model_calls:  # a model-backed run: what it asked and what that cost
+        tokens = summary.prompt_tokens + summary.completion_tokens
+        print(f"model: {summary.model_calls} calls, {tokens:,} tokens "
+              f"({summary.prompt_tokens:,} in, {summary.completion_tokens:,} out), "
+              f"cost ${summary.model_cost_usd:.4f}")
+    if summary.success is not None:
+        verdict = "SUCCESS" if summary.success else "FAILURE"
+        print(f"{verdict}: navigation error {summary.navigation_error:.2f} m")
+    print(f"run folder: {summary.run_dir} (report.html, episode.jsonl)")
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -148,17 +161,19 @@ def _cmd_run(args: argparse.Namespace) -> int:
             print(json.dumps({"error": str(error), "kind": type(error).__name__,
                               "exit_code": error.exit_code,
                               "run_dir": str(run_dir) if run_dir is not None else None}))
+        elif error.run_dir is not None:
+            print(f"run folder: {error.run_dir} (episode.jsonl has what happened)")
+        raise
+    except KeyboardInterrupt as interrupt:  # Ctrl-C, SIGTERM, SIGHUP: the folder still counts
+        run_dir = getattr(interrupt, "run_dir", None)
+        if run_dir is not None and not args.json:
+            with contextlib.suppress(OSError, ValueError):  # the terminal may be gone
+                print(f"run folder: {run_dir} (episode.jsonl has what happened)", flush=True)
         raise
     if args.json:
         print(json.dumps(summary.to_dict()))
         return 0
-    print(f"\n{summary.reason}: {summary.steps} steps, {summary.path_length:.2f} m travelled, "
-          f"{summary.decision_calls} decision calls, {summary.collisions} collisions"
-          + (", reused a stored experience" if summary.reused_experience else ""))
-    if summary.success is not None:
-        verdict = "SUCCESS" if summary.success else "FAILURE"
-        print(f"{verdict}: navigation error {summary.navigation_error:.2f} m")
-    print(f"episode log and report: {summary.run_dir}/report.html")
+    _print_summary(summary)
     return 0
 
 
@@ -200,6 +215,31 @@ def _cmd_memory(args: argparse.Namespace) -> int:
         store.close()
 
 
+def _listing(names: Sequence[str], default: str | None) -> str:
+    return ", ".join(f"{n} (default)" if n == default else n for n in names)
+
+
+def _choices() -> dict[str, str]:
+    """The names each option of `brainnav run` takes, read from the registries (so a newly
+    registered robot or perceiver shows up), with the defaults marked."""
+    from dataclasses import fields
+
+    from brainnav.compose import AGENTS, BRAINS, DECISIONS, PERCEIVERS, ROBOTS, RunConfig
+
+    run = {f.name: f.default for f in fields(RunConfig)}
+    perceiver, decision = BRAINS[str(run["brain"])]
+    brains = ", ".join(f"{name} ({p} + {d}{', default' if name == run['brain'] else ''})"
+                       for name, (p, d) in BRAINS.items())
+    return {"scene": f"a built-in name (see `brainnav scenes`, default {run['scene']}), "
+                     "random:<seed>, or a .yaml file",
+            "robot": _listing(ROBOTS.names(), "sim"), "brain": brains,
+            "agent": _listing(list(AGENTS), str(run["agent"])),
+            "perception": _listing(PERCEIVERS.names(), None)
+            + f" (default: the brain's, {perceiver} for {run['brain']})",
+            "decision": _listing(DECISIONS.names(), None)
+            + f" (default: the brain's, {decision} for {run['brain']})"}
+
+
 def _add_run(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
     run = commands.add_parser("run", help="run one navigation episode")
     run.add_argument("instruction", nargs="?", help="what to do, in words")
@@ -208,12 +248,17 @@ def _add_run(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
                      help="run config (.toml or .yaml) with [run], [robot], [perception], "
                      "[noise], [decision] and [model] sections, or a run folder to repeat; "
                      "flags override it")
-    run.add_argument("--scene", help="simulator scene (default lab)")
-    run.add_argument("--robot", help="robot to drive: sim (default), limo, ros2")
-    run.add_argument("--brain", help="perception + decision pair: rule (default, offline), llm")
-    run.add_argument("--agent", help="brainnav (default), or a baseline: mapgpt, oracle, random")
-    run.add_argument("--perception", help="override the brain's perceiver (e.g. ground-truth)")
-    run.add_argument("--decision", help="override the brain's decision centre (e.g. rule)")
+    choices = _choices()
+    run.add_argument("--scene", help=f"simulator scene: {choices['scene']}")
+    run.add_argument("--robot", metavar="ROBOT", help=f"robot to drive: {choices['robot']}")
+    run.add_argument("--brain", metavar="BRAIN",
+                     help=f"perception + decision pair: {choices['brain']}")
+    run.add_argument("--agent", metavar="AGENT",
+                     help=f"BrainNav or a baseline: {choices['agent']}")
+    run.add_argument("--perception", metavar="PERCEIVER",
+                     help=f"override the brain's perceiver: {choices['perception']}")
+    run.add_argument("--decision", metavar="DECISION",
+                     help=f"override the brain's decision centre: {choices['decision']}")
     run.add_argument("--hallucination", type=float,
                      help="perception noise level emulating a vision model's errors (0 = none)")
     run.add_argument("--max-steps", type=int, default=None,
@@ -249,7 +294,8 @@ def build_parser() -> argparse.ArgumentParser:
         "simulator or on a real robot.",
     )
     parser.add_argument("--version", action="version", version=f"brainnav {__version__}")
-    parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    parser.add_argument("-v", "--verbose", action="store_true",
+                        help="log BrainNav's debug messages (libraries stay at warnings)")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
     command_modules = _load_command_modules()
 
@@ -289,8 +335,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+    from brainnav.terminal import configure_logging
+
+    configure_logging(args.verbose)
     handler: Handler | None = getattr(args, "handler", None)
     if handler is None:
         parser.print_help()

@@ -209,8 +209,9 @@ def run_episode(instruction: str | None, options: RunOptions | Setup,
     try:
         return _run_in(run_dir, made, setup, composer, text, scene, task, subgoals, perceiver,
                        on_step)
-    except BrainNavError as error:
-        error.run_dir = run_dir if run_dir.is_dir() else None
+    except (BrainNavError, KeyboardInterrupt) as error:
+        # the CLI names the folder on every way out (Ctrl-C, SIGTERM and SIGHUP included)
+        error.run_dir = run_dir if run_dir.is_dir() else None  # type: ignore[union-attr]
         raise
 
 
