@@ -86,7 +86,7 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
                   notes=notes, plots=not args.no_plots)
     print(f"ran {result.ran} episodes ({result.skipped} already done) in "
           f"{result.seconds:.1f} s", file=sys.stderr)
-    print((out / "summary.md").read_text(encoding="utf-8"))
+    _closing(result.rows, agents, out)
     errored = result.errored
     if errored:
         print(f"brainnav: {len(errored)} of {len(result.rows)} episodes errored (model "
@@ -94,6 +94,17 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
               "again to retry them", file=sys.stderr)
         return 1
     return 0
+
+
+def _closing(rows: list[Any], agents: list[str], out: Path) -> None:
+    """A compact table and where the page is: the whole markdown is in summary.md."""
+    from brainnav.eval.page import compact_table
+    from brainnav.eval.table import intervals, tabulate
+
+    print(compact_table(tabulate(rows, agents), intervals(rows, agents), agents))
+    page = out / "index.html"
+    print(f"\nevaluation page: {page.resolve()}\n"
+          f"tables: {out / 'summary.md'}, {out / 'summary.csv'}, {out / 'summary.tex'}")
 
 
 def register(commands: argparse._SubParsersAction) -> None:

@@ -1,18 +1,18 @@
 """The evaluation's reports: summary.md, summary.csv, summary.tex (the paper's table layouts),
-PNG plots and index.html, all written from per-episode metrics."""
+PNG plots and index.html (brainnav.eval.page), all written from per-episode metrics."""
 
 from __future__ import annotations
 
 import csv
-import html
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 from brainnav.eval.agents import ABLATIONS, label
 from brainnav.eval.metrics import EpisodeMetrics
-from brainnav.eval.plots import plot_rates, plot_trajectories
-from brainnav.eval.table import Table, tabulate
+from brainnav.eval.page import index_html
+from brainnav.eval.plots import plot_hallucination, plot_rates, plot_trajectories
+from brainnav.eval.table import Table, intervals, tabulate
 from brainnav.tasks import CATEGORIES
 
 SINGLE = ("path", "targeted-search")
@@ -177,51 +177,24 @@ def _csv_value(value: float | None) -> str:
 
 
 # ------------------------------------------------------------------------- index
-def index_html(rows: Sequence[EpisodeMetrics], out: Path, plots: Sequence[Path]) -> str:
-    def link(row: EpisodeMetrics) -> str:
-        run = Path(row.run_dir)
-        target = run / "report.html" if (run / "report.html").exists() else run / "episode.jsonl"
-        try:
-            href = target.relative_to(out).as_posix()
-        except ValueError:
-            href = target.as_posix()
-        text = "report" if target.suffix == ".html" else "log"
-        return f'<a href="{html.escape(href)}">{text}</a>'
-
-    cells: list[Callable[[EpisodeMetrics], str]] = [
-        lambda r: html.escape(str(r.task)), lambda r: html.escape(str(r.category)),
-        lambda r: html.escape(r.agent), lambda r: str(r.trial),
-        lambda r: "errored" if r.errored else "yes" if r.success else "no",
-        lambda r: _fmt(r.navigation_error), lambda r: str(r.steps), lambda r: _fmt(r.spl),
-        lambda r: html.escape(r.error or r.reason), link]
-    head = "".join(f"<th>{h}</th>" for h in ("task", "category", "agent", "trial", "success",
-                                             "NE (m)", "steps", "SPL", "ended", "episode"))
-    body = "\n".join("<tr>" + "".join(f"<td>{c(r)}</td>" for c in cells) + "</tr>"
-                     for r in rows)
-    images = "\n".join(f'<p><a href="{p.relative_to(out).as_posix()}">'
-                       f'<img src="{p.relative_to(out).as_posix()}" width="420"></a></p>'
-                       for p in plots)
-    return ("<!doctype html><html><head><meta charset='utf-8'><title>BrainNav evaluation"
-            "</title><style>body{font-family:sans-serif} td,th{padding:2px 8px}"
-            "tr:nth-child(even){background:#f2f2f2}</style></head><body>"
-            "<h1>BrainNav evaluation</h1><p><a href='summary.md'>summary.md</a> · "
-            "<a href='summary.csv'>summary.csv</a> · <a href='summary.tex'>summary.tex</a></p>"
-            f"{images}<table><tr>{head}</tr>\n{body}</table></body></html>\n")
-
-
 def write_reports(rows: Sequence[EpisodeMetrics], agents: Sequence[str], out: Path,
                   title: str = "BrainNav evaluation", notes: Sequence[str] = (),
                   plots: bool = True) -> list[Path]:
     """Write every report into ``out``; returns the files written."""
     out.mkdir(parents=True, exist_ok=True)
     table = tabulate(rows, agents)
+    spread = intervals(rows, agents)
     (out / "summary.md").write_text(markdown(table, agents, title, notes, rows),
                                     encoding="utf-8")
     (out / "summary.tex").write_text(latex(table, agents), encoding="utf-8")
     write_csv(table, agents, out / "summary.csv")
-    images: list[Path] = []
+    rates = sweep = None
+    maps: list[Path] = []
     if plots:
-        images = [plot_rates(table, agents, out / "sr_spl.png"),
-                  *plot_trajectories(rows, agents, out / "trajectories")]
-    (out / "index.html").write_text(index_html(rows, out, images), encoding="utf-8")
+        rates = plot_rates(table, agents, out / "sr_spl.png", spread)
+        sweep = plot_hallucination(rows, agents, out / "hallucination.png")
+        maps = plot_trajectories(rows, agents, out / "trajectories")
+    page = index_html(rows, out, table, spread, agents, title, notes, rates, sweep, maps)
+    (out / "index.html").write_text(page, encoding="utf-8")
+    images = [p for p in (rates, sweep) if p is not None] + maps
     return [out / n for n in ("summary.md", "summary.csv", "summary.tex", "index.html")] + images
