@@ -55,9 +55,13 @@ def step_line(step: int, decision: Decision | None, report: MotionReport, pose: 
 
 
 def configure_logging(verbose: bool) -> None:
-    """DEBUG for BrainNav with ``-v`` (WARNING otherwise); libraries stay at WARNING."""
-    logging.basicConfig(level=logging.DEBUG if verbose else logging.WARNING,
-                        format="%(levelname)s %(name)s: %(message)s")
+    """Warnings from everyone; with ``verbose`` also BrainNav's own debug lines. The root
+    logger stays at WARNING, so a library's debug output (matplotlib's font scan, OpenGL's
+    probing) never shows; the chattiest are pinned at WARNING in case something lowers it."""
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    # NOTSET without -v: the level comes from the root again (a second main() in the same
+    # process, as in tests, does not inherit the first one's -v)
+    logging.getLogger("brainnav").setLevel(logging.DEBUG if verbose else logging.NOTSET)
     for name in NOISY_LOGGERS:
         logging.getLogger(name).setLevel(logging.WARNING)
 

@@ -82,7 +82,8 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
                       address=args.address, progress=Progress(len(jobs)))
     notes = [*notes, f"suite {args.suite}: {len(tasks)} tasks, {args.trials} trials, "
              f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}"]
-    write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {args.suite}",
+    suite = Path(args.suite).name if Path(args.suite).suffix else args.suite  # a task file
+    write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {suite}",
                   notes=notes, plots=not args.no_plots)
     print(f"ran {result.ran} episodes ({result.skipped} already done) in "
           f"{result.seconds:.1f} s", file=sys.stderr)

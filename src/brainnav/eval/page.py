@@ -60,7 +60,7 @@ tr.errored td{background:var(--err)}
 .tag{display:inline-block;padding:0 8px;border-radius:10px;font-size:12px;color:#fff}
 .tag.success{background:var(--okb)}.tag.failure{background:var(--badb)}
 .tag.errored{background:var(--errb)}
-td.text{text-align:left;white-space:normal;max-width:360px}
+td.l{text-align:left}td.text{text-align:left;white-space:normal;max-width:360px}
 figure{margin:12px 0;background:#fff;border:1px solid var(--line);border-radius:8px;
 padding:8px}
 figure img{display:block;width:100%;height:auto}
@@ -204,8 +204,9 @@ def episode_table(rows: Sequence[EpisodeMetrics], out: Path) -> str:
         ended = r.error or r.reason
         body.append(
             f'<tr class="{kind}"><td>{html.escape(str(r.task))}</td>'
-            f"<td>{html.escape(NAMES.get(str(r.category), str(r.category)))}</td>"
-            f"<td>{html.escape(label(r.agent))}</td><td>{r.trial}</td>"
+            f'<td class="l">{html.escape(NAMES.get(str(r.category), str(r.category)))}</td>'
+            f'<td class="l">{html.escape(label(r.agent))}</td><td>{r.trial}</td>'
+
             f'<td><span class="tag {kind}">{kind}</span></td>'
             f"<td>{fmt(r.navigation_error)}</td><td>{r.steps}</td>"
             f"<td>{fmt(r.path_length)}</td><td>{fmt(100 * r.spl, 1)}</td>"
