@@ -138,15 +138,21 @@ def test_one_scripted_server_serves_episode_after_episode(tmp_path: Path,
     assert "cost $0.0000" in out
 
 
-def test_mapgpt_demo_cycles_across_episodes(tmp_path: Path) -> None:
+def test_the_mapgpt_demo_starts_over_each_episode(tmp_path: Path) -> None:
     from brainnav.episode import read_episode
     from brainnav.models.demo import resolve_script
 
     with ScriptedServer(resolve_script("demo:paper-1-mapgpt")) as server:
+        # the first stops early at MapGPT's image limit, mid-route: the next still succeeds
+        assert _episode(tmp_path / "cut", server.base_url, "--agent", "mapgpt") == 0
         for i in range(2):
-            assert _episode(tmp_path / f"m{i}", server.base_url, "--agent", "mapgpt") == 0
+            assert _episode(tmp_path / f"m{i}", server.base_url, "--agent", "mapgpt",
+                            "--mapgpt-max-images", "100") == 0
+    cut = read_episode(tmp_path / "cut").summary
+    assert cut is not None and not cut.success
     ends = [read_episode(tmp_path / f"m{i}").summary for i in range(2)]
     assert all(e is not None and e.success for e in ends)
+    assert server.script.restarts == 2
 
 
 def test_cycle_and_restart_in_a_script() -> None:

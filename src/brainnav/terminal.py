@@ -23,10 +23,12 @@ def columns(default: int = 100) -> int:
     return max(shutil.get_terminal_size((default, 24)).columns, 20)
 
 
-def shorten(text: str, width: int) -> str:
+def shorten(text: str, width: int, squash: bool = True) -> str:
     """``text`` in at most ``width`` characters: cut at a word boundary with an ellipsis.
-    A single word longer than half the room is cut inside it, so something stays visible."""
-    text = " ".join(text.split())
+    A single word longer than half the room is cut inside it, so something stays visible.
+    ``squash`` turns runs of white space (a model's newlines) into single spaces."""
+    if squash:
+        text = " ".join(text.split())
     if len(text) <= width:
         return text
     if width <= 1:
@@ -45,10 +47,12 @@ def step_line(step: int, decision: Decision | None, report: MotionReport, pose: 
     actions = ", ".join(a.value for a in report.actions) or "-"
     bump = " (blocked)" if report.collided else ""
     what = decision.action.describe() if decision is not None else "replay"
+    # columns line up where there is room; a narrow terminal keeps the room for the thought
+    what = f"{shorten(what, 24):<24}" if width >= 120 else shorten(what, 24)
     head = (f"step {step:>2}  ({pose.x:5.2f}, {pose.y:5.2f}) {round(pose.heading) % 360:3d}°  "
-            f"{shorten(what, 26):<26} [{actions}]{bump}")
+            f"{what} [{actions}]{bump}")
     if len(head) > width:
-        return shorten(head, width)
+        return shorten(head, width, squash=False)
     thought = decision.thought if decision is not None else ""
     room = width - len(head) - 2
     return head + (f"  {shorten(thought, room)}" if thought and room >= 8 else "")

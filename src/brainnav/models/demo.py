@@ -18,6 +18,7 @@ PLAN_RULE = "route planner"  # words of the planning system prompt (step 0, llm 
 PERCEPTION_RULE = "visual cortex"  # words of the perception system prompt
 DECISION_RULE = "prefrontal decision center"  # words of the decision system prompt
 MAPGPT_RULE = "Action options"  # words of the MapGPT prompt
+MAPGPT_BEGIN = "History: The navigation has just begun"  # MapGPT's first request of an episode
 
 
 def plan_reply(description: str = "blue trash can", colour: str | None = "blue",
@@ -104,8 +105,9 @@ _MAPGPT_WORDS = {"front": "go forward", "left": "turn left", "right": "turn righ
 
 def mapgpt_script() -> dict[str, Any]:
     """``--agent mapgpt`` on task paper-1, along the same route."""
-    # MapGPT asks no plan first; its route starts over after the stop, episode after episode
-    return {"cycle": True, "rules": [{"when": MAPGPT_RULE, "replies": [
+    # MapGPT asks no plan first: its first request of an episode says the navigation has
+    # just begun, so the route starts over there even after an episode cut short
+    return {"restart": MAPGPT_BEGIN, "rules": [{"when": MAPGPT_RULE, "replies": [
         *(mapgpt_move(_MAPGPT_WORDS[d]) for d in LAB_BIN_ROUTE), MAPGPT_STOP]}]}
 
 
