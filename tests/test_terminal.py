@@ -171,3 +171,17 @@ def test_a_failed_run_names_the_run_folder(monkeypatch: pytest.MonkeyPatch,
     captured = capsys.readouterr()
     assert code == 1
     assert f"run folder: {tmp_path / 'run'}" in captured.out, captured
+
+
+def test_an_interrupted_eval_names_its_folder(monkeypatch: pytest.MonkeyPatch,
+                                              capsys: pytest.CaptureFixture[str],
+                                              tmp_path: Path) -> None:
+    import brainnav.eval.run
+
+    def interrupted(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(brainnav.eval.run, "evaluate", interrupted)
+    assert main(["eval", "--suite", "paper", "--limit", "1", "--out",
+                 str(tmp_path / "results")]) == 130
+    assert f"results so far: {tmp_path / 'results'}" in capsys.readouterr().err

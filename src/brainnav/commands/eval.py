@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -37,6 +38,7 @@ def _settings_record(args: argparse.Namespace, agents: list[str]) -> dict[str, A
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
+    from brainnav.errors import BrainNavError
     from brainnav.eval.agents import resolve_agents
     from brainnav.eval.integrity import EvalLock, check_settings, fresh_out
     from brainnav.eval.suites import check_tasks, load_suite
@@ -64,7 +66,14 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     make_folder(out)  # a file in the way or a read-only disk: one line, exit 2
     with stop_on_signals(), EvalLock(out):  # SIGTERM, SIGHUP: stop the workers, as Ctrl-C
         check_settings(out, wanted)
-        return _evaluate(args, tasks, agents, notes, out)
+        try:
+            return _evaluate(args, tasks, agents, notes, out)
+        except (BrainNavError, KeyboardInterrupt):
+            # every way out names the folder: what finished is kept and a rerun resumes it
+            with contextlib.suppress(OSError, ValueError):  # the terminal may be gone
+                print(f"results so far: {out} (the same command resumes)", file=sys.stderr,
+                      flush=True)
+            raise
 
 
 def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
