@@ -71,7 +71,7 @@ def test_a_full_episode_reaches_the_goal(tmp_path: Path) -> None:
     assert summary.steps == 9 and summary.model_calls == 19  # the plan, then 9 x 2
     assert summary.prompt_tokens == sum(c.prompt_tokens for s in steps(records)
                                         for c in s.model_calls)
-    assert summary.model_cost_usd > 0  # gpt-4o has a default price
+    assert summary.model_cost_usd == 0  # asked for gpt-4o, but a scripted server is free
     assert [c.purpose for c in steps(records)[0].model_calls] == ["plan", "perception",
                                                                   "decision"]
     for step in steps(records)[1:]:

@@ -168,3 +168,28 @@ def test_cycle_and_restart_in_a_script() -> None:
              for t in ("begin", "step", "step", "step", "step", "begin", "step")]
     assert picks == ["ok", "one", "two", "end", "end", "ok", "one"]
     assert restarting.restarts == 1
+
+
+def test_a_scripted_server_is_free_unless_told_otherwise() -> None:
+    from pydantic import BaseModel
+
+    from brainnav.models import load_settings
+    from brainnav.models.client import ModelClient
+    from brainnav.models.images import text_part
+    from brainnav.models.messages import Message
+
+    class Colour(BaseModel):
+        colour: str
+
+    asked = [Message.user([text_part("hi")])]
+    usage = {"prompt_tokens": 1000, "completion_tokens": 100}
+    costs = []
+    for free in (True, False):
+        script = {"free": free, "replies": [{"content": '{"colour": "red"}', "usage": usage}]}
+        with ScriptedServer(script) as server:
+            model = ModelClient(load_settings("decision", {"base_url": server.base_url,
+                                                           "model": "gpt-4o"}))
+            model.complete(asked, Colour, purpose="check")
+        (record,) = model.drain_calls()
+        costs.append(record["cost_usd"])
+    assert costs[0] == 0.0 and costs[1] == pytest.approx((1000 * 2.5 + 100 * 10.0) / 1e6)

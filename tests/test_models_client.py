@@ -161,8 +161,8 @@ def test_no_server_at_all_is_unavailable() -> None:
 
 
 def test_tokens_and_cost_are_recorded() -> None:
-    script = {"replies": [{"content": '{"colour": "red"}',
-                           "usage": {"prompt_tokens": 1000, "completion_tokens": 100}}]}
+    script = {"free": False, "replies": [{"content": '{"colour": "red"}', "usage": {
+        "prompt_tokens": 1000, "completion_tokens": 100}}]}  # billed as the model asked
     with ScriptedServer(script) as server:
         model = client(server, prices={"gpt-4o": {"input": 2.0, "output": 8.0}})
         model.complete(messages(), Colour, purpose="check")

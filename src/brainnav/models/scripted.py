@@ -18,11 +18,14 @@ so a test can check the exact request shape. A script (YAML or JSON, or a dict):
                                #   episodes when each begins with such a request
     cycle: true                # lists start over after their last reply (default: the last
                                #   reply repeats); also per rule
+    free: true                 # false: answers are billed at the asked model's price (to
+                               #   test the price table)
 
 Replies in a list answer requests in order and the last one repeats (or the list starts over,
 with ``cycle``). Requests of ``brainnav models check`` that no rule matches get the colour it
 asks for, so the check passes against any script. Answers carry ``system_fingerprint``
-:data:`FINGERPRINT`, so the client prices them at zero whatever model name it asked for. A
+:data:`FINGERPRINT` (unless ``free: false``), so the client prices them at zero whatever
+model name it asked for. A
 reply::
 
     content: '{"place": ${place}}'   # the text; ${name} is filled from `capture`
@@ -97,6 +100,7 @@ class Script:
     json_schema: bool = True
     json_object: bool = True
     images: bool = True
+    free: bool = True
     rules: list[_Queue] = field(default_factory=list)
     default: _Queue | None = None
     restart: re.Pattern[str] | None = None
@@ -115,7 +119,8 @@ class Script:
         return cls(model=str(data.get("model", "scripted")),
                    json_schema=bool(data.get("json_schema", True)),
                    json_object=bool(data.get("json_object", True)),
-                   images=bool(data.get("images", True)), rules=rules, default=default,
+                   images=bool(data.get("images", True)), free=bool(data.get("free", True)),
+                   rules=rules, default=default,
                    restart=restart)
 
     def pick(self, text: str) -> dict[str, Any] | None:
@@ -242,7 +247,7 @@ class ScriptedServer:
         usage = {**usage, "total_tokens": usage["prompt_tokens"] + usage["completion_tokens"]}
         return Answer(200, {"id": f"chatcmpl-scripted-{index}", "object": "chat.completion",
                             "created": 0, "model": self.script.model,
-                            "system_fingerprint": FINGERPRINT,
+                            "system_fingerprint": FINGERPRINT if self.script.free else None,
                             "choices": [{"index": 0, "finish_reason": "stop",
                                          "message": {"role": "assistant", "content": content}}],
                             "usage": usage}, delay, extra)
