@@ -128,7 +128,8 @@ def test_a_video_beside_an_episode_is_linked(tmp_path: Path) -> None:
     (run / "episode.mp4").write_bytes(b"")
     (run / "report.html").write_text("<html></html>")
     row = _metrics(str(run), success=True)
-    errored = replace(_metrics(str(run)), error="model server: connection refused")
+    errored = replace(_metrics(str(run)), error="model server: connection refused",
+                      spl=None, navigation_error=None)  # as an errored episode records
     cells = episode_table([row, errored], tmp_path)
     assert 'href="episodes/t/brainnav/trial1/episode.mp4">video</a>' in cells
     assert 'href="episodes/t/brainnav/trial1/report.html">report</a>' in cells

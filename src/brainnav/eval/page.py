@@ -70,7 +70,12 @@ figcaption{color:var(--mute);font-size:13px;padding:4px 4px 0}
 """
 
 
+def _percent(value: float | None) -> float | None:
+    return None if value is None else 100 * value
+
+
 def fmt(value: float | None, digits: int = 2) -> str:
+    """A figure, or an en dash where there is none (an errored episode records no SPL)."""
     if value is None or not math.isfinite(value):
         return "–"
     return f"{value:.{digits}f}"
@@ -208,9 +213,9 @@ def episode_table(rows: Sequence[EpisodeMetrics], out: Path) -> str:
             f'<td class="l">{html.escape(label(r.agent))}</td><td>{r.trial}</td>'
 
             f'<td><span class="tag {kind}">{kind}</span></td>'
-            f"<td>{fmt(r.navigation_error)}</td><td>{r.steps}</td>"
-            f"<td>{fmt(r.path_length)}</td><td>{fmt(100 * r.spl, 1)}</td>"
-            f"<td>{r.collisions}</td><td class=\"text\">{html.escape(ended)}</td>"
+            f"<td>{fmt(r.navigation_error)}</td><td>{fmt(r.steps, 0)}</td>"
+            f"<td>{fmt(r.path_length)}</td><td>{fmt(_percent(r.spl), 1)}</td>"
+            f"<td>{fmt(r.collisions, 0)}</td><td class=\"text\">{html.escape(ended)}</td>"
             f"<td>{_links(r, out)}</td></tr>")
     return (f'<div class="scroll"><table><tr>{head}</tr>{"".join(body)}</table></div>')
 
