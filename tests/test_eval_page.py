@@ -84,12 +84,13 @@ def test_the_page_holds_the_tables_with_intervals(evaluation: tuple[Path, str]) 
     rows = _rows(out)
     table, spread = tabulate(rows, ["brainnav", "random"]), intervals(rows, ["brainnav",
                                                                              "random"])
-    for heading in ("Single-command tasks", "Path Nav", "Targeted Search Nav", "NE (m) ↓",
-                    "SPL (%) ↑", "Backtracking", "How to read this page"):
+    for heading in ("Single-command tasks", "Path Nav", "Targeted Search Nav",
+                    'NE ↓<span class="ci">m</span>', 'SPL ↑<span class="ci">%</span>',
+                    "Backtracking", "How to read this page"):
         assert heading in page
     # each cell has two episodes (two trials): its interval is on the page, as computed
     low, high = spread[("random", "targeted-search")]["NE"]
-    assert f"[{low:.2f}, {high:.2f}]" in page
+    assert f"[{low:.1f}, {high:.1f}]" in page
     sr = table[("brainnav", "path")]["SR"]
     assert f"{sr:.1f}" in page
     assert "No episodes of Multi-step, Avoidance, Multi-target, Interaction" in page

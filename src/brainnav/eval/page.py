@@ -24,9 +24,9 @@ COMPLEX = ("multi-step", "avoidance", "multi-target", "interaction")
 NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
          "multi-step": "Multi-step", "avoidance": "Avoidance", "multi-target": "Multi-target",
          "interaction": "Interaction", "all": "All tasks"}
-#: The paper's four figures: key, heading, digits, whether higher is better.
-CORE = (("NE", "NE (m) ↓", 2, False), ("TL_steps", "TL (steps) ↓", 1, False),
-        ("SR", "SR (%) ↑", 1, True), ("SPL", "SPL (%) ↑", 1, True))
+#: The paper's four figures: key, heading (name, arrow, unit), digits, higher is better.
+CORE = (("NE", "NE ↓|m", 2, False), ("TL_steps", "TL ↓|steps", 1, False),
+        ("SR", "SR ↑|%", 1, True), ("SPL", "SPL ↑|%", 1, True))
 
 _CSS = """
 :root{--ok:#e3f4e6;--okb:#2e7d32;--bad:#fbe5e5;--badb:#c62828;--err:#fff3d6;--errb:#b26a00;
@@ -49,11 +49,12 @@ font-size:14px}
 .explain dt{font-weight:600;float:left;width:90px}.explain dd{margin:0 0 4px 100px}
 .scroll{overflow-x:auto;background:#fff;border:1px solid var(--line);border-radius:8px}
 table{border-collapse:collapse;font-size:14px;width:100%}
-th,td{padding:5px 10px;text-align:right;white-space:nowrap;border-bottom:1px solid var(--line)}
+th,td{padding:5px 8px;text-align:right;white-space:nowrap;border-bottom:1px solid var(--line)}
 th{background:#eef1f5;position:sticky;top:0}
 .narrow{display:inline-block;max-width:100%}.narrow table{width:auto}
-th:first-child,td:first-child{text-align:left}
+th.l,td:first-child{text-align:left}
 td.best{font-weight:700}
+table.cat th,table.cat td{padding:4px 6px;font-size:13px}
 .ci{display:block;color:var(--mute);font-size:11px;font-weight:400}
 tr.success td{background:var(--ok)}tr.failure td{background:var(--bad)}
 tr.errored td{background:var(--err)}
@@ -110,7 +111,9 @@ def _core_cells(table: Table, spread: Intervals, agents: Sequence[str], agent: s
         mark = ' class="best"' if best is not None and math.isfinite(value) and \
             abs(value - best) < 1e-9 else ""
         interval = spread.get((agent, category), {}).get(key)
-        ci = (f'<span class="ci">[{fmt(interval[0], digits)}, {fmt(interval[1], digits)}]'
+        # one digit less in the interval: it is rougher than the mean, and the table narrower
+        rough = max(digits - 1, 0)
+        ci = (f'<span class="ci">[{fmt(interval[0], rough)}, {fmt(interval[1], rough)}]'
               "</span>" if interval else "")
         out.append(f"<td{mark}>{fmt(value, digits)}{ci}</td>")
     return "".join(out)
@@ -125,12 +128,13 @@ def category_table(table: Table, spread: Intervals, agents: Sequence[str],
         return ""
     top = "".join(f'<th colspan="{len(CORE)}" style="text-align:center">{NAMES[c]} '
                   f'<span class="ci">{_episodes(table, agents, c)}</span></th>' for c in shown)
-    sub = "".join(f"<th>{h}</th>" for _ in shown for _, h, _, _ in CORE)
+    sub = "".join(f'<th>{h.split("|")[0]}<span class="ci">{h.split("|")[1]}</span></th>'
+                  for _ in shown for _, h, _, _ in CORE)
     body = "".join(f"<tr><td>{html.escape(label(a))}</td>"
                    + "".join(_core_cells(table, spread, agents, a, c) for c in shown)
                    + "</tr>" for a in agents)
-    return (f'<div class="scroll"><table><tr><th rowspan="2">Method</th>{top}</tr>'
-            f"<tr>{sub}</tr>{body}</table></div>")
+    return ('<div class="scroll"><table class="cat"><tr><th rowspan="2" class="l">Method</th>'
+            f"{top}</tr><tr>{sub}</tr>{body}</table></div>")
 
 
 def _episodes(table: Table, agents: Sequence[str], category: str) -> str:
@@ -144,8 +148,8 @@ def _simple_table(table: Table, agents: Sequence[str],
     body = "".join(f"<tr><td>{html.escape(label(a))}</td>" + "".join(
         f"<td>{fmt(table[(a, 'all')].get(k), d)}</td>" for k, _, d in columns) + "</tr>"
         for a in agents)
-    return (f'<div class="scroll narrow"><table><tr><th>Method</th>{head}</tr>{body}</table>'
-            "</div>")
+    return ('<div class="scroll narrow"><table><tr><th class="l">Method</th>'
+            f"{head}</tr>{body}</table></div>")
 
 
 _OVERALL = (("episodes", "episodes", 0), ("errored", "errored", 0), ("NE", "NE (m)", 2),
@@ -200,7 +204,8 @@ def _links(row: EpisodeMetrics, out: Path) -> str:
 
 
 def episode_table(rows: Sequence[EpisodeMetrics], out: Path) -> str:
-    head = "".join(f"<th>{h}</th>" for h in (
+    text = {"task", "category", "agent", "ended because"}  # words left, figures right
+    head = "".join(f'<th{" class=l" if h in text else ""}>{h}</th>' for h in (
         "task", "category", "agent", "trial", "outcome", "NE (m)", "steps", "path (m)", "SPL",
         "collisions", "ended because", "open"))
     body = []
