@@ -164,7 +164,7 @@ def plot_trajectories(rows: Sequence[EpisodeMetrics], agents: Sequence[str], fol
         if layout is None:
             continue
         figure = _figure(1000, 680)
-        axes = figure.add_axes((0.07, 0.08, 0.62, 0.86))
+        axes = figure.add_axes((0.07, 0.09, 0.62, 0.83))
         draw_scene(axes, layout, labels=True)
         for goal in record.goals():
             for gx, gy in goal_points(goal):
