@@ -122,11 +122,14 @@ def register(commands: argparse._SubParsersAction) -> None:
         "eval", help="evaluate agents on a task suite and write the paper's tables")
     parser.add_argument("--suite", default="paper",
                         help="paper, generated:N, builtin, or a task file (.yaml/.jsonl)")
+    from brainnav.compose import BRAINS
+    from brainnav.eval.agents import ABLATIONS, GROUPS, VARIANTS
+
+    others = [v for v in VARIANTS if v != "brainnav" and v not in ABLATIONS]
     parser.add_argument("--agents", default="brainnav,oracle",
-                        help="comma-separated: brainnav, an ablation (no-memory, no-mapping, "
-                        "coordinate-only, topological-only, relative-only, blind, "
-                        "no-decision, no-motion), mapgpt, oracle, random; or all, "
-                        "ablations, baselines")
+                        help=f"comma-separated: brainnav, an ablation ({', '.join(ABLATIONS)}),"
+                        f" {', '.join(others)}; or a group: {', '.join(GROUPS)} (default "
+                        "brainnav,oracle)")
     parser.add_argument("--trials", type=int, default=1, help="repeats of each task")
     parser.add_argument("--workers", type=int, default=1, help="parallel episodes")
     parser.add_argument("--executor", choices=["serial", "process", "ray"], default=None,
@@ -137,7 +140,10 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--new-out", action="store_true",
                         help="when --out holds results of other settings, run into a fresh "
                         "folder beside it (OUT-2, OUT-3, ...) instead of refusing")
-    parser.add_argument("--brain", default="rule", help="BrainNav's brain (rule offline)")
+    parser.add_argument("--brain", default="rule",
+                        help="BrainNav's brain: " + ", ".join(
+                            f"{n} ({p} + {d}{', default, offline' if n == 'rule' else ''})"
+                            for n, (p, d) in BRAINS.items()))
     parser.add_argument("--hallucination", type=float, default=0.0,
                         help="perception noise level emulating a vision model's errors")
     parser.add_argument("--seed", type=int, default=0, help="base seed of every episode")
