@@ -184,11 +184,13 @@ def test_a_goal_of_any_chair_is_marked_at_each_chair() -> None:
 
 
 # ------------------------------------------------------------------- in a browser
-#: Records JS errors and images that failed (or have no pixels) into the DOM, which
-#: --dump-dom prints once the page has loaded.
+#: Records JS errors, console.error calls and images that failed (or have no pixels) into
+#: the DOM, which --dump-dom prints once the page has loaded.
 PROBE = """<script>
 window.__errors = [];
 window.addEventListener('error', e => window.__errors.push(String(e.message || e.type)), true);
+const consoleError = console.error;
+console.error = (...args) => { window.__errors.push(args.join(' ')); consoleError(...args); };
 window.addEventListener('load', () => {
   const bad = [...document.images].filter(i => !i.complete || i.naturalWidth === 0)
                                   .map(i => i.getAttribute('src'));
@@ -237,9 +239,11 @@ def test_the_page_in_headless_chromium(evaluation: tuple[Path, str], tmp_path: P
 def test_the_browser_probe_sees_broken_images_and_errors(tmp_path: Path) -> None:
     page = tmp_path / "broken.html"
     page.write_text(f"<!doctype html><html><head>{PROBE}</head><body><img src='missing.png'>"
-                    "<script>notDefined()</script></body></html>", encoding="utf-8")
+                    "<script>notDefined()</script><script>console.error('logged')</script>"
+                    "</body></html>", encoding="utf-8")
     dom = _chromium(page, tmp_path / "profile", "--dump-dom")
     found = re.search(r'<pre id="probe">(.*?)</pre>', dom.stdout, re.S)
     assert found, dom.stderr[-2000:]
     probe = json.loads(html.unescape(found.group(1)))
-    assert probe["bad"] == ["missing.png"] and "notDefined" in probe["errors"][0]
+    assert probe["bad"] == ["missing.png"]
+    assert any("notDefined" in e for e in probe["errors"]) and "logged" in probe["errors"]
