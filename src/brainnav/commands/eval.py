@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -39,6 +40,7 @@ def _settings_record(args: argparse.Namespace, agents: list[str]) -> dict[str, A
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
+    from brainnav.errors import BrainNavError
     from brainnav.eval.agents import resolve_agents
     from brainnav.eval.integrity import EvalLock, check_settings, fresh_out
     from brainnav.eval.suites import check_tasks, load_suite
@@ -66,7 +68,14 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     make_folder(out)  # a file in the way or a read-only disk: one line, exit 2
     with stop_on_signals(), EvalLock(out):  # SIGTERM, SIGHUP: stop the workers, as Ctrl-C
         check_settings(out, wanted)
-        return _evaluate(args, tasks, agents, notes, out)
+        try:
+            return _evaluate(args, tasks, agents, notes, out)
+        except (BrainNavError, KeyboardInterrupt):
+            # every way out names the folder: what finished is kept and a rerun resumes it
+            with contextlib.suppress(OSError, ValueError):  # the terminal may be gone
+                print(f"results so far: {out} (the same command resumes)", file=sys.stderr,
+                      flush=True)
+            raise
 
 
 def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
@@ -84,11 +93,12 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
                       address=args.address, progress=Progress(len(jobs)))
     notes = [*notes, f"suite {args.suite}: {len(tasks)} tasks, {args.trials} trials, "
              f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}"]
-    write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {args.suite}",
+    suite = Path(args.suite).name if Path(args.suite).suffix else args.suite  # a task file
+    write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {suite}",
                   notes=notes, plots=not args.no_plots)
     print(f"ran {result.ran} episodes ({result.skipped} already done) in "
           f"{result.seconds:.1f} s", file=sys.stderr)
-    print((out / "summary.md").read_text(encoding="utf-8"))
+    _closing(result.rows, agents, out)
     errored = result.errored
     if errored:
         print(f"brainnav: {len(errored)} of {len(result.rows)} episodes errored (model "
@@ -98,16 +108,30 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
     return 0
 
 
+def _closing(rows: list[Any], agents: list[str], out: Path) -> None:
+    """A compact table and where the page is: the whole markdown is in summary.md."""
+    from brainnav.eval.page import compact_table
+    from brainnav.eval.table import intervals, tabulate
+
+    print(compact_table(tabulate(rows, agents), intervals(rows, agents), agents))
+    page = out / "index.html"
+    print(f"\nevaluation page: {page.resolve()}\n"
+          f"tables: {out / 'summary.md'}, {out / 'summary.csv'}, {out / 'summary.tex'}")
+
+
 def register(commands: argparse._SubParsersAction) -> None:
     parser = commands.add_parser(
         "eval", help="evaluate agents on a task suite and write the paper's tables")
     parser.add_argument("--suite", default="paper",
                         help="paper, generated:N, builtin, or a task file (.yaml/.jsonl)")
+    from brainnav.compose import BRAINS
+    from brainnav.eval.agents import ABLATIONS, GROUPS, VARIANTS
+
+    others = [v for v in VARIANTS if v != "brainnav" and v not in ABLATIONS]
     parser.add_argument("--agents", default="brainnav,oracle",
-                        help="comma-separated: brainnav, an ablation (no-memory, no-mapping, "
-                        "coordinate-only, topological-only, relative-only, blind, "
-                        "no-decision, no-motion), mapgpt, oracle, random; or all, "
-                        "ablations, baselines")
+                        help=f"comma-separated: brainnav, an ablation ({', '.join(ABLATIONS)}),"
+                        f" {', '.join(others)}; or a group: {', '.join(GROUPS)} (default "
+                        "brainnav,oracle)")
     parser.add_argument("--trials", type=int, default=1, help="repeats of each task")
     parser.add_argument("--workers", type=int, default=1, help="parallel episodes")
     parser.add_argument("--executor", choices=["serial", "process", "ray"], default=None,
@@ -118,7 +142,10 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--new-out", action="store_true",
                         help="when --out holds results of other settings, run into a fresh "
                         "folder beside it (OUT-2, OUT-3, ...) instead of refusing")
-    parser.add_argument("--brain", default="rule", help="BrainNav's brain (rule offline)")
+    parser.add_argument("--brain", default="rule",
+                        help="BrainNav's brain: " + ", ".join(
+                            f"{n} ({p} + {d}{', default, offline' if n == 'rule' else ''})"
+                            for n, (p, d) in BRAINS.items()))
     parser.add_argument("--hallucination", type=float, default=0.0,
                         help="perception noise level emulating a vision model's errors")
     parser.add_argument("--seed", type=int, default=0, help="base seed of every episode")

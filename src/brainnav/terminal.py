@@ -1,0 +1,73 @@
+"""What the command line prints: lines that fit the terminal, and logging that shows
+BrainNav's own debug lines rather than its libraries'."""
+
+from __future__ import annotations
+
+import logging
+import shutil
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from brainnav.motion import MotionReport
+    from brainnav.types import Decision, Pose
+
+ELLIPSIS = "…"
+#: Loggers of libraries that are chatty at DEBUG (font scans, GL probing, HTTP internals):
+#: ``-v`` is for BrainNav's own lines, so these stay at WARNING.
+NOISY_LOGGERS = ("matplotlib", "PIL", "OpenGL", "mujoco", "urllib3", "httpx", "httpcore",
+                 "openai", "asyncio", "fsspec", "numba", "h5py", "imageio")
+
+
+def columns(default: int = 100) -> int:
+    """The terminal's width; ``default`` when output is not a terminal (COLUMNS wins)."""
+    return max(shutil.get_terminal_size((default, 24)).columns, 20)
+
+
+def shorten(text: str, width: int, squash: bool = True) -> str:
+    """``text`` in at most ``width`` characters: cut at a word boundary with an ellipsis.
+    A single word longer than half the room is cut inside it, so something stays visible.
+    ``squash`` turns runs of white space (a model's newlines) into single spaces."""
+    if squash:
+        text = " ".join(text.split())
+    if len(text) <= width:
+        return text
+    if width <= 1:
+        return ELLIPSIS[:width]
+    room = width - 1
+    cut = text.rfind(" ", 0, room + 1)
+    if cut < room // 2:
+        cut = room
+    return text[:cut].rstrip(" ,;:.-") + ELLIPSIS
+
+
+def step_line(step: int, decision: Decision | None, report: MotionReport, pose: Pose,
+              width: int) -> str:
+    """One step of ``brainnav run``: where the robot is, what it chose and did, then as much
+    of its thought as fits ``width``."""
+    actions = ", ".join(a.value for a in report.actions) or "-"
+    bump = " (blocked)" if report.collided else ""
+    what = decision.action.describe() if decision is not None else "replay"
+    # columns line up where there is room; a narrow terminal keeps the room for the thought
+    what = f"{shorten(what, 24):<24}" if width >= 120 else shorten(what, 24)
+    head = (f"step {step:>2}  ({pose.x:5.2f}, {pose.y:5.2f}) {round(pose.heading) % 360:3d}°  "
+            f"{what} [{actions}]{bump}")
+    if len(head) > width:
+        return shorten(head, width, squash=False)
+    thought = decision.thought if decision is not None else ""
+    room = width - len(head) - 2
+    return head + (f"  {shorten(thought, room)}" if thought and room >= 8 else "")
+
+
+def configure_logging(verbose: bool) -> None:
+    """Warnings from everyone; with ``verbose`` also BrainNav's own debug lines. The root
+    logger stays at WARNING, so a library's debug output (matplotlib's font scan, OpenGL's
+    probing) never shows; the chattiest are pinned at WARNING in case something lowers it."""
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    # NOTSET without -v: the level comes from the root again (a second main() in the same
+    # process, as in tests, does not inherit the first one's -v)
+    logging.getLogger("brainnav").setLevel(logging.DEBUG if verbose else logging.NOTSET)
+    for name in NOISY_LOGGERS:
+        logging.getLogger(name).setLevel(logging.WARNING)
+
+
+__all__ = ["ELLIPSIS", "NOISY_LOGGERS", "columns", "configure_logging", "shorten", "step_line"]
