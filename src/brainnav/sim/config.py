@@ -21,6 +21,8 @@ CAMERA_HEIGHT = 0.23  # the DaBai sits on the top plate, just under the body's f
 MAX_STEP_LENGTH = 2.0
 #: Camera image sizes (width and height, pixels) a robot's camera accepts.
 MIN_IMAGE_SIZE, MAX_IMAGE_SIZE = 16, 4096
+#: Offscreen samples per pixel the renderer accepts (0: no multisampling).
+MULTISAMPLES = (0, 2, 4, 8, 16)
 CHASSIS_LIFT = 0.005  # keep the body off the floor so the floor never counts as a contact
 
 
@@ -44,6 +46,13 @@ class SimConfig:
     odometry_translation_noise: float = 0.0  # std of the relative error of each move
     odometry_rotation_noise: float = 0.0  # std, degrees, of the error of each turn
     max_sighting_range: float = 15.0  # objects farther than this are not listed in a view
+    # offscreen samples per pixel (MSAA): 0 draws aliased edges at a fraction of the cost on
+    # the CPU renderer, and the perceivers report the same with or without it (see
+    # docs/simulator.md); 4 smooths the pictures a vision model or a person looks at
+    multisample: int = 0
+    # draw each static object as one mesh per colour instead of primitive by primitive (the
+    # same picture, far fewer draws); the primitives' exact shapes still answer the sight rays
+    merge_static: bool = True
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
@@ -57,6 +66,9 @@ class SimConfig:
             value = getattr(self, name)
             if not 0 < value < math.inf:
                 raise InvalidValue(name, f"{name} must be a positive finite number, not {value}")
+        if self.multisample not in MULTISAMPLES:
+            raise InvalidValue("multisample", f"multisample must be one of "
+                               f"{', '.join(map(str, MULTISAMPLES))}, not {self.multisample}")
         if self.step_length > MAX_STEP_LENGTH:
             raise InvalidValue("step_length", f"step_length {self.step_length:g} m is over the "
                                f"limit of {MAX_STEP_LENGTH:g} m")

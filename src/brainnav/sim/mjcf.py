@@ -1,14 +1,20 @@
 """Write a resolved layout as a MuJoCo model (MJCF XML).
 
-Geom groups: 0 object visuals, 1 walls, 2 the robot's own body (hidden from its cameras),
-3 collision hulls (never drawn), 4 the ceiling (hidden from above), 5 the floor.
+Geom groups: 0 object visuals, 1 walls, 2 drawn by no camera: the robot's own body, and the
+exact primitives of furniture drawn as merged meshes (the sight rays' targets), 3 collision
+hulls (never drawn), 4 the ceiling (hidden from above), 5 the floor.
 Only walls, hulls and the robot collide.
+
+A static object is drawn as one mesh per colour (:mod:`brainnav.sim.library_mesh`) when the
+config merges static furniture; anything that moves or appears keeps its primitives.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable
 from xml.sax.saxutils import quoteattr
+
+import numpy as np
 
 from brainnav.sim.config import (
     CHASSIS_LIFT,
@@ -19,9 +25,11 @@ from brainnav.sim.config import (
 )
 from brainnav.sim.layout import Layout, PlacedObject
 from brainnav.sim.library import COLOURS, Prim, build_prims, person
+from brainnav.sim.library_mesh import Mesh, merge_prims
 from brainnav.types import Direction
 
 GROUP_OBJECT, GROUP_WALL, GROUP_ROBOT, GROUP_HULL, GROUP_CEILING, GROUP_FLOOR = 0, 1, 2, 3, 4, 5
+GROUP_SHAPES = GROUP_ROBOT  # merged furniture's primitives: hidden from cameras, seen by rays
 PARKED_Z = -50.0  # dynamic bodies wait out of sight, far under the floor
 ROBOT_BODY = "robot"
 ROBOT_HULL = "robot_hull"
@@ -36,16 +44,37 @@ def _rgba(name_or_rgba: str | tuple[float, ...]) -> str:
     return _f(rgba)
 
 
-def _prim_geoms(prims: list[Prim], prefix: str) -> list[str]:
+def _prim_geoms(prims: list[Prim], prefix: str, group: int = GROUP_OBJECT) -> list[str]:
     geoms = []
     for index, prim in enumerate(prims):
         euler = f' euler="{_f(prim.euler)}"' if any(prim.euler) else ""
         geoms.append(
             f'<geom name="{prefix}/v{index}" type="{prim.shape}" pos="{_f(prim.pos)}" '
-            f'size="{_f(prim.size)}" rgba="{_f(prim.rgba)}"{euler} group="{GROUP_OBJECT}" '
+            f'size="{_f(prim.size)}" rgba="{_f(prim.rgba)}"{euler} group="{group}" '
             'contype="0" conaffinity="0"/>'
         )
     return geoms
+
+
+def _numbers(values: np.ndarray) -> str:
+    return " ".join(np.char.mod("%.5g", np.asarray(values).ravel()))
+
+
+def _mesh_asset(mesh: Mesh, name: str) -> str:
+    return (f'<mesh name={quoteattr(name)} vertex="{_numbers(mesh.vertices)}" '
+            f'normal="{_numbers(mesh.normals)}" face="{_numbers(mesh.faces)}" inertia="shell"/>')
+
+
+def _mesh_geoms(meshes: list[Mesh], prefix: str) -> tuple[list[str], list[str]]:
+    """The meshes' assets and the geoms that draw them (visual only, like the primitives)."""
+    assets, geoms = [], []
+    for index, mesh in enumerate(meshes):
+        name = f"{prefix}/m{index}"
+        assets.append(_mesh_asset(mesh, name))
+        geoms.append(f'<geom name={quoteattr(name)} type="mesh" mesh={quoteattr(name)} '
+                     f'rgba="{_f(mesh.rgba)}" group="{GROUP_OBJECT}" contype="0" '
+                     'conaffinity="0" mass="0"/>')
+    return assets, geoms
 
 
 def _hull(obj: PlacedObject) -> str:
@@ -58,13 +87,19 @@ def _hull(obj: PlacedObject) -> str:
 
 
 def object_body(obj: PlacedObject, mocap: bool = False, trousers: str | None = None,
-                label: str | None = None) -> str:
-    """An object as a MuJoCo body (a mocap body for anything that moves or appears); a sign's
-    scene label is drawn on it."""
+                label: str | None = None, merge: bool = False) -> tuple[str, list[str]]:
+    """An object as a MuJoCo body (a mocap body for anything that moves or appears), and the
+    mesh assets it draws with; a sign's scene label is drawn on it. ``merge`` draws a static
+    object as one mesh per colour, its primitives kept undrawn for the sight rays."""
     prims = build_prims(obj.category, obj.size, obj.colour, obj.count, label)
     if trousers is not None:
         prims = person(obj.size, COLOURS[obj.colour], COLOURS[trousers])
-    geoms = _prim_geoms(prims, obj.id)
+    assets: list[str] = []
+    if merge and not mocap and len(prims) > 1:
+        assets, geoms = _mesh_geoms(merge_prims(prims), obj.id)
+        geoms += _prim_geoms(prims, obj.id, GROUP_SHAPES)
+    else:
+        geoms = _prim_geoms(prims, obj.id)
     if obj.solid:
         geoms.append(_hull(obj))
     z = PARKED_Z if mocap else obj.z
@@ -72,7 +107,7 @@ def object_body(obj: PlacedObject, mocap: bool = False, trousers: str | None = N
     return (
         f'<body name={quoteattr(obj.id)} pos="{obj.x:.4g} {obj.y:.4g} {z:.4g}" '
         f'euler="0 0 {-obj.heading:.4g}"{attrs}>' + "".join(geoms) + "</body>"
-    )
+    ), assets
 
 
 def _robot(config: SimConfig) -> str:
@@ -129,9 +164,11 @@ def build_mjcf(layout: Layout, config: SimConfig, dynamic: Iterable[tuple[Placed
         for index, w in enumerate(layout.walls)
     ]
     labels = [o.label for o in spec.objects]  # the layout keeps the scene's object order
-    objects = [object_body(obj, label=label)
-               for obj, label in zip(layout.objects, labels, strict=True)]
-    movers = [object_body(obj, mocap=True, trousers=trousers) for obj, trousers in dynamic]
+    built = [object_body(obj, label=label, merge=config.merge_static)
+             for obj, label in zip(layout.objects, labels, strict=True)]
+    objects = [body for body, _ in built]
+    meshes = [asset for _, assets in built for asset in assets]
+    movers = [object_body(obj, mocap=True, trousers=trousers)[0] for obj, trousers in dynamic]
     floor = _rgba(spec.floor_colour).split()
     light = " ".join(f"{min(float(v) * 1.15, 1):.3g}" for v in floor[:3])
     dark = " ".join(f"{float(v) * 0.9:.3g}" for v in floor[:3])
@@ -140,7 +177,7 @@ def build_mjcf(layout: Layout, config: SimConfig, dynamic: Iterable[tuple[Placed
   <option timestep="0.01" gravity="0 0 0"/>
   <visual>
     <global offwidth="{config.width}" offheight="{config.height}"/>
-    <quality shadowsize="0"/>
+    <quality shadowsize="0" offsamples="{config.multisample}"/>
     <headlight ambient="0.45 0.45 0.45" diffuse="0.35 0.35 0.35" specular="0 0 0"/>
     <map znear="{0.03 / extent:.5g}" zfar="4"/>
   </visual>
@@ -150,6 +187,7 @@ def build_mjcf(layout: Layout, config: SimConfig, dynamic: Iterable[tuple[Placed
       width="64" height="64"/>
     <material name="floor" texture="floor" texrepeat="{half_x:.3g} {half_y:.3g}"/>
     <material name="ceiling" rgba="0.96 0.96 0.95 1" emission="0.6"/>
+    {"".join(meshes)}
   </asset>
   <worldbody>
     <light directional="true" pos="0 0 5" dir="0.3 0.2 -1" diffuse="0.45 0.45 0.45"

@@ -22,7 +22,9 @@ from brainnav.sim.config import SimConfig
 from brainnav.sim.layout import PlacedObject
 from brainnav.types import ObjectSighting, Pose, heading_difference, heading_of, heading_vector
 
-_SIGHT_GROUPS = np.array([1, 1, 0, 0, 0, 0], dtype=np.uint8)  # object visuals and walls
+# object visuals, walls, and the exact primitives of furniture drawn as merged meshes (group
+# 2 holds the robot too, which the rays skip as the body they start in)
+_SIGHT_GROUPS = np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8)
 _GRID = np.array([-0.35, 0.0, 0.35])
 _HEIGHTS = np.array([0.15, 0.5, 0.85])
 _POINTS_PER_OBJECT = len(_GRID) ** 2 * len(_HEIGHTS)
