@@ -1,9 +1,9 @@
 """Write a resolved layout as a MuJoCo model (MJCF XML).
 
-Geom groups: 0 object visuals, 1 walls, 2 drawn by no camera: the robot's own body, and the
-exact primitives of furniture drawn as merged meshes (the sight rays' targets), 3 collision
-hulls (never drawn), 4 the ceiling (hidden from above), 5 the floor.
-Only walls, hulls and the robot collide.
+Geom groups: 0 object visuals, 1 walls, 2 the exact primitives of furniture drawn as merged
+meshes (the sight rays' targets, drawn only by the depth and segmentation pass), 3 never drawn:
+collision hulls and the robot's own body (hidden from its cameras), 4 the ceiling (hidden from
+above), 5 the floor. Only walls, hulls and the robot collide.
 
 A static object is drawn as one mesh per colour (:mod:`brainnav.sim.library_mesh`) when the
 config merges static furniture; anything that moves or appears keeps its primitives.
@@ -28,8 +28,8 @@ from brainnav.sim.library import COLOURS, Prim, build_prims, person
 from brainnav.sim.library_mesh import Mesh, merge_prims
 from brainnav.types import Direction
 
-GROUP_OBJECT, GROUP_WALL, GROUP_ROBOT, GROUP_HULL, GROUP_CEILING, GROUP_FLOOR = 0, 1, 2, 3, 4, 5
-GROUP_SHAPES = GROUP_ROBOT  # merged furniture's primitives: hidden from cameras, seen by rays
+GROUP_OBJECT, GROUP_WALL, GROUP_SHAPES, GROUP_HULL, GROUP_CEILING, GROUP_FLOOR = 0, 1, 2, 3, 4, 5
+GROUP_ROBOT = GROUP_HULL  # the robot's body is drawn by no camera, like the hulls
 PARKED_Z = -50.0  # dynamic bodies wait out of sight, far under the floor
 ROBOT_BODY = "robot"
 ROBOT_HULL = "robot_hull"

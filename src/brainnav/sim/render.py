@@ -2,7 +2,9 @@
 
 MuJoCo's own ``Renderer`` spends one full pass per output; here depth and segmentation come
 from a single segmentation pass (the depth buffer of an ID-colour pass is exact), so a view
-with everything costs two passes, not three.
+with everything costs two passes, not three. That pass may draw other geoms than the colour
+pass: furniture's exact primitives instead of the merged meshes the colour pass draws, so depth
+and segmentation are those of the exact shapes, as without merging.
 """
 
 from __future__ import annotations
@@ -19,8 +21,17 @@ from brainnav.sim._mujoco import mujoco
 class OffscreenRenderer:
     """Renders named cameras of one model at a fixed size."""
 
-    def __init__(self, model: Any, width: int, height: int, geomgroup: tuple[int, ...]) -> None:
+    def __init__(self, model: Any, width: int, height: int, geomgroup: tuple[int, ...],
+                 segment_groups: tuple[int, ...] | None = None,
+                 colour_only: np.ndarray | None = None) -> None:
+        """``segment_groups``: the geom groups of the depth and segmentation pass (those of
+        the colour pass if None); ``colour_only``: ids of geoms that pass leaves out."""
         self._model = model
+        self._groups = tuple(geomgroup)
+        self._segment_groups = tuple(segment_groups or geomgroup)
+        self._colour_only = (np.zeros(0, dtype=np.int64) if colour_only is None
+                             else np.asarray(colour_only, dtype=np.int64))
+        self._colour_alpha = model.geom_rgba[self._colour_only, 3].copy()
         self.width = width
         self.height = height
         try:
@@ -48,13 +59,14 @@ class OffscreenRenderer:
         self._near = float(model.vis.map.znear * extent)
         self._far = float(model.vis.map.zfar * extent)
 
-    def _update(self, data: Any, camera_id: int) -> None:
+    def _update(self, data: Any, camera_id: int, groups: tuple[int, ...]) -> None:
+        self._option.geomgroup[:] = groups
         self._camera.fixedcamid = camera_id
         mujoco.mjv_updateScene(self._model, data, self._option, None, self._camera,
                                mujoco.mjtCatBit.mjCAT_ALL.value, self._scene)
 
     def rgb(self, data: Any, camera_id: int) -> np.ndarray:
-        self._update(data, camera_id)
+        self._update(data, camera_id, self._groups)
         return self._draw()
 
     def _draw(self) -> np.ndarray:
@@ -66,7 +78,12 @@ class OffscreenRenderer:
     def depth_and_geoms(self, data: Any, camera_id: int) -> tuple[np.ndarray, np.ndarray]:
         """Metric depth (H, W) and the geom id seen at each pixel (H, W; -1 where none)."""
         self._gl.make_current()
-        self._update(data, camera_id)
+        alpha = self._model.geom_rgba
+        alpha[self._colour_only, 3] = 0.0  # the scene update skips geoms with zero alpha
+        try:
+            self._update(data, camera_id, self._segment_groups)
+        finally:
+            alpha[self._colour_only, 3] = self._colour_alpha
         flags = self._scene.flags
         segment, idcolor = mujoco.mjtRndFlag.mjRND_SEGMENT, mujoco.mjtRndFlag.mjRND_IDCOLOR
         flags[segment] = flags[idcolor] = 1

@@ -22,8 +22,8 @@ from brainnav.sim.config import SimConfig
 from brainnav.sim.layout import PlacedObject
 from brainnav.types import ObjectSighting, Pose, heading_difference, heading_of, heading_vector
 
-# object visuals, walls, and the exact primitives of furniture drawn as merged meshes (group
-# 2 holds the robot too, which the rays skip as the body they start in)
+# object visuals, walls, and the exact primitives of furniture drawn as merged meshes (the
+# meshes lie inside them, so the primitives answer every ray that meets an object)
 _SIGHT_GROUPS = np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8)
 _GRID = np.array([-0.35, 0.0, 0.35])
 _HEIGHTS = np.array([0.15, 0.5, 0.85])

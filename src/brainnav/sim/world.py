@@ -42,6 +42,9 @@ from brainnav.types import (
 )
 
 CAMERA_GROUPS = (1, 1, 0, 0, 1, 1)  # objects, walls, ceiling, floor; not the robot nor hulls
+# the depth and segmentation pass draws furniture's exact primitives instead of the merged
+# meshes that stand in for them in colour, so depth is that of the exact shapes
+SEGMENT_GROUPS = (1, 1, 1, 0, 1, 1)
 _FREE_SPACE_GROUPS = np.array([0, 1, 0, 1, 0, 0], dtype=np.uint8)  # walls and hulls
 
 
@@ -316,8 +319,10 @@ class SimWorld:
     @property
     def renderer(self) -> OffscreenRenderer:
         if self._renderer is None:
+            # the only meshes are merged furniture, drawn in colour only
+            meshes = np.flatnonzero(self.model.geom_type == mujoco.mjtGeom.mjGEOM_MESH.value)
             self._renderer = OffscreenRenderer(self.model, self.config.width, self.config.height,
-                                               CAMERA_GROUPS)
+                                               CAMERA_GROUPS, SEGMENT_GROUPS, meshes)
         return self._renderer
 
     def capture(self) -> Observation:
