@@ -22,8 +22,8 @@ import numpy as np
 
 from brainnav.sim.library_shapes import RGBA, Prim
 
-SLICES = 24  # segments around a cylinder, capsule or sphere
-STACKS = 12  # segments from pole to pole of a sphere (half of it for a capsule's end)
+SLICES = 16  # segments around a cylinder, capsule or sphere
+STACKS = 8  # segments from pole to pole of a sphere (half of it for a capsule's end)
 
 
 @dataclass(frozen=True, eq=False)

@@ -12,6 +12,7 @@ config merges static furniture; anything that moves or appears keeps its primiti
 from __future__ import annotations
 
 from collections.abc import Iterable
+from functools import lru_cache
 from xml.sax.saxutils import quoteattr
 
 import numpy as np
@@ -25,7 +26,7 @@ from brainnav.sim.config import (
 )
 from brainnav.sim.layout import Layout, PlacedObject
 from brainnav.sim.library import COLOURS, Prim, build_prims, person
-from brainnav.sim.library_mesh import Mesh, merge_prims
+from brainnav.sim.library_mesh import merge_prims
 from brainnav.types import Direction
 
 GROUP_OBJECT, GROUP_WALL, GROUP_SHAPES, GROUP_HULL, GROUP_CEILING, GROUP_FLOOR = 0, 1, 2, 3, 4, 5
@@ -56,24 +57,29 @@ def _prim_geoms(prims: list[Prim], prefix: str, group: int = GROUP_OBJECT) -> li
     return geoms
 
 
-def _numbers(values: np.ndarray) -> str:
-    return " ".join(np.char.mod("%.5g", np.asarray(values).ravel()))
+def _numbers(values: np.ndarray, digits: int | None = None) -> str:
+    flat = values.ravel()
+    return " ".join(map(str, (flat.round(digits) if digits is not None else flat).tolist()))
 
 
-def _mesh_asset(mesh: Mesh, name: str) -> str:
-    return (f'<mesh name={quoteattr(name)} vertex="{_numbers(mesh.vertices)}" '
-            f'normal="{_numbers(mesh.normals)}" face="{_numbers(mesh.faces)}" inertia="shell"/>')
+@lru_cache(maxsize=1024)
+def _merged(prims: tuple[Prim, ...]) -> tuple[tuple[tuple[float, ...], str], ...]:
+    """Each colour's mesh of an object's primitives as (rgba, the mesh's MJCF data); cached,
+    since evaluation builds the same scenes again and again, and text is the costly part."""
+    return tuple((mesh.rgba, f'vertex="{_numbers(mesh.vertices, 4)}" '
+                  f'normal="{_numbers(mesh.normals, 3)}" face="{_numbers(mesh.faces)}"')
+                 for mesh in merge_prims(prims))
 
 
-def _mesh_geoms(meshes: list[Mesh], prefix: str) -> tuple[list[str], list[str]]:
-    """The meshes' assets and the geoms that draw them (visual only, like the primitives)."""
+def _mesh_geoms(prims: list[Prim], prefix: str) -> tuple[list[str], list[str]]:
+    """The merged meshes' assets and the geoms that draw them (visual only, like the
+    primitives they stand for)."""
     assets, geoms = [], []
-    for index, mesh in enumerate(meshes):
-        name = f"{prefix}/m{index}"
-        assets.append(_mesh_asset(mesh, name))
-        geoms.append(f'<geom name={quoteattr(name)} type="mesh" mesh={quoteattr(name)} '
-                     f'rgba="{_f(mesh.rgba)}" group="{GROUP_OBJECT}" contype="0" '
-                     'conaffinity="0" mass="0"/>')
+    for index, (rgba, data) in enumerate(_merged(tuple(prims))):
+        name = quoteattr(f"{prefix}/m{index}")
+        assets.append(f'<mesh name={name} {data} inertia="shell"/>')
+        geoms.append(f'<geom name={name} type="mesh" mesh={name} rgba="{_f(rgba)}" '
+                     f'group="{GROUP_OBJECT}" contype="0" conaffinity="0" mass="0"/>')
     return assets, geoms
 
 
@@ -96,7 +102,7 @@ def object_body(obj: PlacedObject, mocap: bool = False, trousers: str | None = N
         prims = person(obj.size, COLOURS[obj.colour], COLOURS[trousers])
     assets: list[str] = []
     if merge and not mocap and len(prims) > 1:
-        assets, geoms = _mesh_geoms(merge_prims(prims), obj.id)
+        assets, geoms = _mesh_geoms(prims, obj.id)
         geoms += _prim_geoms(prims, obj.id, GROUP_SHAPES)
     else:
         geoms = _prim_geoms(prims, obj.id)
