@@ -116,7 +116,9 @@ def _half_extent(shape: int, size: np.ndarray, rotation: np.ndarray) -> np.ndarr
 
 def test_every_kind_compiles_and_stays_inside_its_size() -> None:
     """MuJoCo's own bounding boxes of each object's geoms lie inside its size box."""
-    with SimWorld(_all_kinds_scene(), SimConfig(width=32, height=24)) as world:
+    # the primitives themselves (merged meshes are built from them and lie inside them)
+    config = SimConfig(width=32, height=24, merge_static=False)
+    with SimWorld(_all_kinds_scene(), config) as world:
         model, data = world.model, world.data
         mujoco.mj_kinematics(model, data)
         for obj in world.layout.objects:

@@ -149,3 +149,35 @@ def test_tessellation_lies_on_the_shape_and_is_placed(shape: str, size: tuple) -
     mujoco.mju_euler2Quat(quat, np.radians(prim.euler), "xyz")
     mujoco.mju_quat2Mat(mat, quat)
     assert np.allclose(euler_matrix(prim.euler), mat.reshape(3, 3))
+
+
+def test_renderers_sharing_a_gl_context_keep_their_own_pictures() -> None:
+    config = SimConfig(**SIZE, depth=True)
+    with SimWorld("lab", config) as lab, SimWorld("corridor", config) as corridor:
+        first = {"lab": lab.capture(), "corridor": corridor.capture()}
+        for _ in range(2):  # each draws after the other has bound its own framebuffer
+            for name, world in (("lab", lab), ("corridor", corridor)):
+                again = world.capture()
+                for a, b in zip(first[name].views, again.views, strict=True):
+                    np.testing.assert_array_equal(a.rgb, b.rgb)
+                    np.testing.assert_array_equal(a.depth, b.depth)
+    with SimWorld("lab", config) as later:  # after the others closed: the context lives on
+        for a, b in zip(first["lab"].views, later.capture().views, strict=True):
+            np.testing.assert_array_equal(a.rgb, b.rgb)
+
+
+def test_a_world_renders_the_same_in_another_thread() -> None:
+    import threading
+
+    with SimWorld("lab", SimConfig(**SIZE)) as world:
+        here = world.capture().views[0].rgb
+    pictures = []
+
+    def render() -> None:
+        with SimWorld("lab", SimConfig(**SIZE)) as other:
+            pictures.append(other.capture().views[0].rgb)
+
+    thread = threading.Thread(target=render)
+    thread.start()
+    thread.join()
+    np.testing.assert_array_equal(here, pictures[0])

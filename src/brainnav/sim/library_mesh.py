@@ -58,7 +58,9 @@ def _grid_faces(rows: int, cols: int) -> np.ndarray:
 
 
 def _box(half: np.ndarray) -> _Part:
-    vertices, normals, faces = [], [], []
+    vertices: list[np.ndarray] = []
+    normals: list[np.ndarray] = []
+    faces: list[tuple[int, int, int]] = []
     for axis in range(3):
         for sign in (-1.0, 1.0):
             u, v = (axis + 1) % 3, (axis + 2) % 3

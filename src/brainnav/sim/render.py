@@ -10,12 +10,34 @@ and segmentation are those of the exact shapes, as without merging.
 from __future__ import annotations
 
 import contextlib
+import threading
 from typing import Any
 
 import numpy as np
 
 from brainnav.errors import SimulatorError
 from brainnav.sim._mujoco import mujoco
+
+_THREAD = threading.local()
+
+
+def _gl_context(width: int, height: int) -> Any:
+    """This thread's OpenGL context, made on first use and kept for every later renderer.
+
+    Opening a context, and warming the CPU driver's shader compiler in it, costs 0.1-0.2 s: an
+    evaluation that builds a world per episode paid it every episode. Each renderer keeps its
+    own MuJoCo context (framebuffers, textures, meshes) inside the shared one, and draws into
+    its own offscreen framebuffer, so the GL context's own size does not matter. A context is
+    current in one thread only, hence one per thread.
+    """
+    gl = getattr(_THREAD, "gl", None)
+    if gl is None:
+        from mujoco import gl_context
+
+        gl = gl_context.GLContext(width, height)
+        _THREAD.gl = gl
+    gl.make_current()
+    return gl
 
 
 class OffscreenRenderer:
@@ -35,10 +57,7 @@ class OffscreenRenderer:
         self.width = width
         self.height = height
         try:
-            from mujoco import gl_context
-
-            self._gl = gl_context.GLContext(width, height)
-            self._gl.make_current()
+            self._gl = _gl_context(width, height)
             self._context = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100.value)
         except Exception as error:  # the GL backends raise many unrelated types
             raise SimulatorError(
@@ -69,15 +88,21 @@ class OffscreenRenderer:
         self._update(data, camera_id, self._groups)
         return self._draw()
 
-    def _draw(self) -> np.ndarray:
+    def _activate(self) -> None:
+        """Make this renderer's framebuffer the target: another renderer in the same GL
+        context may have bound its own since."""
         self._gl.make_current()
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._context)
+
+    def _draw(self) -> np.ndarray:
+        self._activate()
         mujoco.mjr_render(self._rect, self._scene, self._context)
         mujoco.mjr_readPixels(self._rgb, None, self._rect, self._context)
         return np.flipud(self._rgb).copy()
 
     def depth_and_geoms(self, data: Any, camera_id: int) -> tuple[np.ndarray, np.ndarray]:
         """Metric depth (H, W) and the geom id seen at each pixel (H, W; -1 where none)."""
-        self._gl.make_current()
+        self._activate()
         alpha = self._model.geom_rgba
         alpha[self._colour_only, 3] = 0.0  # the scene update skips geoms with zero alpha
         try:
@@ -110,11 +135,12 @@ class OffscreenRenderer:
         return np.flipud(metric.astype(np.float32)).copy(), np.flipud(geoms).copy()
 
     def close(self) -> None:
+        """Free this renderer's MuJoCo context; the thread's GL context stays for the next."""
         if getattr(self, "_gl", None) is not None:
+            self._gl.make_current()
             self._context.free()
-            self._gl.free()
             self._gl = None
 
-    def __del__(self) -> None:  # a renderer left open would leak its GL context
+    def __del__(self) -> None:  # a renderer left open would leak its framebuffers
         with contextlib.suppress(Exception):
             self.close()
