@@ -10,9 +10,11 @@ segmentation) travels apart in ``Observation.truth``.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
 from dataclasses import replace
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -84,7 +86,7 @@ class SimWorld:
         dynamic += [(a.body, None) for a in self.appearing]
         self.xml = mjcf.build_mjcf(self.layout, self.config, dynamic)
         try:
-            self.model = mujoco.MjModel.from_xml_string(self.xml)
+            self.model = _compile(self.xml)
         except ValueError as error:
             raise SimulatorError(f"scene {self.spec.name!r} does not compile: {error}") from error
         self.data = mujoco.MjData(self.model)
@@ -405,6 +407,18 @@ class SimWorld:
 
     def __exit__(self, *exc: Any) -> None:
         self.close()
+
+
+def _compile(xml: str) -> Any:
+    """The compiled model of a scene's MJCF, a copy of its own: parsing the merged meshes
+    costs more than the rest of a world's set-up, and evaluation builds the same scenes
+    again and again in one process."""
+    return copy.copy(_compiled(xml))
+
+
+@lru_cache(maxsize=8)
+def _compiled(xml: str) -> Any:
+    return mujoco.MjModel.from_xml_string(xml)
 
 
 def _moved(body: PlacedObject, pose: Pose) -> PlacedObject:
