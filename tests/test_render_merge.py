@@ -181,3 +181,15 @@ def test_a_world_renders_the_same_in_another_thread() -> None:
     thread.start()
     thread.join()
     np.testing.assert_array_equal(here, pictures[0])
+
+
+def test_multisampling_is_a_robot_setting_in_a_run_file(tmp_path) -> None:
+    from brainnav.compose.files import read_run_config
+    from brainnav.compose.setup import resolve
+
+    path = tmp_path / "run.toml"
+    path.write_text("[robot]\nmultisample = 4\nmerge_static = false\n", encoding="utf-8")
+    config = resolve(read_run_config(path)).robot.config
+    assert config.multisample == 4 and not config.merge_static
+    with SimWorld("lab", SimConfig(**SIZE, multisample=4)) as world:
+        assert world.model.vis.quality.offsamples == 4
