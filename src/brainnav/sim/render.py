@@ -10,6 +10,7 @@ and segmentation are those of the exact shapes, as without merging.
 from __future__ import annotations
 
 import contextlib
+import os
 import threading
 from typing import Any
 
@@ -28,14 +29,15 @@ def _gl_context(width: int, height: int) -> Any:
     evaluation that builds a world per episode paid it every episode. Each renderer keeps its
     own MuJoCo context (framebuffers, textures, meshes) inside the shared one, and draws into
     its own offscreen framebuffer, so the GL context's own size does not matter. A context is
-    current in one thread only, hence one per thread.
+    current in one thread only, hence one per thread; and one per process: a worker forked
+    from a process that had one must not use the parent's.
     """
     gl = getattr(_THREAD, "gl", None)
-    if gl is None:
+    if gl is None or _THREAD.pid != os.getpid():
         from mujoco import gl_context
 
         gl = gl_context.GLContext(width, height)
-        _THREAD.gl = gl
+        _THREAD.gl, _THREAD.pid = gl, os.getpid()
     gl.make_current()
     return gl
 
