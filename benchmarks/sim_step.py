@@ -4,8 +4,9 @@ A step is one four-view capture plus one macro action. In the same run, interlea
 machine noise hits every measurement alike, it also times:
 
 - four views (one ``capture``) of the scene and of a *plain room*: the same spec with the same
-  walls and the dynamic obstacle, but its furniture replaced by 20 plain boxes; the ratio of the
-  two is what furniture costs to draw (issue 14's target: at most 2x at 320x240);
+  walls and the dynamic obstacle, but its furniture replaced by 20 plain boxes, in alternating
+  blocks of five captures; the median over repeats of the ratio of the two (``views/plain``) is
+  what furniture costs to draw (issue 14's target: at most 2x at 320x240);
 - four raw MuJoCo renders (``mujoco.Renderer``, one per rig camera) of the scene, and the ratio
   of a step to them: the overhead BrainNav adds on top of rendering.
 
@@ -69,6 +70,18 @@ def time_views(world: SimWorld, steps: int) -> float:
     return (time.perf_counter() - begin) / steps
 
 
+def time_views_paired(world: SimWorld, reference: SimWorld, steps: int,
+                      block: int = 5) -> tuple[float, float]:
+    """Seconds per four-view capture of each world, in alternating blocks of ``block``
+    captures, so that a burst of load from elsewhere on the machine hits both alike."""
+    spent = [0.0, 0.0]
+    for _ in range(max(1, steps // block)):
+        for index, sim in enumerate((world, reference)):
+            spent[index] += time_views(sim, block) * block
+    count = max(1, steps // block) * block
+    return spent[0] / count, spent[1] / count
+
+
 def time_raw_renders(world: SimWorld, steps: int) -> float:
     renderer = mujoco.Renderer(world.model, world.config.height, world.config.width)
     cameras = [f"cam_{d.label}" for d in Direction]
@@ -123,18 +136,21 @@ def main() -> None:
         with SimWorld(spec, config) as world, SimWorld(plain, config) as reference:
             time_steps(world, 5)  # warm up the GL contexts and caches
             time_views(reference, 5)
-            step_times, raw_times, view_times, plain_times = [], [], [], []
+            step_times, raw_times, view_times, plain_times, ratios = [], [], [], [], []
             for _ in range(args.repeats):
                 # interleave so machine noise hits all measurements alike
                 step_times.append(time_steps(world, args.steps))
-                view_times.append(time_views(world, args.steps))
-                plain_times.append(time_views(reference, args.steps))
+                views, base = time_views_paired(world, reference, args.steps)
+                view_times.append(views)
+                plain_times.append(base)
+                ratios.append(views / base)
                 raw_times.append(time_raw_renders(world, args.steps))
             step, raw = statistics.median(step_times), statistics.median(raw_times)
             views, base = statistics.median(view_times), statistics.median(plain_times)
             geoms = f"{world.model.ngeom}/{reference.model.ngeom}"
             print(f"{width}x{height:<5} {1 / step:8.1f} {step * 1e3:8.2f} {raw * 1e3:9.2f} "
-                  f"{step / raw:6.2f} {views * 1e3:8.2f} {base * 1e3:7.2f} {views / base:11.2f} "
+                  f"{step / raw:6.2f} {views * 1e3:8.2f} {base * 1e3:7.2f} "
+                  f"{statistics.median(ratios):11.2f} "
                   f"{geoms:>11}", flush=True)
 
 
