@@ -193,3 +193,23 @@ def test_multisampling_is_a_robot_setting_in_a_run_file(tmp_path) -> None:
     assert config.multisample == 4 and not config.merge_static
     with SimWorld("lab", SimConfig(**SIZE, multisample=4)) as world:
         assert world.model.vis.quality.offsamples == 4
+
+
+def test_a_merged_sign_still_shows_its_lettering(box_room_data: dict) -> None:
+    from brainnav.sim.schema import SceneSpec
+
+    box_room_data["objects"] = [{"id": "exit-sign", "category": "sign", "colour": "green",
+                                 "x": 0.0, "y": 1.5, "heading": 180,
+                                 "size": [0.6, 0.3, 0.8],  # low: the board in view
+                                 "label": 'a sign saying "EXIT"'}]
+    spec = SceneSpec.model_validate(box_room_data)
+    pictures = {}
+    for merge in (False, True):
+        with SimWorld(spec, SimConfig(**SIZE, merge_static=merge)) as world:
+            pictures[merge] = world.capture().views[0].rgb.astype(int)
+    with SimWorld(spec.model_copy(update={"objects": (spec.objects[0].model_copy(
+            update={"label": None}),)}), SimConfig(**SIZE)) as blank:
+        unlettered = blank.capture().views[0].rgb.astype(int)
+    assert np.abs(pictures[True] - pictures[False]).mean() < 0.5
+    # the letters are drawn: the lettered sign differs from a blank one where they stand
+    assert (np.abs(pictures[True] - unlettered).max(axis=2) > 60).sum() > 30
