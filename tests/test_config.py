@@ -398,3 +398,17 @@ def test_the_simulator_gives_depth_only_when_it_renders_it() -> None:
     assert Capability.DEPTH not in sim.provides(flat)
     deep = resolve(sections(robot={"depth": True})).robot.config
     assert sim.provides(deep) == {Capability.RGB, Capability.DEPTH, Capability.SIM_TRUTH}
+
+
+def test_a_vision_model_gets_multisampled_images_unless_told_otherwise() -> None:
+    from brainnav.compose import Sections, resolve
+
+    def multisample(perception: str | None = None, said: int | None = None) -> int:
+        sections = Sections()
+        if perception:
+            sections.set("perception", "type", perception)
+        if said is not None:
+            sections.set("robot", "multisample", said)
+        return int(resolve(sections).robot.config.multisample)
+
+    assert multisample() == 0 and multisample("vlm") == 4 and multisample("vlm", said=0) == 0

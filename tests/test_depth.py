@@ -346,3 +346,4 @@ def test_a_pitched_camera_needs_its_pitch_and_then_measures_as_a_level_one() -> 
     assert wall == pytest.approx(1.2 - FRONT, abs=0.02)
     # read as if level, the floor ahead rises into the body's height: a phantom obstacle
     assert DepthFreeSpace().measure(pitched(15.0)).obstacle is not None
+

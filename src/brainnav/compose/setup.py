@@ -154,6 +154,8 @@ def _part(registry: Registry[Any], sections: Sections, section: str, name: str) 
     return Part(name, entry.make_config(values, where))
 
 
+#: Offscreen samples per pixel when a vision model looks at the simulator's images.
+VISION_MULTISAMPLE = 4
 #: Perceivers whose free distances are the simulator's own (depth could only agree with them, so
 #: the veto would cost a depth render per view, about +90 % per step, and never refuse), and the
 #: blind ablation, which must see nothing, depth included.
@@ -186,6 +188,11 @@ def resolve(sections: Sections) -> Setup:
                                                                                 noise))):
         # the veto and the depth perceiver read depth: the simulator renders it on request
         robot = Part(robot.type, replace(robot.config, depth=True))
+    if (robot_type == "sim" and perception == "vlm"
+            and ("robot", "multisample") not in sections.origins):
+        # a vision model reads the pixels: smooth edges for it (the simulator's own perceivers
+        # report the same with or without, so they go without: docs/simulator.md)
+        robot = Part(robot.type, replace(robot.config, multisample=VISION_MULTISAMPLE))
     return Setup(
         run=run,
         robot=robot,
