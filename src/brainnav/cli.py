@@ -34,6 +34,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "brainnav.commands.eval",
     "brainnav.commands.models",
     "brainnav.commands.robots",
+    "brainnav.commands.view",
 )
 # A command module may also define RUN_OPTIONS (functions adding options to `brainnav run`,
 # such as a robot's port) and RUN_SECTIONS (functions turning those into run config settings).
@@ -128,6 +129,7 @@ def _print_step(step: int, decision: Decision | None, report: MotionReport, pose
 def _cmd_run(args: argparse.Namespace) -> int:
     import json
 
+    from brainnav.commands.view import hold_viewer, watching
     from brainnav.compose import Sections, read_run_config, resolve
     from brainnav.runner import run_episode
     from brainnav.signals import stop_on_signals
@@ -139,9 +141,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         flags.set(section, key, value, where)
     sections = flags.over(read_run_config(args.config)) if args.config else flags
     try:
-        with stop_on_signals():  # SIGTERM, SIGHUP: zero velocity and the summary, as Ctrl-C
+        with watching(args) as live, stop_on_signals():  # SIGTERM, SIGHUP: as Ctrl-C
             summary = run_episode(None, resolve(sections),
-                                  on_step=None if args.json else _print_step)
+                                  on_step=None if args.json else _print_step, live=live)
     except BrainNavError as error:
         if args.json:  # a JSON reader gets an object on failure too
             run_dir = error.run_dir
@@ -151,6 +153,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         raise
     if args.json:
         print(json.dumps(summary.to_dict()))
+        hold_viewer(live)
         return 0
     print(f"\n{summary.reason}: {summary.steps} steps, {summary.path_length:.2f} m travelled, "
           f"{summary.decision_calls} decision calls, {summary.collisions} collisions"
@@ -159,6 +162,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         verdict = "SUCCESS" if summary.success else "FAILURE"
         print(f"{verdict}: navigation error {summary.navigation_error:.2f} m")
     print(f"episode log and report: {summary.run_dir}/report.html")
+    hold_viewer(live)
     return 0
 
 

@@ -42,6 +42,7 @@ if TYPE_CHECKING:
     from brainnav.goals import Goal
     from brainnav.interfaces import Perceiver, Robot
     from brainnav.types import Subgoal
+    from brainnav.viewer.live import LiveSink
 
 log = logging.getLogger(__name__)
 
@@ -193,10 +194,10 @@ def _scene_for_run(task: Task | None, scene: str, run_dir: Path) -> str:
 
 
 def run_episode(instruction: str | None, options: RunOptions | Setup,
-                on_step: StepCallback | None = None, task: Task | None = None
-                ) -> EpisodeSummary:
+                on_step: StepCallback | None = None, task: Task | None = None,
+                live: LiveSink | None = None) -> EpisodeSummary:
     """Run one episode; ``task`` (a :class:`Task`, e.g. from a task file) overrides the
-    configured task and the instruction."""
+    configured task and the instruction; ``live`` streams it to a viewer (brainnav.viewer)."""
     setup = _as_setup(options)
     text, scene, task = resolve_task(instruction, setup.run, task)
     # everything that can refuse the run does so before anything is opened or moves
@@ -208,7 +209,7 @@ def run_episode(instruction: str | None, options: RunOptions | Setup,
     made = prepare_run_dir(run_dir)
     try:
         return _run_in(run_dir, made, setup, composer, text, scene, task, subgoals, perceiver,
-                       on_step)
+                       on_step, live)
     except BrainNavError as error:
         error.run_dir = run_dir if run_dir.is_dir() else None
         raise
@@ -242,8 +243,10 @@ def _discard_unbegun(run_dir: Path, made: Path | None) -> None:
 
 def _run_in(run_dir: Path, made: Path | None, setup: Setup, composer: Composer, text: str,
             scene: str, task: Task | None, subgoals: tuple[Subgoal, ...] | None,
-            perceiver: Perceiver, on_step: StepCallback | None) -> EpisodeSummary:
+            perceiver: Perceiver, on_step: StepCallback | None,
+            live: LiveSink | None = None) -> EpisodeSummary:
     from brainnav.episode import EpisodeWriter
+    from brainnav.viewer.recording import start_recording, step_callback
 
     try:
         simulated = setup.robot.type == "sim"
@@ -256,6 +259,11 @@ def _run_in(run_dir: Path, made: Path | None, setup: Setup, composer: Composer, 
                 closing.callback(experience.close)
             robot = make_robot(composer, scene)
             with robot, EpisodeWriter(run_dir) as episode_log:
+                # episode.rrd with the view extra (a report: off with reports), live if asked
+                recording = start_recording(run_dir, live, file=setup.run.reports)
+                if recording is not None:
+                    closing.callback(recording.close)
+                on_step = step_callback(recording, episode_log, on_step)
                 layout = world_of(robot).layout
                 goals: tuple[Goal, ...] = ()
                 if task is not None and layout is not None:
@@ -281,6 +289,10 @@ def _run_in(run_dir: Path, made: Path | None, setup: Setup, composer: Composer, 
                 try:
                     summary = agent.run(text, subgoals)
                 finally:
+                    if recording is not None:  # the summary and any last events
+                        recording.follow(episode_log)
+                        log.debug("Rerun logging took %.1f ms per step",
+                                  recording.per_step * 1e3)
                     if run.reports and not episode_log.write_failed:  # no room for them
                         _write_reports(run_dir)
     except BaseException:

@@ -5,10 +5,16 @@ observation holds the four views and the odometry pose (x, y in metres, heading 
 With a ``goal`` (an object id, or a category such as ``trash_can``), reward is the decrease of
 the straight-line distance to the goal each step, plus 10 for stopping within ``success_radius``;
 without one, reward is always 0 and the episode ends at ``stop`` or ``max_steps``.
+
+Render modes: ``rgb_array`` returns the four views in a 2 x 2 grid beside a top-down map with
+the robot's true pose and path (an array of 2H x (2W + 2H) x 3 uint8); ``human`` shows the same
+frame in a matplotlib window after every reset and step, and needs a display (DISPLAY or
+WAYLAND_DISPLAY): without one the environment refuses the mode when it is made.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +24,7 @@ from gymnasium import spaces
 
 from brainnav.errors import UsageError
 from brainnav.sim.config import SimConfig
+from brainnav.sim.env_render import MapPainter, tile
 from brainnav.sim.layout import PlacedObject
 from brainnav.sim.schema import SceneSpec
 from brainnav.sim.sightings import footprint_distance
@@ -29,7 +36,7 @@ from brainnav.types import ACTIONS, Direction, MacroAction, Observation
 # integers that Discrete samples.
 class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
     # gym.Env declares metadata an instance variable, so it cannot be a ClassVar here
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}  # noqa: RUF012
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}  # noqa: RUF012
 
     def __init__(self, scene: str | Path | SceneSpec = "lab", width: int = 320, height: int = 240,
                  goal: str | None = None, success_radius: float = 1.0, max_steps: int = 25,
@@ -38,6 +45,11 @@ class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UsageError(f"render_mode must be one of {self.metadata['render_modes']}")
+        if render_mode == "human" and not _has_display():
+            raise UsageError("render_mode='human' opens a window and needs a display (DISPLAY "
+                             "or WAYLAND_DISPLAY is not set); use render_mode='rgb_array' and "
+                             "save the frames, or watch an agent's run with `brainnav run "
+                             "--view` (the web viewer)")
         self.render_mode = render_mode
         self.world = SimWorld(scene, SimConfig(width=width, height=height, **config))
         self.goal = self._resolve_goal(goal) if goal else None
@@ -53,6 +65,9 @@ class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
         self.action_space = spaces.Discrete(len(ACTIONS))
         self._last: Observation | None = None
         self._distance = 0.0
+        self._map: MapPainter | None = None  # drawn at the first render
+        self._path: list[tuple[float, float]] = []  # true positions since the reset
+        self._window: Any = None  # the human mode's matplotlib window
 
     def _resolve_goal(self, goal: str) -> PlacedObject:
         layout = self.world.layout
@@ -73,6 +88,8 @@ class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
 
     def _observe(self) -> dict[str, np.ndarray]:
         self._last = self.world.capture()
+        truth = self.world.true_pose
+        self._path.append((truth.x, truth.y))
         obs: dict[str, np.ndarray] = {v.direction.label: v.rgb for v in self._last.views}
         pose = self._last.pose
         obs["pose"] = np.array([pose.x, pose.y, pose.heading], dtype=np.float32)
@@ -91,7 +108,11 @@ class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
         world_seed = int(self.np_random.integers(0, 2**31 - 1))
         self.world.reset(world_seed)
         self._distance = self._goal_distance()
-        return self._observe(), self._info()
+        self._path = []
+        observation = self._observe()
+        if self.render_mode == "human":
+            self.render()
+        return observation, self._info()
 
     def step(self, action: int | np.integer[Any]
              ) -> tuple[dict[str, np.ndarray], float, bool, bool, dict[str, Any]]:
@@ -106,15 +127,52 @@ class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
         if terminated and self.goal is not None and distance <= self.success_radius:
             reward += 10.0
         truncated = not terminated and self.world.steps >= self.max_steps
-        return self._observe(), reward, terminated, truncated, self._info(result.collided)
+        observation = self._observe()
+        if self.render_mode == "human":
+            self.render()
+        return observation, reward, terminated, truncated, self._info(result.collided)
 
     def render(self) -> np.ndarray | None:
-        if self.render_mode != "rgb_array":
+        if self.render_mode is None:
             return None
+        frame = self._frame()
+        if self.render_mode == "rgb_array":
+            return frame
+        self._show(frame)
+        return None
+
+    def _frame(self) -> np.ndarray:
+        """The four views tiled beside the top-down map (see brainnav.sim.env_render)."""
         if self._last is None:
             self._observe()
         assert self._last is not None
-        return self._last.view(Direction.FRONT).rgb
+        height = self._last.views[0].rgb.shape[0]
+        if self._map is None:
+            self._map = MapPainter(self.world.layout, 2 * height)
+        return tile(self._last, self._map.paint(self.world.true_pose, self._path))
+
+    def _show(self, frame: np.ndarray) -> None:
+        import matplotlib.pyplot as plt  # only in human mode: pyplot picks a GUI backend
+
+        if self._window is None:
+            figure = plt.figure("BrainNav/Sim-v0")
+            axes = figure.add_axes((0.0, 0.0, 1.0, 1.0))
+            axes.set_axis_off()
+            self._window = (figure, axes.imshow(frame))
+            plt.show(block=False)
+        figure, picture = self._window
+        picture.set_data(frame)
+        figure.canvas.draw_idle()
+        plt.pause(1.0 / self.metadata["render_fps"])
 
     def close(self) -> None:
+        if self._window is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._window[0])
+            self._window = None
         self.world.close()
+
+
+def _has_display() -> bool:
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))

@@ -1,0 +1,109 @@
+"""Watching runs: ``brainnav run --view`` (live) and ``brainnav view RUN_DIR`` (afterwards).
+
+Both need the ``view`` extra (rerun-sdk); without it a run still works and writes no
+``episode.rrd``. See docs/viewer.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from brainnav.viewer.live import LiveOptions, LiveSink
+
+_MODES = ("auto", "native", "web")
+
+
+def _add_live_options(parser: argparse.ArgumentParser, *, run: bool) -> None:
+    group = parser.add_argument_group("viewer (needs pip install 'brainnav[view]')")
+    if run:
+        group.add_argument("--view", action="store_true", default=False,
+                           help="watch the episode live in Rerun: the native viewer where "
+                           "there is a display, else the web viewer on 127.0.0.1")
+    group.add_argument("--view-mode", choices=_MODES, default=None,
+                       help="auto (default), native or web" + (" (implies --view)" if run
+                                                               else ""))
+    group.add_argument("--web-port", type=int, default=None,
+                       help="web viewer port on 127.0.0.1 (default 9090)")
+    group.add_argument("--grpc-port", type=int, default=None,
+                       help="port the viewer reads the data from (default 9876)")
+
+
+def add_run_options(parser: argparse.ArgumentParser) -> None:
+    _add_live_options(parser, run=True)
+
+
+RUN_OPTIONS = (add_run_options,)
+
+
+def live_options(args: argparse.Namespace) -> LiveOptions:
+    from brainnav.viewer.live import GRPC_PORT, WEB_PORT, LiveOptions
+
+    return LiveOptions(mode=getattr(args, "view_mode", None) or "auto",
+                       grpc_port=getattr(args, "grpc_port", None) or GRPC_PORT,
+                       web_port=getattr(args, "web_port", None) or WEB_PORT)
+
+
+def wants_view(args: argparse.Namespace) -> bool:
+    return bool(getattr(args, "view", False) or getattr(args, "view_mode", None))
+
+
+def open_viewer(options: LiveOptions) -> LiveSink:
+    """Open the viewer and say where it is (on stderr: stdout may carry --json)."""
+    from brainnav.viewer.live import open_live, require_rerun
+
+    require_rerun()
+    sink = open_live(options)
+    print(sink.describe(), file=sys.stderr, flush=True)
+    return sink
+
+
+@contextmanager
+def watching(args: argparse.Namespace) -> Iterator[LiveSink | None]:
+    """The live sink of ``brainnav run`` (None without --view)."""
+    yield open_viewer(live_options(args)) if wants_view(args) else None
+
+
+def hold_viewer(sink: LiveSink | None) -> None:
+    """After the run's last line: a web viewer keeps serving until Enter (or end of input)."""
+    if sink is not None:
+        from brainnav.viewer.live import hold
+
+        hold(sink)
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from brainnav.episode import read_episode
+    from brainnav.viewer import RECORDING_NAME
+    from brainnav.viewer.contents import read_contents
+    from brainnav.viewer.live import hold, require_rerun
+    from brainnav.viewer.recording import build_recording
+
+    require_rerun()
+    run_dir = Path(args.run_dir)
+    read_episode(run_dir)  # a folder without a log fails here, before any viewer opens
+    path = Path(args.save) if args.save else run_dir / RECORDING_NAME
+    sink = None if args.save else open_viewer(live_options(args))
+    recording = build_recording(run_dir, path=path, live=sink)
+    contents = read_contents(recording.path)
+    print(f"wrote {recording.path}: {len(contents.steps)} steps, "
+          f"{len(contents.entities)} entities, {recording.path.stat().st_size / 1e6:.2f} MB")
+    hold(sink)
+    return 0
+
+
+def register(commands: argparse._SubParsersAction[Any]) -> None:
+    view = commands.add_parser(
+        "view", help="open a run folder's episode in the Rerun viewer (or --save it)",
+        description="Build the Rerun recording of a finished (or killed) run from its "
+        "episode log, save it as RUN_DIR/episode.rrd and open it: the native viewer where "
+        "there is a display, else the web viewer on 127.0.0.1.")
+    view.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (holds episode.jsonl)")
+    view.add_argument("--save", metavar="PATH", help="only write the recording to PATH")
+    _add_live_options(view, run=False)
+    view.set_defaults(handler=_cmd_view)

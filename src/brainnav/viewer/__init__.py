@@ -1,0 +1,30 @@
+"""Watching an episode in Rerun: live while it runs, or afterwards from its log.
+
+Everything logged comes from the typed episode record (:mod:`brainnav.episode`), so a
+simulator run, a Limo run and a ROS 2 run show the same way. :class:`~brainnav.viewer.recording.
+EpisodeRecording` follows a run as it writes its records (``episode.rrd`` beside the log, and a
+live viewer with ``--view``); :func:`~brainnav.viewer.recording.build_recording` makes the same
+recording from a finished run folder (``brainnav view RUN_DIR``). The entity layout is in
+docs/viewer.md.
+
+``rerun-sdk`` is the optional ``view`` extra: nothing here imports it at import time, and
+:func:`rerun_available` says whether it is installed.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+
+EXTRA_HINT = "pip install 'brainnav[view]'"
+RECORDING_NAME = "episode.rrd"
+
+
+def rerun_available() -> bool:
+    """Whether the ``view`` extra (rerun-sdk) can be imported."""
+    try:
+        return importlib.util.find_spec("rerun") is not None
+    except (ImportError, ValueError):  # a module set to None in sys.modules (tests do so)
+        return False
+
+
+__all__ = ["EXTRA_HINT", "RECORDING_NAME", "rerun_available"]

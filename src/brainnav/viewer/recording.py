@@ -1,0 +1,178 @@
+"""The recording of one run: followed live as the run writes its records, or built afterwards.
+
+:class:`EpisodeRecording` reads what the run's :class:`~brainnav.episode.EpisodeWriter` holds
+after each step (the agent's step callback is the trigger) and logs what is new, so the live
+view, ``episode.rrd`` and ``brainnav view RUN_DIR`` all come from the same typed records. A
+viewer that fails never fails the run: the first error is logged once as a warning and the
+recording stops (the file may then hold only the steps before it).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+import uuid
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from brainnav.viewer import RECORDING_NAME, rerun_available
+
+if TYPE_CHECKING:
+    from brainnav.episode import Episode, EpisodeWriter
+    from brainnav.viewer.live import LiveSink
+    from brainnav.viewer.logger import EpisodeLogger
+
+log = logging.getLogger(__name__)
+
+APPLICATION = "brainnav"
+
+
+def _layout(scene: str | None, robot: str) -> Any | None:
+    """The scene's floor plan for a simulator run (None elsewhere, or when it cannot load)."""
+    if not scene or robot.lower().startswith(("limo", "ros2", "real")):
+        return None
+    try:
+        from brainnav.sim.layout import resolve
+        from brainnav.sim.loader import load_scene
+
+        return resolve(load_scene(scene))
+    except Exception:  # a floor plan is a nicety; the recording goes on without it
+        return None
+
+
+class EpisodeRecording:
+    """Logs one run's records to ``episode.rrd`` (and a live viewer), as they are written."""
+
+    def __init__(self, run_dir: str | Path, path: str | Path | None = None,
+                 live: LiveSink | None = None, file: bool = True) -> None:
+        import rerun as rr
+
+        from brainnav.viewer.logger import EpisodeLogger
+
+        self.run_dir = Path(run_dir)
+        self.path = Path(path) if path is not None else self.run_dir / RECORDING_NAME
+        self.rec = rr.RecordingStream(APPLICATION, recording_id=str(uuid.uuid4()))
+        self.live = live
+        self.file = file
+        self.logger: EpisodeLogger = EpisodeLogger(self.rec, self.run_dir)
+        self.failed = False
+        self.seconds = 0.0  # spent logging, for the per-step cost
+        self._header = False
+        self._done = 0  # entries of the writer logged so far
+        self._summary = False
+
+    def _open(self) -> None:
+        """Attach the sinks once the episode has begun: a run refused before it begins
+        leaves no episode.rrd behind."""
+        import rerun as rr
+
+        from brainnav.viewer.logger import blueprint
+
+        sinks: list[Any] = [rr.FileSink(str(self.path))] if self.file else []
+        sinks += self.live.sinks if self.live is not None else []
+        self.rec.set_sinks(*sinks, default_blueprint=blueprint())
+        self.rec.send_recording_name(self.run_dir.name)
+
+    # --------------------------------------------------------------------- following
+    def follow(self, writer: EpisodeWriter) -> None:
+        """Log what the writer holds that is not logged yet."""
+        self._guarded(lambda: self._follow(writer.header, writer.entries, writer.summary))
+
+    def log_episode(self, episode: Episode) -> None:
+        """Log a whole episode as read from its folder."""
+        self._guarded(lambda: self._follow(episode.header, list(episode.entries),
+                                           episode.summary))
+
+    def _follow(self, header: Any, entries: list[Any], summary: Any) -> None:
+        from brainnav.episode import StepRecord
+
+        if header is None:
+            return
+        if not self._header:
+            self._open()
+            self.logger.header(header, _layout(header.scene, header.robot))
+            self._header = True
+        for entry in entries[self._done:]:
+            if isinstance(entry, StepRecord):
+                self.logger.step(entry)
+            else:
+                self.logger.event(entry)
+        self._done = len(entries)
+        if summary is not None and not self._summary:
+            self.logger.summary(summary)
+            self._summary = True
+
+    def _guarded(self, work: Callable[[], None]) -> None:
+        if self.failed:
+            return
+        begun = time.perf_counter()
+        try:
+            work()
+        except Exception as error:  # the viewer never fails the run
+            self.failed = True
+            log.warning("the Rerun recording stopped (the run goes on): %s", error)
+        finally:
+            self.seconds += time.perf_counter() - begun
+
+    def close(self) -> None:
+        """Flush and close every sink (the file gets its footer)."""
+        if not self._header:
+            return  # never opened
+        try:
+            self.rec.flush()
+            if self.live is None or self.live.mode != "web":
+                self.rec.disconnect()  # a web viewer keeps its data until the process ends
+        except Exception as error:
+            if not self.failed:
+                log.warning("could not finish the Rerun recording %s: %s", self.path, error)
+            self.failed = True
+
+    @property
+    def per_step(self) -> float:
+        """Seconds spent logging per step so far."""
+        return self.seconds / max(self.logger.steps, 1)
+
+
+def start_recording(run_dir: Path, live: LiveSink | None = None,
+                    file: bool = True) -> EpisodeRecording | None:
+    """A recording for a run about to start; None without the extra, or (with one warning)
+    when it cannot start. ``live`` was opened by the caller (who also told the user where to
+    look), after :func:`~brainnav.viewer.live.require_rerun`."""
+    if not rerun_available() or (live is None and not file):
+        return None
+    try:
+        return EpisodeRecording(run_dir, live=live, file=file)
+    except Exception as error:
+        log.warning("no Rerun recording for this run (the run goes on): %s", error)
+        return None
+
+
+def build_recording(run_dir: str | Path, path: str | Path | None = None,
+                    live: LiveSink | None = None) -> EpisodeRecording:
+    """The recording of an existing run folder, from its episode log (``brainnav view``)."""
+    from brainnav.episode import read_episode
+
+    episode = read_episode(run_dir)  # NoEpisodeError etc. before anything opens
+    recording = EpisodeRecording(run_dir, path=path, live=live, file=True)
+    recording.log_episode(episode)
+    recording.close()
+    if recording.failed:
+        from brainnav.errors import BrainNavError
+
+        raise BrainNavError(f"could not build the Rerun recording of {run_dir} (see the warning)")
+    return recording
+
+
+def step_callback(recording: EpisodeRecording | None, writer: EpisodeWriter,
+                  inner: Callable[..., None] | None) -> Callable[..., None] | None:
+    """The agent's step callback that also logs the step just written (after ``inner``)."""
+    if recording is None:
+        return inner
+
+    def on_step(*args: Any) -> None:
+        if inner is not None:
+            inner(*args)
+        recording.follow(writer)
+
+    return on_step
