@@ -10,6 +10,7 @@ from brainnav.errors import UsageError
 from brainnav.types import ACTIONS, MacroAction
 
 
+@pytest.mark.filterwarnings("ignore:render_mode=.human.:UserWarning")  # the checker makes it
 def test_registered_and_passes_the_checker(box_room) -> None:
     env = gym.make("BrainNav/Sim-v0", scene=box_room, width=48, height=36)
     try:
@@ -57,3 +58,59 @@ def test_goal_reward_and_stop(box_room) -> None:
 def test_unknown_goal_is_a_usage_error(box_room) -> None:
     with pytest.raises(UsageError, match="goal 'unicorn'"):
         gym.make("BrainNav/Sim-v0", scene=box_room, width=32, height=24, goal="unicorn")
+
+
+# ------------------------------------------------------------------------- render modes
+@pytest.mark.filterwarnings("ignore:render_mode=.human.:UserWarning")  # the checker makes it
+def test_rgb_array_tiles_the_views_beside_a_top_down_map(box_room) -> None:
+    env = gym.make("BrainNav/Sim-v0", scene=box_room, width=48, height=36,
+                   render_mode="rgb_array")
+    try:
+        check_env(env.unwrapped, skip_render_check=False)
+        obs, _ = env.reset(seed=0)
+        before = env.render()
+        assert before.shape == (72, 2 * 48 + 72, 3) and before.dtype == np.uint8
+        # the grid holds the views themselves (front top left, under its name label)
+        assert np.array_equal(before[20:36, :48], obs["front"][20:])
+        assert np.array_equal(before[56:72, 48:96], obs["back"][20:])
+        obs, *_ = env.step(ACTIONS.index(MacroAction.FORWARD))
+        after = env.render()
+        assert np.array_equal(after[20:36, :48], obs["front"][20:])
+        assert not np.array_equal(before[:, 96:], after[:, 96:])  # the robot moved on the map
+    finally:
+        env.close()
+
+
+def test_human_mode_without_a_display_warns_and_shows_nothing(
+        box_room, monkeypatch: pytest.MonkeyPatch) -> None:
+    from brainnav.sim.env import BrainNavSimEnv
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    shown: list[np.ndarray] = []
+    monkeypatch.setattr(BrainNavSimEnv, "_show", lambda self, frame: shown.append(frame))
+    with pytest.warns(UserWarning, match="needs a display"):
+        env = gym.make("BrainNav/Sim-v0", scene=box_room, width=32, height=24,
+                       render_mode="human")
+    try:
+        env.reset(seed=0)
+        assert env.render() is None and not shown
+    finally:
+        env.close()
+
+
+def test_human_mode_shows_a_frame_after_each_reset_and_step(
+        box_room, monkeypatch: pytest.MonkeyPatch) -> None:
+    from brainnav.sim.env import BrainNavSimEnv
+
+    shown: list[np.ndarray] = []
+    monkeypatch.setenv("DISPLAY", ":99")  # a display is claimed; the window is replaced
+    monkeypatch.setattr(BrainNavSimEnv, "_show", lambda self, frame: shown.append(frame))
+    env = gym.make("BrainNav/Sim-v0", scene=box_room, width=32, height=24, render_mode="human")
+    try:
+        env.reset(seed=0)
+        env.step(ACTIONS.index(MacroAction.TURN_LEFT))
+        assert env.render() is None
+        assert len(shown) == 3 and all(f.shape == (48, 2 * 32 + 48, 3) for f in shown)
+    finally:
+        env.close()

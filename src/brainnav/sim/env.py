@@ -9,12 +9,13 @@ without one, reward is always 0 and the episode ends at ``stop`` or ``max_steps`
 Render modes: ``rgb_array`` returns the four views in a 2 x 2 grid beside a top-down map with
 the robot's true pose and path (an array of 2H x (2W + 2H) x 3 uint8); ``human`` shows the same
 frame in a matplotlib window after every reset and step, and needs a display (DISPLAY or
-WAYLAND_DISPLAY): without one the environment refuses the mode when it is made.
+WAYLAND_DISPLAY): without one making the environment warns and no frames are shown.
 """
 
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +30,11 @@ from brainnav.sim.layout import PlacedObject
 from brainnav.sim.schema import SceneSpec
 from brainnav.sim.sightings import footprint_distance
 from brainnav.types import ACTIONS, Direction, MacroAction, Observation
+
+HEADLESS = ("render_mode='human' opens a window and needs a display (DISPLAY or "
+            "WAYLAND_DISPLAY is not set): no frames will be shown; use render_mode='rgb_array' "
+            "and save the frames, or watch an agent's run with `brainnav run --view` (the web "
+            "viewer)")
 
 
 # Observations are dicts of arrays, typed dict[str, Any]: gymnasium types a Dict space as a
@@ -45,11 +51,11 @@ class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise UsageError(f"render_mode must be one of {self.metadata['render_modes']}")
-        if render_mode == "human" and not _has_display():
-            raise UsageError("render_mode='human' opens a window and needs a display (DISPLAY "
-                             "or WAYLAND_DISPLAY is not set); use render_mode='rgb_array' and "
-                             "save the frames, or watch an agent's run with `brainnav run "
-                             "--view` (the web viewer)")
+        # no display: warn (not raise) so that Gymnasium's checker, which makes every declared
+        # mode, passes on a headless machine; the frames are then not shown
+        self._headless = render_mode == "human" and not _has_display()
+        if self._headless:
+            warnings.warn(HEADLESS, stacklevel=2)
         self.render_mode = render_mode
         self.world = SimWorld(scene, SimConfig(width=width, height=height, **config))
         self.goal = self._resolve_goal(goal) if goal else None
@@ -138,7 +144,8 @@ class BrainNavSimEnv(gym.Env[dict[str, Any], int | np.integer[Any]]):
         frame = self._frame()
         if self.render_mode == "rgb_array":
             return frame
-        self._show(frame)
+        if not self._headless:
+            self._show(frame)
         return None
 
     def _frame(self) -> np.ndarray:

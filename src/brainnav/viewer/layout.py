@@ -76,6 +76,23 @@ def bearing_column(bearing: float, width: int, hfov: float) -> float | None:
     return width / 2.0 * (1.0 + math.tan(angle) / math.tan(half))
 
 
+def camera_height(header: EpisodeHeader) -> float | None:
+    """The camera's height above the floor (metres) where the robot's config says it."""
+    value = header.configs.get("robot", {}).get("camera_height")
+    return float(value) if isinstance(value, int | float) and value > 0 else None
+
+
+def floor_row(distance: float | None, size: tuple[int, int], hfov: float,
+              height: float | None) -> float:
+    """The image row where something ``distance`` metres away meets the floor (a level
+    pinhole camera ``height`` metres up); the middle row when either is unknown."""
+    width, rows = size
+    if distance is None or height is None or not math.isfinite(distance) or distance <= 0:
+        return rows / 2.0
+    focal = width / 2.0 / math.tan(math.radians(hfov / 2.0))
+    return min(rows / 2.0 + focal * height / distance, rows - 1.0)
+
+
 def jpeg_size(path: str) -> tuple[int, int] | None:
     """(width, height) of an image from its header, without decoding it."""
     from PIL import Image

@@ -28,14 +28,23 @@ from brainnav.episode import (
     StepRecord,
     ViewRecord,
 )
-from brainnav.viewer.layout import MapFrame, Point, bearing_column, camera_hfov, jpeg_size
+from brainnav.viewer.layout import (
+    MapFrame,
+    Point,
+    bearing_column,
+    camera_height,
+    camera_hfov,
+    floor_row,
+    jpeg_size,
+)
 
 VIEWS = ("front", "right", "back", "left")
 
 #: The entity paths a recording holds (an episode without model calls has no ``model/...``).
 ENTITIES = {
     "views/<view>/image": "the camera view as recorded (JPEG)",
-    "views/<view>/objects": "perceived objects: a point at the bearing's column, labelled",
+    "views/<view>/objects": "perceived objects: a point at the bearing's column (on the floor "
+                            "at the object's distance), labelled",
     "views/<view>/bearings": "a vertical line through each perceived object's column",
     "map/floor/walls": "the floor plan's walls (simulator runs; static)",
     "map/floor/objects": "the scene's objects' footprints (simulator runs; static)",
@@ -95,6 +104,7 @@ class EpisodeLogger:
         self.run_dir = Path(run_dir)
         self.frame = MapFrame(None)
         self.hfov = 71.0
+        self.camera_height: float | None = None
         self._start: float | None = None  # the wall clock at the episode's start (Unix s)
         self._places: dict[int, PlaceRecord] = {}
         self._edges: dict[tuple[int, int], EdgeRecord] = {}
@@ -108,6 +118,7 @@ class EpisodeLogger:
     def header(self, header: EpisodeHeader, layout: Any | None = None) -> None:
         self.frame = MapFrame.of(header)
         self.hfov = camera_hfov(header)
+        self.camera_height = camera_height(header)
         try:
             self._start = datetime.fromisoformat(header.started_at).timestamp()
         except ValueError:
@@ -210,7 +221,9 @@ class EpisodeLogger:
             label = obj.label or " ".join(p for p in (obj.colour, obj.category) if p)
             if obj.distance is not None:
                 label += f" {obj.distance:.1f} m"
-            points.append((column, height * 0.5))
+            # where it meets the floor, if its distance and the camera's height are known
+            points.append((column, floor_row(obj.distance, size, self.hfov,
+                                             self.camera_height)))
             labels.append(label)
             lines.append([(column, 0.0), (column, float(height))])
         # logged even when empty, so a view's marks never linger from an earlier step
