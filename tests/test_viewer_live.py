@@ -4,9 +4,11 @@ from its port) while the run streams, keeps serving after it until Enter, then s
 from __future__ import annotations
 
 import os
+import signal
 import socket
 import subprocess
 import sys
+import time
 import urllib.error
 import urllib.request
 from pathlib import Path
@@ -32,6 +34,38 @@ def _status(url: str) -> int | None:
         return None
 
 
+def _pulled(grpc: int, path: Path, env: dict[str, str]) -> tuple[int, ...]:
+    """The steps a viewer connecting to the run's gRPC server receives: Rerun's own
+    `rerun URL --save` stands in for the viewer and writes what it is sent to a file."""
+    from brainnav.viewer.contents import read_contents
+    from brainnav.viewer.live import rerun_executable
+
+    executable = rerun_executable()
+    assert executable is not None
+    viewer = subprocess.Popen(
+        [executable, f"rerun+http://127.0.0.1:{grpc}/proxy", "--save", str(path),
+         "--port", str(_free_port())], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        env=env)
+    steps: tuple[int, ...] = ()
+    deadline = time.monotonic() + 60  # a wait that must end, not a speed check
+    try:
+        while time.monotonic() < deadline and steps != (0, 1):
+            time.sleep(0.5)
+            if path.exists() and path.stat().st_size:
+                try:
+                    steps = read_contents(path).steps
+                except Exception:  # caught mid-write: read again
+                    steps = ()
+    finally:
+        viewer.send_signal(signal.SIGINT)
+        try:
+            viewer.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            viewer.kill()
+            viewer.wait()
+    return steps
+
+
 def test_run_view_serves_the_web_viewer_then_shuts_it_down(tmp_path: Path) -> None:
     web, grpc = _free_port(), _free_port()
     out = tmp_path / "run"
@@ -54,6 +88,7 @@ def test_run_view_serves_the_web_viewer_then_shuts_it_down(tmp_path: Path) -> No
         address = f"http://127.0.0.1:{web}"
         assert address in lines[-1]
         assert _status(address) == 200  # the web viewer's page, served from the run
+        assert _pulled(grpc, tmp_path / "pulled.rrd", env) == (0, 1)  # and the data
         process.stdin.write("\n")  # Enter: stop watching
         process.stdin.flush()
         _, err = process.communicate(timeout=60)
@@ -64,4 +99,8 @@ def test_run_view_serves_the_web_viewer_then_shuts_it_down(tmp_path: Path) -> No
     assert process.returncode == 0, err
     assert f"Rerun web viewer: {address}" in err
     assert _status(address) is None  # shut down with the process
-    assert (out / RECORDING_NAME).stat().st_size > 0  # the file was written alongside
+    # the file was written alongside, and closed (with its footer) while the viewer served on
+    from brainnav.viewer.contents import read_contents, verify
+
+    assert "verified without error" in verify(out / RECORDING_NAME)
+    assert read_contents(out / RECORDING_NAME).steps == (0, 1)

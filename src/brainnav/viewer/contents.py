@@ -23,7 +23,8 @@ def read_contents(path: str | Path) -> RecordingContents:
 
     entities: set[str] = set()
     steps: set[int] = set()
-    for chunk in RrdReader(str(path)).store().stream():
+    # stream(), not store(): it also reads a file without its footer (a killed run's)
+    for chunk in RrdReader(str(path)).stream():
         entity = chunk.entity_path.lstrip("/")
         if not entity.startswith("__"):  # the recording's own properties
             entities.add(entity)

@@ -13,7 +13,7 @@ import re
 from collections.abc import Iterable, Sequence
 from datetime import datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import rerun as rr
 import rerun.blueprint as rrb
@@ -96,10 +96,19 @@ def blueprint() -> rrb.Blueprint:
         collapse_panels=True)
 
 
+class Stream(Protocol):
+    """What the logger uses of a recording stream (rr.RecordingStream, or several at once)."""
+
+    def log(self, entity_path: str, entity: Any, *, static: bool = False) -> None: ...
+
+    def set_time(self, timeline: str, *, sequence: int | None = None,
+                 duration: float | None = None, timestamp: float | None = None) -> None: ...
+
+
 class EpisodeLogger:
     """Turns one episode's records into Rerun entities on a recording stream."""
 
-    def __init__(self, recording: rr.RecordingStream, run_dir: str | Path) -> None:
+    def __init__(self, recording: Stream, run_dir: str | Path) -> None:
         self.rec = recording
         self.run_dir = Path(run_dir)
         self.frame = MapFrame(None)

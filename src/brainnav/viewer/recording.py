@@ -52,15 +52,23 @@ class EpisodeRecording:
 
         self.run_dir = Path(run_dir)
         self.path = Path(path) if path is not None else self.run_dir / RECORDING_NAME
-        self.rec = rr.RecordingStream(APPLICATION, recording_id=str(uuid.uuid4()))
         self.live = live
-        self.file = file
-        self.logger: EpisodeLogger = EpisodeLogger(self.rec, self.run_dir)
+        # one stream per destination: the file's is closed (its footer written) at the end
+        # while a web viewer's keeps serving its data until the process ends
+        recording_id = str(uuid.uuid4())
+        self._file = rr.RecordingStream(APPLICATION, recording_id=recording_id) if file \
+            else None
+        self._live = rr.RecordingStream(APPLICATION, recording_id=recording_id) if live \
+            else None
+        self.logger: EpisodeLogger = EpisodeLogger(_Tee(self._streams()), self.run_dir)
         self.failed = False
         self.seconds = 0.0  # spent logging, for the per-step cost
         self._header = False
         self._done = 0  # entries of the writer logged so far
         self._summary = False
+
+    def _streams(self) -> list[Any]:
+        return [s for s in (self._file, self._live) if s is not None]
 
     def _open(self) -> None:
         """Attach the sinks once the episode has begun: a run refused before it begins
@@ -69,10 +77,12 @@ class EpisodeRecording:
 
         from brainnav.viewer.logger import blueprint
 
-        sinks: list[Any] = [rr.FileSink(str(self.path))] if self.file else []
-        sinks += self.live.sinks if self.live is not None else []
-        self.rec.set_sinks(*sinks, default_blueprint=blueprint())
-        self.rec.send_recording_name(self.run_dir.name)
+        if self._file is not None:
+            self._file.set_sinks(rr.FileSink(str(self.path)), default_blueprint=blueprint())
+        if self._live is not None and self.live is not None:
+            self._live.set_sinks(*self.live.sinks, default_blueprint=blueprint())
+        for stream in self._streams():
+            stream.send_recording_name(self.run_dir.name)
 
     # --------------------------------------------------------------------- following
     def follow(self, writer: EpisodeWriter) -> None:
@@ -120,9 +130,12 @@ class EpisodeRecording:
         if not self._header:
             return  # never opened
         try:
-            self.rec.flush()
-            if self.live is None or self.live.mode != "web":
-                self.rec.disconnect()  # a web viewer keeps its data until the process ends
+            for stream in self._streams():
+                stream.flush()
+            if self._file is not None:
+                self._file.disconnect()  # writes the file's footer
+            if self._live is not None and self.live is not None and self.live.mode != "web":
+                self._live.disconnect()  # a web viewer keeps its data until the process ends
         except Exception as error:
             if not self.failed:
                 log.warning("could not finish the Rerun recording %s: %s", self.path, error)
@@ -132,6 +145,21 @@ class EpisodeRecording:
     def per_step(self) -> float:
         """Seconds spent logging per step so far."""
         return self.seconds / max(self.logger.steps, 1)
+
+
+class _Tee:
+    """Logs to every stream given (the file's and the live viewer's)."""
+
+    def __init__(self, streams: list[Any]) -> None:
+        self.streams = streams
+
+    def log(self, *args: Any, **kwargs: Any) -> None:
+        for stream in self.streams:
+            stream.log(*args, **kwargs)
+
+    def set_time(self, *args: Any, **kwargs: Any) -> None:
+        for stream in self.streams:
+            stream.set_time(*args, **kwargs)
 
 
 def start_recording(run_dir: Path, live: LiveSink | None = None,
