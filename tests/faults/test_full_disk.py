@@ -49,7 +49,11 @@ def test_a_disk_that_fills_up_stops_the_episode_with_one_line(small_disk: Path,
     assert_refused(result, "cannot write the episode record", "No space left on device",
                    "the robot was told to stop")
     episode = read_episode(out)  # what was written before the disk filled is all there
-    assert episode.steps and episode.summary is None
+    # the summary line is written only if it happens to fit in the log's last page (episode.rrd,
+    # with the view extra, changes which write meets the full disk first)
+    assert episode.steps and (episode.summary is None
+                              or episode.summary.reason.startswith("error: cannot write"))
+    assert not (out / "episode.rrd").exists()  # dropped, to give the space back
     assert [s.step for s in episode.steps] == list(range(len(episode.steps)))
 
 

@@ -14,6 +14,7 @@ docs/viewer.md.
 from __future__ import annotations
 
 import importlib.util
+import os
 
 EXTRA_HINT = "pip install 'brainnav[view]'"
 RECORDING_NAME = "episode.rrd"
@@ -27,4 +28,11 @@ def rerun_available() -> bool:
         return False
 
 
-__all__ = ["EXTRA_HINT", "RECORDING_NAME", "rerun_available"]
+def quiet_rerun() -> None:
+    """Keep Rerun's own (Rust) log lines off stderr unless RUST_LOG asks for them: a sink that
+    fails (a full disk) would print several; the recording reports its failure once itself.
+    Called before rerun is first imported (its logger reads the variable then)."""
+    os.environ.setdefault("RUST_LOG", "off")
+
+
+__all__ = ["EXTRA_HINT", "RECORDING_NAME", "quiet_rerun", "rerun_available"]

@@ -8,6 +8,7 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
+from brainnav.viewer import quiet_rerun
 from brainnav.viewer.live import rerun_executable
 
 
@@ -19,6 +20,7 @@ class RecordingContents:
 
 def read_contents(path: str | Path) -> RecordingContents:
     """Entity paths and step indices of the first recording in ``path`` (rerun.chunk)."""
+    quiet_rerun()
     from rerun.chunk import RrdReader
 
     entities: set[str] = set()

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 from brainnav.errors import MissingDependencyError, UsageError
-from brainnav.viewer import EXTRA_HINT, rerun_available
+from brainnav.viewer import EXTRA_HINT, quiet_rerun, rerun_available
 
 log = logging.getLogger(__name__)
 
@@ -76,6 +76,7 @@ class LiveSink:
 
 def open_live(options: LiveOptions) -> LiveSink:
     """Start the viewer (native) or the servers (web) and give the sinks to stream into."""
+    quiet_rerun()
     import rerun as rr
 
     mode = options.resolved()

@@ -16,7 +16,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from brainnav.viewer import RECORDING_NAME, rerun_available
+from brainnav.viewer import RECORDING_NAME, quiet_rerun, rerun_available
 
 if TYPE_CHECKING:
     from brainnav.episode import Episode, EpisodeWriter
@@ -46,6 +46,7 @@ class EpisodeRecording:
 
     def __init__(self, run_dir: str | Path, path: str | Path | None = None,
                  live: LiveSink | None = None, file: bool = True) -> None:
+        quiet_rerun()
         import rerun as rr
 
         from brainnav.viewer.logger import EpisodeLogger
@@ -66,6 +67,7 @@ class EpisodeRecording:
         self._header = False
         self._done = 0  # entries of the writer logged so far
         self._summary = False
+        self._writer: EpisodeWriter | None = None
 
     def _streams(self) -> list[Any]:
         return [s for s in (self._file, self._live) if s is not None]
@@ -87,6 +89,7 @@ class EpisodeRecording:
     # --------------------------------------------------------------------- following
     def follow(self, writer: EpisodeWriter) -> None:
         """Log what the writer holds that is not logged yet."""
+        self._writer = writer
         self._guarded(lambda: self._follow(writer.header, writer.entries, writer.summary))
 
     def log_episode(self, episode: Episode) -> None:
@@ -121,6 +124,8 @@ class EpisodeRecording:
             work()
         except Exception as error:  # the viewer never fails the run
             self.failed = True
+            if self._writer is not None and self._writer.write_failed:
+                return  # the record's own error says it (a full disk)
             log.warning("the Rerun recording stopped (the run goes on): %s", error)
         finally:
             self.seconds += time.perf_counter() - begun
@@ -129,6 +134,9 @@ class EpisodeRecording:
         """Flush and close every sink (the file gets its footer)."""
         if not self._header:
             return  # never opened
+        # the episode record could not be written (a full disk): the recording's own failure
+        # is a consequence, not news, and its file goes to give the space back
+        record_failed = self._writer is not None and self._writer.write_failed
         try:
             for stream in self._streams():
                 stream.flush()
@@ -137,9 +145,11 @@ class EpisodeRecording:
             if self._live is not None and self.live is not None and self.live.mode != "web":
                 self._live.disconnect()  # a web viewer keeps its data until the process ends
         except Exception as error:
-            if not self.failed:
+            if not self.failed and not record_failed:
                 log.warning("could not finish the Rerun recording %s: %s", self.path, error)
             self.failed = True
+        if record_failed and self._file is not None:
+            self.path.unlink(missing_ok=True)  # `brainnav view RUN_DIR` rebuilds it
 
     @property
     def per_step(self) -> float:
