@@ -235,3 +235,25 @@ def test_view_of_a_folder_without_a_log_exits_2(tmp_path: Path,
     assert main(["view", str(tmp_path), "--save", str(tmp_path / "x.rrd")]) == 2
     assert "holds no episode log" in capsys.readouterr().err
     assert not (tmp_path / "x.rrd").exists()
+
+
+def test_a_limo_run_records_the_same_way(tmp_path: Path) -> None:
+    _rerun()
+    pytest.importorskip("serial")
+    from brainnav.robots.limo_protocol import FakeChassis
+    from brainnav.runner import RunOptions, run_episode
+
+    out = tmp_path / "run"
+    with FakeChassis() as chassis:
+        # blind perception: a Limo's observations carry no simulator truth to read
+        options = RunOptions(robot="limo", perception="blind", max_steps=1, out=out,
+                             use_memory_store=False,
+                             extras={"robot": {"port": chassis.port, "camera": "synthetic",
+                                               "width": 64, "height": 48,
+                                               "angular_speed": 1.5, "linear_speed": 0.5}})
+        summary = run_episode("Find a blue trash can", options)
+    contents = _contents(out / RECORDING_NAME)
+    assert contents.steps == tuple(range(summary.steps)) and summary.steps >= 1
+    assert {"views/front/image", "map/places", "map/robot", "map/trajectory/odometry",
+            "decision", "summary"} <= contents.entities
+    assert "map/floor/walls" not in contents.entities  # no scene: the odometry frame
