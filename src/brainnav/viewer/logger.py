@@ -332,7 +332,9 @@ class EpisodeLogger:
 
     # ------------------------------------------------------------------ events, summary
     def event(self, record: EventRecord) -> None:
-        self.rec.set_time("step", sequence=record.step)
+        # at the last step logged so far (an event comes between steps, or after the last
+        # one, as the stored experience does): the step timeline holds exactly the steps
+        self.rec.set_time("step", sequence=min(record.step, max(self.steps - 1, 0)))
         level = rr.TextLogLevel.ERROR if record.kind in ("error", "crash") else \
             rr.TextLogLevel.INFO
         self.rec.log("events", rr.TextLog(f"[{record.kind}] {record.message}", level=level))
