@@ -104,3 +104,21 @@ def test_run_view_serves_the_web_viewer_then_shuts_it_down(tmp_path: Path) -> No
 
     assert "verified without error" in verify(out / RECORDING_NAME)
     assert read_contents(out / RECORDING_NAME).steps == (0, 1)
+
+
+def test_sim_serve_records_what_it_serves(tmp_path: Path) -> None:
+    pytest.importorskip("rclpy")
+    from brainnav.viewer.contents import read_contents, verify
+
+    path = tmp_path / "served.rrd"
+    env = {**os.environ, "RERUN_ANALYTICS": "off", "PYTHONPATH": os.pathsep.join(sys.path),
+           "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+           "ROS_DOMAIN_ID": str(20 + _free_port() % 80)}
+    done = subprocess.run(
+        [sys.executable, "-m", "brainnav", "sim", "serve", "--ros2", "--duration", "1.5",
+         "--width", "64", "--height", "48", "--view-save", str(path)],
+        env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "verified without error" in verify(path)
+    assert {"served/camera", "map/robot", "map/trajectory/true", "map/trajectory/odometry",
+            "map/floor/walls"} <= read_contents(path).entities

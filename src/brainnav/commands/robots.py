@@ -169,8 +169,15 @@ def _cmd_sim_serve(args: argparse.Namespace) -> int:
                          rate=args.rate, camera_rate=args.camera_rate, seed=args.seed,
                          cmd_vel_topic=args.cmd_vel_topic, odom_topic=args.odom_topic,
                          image_topic=args.image_topic)
-    with stop_on_signals():  # also while the scene loads and the node starts
-        server = serve(config, args.duration)
+    from brainnav.commands.view import serve_recorder
+
+    recorder = serve_recorder(args)  # --view, --view-save: what is served, in Rerun
+    try:
+        with stop_on_signals():  # also while the scene loads and the node starts
+            server = serve(config, args.duration, recorder)
+    finally:
+        if recorder is not None:
+            recorder.close()
     with contextlib.suppress(OSError):  # after SIGHUP the terminal may be gone
         print(f"served {server.images} images; {server.contacts} contacts", flush=True)
     if server.interrupted is not None:  # the exit code says which signal stopped it
@@ -208,4 +215,7 @@ def register(commands: argparse._SubParsersAction) -> None:
     serve.add_argument("--cmd-vel-topic", default="/cmd_vel")
     serve.add_argument("--odom-topic", default="odom")
     serve.add_argument("--image-topic", default="/camera/color/image_raw")
+    from brainnav.commands.view import add_serve_options
+
+    add_serve_options(serve)
     serve.set_defaults(handler=_cmd_sim_serve)

@@ -41,6 +41,31 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
 RUN_OPTIONS = (add_run_options,)
 
 
+def add_serve_options(parser: argparse.ArgumentParser) -> None:
+    """`brainnav sim serve`: --view (live) and --view-save (an .rrd) of what it serves."""
+    _add_live_options(parser, run=True)
+    parser.add_argument("--view-save", metavar="PATH", default=None,
+                        help="also write what is served (images, poses) to an .rrd file")
+
+
+def serve_recorder(args: argparse.Namespace) -> Any | None:
+    """The observer of `sim serve` (brainnav.viewer.serve.ServeRecorder), or None."""
+    save = getattr(args, "view_save", None)
+    if not wants_view(args) and not save:
+        return None
+    from brainnav.sim.layout import resolve
+    from brainnav.sim.loader import load_scene
+    from brainnav.types import Pose
+    from brainnav.viewer.live import require_rerun
+    from brainnav.viewer.serve import ServeRecorder
+
+    require_rerun()
+    layout = resolve(load_scene(args.scene))
+    start = layout.spec.start
+    live = open_viewer(live_options(args)) if wants_view(args) else None
+    return ServeRecorder(layout, Pose(start.x, start.y, start.heading), live=live, path=save)
+
+
 def live_options(args: argparse.Namespace) -> LiveOptions:
     from brainnav.viewer.live import GRPC_PORT, WEB_PORT, LiveOptions
 

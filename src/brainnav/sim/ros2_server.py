@@ -21,8 +21,9 @@ import contextlib
 import logging
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from brainnav.errors import MissingDependencyError
 from brainnav.ros2_protocol import (
@@ -36,6 +37,11 @@ from brainnav.ros2_protocol import (
     truth_to_json,
 )
 from brainnav.types import Direction
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from brainnav.types import Pose
 
 log = logging.getLogger(__name__)
 
@@ -59,8 +65,11 @@ class ServeConfig:
 class SimRos2Server:
     """One scene, one ROS 2 node. Call :meth:`spin`, then :meth:`close`."""
 
-    def __init__(self, config: ServeConfig | None = None) -> None:
+    def __init__(self, config: ServeConfig | None = None,
+                 observer: Callable[[np.ndarray, Pose, Pose], None] | None = None) -> None:
         self.config = cfg = config or ServeConfig()
+        #: told each image served with the true pose and odometry (brainnav.viewer.serve)
+        self.observer = observer
         try:
             import rclpy
             from rclpy.signals import SignalHandlerOptions
@@ -154,6 +163,8 @@ class SimRos2Server:
         self._sightings.publish(self._types["text"](data=truth_to_json(stamp_of(stamp), truth)))
         self._image.publish(image)
         self.images += 1
+        if self.observer is not None:
+            self.observer(view.rgb, self.world.true_pose, self.world.odometry)
 
     # ---------------------------------------------------------------------------- loop
     def spin(self, duration: float | None = None) -> None:
@@ -188,9 +199,10 @@ class SimRos2Server:
             self.world.close()
 
 
-def serve(config: ServeConfig, duration: float | None = None) -> SimRos2Server:
+def serve(config: ServeConfig, duration: float | None = None,
+          observer: Callable[[np.ndarray, Pose, Pose], None] | None = None) -> SimRos2Server:
     """Run a server until interrupted; returns it closed (its counters stay readable)."""
-    server = SimRos2Server(config)
+    server = SimRos2Server(config, observer)
     try:
         print(f"serving scene {config.scene!r} as a ROS 2 robot: {config.cmd_vel_topic} in; "
               f"{config.odom_topic}, {config.image_topic} ({config.width}x{config.height}), "

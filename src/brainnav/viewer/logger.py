@@ -147,24 +147,8 @@ class EpisodeLogger:
         self.rec.log("episode", rr.TextDocument("\n".join(lines), media_type="text/markdown"),
                      static=True)
         if layout is not None and self.frame.start is not None:
-            self._floor(layout)
+            log_floor(self.rec, layout)
         self._goals(header)
-
-    def _floor(self, layout: Any) -> None:
-        walls = [self._closed(w.corners()) for w in layout.walls if w.z_bottom <= 0]
-        if walls:
-            self.rec.log("map/floor/walls", rr.LineStrips2D(walls, colors=(60, 60, 60),
-                                                            radii=0.03), static=True)
-        objects = [self._closed(o.footprint()) for o in layout.objects]
-        if objects:
-            names = [o.name or o.id for o in layout.objects]
-            self.rec.log("map/floor/objects",
-                         rr.LineStrips2D(objects, colors=(120, 160, 120), radii=0.015,
-                                         labels=names, show_labels=False), static=True)
-
-    def _closed(self, corners: Iterable[Any]) -> list[Point]:
-        points = [(float(x), -float(y)) for x, y in corners]
-        return [*points, points[0]] if points else points
 
     def _goals(self, header: EpisodeHeader) -> None:
         points, labels = [], []
@@ -353,6 +337,25 @@ class EpisodeLogger:
                  f"{summary.completion_tokens} completion tokens, "
                  f"${summary.model_cost_usd:.4f}"]
         self.rec.log("summary", rr.TextDocument("\n".join(lines), media_type="text/markdown"))
+
+
+def log_floor(rec: Stream | rr.RecordingStream, layout: Any) -> None:
+    """The scene's walls and objects' footprints (scene frame, static)."""
+    walls = [_closed(w.corners()) for w in layout.walls if w.z_bottom <= 0]
+    if walls:
+        rec.log("map/floor/walls", rr.LineStrips2D(walls, colors=(60, 60, 60), radii=0.03),
+                static=True)
+    objects = [_closed(o.footprint()) for o in layout.objects]
+    if objects:
+        names = [o.name or o.id for o in layout.objects]
+        rec.log("map/floor/objects", rr.LineStrips2D(objects, colors=(120, 160, 120),
+                                                     radii=0.015, labels=names,
+                                                     show_labels=False), static=True)
+
+
+def _closed(corners: Iterable[Any]) -> list[Point]:
+    points = [(float(x), -float(y)) for x, y in corners]
+    return [*points, points[0]] if points else points
 
 
 def _centre(footprint: Sequence[Point]) -> Point:
