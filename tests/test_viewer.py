@@ -257,3 +257,25 @@ def test_a_limo_run_records_the_same_way(tmp_path: Path) -> None:
     assert {"views/front/image", "map/places", "map/robot", "map/trajectory/odometry",
             "decision", "summary"} <= contents.entities
     assert "map/floor/walls" not in contents.entities  # no scene: the odometry frame
+
+
+def test_a_model_backed_run_records_its_prompts_and_replies(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    _rerun()
+    from brainnav.models.demo import brainnav_script
+    from brainnav.models.scripted import ScriptedServer
+
+    monkeypatch.setenv("OPENAI_API_KEY", "sk-dummy-viewer-key")
+    monkeypatch.delenv("OPENAI_BASE_URL", raising=False)
+    monkeypatch.delenv("BRAINNAV_CONFIG", raising=False)
+    monkeypatch.setenv("XDG_CONFIG_HOME", "/nonexistent-brainnav-test")
+    out = tmp_path / "run"
+    with ScriptedServer(brainnav_script()) as server:
+        assert main(["run", "--task", "paper-1", "--brain", "llm", "--width", "64",
+                     "--height", "48", "--no-experience", "--max-steps", "3", "--out", str(out),
+                     "--base-url", server.base_url, "--model-backoff", "0.01"]) == 0
+    contents = _contents(out / RECORDING_NAME)
+    assert contents.steps == (0, 1, 2)
+    assert {"model/plan/prompt", "model/perception/prompt", "model/perception/reply",
+            "model/decision/prompt", "model/decision/reply",
+            "timings/model_latency"} <= contents.entities
