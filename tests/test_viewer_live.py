@@ -122,3 +122,19 @@ def test_sim_serve_records_what_it_serves(tmp_path: Path) -> None:
     assert "verified without error" in verify(path)
     assert {"served/camera", "map/robot", "map/trajectory/true", "map/trajectory/odometry",
             "map/floor/walls"} <= read_contents(path).entities
+
+
+def test_a_port_in_use_is_refused_before_the_run(tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    from brainnav.cli import main
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = int(busy.getsockname()[1])
+        code = main(["run", "--task", "paper-1", "--view", "--view-mode", "web",
+                     "--grpc-port", str(port), "--web-port", str(_free_port()),
+                     "--out", str(tmp_path / "run")])
+    assert code == 2
+    assert f"port {port} on 127.0.0.1 is in use" in capsys.readouterr().err
+    assert not (tmp_path / "run").exists()

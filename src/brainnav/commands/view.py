@@ -80,10 +80,18 @@ def wants_view(args: argparse.Namespace) -> bool:
 
 def open_viewer(options: LiveOptions) -> LiveSink:
     """Open the viewer and say where it is (on stderr: stdout may carry --json)."""
+    from brainnav.errors import UsageError
     from brainnav.viewer.live import open_live, require_rerun
 
     require_rerun()
-    sink = open_live(options)
+    try:
+        sink = open_live(options)
+    except UsageError:
+        raise
+    except Exception as error:  # a port in use, mostly: before anything runs, so say so
+        raise UsageError(f"cannot open the Rerun viewer: {error} (is another viewer using "
+                         f"port {options.grpc_port} or {options.web_port}? choose others with "
+                         "--grpc-port and --web-port)") from error
     print(sink.describe(), file=sys.stderr, flush=True)
     return sink
 

@@ -10,7 +10,10 @@ from __future__ import annotations
 import logging
 import os
 import shutil
+import socket
+import subprocess
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -24,6 +27,7 @@ ViewMode = Literal["auto", "native", "web"]
 VIEW_MODES: tuple[str, ...] = ("auto", "native", "web")
 GRPC_PORT = 9876  # Rerun's defaults
 WEB_PORT = 9090
+NATIVE_START = 8.0  # seconds the native viewer may take to start listening
 
 
 @dataclass(frozen=True)
@@ -85,11 +89,45 @@ def open_live(options: LiveOptions) -> LiveSink:
         executable = rerun_executable()
         if executable is None:
             raise UsageError(f"no `rerun` viewer executable found ({EXTRA_HINT})")
-        rr.spawn(port=options.grpc_port, connect=False, executable_path=executable)
-        return LiveSink("native", [rr.GrpcSink(url)], url)
+        if _start_native(executable, options.grpc_port):
+            return LiveSink("native", [rr.GrpcSink(url)], url)
+        # a display that cannot be used (a stale DISPLAY over SSH): logging to a viewer that
+        # never listens would stall every step, so watch in the browser instead
+        log.warning("the native Rerun viewer did not start (is the display usable?); serving "
+                    "the web viewer instead")
+    for port in (options.grpc_port, options.web_port):  # Rerun binds later, and quietly
+        _check_free(port)
     server = rr.GrpcServerSink(bind_ip="127.0.0.1", port=options.grpc_port)
     rr.serve_web_viewer(web_port=options.web_port, open_browser=False, connect_to=url)
     return LiveSink("web", [server], f"http://127.0.0.1:{options.web_port}")
+
+
+def _check_free(port: int) -> None:
+    with socket.socket() as probe:
+        try:
+            probe.bind(("127.0.0.1", port))
+        except OSError as error:
+            raise UsageError(f"port {port} on 127.0.0.1 is in use ({error.strerror}); choose "
+                             "others with --grpc-port and --web-port") from None
+
+
+def _start_native(executable: str, port: int, wait: float = NATIVE_START) -> bool:
+    """Start the native viewer listening on ``port``; whether it listens within ``wait`` s.
+    Our own process, not rr.spawn (which does nothing without a global recording): it
+    outlives the run, in its own session so Ctrl-C on the run leaves it open."""
+    viewer = subprocess.Popen([executable, "--port", str(port)], stdin=subprocess.DEVNULL,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)
+    deadline = time.monotonic() + wait
+    while time.monotonic() < deadline and viewer.poll() is None:
+        try:
+            socket.create_connection(("127.0.0.1", port), timeout=0.2).close()
+            return True
+        except OSError:
+            time.sleep(0.1)
+    if viewer.poll() is None:
+        viewer.terminate()
+    return False
 
 
 def hold(sink: LiveSink | None) -> None:

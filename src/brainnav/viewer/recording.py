@@ -26,6 +26,7 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 APPLICATION = "brainnav"
+LIVE_FLUSH_TIMEOUT = 2.0  # seconds the end of a run waits for a live viewer to take the data
 
 
 def _layout(scene: str | None, robot: str) -> Any | None:
@@ -137,17 +138,23 @@ class EpisodeRecording:
         # the episode record could not be written (a full disk): the recording's own failure
         # is a consequence, not news, and its file goes to give the space back
         record_failed = self._writer is not None and self._writer.write_failed
-        try:
-            for stream in self._streams():
-                stream.flush()
-            if self._file is not None:
+        problems: list[str] = []
+        if self._file is not None:
+            try:
+                self._file.flush()
                 self._file.disconnect()  # writes the file's footer
-            if self._live is not None and self.live is not None and self.live.mode != "web":
-                self._live.disconnect()  # a web viewer keeps its data until the process ends
-        except Exception as error:
-            if not self.failed and not record_failed:
-                log.warning("could not finish the Rerun recording %s: %s", self.path, error)
-            self.failed = True
+            except Exception as error:
+                problems.append(f"{self.path}: {error}")
+        if self._live is not None and self.live is not None:
+            try:  # a viewer that never connected must not hold the run's end for long
+                self._live.flush(timeout_sec=LIVE_FLUSH_TIMEOUT)
+                if self.live.mode != "web":  # a web viewer keeps its data until the end
+                    self._live.disconnect()
+            except Exception as error:
+                problems.append(f"the live viewer: {error}")
+        if problems and not self.failed and not record_failed:
+            log.warning("could not finish the Rerun recording (%s)", "; ".join(problems))
+        self.failed = self.failed or bool(problems)
         if record_failed and self._file is not None:
             self.path.unlink(missing_ok=True)  # `brainnav view RUN_DIR` rebuilds it
 
