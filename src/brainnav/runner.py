@@ -265,6 +265,8 @@ def _run_in(run_dir: Path, made: Path | None, setup: Setup, composer: Composer, 
                     closing.callback(recording.close)
                 on_step = step_callback(recording, episode_log, on_step)
                 layout = world_of(robot).layout
+                if recording is not None:
+                    recording.layout = layout  # the floor plan, not loaded twice
                 goals: tuple[Goal, ...] = ()
                 if task is not None and layout is not None:
                     goals = resolve_goals(task, layout)

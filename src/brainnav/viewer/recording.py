@@ -69,6 +69,8 @@ class EpisodeRecording:
         self._done = 0  # entries of the writer logged so far
         self._summary = False
         self._writer: EpisodeWriter | None = None
+        #: the scene's floor plan when the caller has it (the runner does), else loaded
+        self.layout: Any | None = None
 
     def _streams(self) -> list[Any]:
         return [s for s in (self._file, self._live) if s is not None]
@@ -105,7 +107,8 @@ class EpisodeRecording:
             return
         if not self._header:
             self._open()
-            self.logger.header(header, _layout(header.scene, header.robot))
+            self.logger.header(header, self.layout if self.layout is not None
+                               else _layout(header.scene, header.robot))
             self._header = True
         for entry in entries[self._done:]:
             if isinstance(entry, StepRecord):
