@@ -26,7 +26,9 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 APPLICATION = "brainnav"
-LIVE_FLUSH_TIMEOUT = 2.0  # seconds the end of a run waits for a live viewer to take the data
+LIVE_FLUSH_TIMEOUT = 2.0
+FILE_FLUSH_SECONDS = 10.0  # a killed run's episode.rrd lacks at most this much (the log has it)
+FILE_FLUSH_BYTES = 4 << 20  # seconds the end of a run waits for a live viewer to take the data
 
 
 def _layout(scene: str | None, robot: str) -> Any | None:
@@ -58,8 +60,13 @@ class EpisodeRecording:
         # one stream per destination: the file's is closed (its footer written) at the end
         # while a web viewer's keeps serving its data until the process ends
         recording_id = str(uuid.uuid4())
-        self._file = rr.RecordingStream(APPLICATION, recording_id=recording_id) if file \
-            else None
+        # the file's chunks are batched over several steps: a chunk per entity per step
+        # would carry its Arrow schema each time, several times the data of a short run
+        self._file = rr.RecordingStream(
+            APPLICATION, recording_id=recording_id,
+            batcher_config=rr.ChunkBatcherConfig(flush_tick=FILE_FLUSH_SECONDS,
+                                                 flush_num_bytes=FILE_FLUSH_BYTES)) \
+            if file else None
         self._live = rr.RecordingStream(APPLICATION, recording_id=recording_id) if live \
             else None
         self.logger: EpisodeLogger = EpisodeLogger(_Tee(self._streams()), self.run_dir)
