@@ -36,6 +36,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "brainnav.commands.eval",
     "brainnav.commands.models",
     "brainnav.commands.robots",
+    "brainnav.commands.view",
 )
 # A command module may also define RUN_OPTIONS (functions adding options to `brainnav run`,
 # such as a robot's port) and RUN_SECTIONS (functions turning those into run config settings).
@@ -142,6 +143,7 @@ def _print_summary(summary: EpisodeSummary) -> None:
 def _cmd_run(args: argparse.Namespace) -> int:
     import json
 
+    from brainnav.commands.view import hold_viewer, watching
     from brainnav.compose import Sections, read_run_config, resolve
     from brainnav.runner import run_episode
     from brainnav.signals import stop_on_signals
@@ -153,9 +155,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         flags.set(section, key, value, where)
     sections = flags.over(read_run_config(args.config)) if args.config else flags
     try:
-        with stop_on_signals():  # SIGTERM, SIGHUP: zero velocity and the summary, as Ctrl-C
+        with watching(args) as live, stop_on_signals():  # SIGTERM, SIGHUP: as Ctrl-C
             summary = run_episode(None, resolve(sections),
-                                  on_step=None if args.json else _print_step)
+                                  on_step=None if args.json else _print_step, live=live)
     except BrainNavError as error:
         if args.json:  # a JSON reader gets an object on failure too
             run_dir = error.run_dir
@@ -173,8 +175,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
         raise
     if args.json:
         print(json.dumps(summary.to_dict()))
+        hold_viewer(live)
         return 0
     _print_summary(summary)
+    hold_viewer(live)
     return 0
 
 

@@ -1,0 +1,233 @@
+"""The recording of one run: followed live as the run writes its records, or built afterwards.
+
+:class:`EpisodeRecording` reads what the run's :class:`~brainnav.episode.EpisodeWriter` holds
+after each step (the agent's step callback is the trigger) and logs what is new, so the live
+view, ``episode.rrd`` and ``brainnav view RUN_DIR`` all come from the same typed records. A
+viewer that fails never fails the run: the first error is logged once as a warning and the
+recording stops (the file may then hold only the steps before it).
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+import uuid
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from brainnav.viewer import RECORDING_NAME, quiet_rerun, rerun_available
+
+if TYPE_CHECKING:
+    from brainnav.episode import Episode, EpisodeWriter
+    from brainnav.viewer.live import LiveSink
+    from brainnav.viewer.logger import EpisodeLogger
+
+log = logging.getLogger(__name__)
+
+APPLICATION = "brainnav"
+LIVE_FLUSH_TIMEOUT = 2.0
+FILE_FLUSH_SECONDS = 10.0  # a killed run's episode.rrd lacks at most this much (the log has it)
+FILE_FLUSH_BYTES = 4 << 20  # seconds the end of a run waits for a live viewer to take the data
+
+
+def _layout(scene: str | None, robot: str) -> Any | None:
+    """The scene's floor plan for a simulator run (None elsewhere, or when it cannot load)."""
+    if not scene or robot.lower().startswith(("limo", "ros2", "real")):
+        return None
+    try:
+        from brainnav.sim.layout import resolve
+        from brainnav.sim.loader import load_scene
+
+        return resolve(load_scene(scene))
+    except Exception:  # a floor plan is a nicety; the recording goes on without it
+        return None
+
+
+class EpisodeRecording:
+    """Logs one run's records to ``episode.rrd`` (and a live viewer), as they are written."""
+
+    def __init__(self, run_dir: str | Path, path: str | Path | None = None,
+                 live: LiveSink | None = None, file: bool = True) -> None:
+        quiet_rerun()
+        import rerun as rr
+
+        from brainnav.viewer.logger import EpisodeLogger
+
+        self.run_dir = Path(run_dir)
+        self.path = Path(path) if path is not None else self.run_dir / RECORDING_NAME
+        self.live = live
+        # one stream per destination: the file's is closed (its footer written) at the end
+        # while a web viewer's keeps serving its data until the process ends
+        recording_id = str(uuid.uuid4())
+        # the file's chunks are batched over several steps: a chunk per entity per step
+        # would carry its Arrow schema each time, several times the data of a short run
+        self._file = rr.RecordingStream(
+            APPLICATION, recording_id=recording_id,
+            batcher_config=rr.ChunkBatcherConfig(flush_tick=FILE_FLUSH_SECONDS,
+                                                 flush_num_bytes=FILE_FLUSH_BYTES)) \
+            if file else None
+        self._live = rr.RecordingStream(APPLICATION, recording_id=recording_id) if live \
+            else None
+        self.logger: EpisodeLogger = EpisodeLogger(_Tee(self._streams()), self.run_dir)
+        self.failed = False
+        self.seconds = 0.0  # spent logging, for the per-step cost
+        self._header = False
+        self._done = 0  # entries of the writer logged so far
+        self._summary = False
+        self._writer: EpisodeWriter | None = None
+        #: the scene's floor plan when the caller has it (the runner does), else loaded
+        self.layout: Any | None = None
+
+    def _streams(self) -> list[Any]:
+        return [s for s in (self._file, self._live) if s is not None]
+
+    def _open(self) -> None:
+        """Attach the sinks once the episode has begun: a run refused before it begins
+        leaves no episode.rrd behind."""
+        import rerun as rr
+
+        from brainnav.viewer.logger import blueprint
+
+        if self._file is not None:
+            self._file.set_sinks(rr.FileSink(str(self.path)), default_blueprint=blueprint())
+        if self._live is not None and self.live is not None:
+            self._live.set_sinks(*self.live.sinks, default_blueprint=blueprint())
+        for stream in self._streams():
+            stream.send_recording_name(self.run_dir.name)
+
+    # --------------------------------------------------------------------- following
+    def follow(self, writer: EpisodeWriter) -> None:
+        """Log what the writer holds that is not logged yet."""
+        self._writer = writer
+        self._guarded(lambda: self._follow(writer.header, writer.entries, writer.summary))
+
+    def log_episode(self, episode: Episode) -> None:
+        """Log a whole episode as read from its folder."""
+        self._guarded(lambda: self._follow(episode.header, list(episode.entries),
+                                           episode.summary))
+
+    def _follow(self, header: Any, entries: list[Any], summary: Any) -> None:
+        from brainnav.episode import StepRecord
+
+        if header is None:
+            return
+        if not self._header:
+            self._open()
+            self.logger.header(header, self.layout if self.layout is not None
+                               else _layout(header.scene, header.robot))
+            self._header = True
+        for entry in entries[self._done:]:
+            if isinstance(entry, StepRecord):
+                self.logger.step(entry)
+            else:
+                self.logger.event(entry)
+        self._done = len(entries)
+        if summary is not None and not self._summary:
+            self.logger.summary(summary)
+            self._summary = True
+
+    def _guarded(self, work: Callable[[], None]) -> None:
+        if self.failed:
+            return
+        begun = time.perf_counter()
+        try:
+            work()
+        except Exception as error:  # the viewer never fails the run
+            self.failed = True
+            if self._writer is not None and self._writer.write_failed:
+                return  # the record's own error says it (a full disk)
+            log.warning("the Rerun recording stopped (the run goes on): %s", error)
+        finally:
+            self.seconds += time.perf_counter() - begun
+
+    def close(self) -> None:
+        """Flush and close every sink (the file gets its footer)."""
+        if not self._header:
+            return  # never opened
+        # the episode record could not be written (a full disk): the recording's own failure
+        # is a consequence, not news, and its file goes to give the space back
+        record_failed = self._writer is not None and self._writer.write_failed
+        problems: list[str] = []
+        if self._file is not None:
+            try:
+                self._file.flush()
+                self._file.disconnect()  # writes the file's footer
+            except Exception as error:
+                problems.append(f"{self.path}: {error}")
+        if self._live is not None and self.live is not None:
+            try:  # a viewer that never connected must not hold the run's end for long
+                self._live.flush(timeout_sec=LIVE_FLUSH_TIMEOUT)
+                if self.live.mode != "web":  # a web viewer keeps its data until the end
+                    self._live.disconnect()
+            except Exception as error:
+                problems.append(f"the live viewer: {error}")
+        if problems and not self.failed and not record_failed:
+            log.warning("could not finish the Rerun recording (%s)", "; ".join(problems))
+        self.failed = self.failed or bool(problems)
+        if record_failed and self._file is not None:
+            self.path.unlink(missing_ok=True)  # `brainnav view RUN_DIR` rebuilds it
+
+    @property
+    def per_step(self) -> float:
+        """Seconds spent logging per step so far."""
+        return self.seconds / max(self.logger.steps, 1)
+
+
+class _Tee:
+    """Logs to every stream given (the file's and the live viewer's)."""
+
+    def __init__(self, streams: list[Any]) -> None:
+        self.streams = streams
+
+    def log(self, *args: Any, **kwargs: Any) -> None:
+        for stream in self.streams:
+            stream.log(*args, **kwargs)
+
+    def set_time(self, *args: Any, **kwargs: Any) -> None:
+        for stream in self.streams:
+            stream.set_time(*args, **kwargs)
+
+
+def start_recording(run_dir: Path, live: LiveSink | None = None,
+                    file: bool = True) -> EpisodeRecording | None:
+    """A recording for a run about to start; None without the extra, or (with one warning)
+    when it cannot start. ``live`` was opened by the caller (who also told the user where to
+    look), after :func:`~brainnav.viewer.live.require_rerun`."""
+    if not rerun_available() or (live is None and not file):
+        return None
+    try:
+        return EpisodeRecording(run_dir, live=live, file=file)
+    except Exception as error:
+        log.warning("no Rerun recording for this run (the run goes on): %s", error)
+        return None
+
+
+def build_recording(run_dir: str | Path, path: str | Path | None = None,
+                    live: LiveSink | None = None) -> EpisodeRecording:
+    """The recording of an existing run folder, from its episode log (``brainnav view``)."""
+    from brainnav.episode import read_episode
+
+    episode = read_episode(run_dir)  # NoEpisodeError etc. before anything opens
+    recording = EpisodeRecording(run_dir, path=path, live=live, file=True)
+    recording.log_episode(episode)
+    recording.close()
+    if recording.failed:
+        from brainnav.errors import BrainNavError
+
+        raise BrainNavError(f"could not build the Rerun recording of {run_dir} (see the warning)")
+    return recording
+
+
+def step_callback(recording: EpisodeRecording | None, writer: EpisodeWriter,
+                  inner: Callable[..., None] | None) -> Callable[..., None] | None:
+    """The agent's step callback that also logs the step just written (after ``inner``)."""
+    if recording is None:
+        return inner
+
+    def on_step(*args: Any) -> None:
+        if inner is not None:
+            inner(*args)
+        recording.follow(writer)
+
+    return on_step
