@@ -30,7 +30,7 @@ from brainnav.episode import (
     summarise,
 )
 from brainnav.episode.recorder import model_calls as typed_calls
-from brainnav.episode.records import DepthVeto
+from brainnav.episode.records import DepthVeto, SensingRecord
 from brainnav.errors import BrainNavError
 from brainnav.goals import Goal
 from brainnav.interfaces import Capability, DecisionCenter, DecisionContext, Perceiver, Robot
@@ -39,6 +39,7 @@ from brainnav.memory import ExperienceStore, Memory
 from brainnav.motion import MotionReport, MotionUnit
 from brainnav.perception.depth import DepthFreeSpace
 from brainnav.replay import ExperienceReplay
+from brainnav.sensing import PipelinedSensing, Sensed, Sensing, sensing_for
 from brainnav.signals import deferred, describe, reason_of
 from brainnav.types import (
     ActionKind,
@@ -169,8 +170,11 @@ class Agent:
                  max_steps: int = 25, header: dict[str, Any] | None = None,
                  forget_map: bool = False, on_step: StepCallback | None = None,
                  model_calls: ModelCalls | None = None,
-                 guard: DepthGuard | None = None) -> None:
+                 guard: DepthGuard | None = None, sensing: Sensing | None = None) -> None:
         self.robot = robot
+        #: how views are taken and perceived; the robot's own setting unless given
+        self.sensing = sensing or sensing_for(robot.sensing)
+        self._sensed: Sensed | None = None  # the current step's sensing
         self.perceiver = perceiver
         self.map = spatial_map
         self.memory = memory
@@ -285,6 +289,7 @@ class Agent:
             refusal=self._refusal, observation=seen_by(self.decision, observation))
         decision = self.decision.decide(context)
         decided = time.perf_counter()
+        waited = self._sensed.waited if self._sensed is not None else 0.0
         veto = self._vetoed(decision, observation, state)
         report = self.motion.execute(decision, state) if veto is None else self._refused(
             veto, state)
@@ -296,7 +301,7 @@ class Agent:
         moved = time.perf_counter()
         return self._record(observation, perception, state, recall.text, decision, report,
                             timings={"sense": sensed - begin, "decide": decided - sensed,
-                                     "motion": moved - decided},
+                                     "motion": moved - decided, "perception_wait": waited},
                             stopped=decision.action.kind is ActionKind.STOP, veto=veto)
 
     def _vetoed(self, decision: Decision, observation: Observation,
@@ -316,9 +321,11 @@ class Agent:
         return MotionReport(legs=legs, note=f"refused: {veto.reason}")
 
     def _sense(self) -> tuple[Observation, Perception, MapState]:
-        observation = self.robot.capture()
+        sensed = self.sensing.sense(self.robot, self.perceiver,
+                                    lambda seen: seen_by(self.perceiver, seen))
+        self._sensed = sensed
+        observation, perception = sensed.observation, sensed.perception
         self._true_before = self.robot.ground_truth()
-        perception = self.perceiver.perceive(seen_by(self.perceiver, observation))
         if self.guard is not None:
             perception = self.guard.temper(observation, perception, self.robot.step_length)
         if self.forget_map:
@@ -336,7 +343,7 @@ class Agent:
             perception=perception, map=state, recall=recall, decision=decision,
             motion=report.results, motion_note=report.note, reused_experience=reused,
             stopped=stopped, dynamic=self.robot.ground_truth_objects(), timings=timings,
-            veto=veto),
+            veto=veto, sensing=self._sensing_record()),
             self.model_calls())
         if report.results:
             self._last_odometry = report.results[-1].pose
@@ -345,6 +352,12 @@ class Agent:
             self.on_step(self._step, decision, report, observation.pose)
         self._step += 1
         return record
+
+    def _sensing_record(self) -> SensingRecord | None:
+        sensed, self._sensed = self._sensed, None
+        if sensed is None:
+            return None
+        return SensingRecord(mode=sensed.mode, order=sensed.order, reused=sensed.reused)
 
     # -------------------------------------------------------------- experience reuse
     def _reuse_experience(self) -> None:
@@ -358,6 +371,8 @@ class Agent:
                        f"{experience.moves} moves, no reasoning")
         observation, perception, _ = self._sense()
         walk = self.replay.walk(experience, self._step, observation.pose)
+        if isinstance(self.sensing, PipelinedSensing):
+            self.sensing.forget()  # the walk moved the robot: nothing seen is current
         self._record(observation, perception, walk.state, "replaying a stored experience",
                      None, walk.report, reused=True)
         if not walk.arrived:

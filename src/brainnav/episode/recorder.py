@@ -16,7 +16,7 @@ from brainnav.episode.parts import (
     PoseRecord,
     ViewRecord,
 )
-from brainnav.episode.records import DepthVeto, StepRecord
+from brainnav.episode.records import DepthVeto, SensingRecord, StepRecord
 from brainnav.episode.writer import CameraView, EpisodeWriter
 from brainnav.types import Decision, MotionResult, Observation, Perception, Pose
 
@@ -39,6 +39,7 @@ class StepFacts:
     dynamic: Mapping[str, tuple[float, float]] | None = None
     timings: Mapping[str, float] | None = None
     veto: DepthVeto | None = None  # the move the depth guard refused
+    sensing: SensingRecord | None = None  # the order views were taken in, and reused ones
 
 
 def model_calls(calls: Iterable[Mapping[str, Any] | ModelCall]) -> tuple[ModelCall, ...]:
@@ -69,6 +70,6 @@ class StepRecorder:
             motion_note=facts.motion_note, reused_experience=facts.reused_experience,
             stopped=facts.stopped, dynamic=dict(facts.dynamic or {}),
             timings=dict(facts.timings or {}), model_calls=model_calls(calls),
-            veto=facts.veto)
+            veto=facts.veto, sensing=facts.sensing)
         self.writer.write_step(record)
         return record

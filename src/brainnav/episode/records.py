@@ -80,6 +80,15 @@ class DepthVeto(Record):
     reason: str  # what the decision centre is told at the next step
 
 
+class SensingRecord(Record):
+    """How the step's views were taken: the order the robot took them in and which it did
+    not take again (it had not moved since it took them; their perception was reused)."""
+
+    mode: str = "sequential"  # sequential | pipelined (see docs/robots.md)
+    order: tuple[Direction, ...] = ()  # the views taken, in the order they were taken
+    reused: tuple[Direction, ...] = ()  # the views reused from the last step, not taken
+
+
 class StepRecord(Record):
     """One loop iteration: what the robot sensed, perceived, mapped, recalled, decided, did."""
 
@@ -105,6 +114,8 @@ class StepRecord(Record):
     model_calls: tuple[ModelCall, ...] = ()
     #: the move this step chose and the depth guard refused (None: nothing was refused)
     veto: DepthVeto | None = None
+    #: view order and reused views (None: a log written before they were recorded)
+    sensing: SensingRecord | None = None
 
 
 EventKind = str  # replay | memory | model | interrupted | error | crash

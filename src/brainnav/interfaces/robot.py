@@ -7,12 +7,19 @@ from __future__ import annotations
 
 import logging
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from enum import Enum
-from typing import Any
+from typing import Any, Literal
 
-from brainnav.types import MacroAction, MotionResult, Observation, Pose
+from brainnav.types import MacroAction, MotionResult, Observation, Pose, View
 
 log = logging.getLogger(__name__)
+
+#: How the agent senses: "sequential" takes the four views, then perceives them;
+#: "pipelined" perceives each view while the robot turns to the next (see brainnav.sensing).
+SensingMode = Literal["sequential", "pipelined"]
+#: Called with each view as soon as the robot has taken it.
+ViewSink = Callable[[View], None]
 
 
 class Capability(Enum):
@@ -35,6 +42,9 @@ class Robot(ABC):
     #: (a simulator without depth rendering, a ROS 2 robot reading the simulator's side topics),
     #: and knows it before :meth:`connect`, so composition can refuse before anything opens.
     provides: frozenset[Capability] = frozenset({Capability.RGB})
+    #: How the agent senses with this body. Pipelined only pays where views cost time to
+    #: take (a robot turning in place), so a robot opts in from its settings.
+    sensing: SensingMode = "sequential"
 
     def connect(self) -> None:  # noqa: B027  (a simulator has nothing to open)
         """Open the hardware and enable the motors; ``with robot:`` calls it. Building a robot
@@ -43,6 +53,22 @@ class Robot(ABC):
     @abstractmethod
     def capture(self) -> Observation:
         """Take the four views (front, right, back, left) and read the odometry pose."""
+
+    def capture_views(self, on_view: ViewSink, known: Observation | None = None
+                      ) -> Observation:
+        """Take the views, handing each to ``on_view`` as soon as it is taken (so it can be
+        perceived while the robot turns to the next); returns the observation, views in
+        :class:`~brainnav.types.Direction` order whatever order they were taken in.
+
+        ``known`` is the last observation. A robot that can tell it has not moved from where
+        that was taken may reuse its views at the same headings (a reused view is not handed
+        to ``on_view``) and start from the heading it faces. An exception from ``on_view``
+        stops the capture before the next turn. This default takes the four views with
+        :meth:`capture`, then hands them on, and reuses nothing."""
+        observation = self.capture()
+        for view in observation.views:
+            on_view(view)
+        return observation
 
     @abstractmethod
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:

@@ -112,6 +112,14 @@ class VlmPerceiver:
         return Perception(tuple(self._ground(view, report)
                                 for view, report in zip(views, reports, strict=True)))
 
+    def perceive_view(self, view: View) -> ViewPerception:
+        """One view on its own (one request), as ``per_view`` perceives each: pipelined
+        sensing calls it as soon as the robot has taken the view, while it turns on."""
+        if not view.rgb.size:
+            raise PerceptionError(f"the {self.name} perceiver looks at the views' images, and "
+                                  f"the {view.direction.label} view has none")
+        return self._ground(view, self._ask_one(view))
+
     # ---------------------------------------------------------------- requests
     def _messages(self, views: tuple[View, ...] | list[View]) -> list[dict[str, Any]]:
         settings = self.client.settings

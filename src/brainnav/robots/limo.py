@@ -26,6 +26,7 @@ from brainnav.errors import (
     RobotConnectionError,
     RobotPortError,
 )
+from brainnav.interfaces.robot import SensingMode, ViewSink
 from brainnav.robots import limo_protocol as proto
 from brainnav.robots.base import Capability, Robot
 from brainnav.robots.camera import Camera, open_camera
@@ -38,6 +39,7 @@ from brainnav.robots.safety import (
     execute_macro,
     require_fresh,
 )
+from brainnav.robots.views import StepFront, capture_pipelined
 from brainnav.types import Direction, MacroAction, MotionResult, Observation, Pose, View
 
 log = logging.getLogger(__name__)
@@ -78,8 +80,13 @@ class LimoConfig(RobotSettings):
     top_angular: float = 2.5  # rad/s: the chassis clamps at 2.47
     time_margin: float = 3.0  # a motion may take 3x its time at cruising speed ...
     time_slack: float = 4.0  # ... plus 4 s, then it is stopped and reported
+    #: pipelined: each view is perceived while the robot turns to the next, the robot keeps
+    #: facing the last view, and views are reused while it has not moved (docs/robots.md)
+    sensing: SensingMode = "pipelined"
 
     def __post_init__(self) -> None:
+        if self.sensing not in ("sequential", "pipelined"):
+            raise InvalidValue("sensing", "sensing is sequential or pipelined")
         if self.yaw_source not in ("imu", "wheels"):
             raise InvalidValue("yaw_source", "yaw_source is imu or wheels")
         if self.imu_yaw_sign not in (1.0, -1.0):
@@ -264,7 +271,9 @@ class LimoRobot(Robot):
     def __init__(self, config: LimoConfig | None = None, camera: Camera | None = None) -> None:
         self.config = config or LimoConfig()
         self.step_length = self.config.step_length
+        self.sensing = self.config.sensing
         self.tuning = self.config.tuning()
+        self.front = StepFront()  # the step's front while a pipelined capture faces away
         self.driver = LimoDriver(self.config)
         self._camera = camera
         self._guard: MotorGuard | None = None
@@ -336,15 +345,26 @@ class LimoRobot(Robot):
         system = self.driver.system
         return system.battery_voltage if system else None
 
-    def capture(self) -> Observation:
-        def grab(direction: Direction, heading: float) -> View:
-            return View(direction=direction, heading=heading, rgb=self.camera.read())
+    def _grab(self, direction: Direction, heading: float) -> View:
+        return View(direction=direction, heading=heading, rgb=self.camera.read())
 
-        views, pose = capture_turning(self, grab, self.tuning)
+    def capture(self) -> Observation:
+        if self.front.heading is not None:  # facing away from the front: turn from there
+            return self.capture_views(lambda view: None)
+        views, pose = capture_turning(self, self._grab, self.tuning)
+        return Observation(views=views, pose=pose, time=time.monotonic() - self._begin)
+
+    def capture_views(self, on_view: ViewSink, known: Observation | None = None
+                      ) -> Observation:
+        if self.sensing == "sequential":
+            return super().capture_views(on_view, known)
+        views, pose = capture_pipelined(self, self._grab, self.tuning, on_view, known,
+                                        self.front)
         return Observation(views=views, pose=pose, time=time.monotonic() - self._begin)
 
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
-        return execute_macro(self, action, distance, self.step_length, self.tuning)
+        return execute_macro(self, action, distance, self.step_length, self.tuning,
+                             front=self.front.take())
 
     def stop(self) -> None:
         """Zero velocity; never raises (a dead link is reported once, by ``monitor``)."""

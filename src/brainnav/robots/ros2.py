@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal
 import numpy as np
 
 from brainnav.errors import InvalidValue, MissingDependencyError, RobotConnectionError
+from brainnav.interfaces.robot import SensingMode, ViewSink
 from brainnav.robots.base import Capability, Robot
 from brainnav.robots.ros2_depth import depth_to_metres
 from brainnav.robots.safety import (
@@ -42,6 +43,7 @@ from brainnav.robots.safety import (
     execute_macro,
     require_fresh,
 )
+from brainnav.robots.views import StepFront, capture_pipelined
 from brainnav.ros2_protocol import (
     SIM_GROUND_TRUTH,
     SIM_SCENE,
@@ -127,8 +129,13 @@ class Ros2Config(RobotSettings):
     top_angular: float = 3.0  # rad/s
     time_margin: float = 3.0  # a motion may take 3x its time at cruising speed ...
     time_slack: float = 4.0  # ... plus 4 s, then it is stopped and reported
+    #: pipelined: each view is perceived while the robot turns to the next (docs/robots.md);
+    #: with ``sim`` (the simulator's truth per view) capture stays sequential
+    sensing: SensingMode = "pipelined"
 
     def __post_init__(self) -> None:
+        if self.sensing not in ("sequential", "pipelined"):
+            raise InvalidValue("sensing", "sensing is sequential or pipelined")
         for key in ("image_qos", "odom_qos", "depth_qos"):
             qos = getattr(self, key)
             if qos not in ("best_effort", "reliable"):
@@ -290,6 +297,9 @@ class Ros2Robot(Robot):
     def __init__(self, config: Ros2Config | None = None) -> None:
         self.config = config or Ros2Config()
         self.step_length = self.config.step_length
+        # the simulator's truth comes per picture, in the order taken: kept sequential
+        self.sensing = "sequential" if self.config.sim else self.config.sensing
+        self.front = StepFront()  # the step's front while a pipelined capture faces away
         self.tuning = self.config.tuning()
         provided = {Capability.RGB}
         if self.config.sim:  # the simulator behind `sim serve` sends its truth on side topics
@@ -433,7 +443,23 @@ class Ros2Robot(Robot):
             "row: is the robot served by `brainnav sim serve --ros2`? (without it, leave "
             "--sim-topics off and use a perceiver that looks at images)")
 
+    def capture_views(self, on_view: ViewSink, known: Observation | None = None
+                      ) -> Observation:
+        if self.sensing == "sequential":
+            return super().capture_views(on_view, known)
+
+        def grab(direction: Direction, heading: float) -> View:
+            still = time.monotonic()
+            return View(direction=direction, heading=heading,
+                        rgb=image_to_rgb(self._fresh_image(still)),
+                        depth=self.fresh_depth(still))
+
+        views, pose = capture_pipelined(self, grab, self.tuning, on_view, known, self.front)
+        return Observation(views=views, pose=pose, time=time.monotonic() - self._begin)
+
     def capture(self) -> Observation:
+        if self.front.heading is not None:  # facing away from the front: turn from there
+            return self.capture_views(lambda view: None)
         truths: list[ViewTruth] = []
 
         def grab(direction: Direction, heading: float) -> View:
@@ -453,7 +479,8 @@ class Ros2Robot(Robot):
 
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
         truth = self.ground_truth if self.config.truth_topic else None
-        return execute_macro(self, action, distance, self.step_length, self.tuning, truth)
+        return execute_macro(self, action, distance, self.step_length, self.tuning, truth,
+                             front=self.front.take())
 
     def stop(self) -> None:
         """Zero velocity; never raises (a failure is reported once, by ``monitor``)."""

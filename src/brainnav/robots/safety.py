@@ -563,16 +563,22 @@ def capture_turning(chassis: Chassis, grab: Callable[[Direction, float], View],
 
 def execute_macro(chassis: Chassis, action: MacroAction, distance: float | None,
                   step_length: float, tuning: MotionTuning,
-                  truth: Callable[[], Pose | None] | None = None) -> MotionResult:
-    """One macro action, closed loop: the turn, then the move; a stall counts as blocked."""
+                  truth: Callable[[], Pose | None] | None = None,
+                  front: float | None = None) -> MotionResult:
+    """One macro action, closed loop: the turn, then the move; a stall counts as blocked.
+
+    ``front``: the heading the action's turn is relative to when the robot faces elsewhere
+    (after a pipelined capture it faces the last view): the turn back is part of this one."""
     begin = time.monotonic()
     true_before = truth() if truth else None
     turned, moved, blocked = 0.0, 0.0, False
     current = chassis.pose().heading
-    target = normalize_heading(grid_heading(current) + action.turn)
-    if action.turn:
-        delta = heading_difference(target, current)
-        if action.turn > 0 and delta < -90.0:  # keep a turn-around clockwise, as asked
+    target = normalize_heading((grid_heading(current) if front is None else front)
+                               + action.turn)
+    delta = heading_difference(target, current)
+    if action.turn or (front is not None and action is not MacroAction.STOP
+                       and abs(delta) > tuning.turn_tolerance):
+        if action.turn > 0 and delta < -90.0 and front is None:  # a turn-around: clockwise
             delta += 360.0
         result = turn_by(chassis, delta, tuning)
         turned, blocked = result.achieved, result.blocked
