@@ -63,8 +63,10 @@ def server() -> Iterator[ScriptedServer]:
         yield scripted
 
 
-def limo(chassis: FakeChassis, sensing: str = "pipelined") -> LimoRobot:
-    return LimoRobot(LimoConfig(port=chassis.port, sensing=sensing, **FAST))  # type: ignore[arg-type]
+def limo(chassis: FakeChassis, sensing: str = "pipelined",
+         face_front: str = "while-waiting") -> LimoRobot:
+    return LimoRobot(LimoConfig(port=chassis.port, sensing=sensing,  # type: ignore[arg-type]
+                                face_front=face_front, **FAST))  # type: ignore[arg-type]
 
 
 def perceiver(server: ScriptedServer) -> VlmPerceiver:
@@ -90,7 +92,7 @@ def test_pipelined_perceives_what_sequential_does(server: ScriptedServer) -> Non
     with FakeChassis() as chassis, limo(chassis, "sequential") as robot:
         sequential = SequentialSensing().sense(robot, perceiver(server), as_is)
         assert abs(turned(chassis) - 360.0) < 3.0  # four views, then back to the front
-    with FakeChassis() as chassis, limo(chassis) as robot:
+    with FakeChassis() as chassis, limo(chassis, face_front="on-move") as robot:
         pipelined = PipelinedSensing().sense(robot, perceiver(server), as_is)
         assert abs(turned(chassis) - 270.0) < 3.0  # it stays facing the last view
     assert pipelined.perception == sequential.perception
@@ -144,7 +146,7 @@ def test_a_view_is_perceived_while_the_robot_turns_to_the_next(chassis: FakeChas
 def test_views_are_reused_only_while_the_robot_has_not_moved(
         chassis: FakeChassis, server: ScriptedServer) -> None:
     sensing, vlm = PipelinedSensing(), perceiver(server)
-    with limo(chassis) as robot:
+    with limo(chassis, face_front="on-move") as robot:
         first = sensing.sense(robot, vlm, as_is)
         asked = perception_requests(server)
         before = turned(chassis)
@@ -164,6 +166,17 @@ def test_views_are_reused_only_while_the_robot_has_not_moved(
         third = sensing.sense(robot, vlm, as_is)
         assert third.reused == () and third.order == tuple(Direction)
         assert perception_requests(server) == asked + 4
+
+
+def test_the_robot_turns_back_to_the_front_while_the_model_answers(
+        chassis: FakeChassis, server: ScriptedServer) -> None:
+    with limo(chassis) as robot:  # face_front = while-waiting, the default
+        sensed = PipelinedSensing().sense(robot, perceiver(server), as_is)
+        assert abs(turned(chassis) - 360.0) < 3.0  # three quarter turns, and one back
+        before = turned(chassis)
+        robot.execute(MacroAction.FORWARD)  # facing the front already: no turn before it
+        assert abs(turned(chassis) - before) < 3.0
+    assert sensed.order == tuple(Direction)
 
 
 @pytest.fixture

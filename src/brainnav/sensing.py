@@ -125,6 +125,8 @@ class PipelinedSensing:
         known = self._last[0] if self._last is not None else None
         try:
             observation = robot.capture_views(flight.take, known)
+            if flight.calls:  # the model is still answering: the robot may use the time
+                robot.while_waiting()
             begin = time.perf_counter()
             perception = self._perception(observation, flight, perceiver, seen)
             waited = time.perf_counter() - begin

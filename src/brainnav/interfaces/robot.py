@@ -20,6 +20,9 @@ log = logging.getLogger(__name__)
 SensingMode = Literal["sequential", "pipelined"]
 #: Called with each view as soon as the robot has taken it.
 ViewSink = Callable[[View], None]
+#: Where a pipelined capture leaves the robot: facing the last view, the turn back to the
+#: front folded into the next motion ("on-move"), or turned back while the model answers.
+FaceFront = Literal["on-move", "while-waiting"]
 
 
 class Capability(Enum):
@@ -69,6 +72,10 @@ class Robot(ABC):
         for view in observation.views:
             on_view(view)
         return observation
+
+    def while_waiting(self) -> None:  # noqa: B027  (most robots have nothing to do then)
+        """Called once the views are taken, while the agent waits for the model: a robot
+        may use the time (a turn back towards the step's front). Nothing by default."""
 
     @abstractmethod
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:

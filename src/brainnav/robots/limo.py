@@ -26,7 +26,7 @@ from brainnav.errors import (
     RobotConnectionError,
     RobotPortError,
 )
-from brainnav.interfaces.robot import SensingMode, ViewSink
+from brainnav.interfaces.robot import FaceFront, SensingMode, ViewSink
 from brainnav.robots import limo_protocol as proto
 from brainnav.robots.base import Capability, Robot
 from brainnav.robots.camera import Camera, open_camera
@@ -83,10 +83,16 @@ class LimoConfig(RobotSettings):
     #: pipelined: each view is perceived while the robot turns to the next, the robot keeps
     #: facing the last view, and views are reused while it has not moved (docs/robots.md)
     sensing: SensingMode = "pipelined"
+    #: after a pipelined capture: turn back to the front while the model answers (the
+    #: robot waits then anyway), or keep facing the last view and fold the turn back into
+    #: the next motion (on-move: a left turn then costs nothing, a forward move a turn)
+    face_front: FaceFront = "while-waiting"
 
     def __post_init__(self) -> None:
         if self.sensing not in ("sequential", "pipelined"):
             raise InvalidValue("sensing", "sensing is sequential or pipelined")
+        if self.face_front not in ("on-move", "while-waiting"):
+            raise InvalidValue("face_front", "face_front is on-move or while-waiting")
         if self.yaw_source not in ("imu", "wheels"):
             raise InvalidValue("yaw_source", "yaw_source is imu or wheels")
         if self.imu_yaw_sign not in (1.0, -1.0):
@@ -361,6 +367,10 @@ class LimoRobot(Robot):
         views, pose = capture_pipelined(self, self._grab, self.tuning, on_view, known,
                                         self.front)
         return Observation(views=views, pose=pose, time=time.monotonic() - self._begin)
+
+    def while_waiting(self) -> None:
+        if self.config.face_front == "while-waiting":
+            self.front.face(self, self.tuning)
 
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
         return execute_macro(self, action, distance, self.step_length, self.tuning,

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal
 import numpy as np
 
 from brainnav.errors import InvalidValue, MissingDependencyError, RobotConnectionError
-from brainnav.interfaces.robot import SensingMode, ViewSink
+from brainnav.interfaces.robot import FaceFront, SensingMode, ViewSink
 from brainnav.robots.base import Capability, Robot
 from brainnav.robots.ros2_depth import depth_to_metres
 from brainnav.robots.safety import (
@@ -132,10 +132,16 @@ class Ros2Config(RobotSettings):
     #: pipelined: each view is perceived while the robot turns to the next (docs/robots.md);
     #: with ``sim`` (the simulator's truth per view) capture stays sequential
     sensing: SensingMode = "pipelined"
+    #: after a pipelined capture: turn back to the front while the model answers (the
+    #: robot waits then anyway), or keep facing the last view and fold the turn back into
+    #: the next motion (on-move: a left turn then costs nothing, a forward move a turn)
+    face_front: FaceFront = "while-waiting"
 
     def __post_init__(self) -> None:
         if self.sensing not in ("sequential", "pipelined"):
             raise InvalidValue("sensing", "sensing is sequential or pipelined")
+        if self.face_front not in ("on-move", "while-waiting"):
+            raise InvalidValue("face_front", "face_front is on-move or while-waiting")
         for key in ("image_qos", "odom_qos", "depth_qos"):
             qos = getattr(self, key)
             if qos not in ("best_effort", "reliable"):
@@ -476,6 +482,10 @@ class Ros2Robot(Robot):
         truth = SimTruth(views=tuple(truths)) if self.config.sim else None
         return Observation(views=views, pose=pose, time=time.monotonic() - self._begin,
                            truth=truth)
+
+    def while_waiting(self) -> None:
+        if self.config.face_front == "while-waiting":
+            self.front.face(self, self.tuning)
 
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
         truth = self.ground_truth if self.config.truth_topic else None

@@ -53,6 +53,14 @@ class StepFront:
     def __init__(self) -> None:
         self.heading: float | None = None
 
+    def face(self, chassis: Chassis, tuning: MotionTuning) -> None:
+        """Turn back to the step's front now (it stays the motion's reference)."""
+        if self.heading is None or abs(heading_difference(
+                self.heading, chassis.pose().heading)) <= tuning.turn_tolerance:
+            return
+        if turn_to(chassis, self.heading, tuning).blocked:
+            log.warning("the turn back to the front was blocked")
+
     def take(self) -> float | None:
         heading, self.heading = self.heading, None
         return heading
