@@ -162,11 +162,13 @@ def warm_up(base_url: str) -> None:
     from brainnav.models import ModelClient
     from brainnav.models.config import ModelSettings
     from brainnav.perception.vlm import VlmPerceiver
-    from brainnav.types import Direction, View
+    from brainnav.types import Direction, Observation, Pose, View
 
     client = ModelClient(ModelSettings(base_url=base_url, api_key="sk-benchmark"))
-    VlmPerceiver(client).perceive_view(View(Direction.FRONT, 0.0,
-                                            np.zeros((120, 160, 3), dtype=np.uint8)))
+    image = np.zeros((120, 160, 3), dtype=np.uint8)
+    views = tuple(View(d, d.offset, image) for d in Direction)
+    VlmPerceiver(client).perceive_view(views[0])
+    VlmPerceiver(client).perceive(Observation(views=views, pose=Pose(0.0, 0.0, 0.0)))
 
 
 def median(splits: list[Split]) -> Split:

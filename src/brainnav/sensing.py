@@ -99,8 +99,9 @@ class _Flight:
 
     def raise_failed(self) -> None:
         for call in self.calls.values():
-            if call.done() and call.exception() is not None:
-                raise call.exception()  # type: ignore[misc]
+            error = call.exception() if call.done() else None
+            if error is not None:
+                raise error
 
     def close(self) -> None:
         """Wait for calls in flight (their records must not be lost), start no new ones."""
@@ -125,6 +126,7 @@ class PipelinedSensing:
         known = self._last[0] if self._last is not None else None
         try:
             observation = robot.capture_views(flight.take, known)
+            flight.raise_failed()  # a call that failed already: no turn back for nothing
             if flight.calls:  # the model is still answering: the robot may use the time
                 robot.while_waiting()
             begin = time.perf_counter()

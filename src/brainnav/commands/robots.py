@@ -28,6 +28,11 @@ _ROBOT_OPTIONS: tuple[tuple[str, str, Any, str], ...] = (
     ("--watchdog-timeout", "watchdog_timeout", float,
      "seconds without a command while moving before the motors are zeroed"),
     ("--yaw-source", "yaw_source", str, "Limo heading from imu (default) or wheels"),
+    ("--sensing", "sensing", str, "real robots: pipelined (default: each view perceived while "
+     "the robot turns to the next) or sequential (all four views, then perception)"),
+    ("--face-front", "face_front", str, "after a pipelined capture: while-waiting (default: "
+     "turn back to the front while the model answers) or on-move (keep facing the last "
+     "view; the next motion's turn includes the turn back)"),
     ("--cmd-vel-topic", "cmd_vel_topic", str, "ROS 2 velocity topic (default /cmd_vel)"),
     ("--odom-topic", "odom_topic", str, "ROS 2 odometry topic (default odom)"),
     ("--image-topic", "image_topic", str,
