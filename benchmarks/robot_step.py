@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -172,8 +171,8 @@ def warm_up(base_url: str) -> None:
 
 
 def median(splits: list[Split]) -> Split:
-    return Split(*(statistics.median(getattr(s, k) for s in splits)
-                   for k in ("total", "turning", "moving", "model")))
+    """The median step by total time, whole (so its parts add up to it)."""
+    return sorted(splits, key=lambda s: s.total)[(len(splits) - 1) // 2]
 
 
 def main() -> None:
@@ -196,7 +195,7 @@ def main() -> None:
     speeds = ("2 rad/s, 0.6 m/s (quick)" if args.quick
               else "the Limo's real speeds (1.0 rad/s, 0.3 m/s)")
     print(f"fake Limo chassis at {speeds}; scripted model: {p:g} s per perception call, "
-          f"{d:g} s per decision; median of {args.steps} steps per mode")
+          f"{d:g} s per decision; the median of {args.steps} steps per mode")
     results: dict[str, Split] = {}
     with ScriptedServer(script(p, d)) as server:
         warm_up(server.base_url)  # the first request of a process pays for imports
