@@ -273,10 +273,15 @@ class PerceivedObject:
     @property
     def words(self) -> str:
         """What to match a description against: the label, else colour and category."""
-        if self.label:
-            return self.label
-        return " ".join(w for w in ((self.colour or "").replace("_", " "),
-                                    self.category.replace("_", " ")) if w)
+        return object_words(self.label, self.colour, self.category)
+
+
+def object_words(label: str, colour: str | None, category: str) -> str:
+    """An object's words to match a description against: its label, else colour and kind."""
+    if label:
+        return label
+    return " ".join(w for w in ((colour or "").replace("_", " "), category.replace("_", " "))
+                    if w)
 
 
 @dataclass(frozen=True, slots=True)

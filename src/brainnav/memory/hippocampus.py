@@ -19,6 +19,7 @@ from brainnav.types import (
     heading_difference,
     heading_of,
     heading_vector,
+    object_words,
 )
 
 #: Two sightings of the same kind of object closer than this are one object (the radius grows
@@ -66,10 +67,7 @@ class RememberedObject:
     @property
     def words(self) -> str:
         """What to match a description against: the label, else colour and category."""
-        if self.label:
-            return self.label
-        return " ".join(w for w in ((self.colour or "").replace("_", " "),
-                                    self.category.replace("_", " ")) if w)
+        return object_words(self.label, self.colour, self.category)
 
     @property
     def credible(self) -> bool:
