@@ -26,6 +26,8 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 APPLICATION = "brainnav"
+#: Seconds the file sink may take to drain at the end (a healthy one takes milliseconds).
+FILE_FLUSH_TIMEOUT = 10.0
 LIVE_FLUSH_TIMEOUT = 2.0
 FILE_FLUSH_SECONDS = 10.0  # a killed run's episode.rrd lacks at most this much (the log has it)
 FILE_FLUSH_BYTES = 4 << 20  # seconds the end of a run waits for a live viewer to take the data
@@ -151,7 +153,9 @@ class EpisodeRecording:
         problems: list[str] = []
         if self._file is not None:
             try:
-                self._file.flush()
+                # bounded: on a full disk Rerun's writer never drains and an unbounded flush
+                # would hold the run's end forever
+                self._file.flush(timeout_sec=0.0 if record_failed else FILE_FLUSH_TIMEOUT)
                 self._file.disconnect()  # writes the file's footer
             except Exception as error:
                 problems.append(f"{self.path}: {error}")
