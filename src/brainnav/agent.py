@@ -238,6 +238,7 @@ class Agent:
         self.log.write_header(EpisodeHeader(
             instruction=instruction, robot=self.robot.name,
             subgoals=tuple(s.describe() for s in self.subgoals),
+            subgoal_kinds=tuple(s.kind.value for s in self.subgoals),
             goals=tuple(GoalRecord.model_validate(g) for g in self.goals),
             start_true_pose=PoseRecord.model_validate(self._start) if self._start else None,
             start_dynamic=self.robot.ground_truth_objects(), **self.header))

@@ -47,6 +47,9 @@ class EpisodeHeader(Record):
     instruction: str
     robot: str
     subgoals: tuple[str, ...] = ()
+    #: each subgoal's kind (``SubgoalKind`` values: "motions" for literal commands), in the
+    #: order of ``subgoals``; empty in logs written before kinds were recorded
+    subgoal_kinds: tuple[str, ...] = ()
     goals: tuple[GoalRecord, ...] = ()
     start_true_pose: PoseRecord | None = None  # scene frame; None without ground truth
     #: true positions of moving things (walking persons) at the start

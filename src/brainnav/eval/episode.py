@@ -20,6 +20,7 @@ import numpy as np
 from brainnav.episode import (
     Episode,
     NoEpisodeError,
+    StepRecord,
     Verdict,
     judge_episode,
     read_episode,
@@ -29,7 +30,7 @@ from brainnav.episode import (
 from brainnav.eval import metrics as m
 from brainnav.goals import Goal
 from brainnav.sim.layout import Layout, resolve
-from brainnav.types import Pose
+from brainnav.types import ActionKind, Pose, SubgoalKind
 
 JOB_FILE = "job.json"
 SCENE_FILE = "scene.yaml"
@@ -106,6 +107,24 @@ class EvalEpisode:
             cells.append((round(local.x / step_length), round(local.y / step_length)))
         return cells
 
+    def instructed(self) -> list[bool]:
+        """Per step: whether it carried out a literal command of the instruction (a MACRO
+        action working on a MOTIONS subgoal), which is no backtracking the agent chose."""
+        if self.episode is None:
+            return []
+        header = self.episode.header
+        kinds = list(header.subgoal_kinds)
+        if not kinds:  # a log from before kinds were recorded: MOTIONS describe as "do: ..."
+            kinds = [SubgoalKind.MOTIONS.value if text.startswith("do: ") else "?"
+                     for text in header.subgoals]
+        flags = []
+        for step in self.episode.steps:
+            decision = step.decision
+            flags.append(decision is not None and decision.action.kind is ActionKind.MACRO
+                         and 0 <= decision.subgoal_index < len(kinds)
+                         and kinds[decision.subgoal_index] == SubgoalKind.MOTIONS.value)
+        return flags
+
     def layout(self) -> Layout | None:
         local = self.run_dir / SCENE_FILE
         if local.exists():
@@ -153,7 +172,8 @@ class EvalEpisode:
             shortest_length=shortest,
             spl=m.spl(ok, shortest, length) if math.isfinite(shortest) else math.nan,
             ndtw=nd, sdtw=nd * ok if math.isfinite(nd) else math.nan,
-            backtracked=m.revisits(self.places()),
+            backtracked=m.chosen_revisits(self.places(), self.instructed(),
+                                          [_is_backtrack(s) for s in steps]),
             collisions=summary.collisions if summary else 0,
             decision_calls=summary.decision_calls if summary else 0,
             model_calls=summary.model_calls if summary else 0,
@@ -165,6 +185,10 @@ class EvalEpisode:
             finished=bool(episode and episode.finished),
             follow_rate=verdict.follow_rate if verdict.follow_rate is not None else math.nan,
             reached=verdict.reached)
+
+
+def _is_backtrack(step: StepRecord) -> bool:
+    return step.decision is not None and step.decision.action.kind is ActionKind.BACKTRACK
 
 
 def load_episode(run_dir: str | Path) -> EvalEpisode:

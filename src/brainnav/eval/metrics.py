@@ -133,6 +133,34 @@ def revisits(places: Iterable[Hashable]) -> bool:
     return False
 
 
+def chosen_revisits(places: Sequence[Hashable], instructed: Sequence[bool],
+                    backtracks: Sequence[bool] = ()) -> bool:
+    """Whether the agent chose to come back to a place it had left: BTR's "backtracked".
+
+    ``places[k]`` is where the robot was after the motion of step ``k - 1`` (``places[0]``
+    the start); ``instructed[k]`` says step ``k`` carried out a literal command of the
+    instruction (a MOTIONS subgoal's "move backward", "turn around"), ``backtracks[k]`` that
+    step ``k`` was a BACKTRACK action. A BACKTRACK counts. A return counts when a chosen step
+    (not instructed) leads back to a place reached before by a chosen step or the start;
+    places the instruction's literal motions led to are not places the agent chose to
+    leave, so neither arriving there by a command nor walking through them again counts."""
+    if any(backtracks):
+        return True
+    seen: set[Hashable] = set()
+    previous: Hashable = object()
+    for k, place in enumerate(places):
+        by_command = k > 0 and k - 1 < len(instructed) and instructed[k - 1]
+        if place == previous:
+            continue
+        previous = place
+        if by_command:
+            continue
+        if place in seen:
+            return True
+        seen.add(place)
+    return False
+
+
 def densify(path: Any, spacing: float) -> np.ndarray:
     """The polyline resampled every ``spacing`` metres (ends kept), so DTW does not depend
     on how finely a path was logged."""
