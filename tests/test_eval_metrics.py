@@ -118,3 +118,21 @@ def test_aggregate_btr_bscr() -> None:
     assert m.aggregate([])["episodes"] == 0
     again = m.EpisodeMetrics.from_dict(rows[0].to_dict())
     assert again == rows[0]
+
+
+def test_ndtw_sdtw_reproduce_the_reference_doctest() -> None:
+    # The doctest of Ilharco et al.'s reference implementation (google-research r4r/dtw.py,
+    # threshold d_th = 3 m): on a 3 x 4 grid graph, DTW 3.0 and nDTW = SDTW = exp(-0.25).
+    prediction = [(0, 0), (1, 0), (2, 0), (3, 0)]
+    reference = [(0, 0), (1, 0), (2, 1), (3, 2)]
+    assert m.dtw(prediction, reference) == pytest.approx(3.0)
+    assert m.ndtw(prediction, reference, threshold=3.0) == pytest.approx(0.77880078307140488)
+    assert m.sdtw(prediction, reference, goal=reference[-1], radius=3.0,
+                  threshold=3.0) == pytest.approx(0.77880078307140488)
+    # Its last case, SDTW(prediction[:2]) = 0, measures distances as shortest paths on the
+    # grid graph: (1, 0) to (3, 2) is 4 hops > 3, a failure. Here distances are Euclidean
+    # in the plane, 2.83 m <= 3 m, so the same stop succeeds; the convention differs there.
+    assert m.sdtw(prediction[:2], reference, goal=reference[-1], radius=3.0,
+                  threshold=3.0) > 0.0
+    assert m.sdtw(prediction[:2], reference, goal=reference[-1], radius=2.8,
+                  threshold=3.0) == 0.0

@@ -23,6 +23,7 @@ from brainnav.goals import Goal
 __all__ = [
     "EpisodeMetrics",
     "aggregate",
+    "chosen_revisits",
     "densify",
     "dtw",
     "follow_success",
