@@ -228,3 +228,13 @@ def test_sensing_is_a_limo_setting(chassis: FakeChassis, server: ScriptedServer)
         assert sensed.order == tuple(Direction)
     with pytest.raises(InvalidValue, match="sequential or pipelined"):
         LimoConfig(sensing="sometimes")  # type: ignore[arg-type]
+
+
+def test_a_commanded_move_makes_the_views_stale_whatever_the_odometry_says() -> None:
+    from brainnav.robots.views import StepFront
+
+    front = StepFront()
+    front.take(MacroAction.TURN_LEFT)
+    assert not front.translated  # a turn in place: the pictures are still the same
+    front.take(MacroAction.FORWARD)
+    assert front.translated  # odometry that lags under load must not make them look fresh

@@ -374,7 +374,7 @@ class LimoRobot(Robot):
 
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
         return execute_macro(self, action, distance, self.step_length, self.tuning,
-                             front=self.front.take())
+                             front=self.front.take(action))
 
     def stop(self) -> None:
         """Zero velocity; never raises (a dead link is reported once, by ``monitor``)."""

@@ -490,7 +490,7 @@ class Ros2Robot(Robot):
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
         truth = self.ground_truth if self.config.truth_topic else None
         return execute_macro(self, action, distance, self.step_length, self.tuning, truth,
-                             front=self.front.take())
+                             front=self.front.take(action))
 
     def stop(self) -> None:
         """Zero velocity; never raises (a failure is reported once, by ``monitor``)."""

@@ -23,6 +23,7 @@ from brainnav.interfaces.robot import ViewSink
 from brainnav.robots.safety import Chassis, MotionTuning, grid_heading, turn_to
 from brainnav.types import (
     Direction,
+    MacroAction,
     Observation,
     Pose,
     View,
@@ -52,6 +53,9 @@ class StepFront:
 
     def __init__(self) -> None:
         self.heading: float | None = None
+        #: a straight move was commanded since the last capture: its views are stale however
+        #: little the odometry (which may lag under load) says the robot has moved
+        self.translated = False
 
     def face(self, chassis: Chassis, tuning: MotionTuning) -> None:
         """Turn back to the step's front now (it stays the motion's reference)."""
@@ -61,7 +65,9 @@ class StepFront:
         if turn_to(chassis, self.heading, tuning).blocked:
             log.warning("the turn back to the front was blocked")
 
-    def take(self) -> float | None:
+    def take(self, action: MacroAction) -> float | None:
+        """The front for ``action``'s turn (once), noting whether the action moves."""
+        self.translated = self.translated or bool(action.translation)
         heading, self.heading = self.heading, None
         return heading
 
@@ -72,7 +78,8 @@ def capture_pipelined(chassis: Chassis, grab: Callable[[Direction, float], View]
     """The views (in Direction order) and the pose (heading: the step's front)."""
     pose = chassis.pose()
     origin = front.heading if front.heading is not None else grid_heading(pose.heading)
-    reusable = _reusable(pose, known)
+    reusable = {} if front.translated else _reusable(pose, known)
+    front.translated = False
     start = Direction.towards(heading_difference(grid_heading(pose.heading), origin))
     views: dict[Direction, View] = {}
     for k in range(4):

@@ -29,8 +29,9 @@ APPLICATION = "brainnav"
 #: Seconds the file sink may take to drain at the end (a healthy one takes milliseconds).
 FILE_FLUSH_TIMEOUT = 10.0
 LIVE_FLUSH_TIMEOUT = 2.0
-FILE_FLUSH_SECONDS = 10.0  # a killed run's episode.rrd lacks at most this much (the log has it)
-FILE_FLUSH_BYTES = 4 << 20  # seconds the end of a run waits for a live viewer to take the data
+#: Batching of the file's chunks; a killed run leaves no .rrd (the log has it all)
+FILE_FLUSH_SECONDS = 10.0
+FILE_FLUSH_BYTES = 4 << 20
 
 
 def _layout(scene: str | None, robot: str) -> Any | None:
@@ -78,6 +79,7 @@ class EpisodeRecording:
         self._done = 0  # entries of the writer logged so far
         self._summary = False
         self._writer: EpisodeWriter | None = None
+        self._memory: Any | None = None  # the file's recording, until close() writes it
         #: the scene's floor plan when the caller has it (the runner does), else loaded
         self.layout: Any | None = None
 
@@ -87,12 +89,14 @@ class EpisodeRecording:
     def _open(self) -> None:
         """Attach the sinks once the episode has begun: a run refused before it begins
         leaves no episode.rrd behind."""
-        import rerun as rr
 
         from brainnav.viewer.logger import blueprint
 
         if self._file is not None:
-            self._file.set_sinks(rr.FileSink(str(self.path)), default_blueprint=blueprint())
+            # kept in memory and written by Python at the end: Rust's file sink blocks forever
+            # on a full disk (its flush and disconnect never return), a Python write raises
+            self._memory = self._file.memory_recording()
+            self._file.send_blueprint(blueprint(), make_active=True, make_default=True)
         if self._live is not None and self.live is not None:
             self._live.set_sinks(*self.live.sinks, default_blueprint=blueprint())
         for stream in self._streams():
@@ -144,19 +148,17 @@ class EpisodeRecording:
             self.seconds += time.perf_counter() - begun
 
     def close(self) -> None:
-        """Flush and close every sink (the file gets its footer)."""
+        """Flush every sink and write the file."""
         if not self._header:
             return  # never opened
         # the episode record could not be written (a full disk): the recording's own failure
         # is a consequence, not news, and its file goes to give the space back
         record_failed = self._writer is not None and self._writer.write_failed
         problems: list[str] = []
-        if self._file is not None:
+        if self._file is not None and self._memory is not None and not record_failed:
             try:
-                # bounded: on a full disk Rerun's writer never drains and an unbounded flush
-                # would hold the run's end forever
-                self._file.flush(timeout_sec=0.0 if record_failed else FILE_FLUSH_TIMEOUT)
-                self._file.disconnect()  # writes the file's footer
+                self._file.flush(timeout_sec=FILE_FLUSH_TIMEOUT)
+                self._write_file(self._memory.drain_as_bytes())
             except Exception as error:
                 problems.append(f"{self.path}: {error}")
         if self._live is not None and self.live is not None:
@@ -169,8 +171,17 @@ class EpisodeRecording:
         if problems and not self.failed and not record_failed:
             log.warning("could not finish the Rerun recording (%s)", "; ".join(problems))
         self.failed = self.failed or bool(problems)
-        if record_failed and self._file is not None:
+        if self._file is not None and (record_failed or problems):
             self.path.unlink(missing_ok=True)  # `brainnav view RUN_DIR` rebuilds it
+
+    def _write_file(self, data: bytes) -> None:
+        """The recording written whole, or not at all (a full disk leaves no torn file)."""
+        partial = self.path.with_name(self.path.name + ".partial")
+        try:
+            partial.write_bytes(data)
+            partial.replace(self.path)
+        finally:
+            partial.unlink(missing_ok=True)
 
     @property
     def per_step(self) -> float:
