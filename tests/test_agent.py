@@ -12,6 +12,7 @@ from typing import Any
 import pytest
 
 from brainnav.agent import Agent
+from brainnav.compose import Composer, resolve
 from brainnav.episode import EpisodeWriter, StepRecord, read_episode
 from brainnav.errors import RobotConnectionError
 from brainnav.language import parse_instruction
@@ -86,14 +87,14 @@ def test_an_episode_following_a_person_is_not_stored(tmp_path: Path) -> None:
 def test_a_blocked_stored_path_falls_back_to_reasoning(tmp_path: Path) -> None:
     memory = tmp_path / "memory.sqlite"
     robot = SimRobot("lab")
-    store = ExperienceStore(memory)
+    options = RunOptions(memory_path=memory, out=tmp_path / "run", reports=False, **FAST)
+    # stored under the key of the agent and configuration that will look it up
+    store = ExperienceStore(memory, key=Composer(resolve(options.sections())).experience_key())
     # a "memory" that walks south into the lab's wall
     store.store("Find a blue trash can.", robot.environment_signature(), robot.ground_truth(),
                 0.5, [(0, 0), (0, -1), (0, -2), (0, -3)], 180.0)
     robot.close()
-    summary = run_episode("Find a blue trash can.",
-                          RunOptions(memory_path=memory, out=tmp_path / "run", reports=False,
-                                     **FAST))
+    summary = run_episode("Find a blue trash can.", options)
     assert not summary.reused_experience and summary.decision_calls > 0 and summary.success
     events = read_episode(tmp_path / "run").events
     assert any("reasoning instead" in e.message for e in events)

@@ -117,7 +117,7 @@ def test_two_equally_close_walks_are_ambiguous_and_neither_is_reused(tmp_path: P
     assert exact is not None and exact.cells == ((0, 0), (0, 1))
 
 
-def test_rows_written_by_an_older_store_are_reused_by_paraphrase(tmp_path: Path) -> None:
+def test_rows_written_by_an_older_store_are_not_offered(tmp_path: Path) -> None:
     path = tmp_path / "old.sqlite"
     db = sqlite3.connect(path)  # the schema as it was before paraphrases, without legs
     db.execute("CREATE TABLE experiences (id INTEGER PRIMARY KEY, instruction TEXT NOT NULL, "
@@ -134,12 +134,16 @@ def test_rows_written_by_an_older_store_are_reused_by_paraphrase(tmp_path: Path)
     store = ExperienceStore(path, grounder=Grounder(Words()))
     # a row without legs is not offered, by paraphrase either (it may skip a subgoal's place)
     assert store.lookup("walk to the couch", "office", START, 0.5) is None
-    db = sqlite3.connect(path)  # a row with legs, as the store before this one wrote them
+    db = sqlite3.connect(path)  # a row with legs, as an older store wrote them
     db.execute("UPDATE experiences SET legs = ?", (json.dumps([{"cells": [[0, 0], [1, 1]]}]),))
     db.commit()
     db.close()
+    # nor with legs: a row from before the config key cannot say which agent walked it
+    assert store.lookup("walk to the couch", "office", START, 0.5) is None
+    store.store("Go to the sofa", "office", START, 0.5, [(0, 0), (1, 1)], 0.0)  # this store's
     found = store.lookup("walk to the couch", "office", START, 0.5)
     assert found is not None and found.match == "paraphrase" and found.cells == ((0, 0), (1, 1))
+    assert found.key == store.key
     store.close()
 
 

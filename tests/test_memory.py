@@ -193,7 +193,9 @@ def test_an_experience_stored_before_legs_is_not_replayed(tmp_path: Path) -> Non
     assert store.lookup("Find a chair.", "env", None, 0.5) is None  # not offered
     store.store("Find a chair.", "env", None, 0.5, [(0, 0), (1, 0)], 0.0)  # a new success
     found = store.lookup("Find a chair.", "env", None, 0.5)
-    assert found is not None and found.cells == ((0, 0), (1, 0)) and len(store.all()) == 1
+    assert found is not None and found.cells == ((0, 0), (1, 0))
+    # the old row stays listed beside it (it predates the config key: never offered)
+    assert len(store.all()) == 2
     store.close()
 
 

@@ -214,7 +214,7 @@ def _cmd_memory(args: argparse.Namespace) -> int:
         print(f"{len(experiences)} stored experiences in {store.path}")
         for e in experiences:
             print(f"{e.id:>4}  {e.environment:<24} start {e.start:<16} {e.moves:>3} "
-                  f"moves  used {e.uses}x  {e.instruction}")
+                  f"moves  used {e.uses}x  {e.instruction}\n      key {e.key_text}")
         return 0
     finally:
         store.close()

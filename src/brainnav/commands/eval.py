@@ -36,7 +36,9 @@ def _settings_record(args: argparse.Namespace, agents: list[str]) -> dict[str, A
     return {"seed": args.seed, "hallucination": args.hallucination,
             "max_steps": args.max_steps, "agents": list(agents), "brain": args.brain,
             "model": _model(args.brain, agents), "width": args.width, "height": args.height,
-            "suite": args.suite, "trials": args.trials, "limit": args.limit}
+            "suite": args.suite, "trials": args.trials, "limit": args.limit,
+            # recorded only when on, so a folder from before the setting still resumes
+            **({"reuse_experience": True} if args.reuse_experience else {})}
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
@@ -85,7 +87,8 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
 
     settings = EvalSettings(brain=args.brain, hallucination=args.hallucination,
                             width=args.width, height=args.height, seed=args.seed,
-                            reports=args.reports, max_steps=args.max_steps)
+                            reports=args.reports, max_steps=args.max_steps,
+                            reuse_experience=args.reuse_experience)
     jobs = plan_jobs(tasks, agents, args.trials, out, settings)
     print(f"{len(tasks)} tasks x {len(agents)} agents x {args.trials} trials = {len(jobs)} "
           f"episodes -> {out}", file=sys.stderr)
@@ -134,6 +137,11 @@ def register(commands: argparse._SubParsersAction) -> None:
                         "brainnav,oracle)")
     parser.add_argument("--trials", type=int, default=1, help="repeats of each task")
     parser.add_argument("--workers", type=int, default=1, help="parallel episodes")
+    parser.add_argument("--reuse-experience", action="store_true",
+                        help="the repeat-trial setting: each agent's episodes share that "
+                        "agent's own experience store (<out>/experience/<agent>.sqlite), so "
+                        "later trials may replay what an earlier one stored; off, no episode "
+                        "reuses or stores experience. MapGPT and the baselines never do")
     parser.add_argument("--executor", choices=["serial", "process", "ray"], default=None,
                         help="default: serial for 1 worker, else a process pool")
     parser.add_argument("--address", help="Ray cluster address (with --executor ray)")

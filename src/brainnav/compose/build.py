@@ -16,9 +16,12 @@ simulator's world. It still plans before the first step.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import hashlib
+import json
+from collections.abc import Iterable, Mapping
 from typing import TYPE_CHECKING, Any
 
+from brainnav.compose.config import as_dict
 from brainnav.compose.decisions import DECISIONS, NEEDS_WORLD, World
 from brainnav.compose.models import ModelClients
 from brainnav.compose.perceivers import PERCEIVERS, with_noise
@@ -36,7 +39,16 @@ if TYPE_CHECKING:
     from brainnav.memory import ExperienceStore
     from brainnav.types import Subgoal
 
+#: Agents and decision centres that neither reuse nor store experience: MapGPT and the
+#: baselines reason (or walk) every episode afresh.
+NO_EXPERIENCE = frozenset({"mapgpt", "oracle", "random"})
+
 _ROLE_WORDS = {"perceiver": "perception", "decision centre": "the decision centre"}
+
+
+def _keyless(values: Mapping[str, Any]) -> dict[str, Any]:
+    """Model settings without secrets, for the experience key."""
+    return {k: v for k, v in sorted(values.items()) if "key" not in k.lower()}
 
 
 def _words(capabilities: Iterable[Capability]) -> str:
@@ -129,18 +141,56 @@ class Composer:
                                                      seed=self.setup.run.seed)
         return robot
 
-    def experience_store(self) -> ExperienceStore | None:
-        """The experience database, when this run reuses and stores experience; the caller
-        closes it."""
+    @property
+    def reuses_experience(self) -> bool:
+        """Whether this run reuses and stores experience: BrainNav does, unless told not to
+        or without memory; MapGPT and the baselines (oracle, random) never do, whichever
+        agent name they came under."""
         run = self.setup.run
-        if not run.experience or "memory" in run.without:
+        return (run.experience and "memory" not in run.without
+                and run.agent not in NO_EXPERIENCE
+                and self.setup.decision.type not in NO_EXPERIENCE)
+
+    def experience_key(self) -> str:
+        """The stable key of what changes the walk: the agent and brain, the perceiver and
+        decision centre (type and config), the noise, the map mode, the ablations, relative
+        orientation, the depth veto, the step length and the models' settings (no API key).
+        Readable first, then a digest of all of it: experience is only reused under the same
+        key (the seed is left out: repeat trials share experience)."""
+        setup = self.setup
+        run = setup.run
+        everything = {
+            "agent": run.agent, "brain": run.brain, "perceiver": setup.perceiver.to_dict(),
+            "decision": setup.decision.to_dict(), "noise": as_dict(setup.noise),
+            "map_mode": run.map_mode, "without": sorted(run.without),
+            "relative_only": run.relative_only, "depth_veto": run.depth_veto,
+            "step_length": round(setup.step_length, 4),
+            "model": {"shared": _keyless(setup.model.shared),
+                      "roles": {role: _keyless(values)
+                                for role, values in sorted(setup.model.roles.items())}}}
+        digest = hashlib.sha256(json.dumps(everything, sort_keys=True, default=str)
+                                .encode()).hexdigest()[:10]
+        parts = [f"{run.agent}/{run.brain}", f"{setup.perceiver.type}+{setup.decision.type}",
+                 run.map_mode]
+        if run.without:
+            parts.append("without-" + ",".join(sorted(run.without)))
+        if run.relative_only:
+            parts.append("relative-only")
+        parts.append(f"step {setup.step_length:g}")
+        return " ".join(parts) + f" #{digest}"
+
+    def experience_store(self) -> ExperienceStore | None:
+        """The experience database under this run's :meth:`experience_key`, when this run
+        reuses and stores experience (:attr:`reuses_experience`); the caller closes it."""
+        if not self.reuses_experience:
             return None
         from brainnav.grounding import default_grounder
         from brainnav.memory import ExperienceStore
 
         # a paraphrase of a stored instruction reuses it; the embedder loads only on a lookup
         # that has a candidate to compare
-        return ExperienceStore(run.memory, grounder=default_grounder())
+        return ExperienceStore(self.setup.run.memory, grounder=default_grounder(),
+                               key=self.experience_key())
 
     def configs(self) -> dict[str, dict[str, Any]]:
         return self.setup.configs(self.models)

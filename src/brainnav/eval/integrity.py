@@ -45,7 +45,8 @@ LOCK_FILE = "eval.lock"
 COMPARED: dict[str, str] = {"seed": "seed", "hallucination": "hallucination",
                             "max_steps": "step budget (--max-steps)", "agents": "agents",
                             "brain": "brain", "model": "model", "width": "image width",
-                            "height": "image height"}
+                            "height": "image height",
+                            "reuse_experience": "experience reuse (--reuse-experience)"}
 #: Disk errors an episode cannot be blamed for.
 _DISK_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO}
 

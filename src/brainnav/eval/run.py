@@ -38,6 +38,7 @@ log = logging.getLogger(__name__)
 
 METRICS_FILE = "metrics.json"
 EPISODES_DIR = "episodes"
+EXPERIENCE_DIR = "experience"  # the repeat-trial setting's stores, one per agent
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,11 @@ class EvalSettings:
     seed: int = 0
     reports: bool = False
     max_steps: int | None = None
+    #: the repeat-trial setting: each agent's episodes share one experience store of that
+    #: agent's (``<out>/experience/<agent>.sqlite``, keyed by its configuration), so trials
+    #: 2.. may reuse what trial 1 stored. Off: no episode reuses or stores experience, each
+    #: starts as if with a fresh store (an episode is not tied to the ones before it).
+    reuse_experience: bool = False
 
 
 @dataclass(frozen=True)
@@ -62,6 +68,8 @@ class Job:
     seed: int
     run_dir: str
     settings: EvalSettings = field(default_factory=EvalSettings)
+    #: this agent's experience store with ``settings.reuse_experience``; None: no store
+    memory: str | None = None
 
     def describe(self) -> dict[str, Any]:
         return {"task": self.task.id, "category": self.task.category, "agent": self.agent,
@@ -82,8 +90,15 @@ def plan_jobs(tasks: Iterable[Task], agents: Iterable[str], trials: int, out: Pa
               settings: EvalSettings) -> list[Job]:
     agents = list(agents)
     return [Job(task, agent, trial, episode_seed(task.id, agent, trial, settings.seed),
-                str(out / EPISODES_DIR / _safe(task.id) / agent / f"trial{trial}"), settings)
+                str(out / EPISODES_DIR / _safe(task.id) / agent / f"trial{trial}"), settings,
+                memory=experience_path(out, agent) if settings.reuse_experience else None)
             for task in tasks for agent in agents for trial in range(trials)]
+
+
+def experience_path(out: Path, agent: str) -> str:
+    """The experience store of one agent of an evaluation (the repeat-trial setting): its
+    own file, never the user's store nor another agent's."""
+    return str(out / EXPERIENCE_DIR / f"{_safe(agent)}.sqlite")
 
 
 # ---------------------------------------------------------------------- one episode
@@ -104,11 +119,13 @@ def run_job(job: Job) -> dict[str, Any]:
             shutil.rmtree(run_dir)  # what an interrupted attempt left
         run_dir.mkdir(parents=True)
         write_atomic(run_dir / JOB_FILE, json.dumps(job.describe()))
+        # without the repeat-trial setting no episode reuses or stores experience (reuse
+        # would tie an episode to the ones before it); with it, the agent's own store
         options = RunOptions(brain=s.brain, hallucination=s.hallucination, width=s.width,
                              height=s.height, seed=job.seed, reports=s.reports, out=run_dir,
                              max_steps=s.max_steps,
-                             # experience reuse would tie an episode to the ones before it
-                             use_memory_store=False, **overrides(job.agent))
+                             memory_path=Path(job.memory) if job.memory else None,
+                             use_memory_store=job.memory is not None, **overrides(job.agent))
         run_episode(None, options, task=job.task)
     except Exception as failure:  # a failed episode is a result too: its log says why
         error = infrastructure_error(failure)

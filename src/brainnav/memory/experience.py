@@ -1,7 +1,10 @@
 """Experience reuse: successful trajectories kept in SQLite, replayed for the same instruction.
 
-The key is (instruction, environment signature, start pose). The instruction is compared after
-normalising case, spaces and end punctuation; the start pose is rounded to 5 cm and 5 degrees.
+The key is (instruction, environment signature, start pose) within the store's *config key*:
+the agent, brain and configuration that walked it (built from the resolved setup by
+:meth:`brainnav.compose.Composer.experience_key`), so one agent's walk is never replayed as
+another's. The instruction is compared after normalising case, spaces and end punctuation; the
+start pose is rounded to 5 cm and 5 degrees.
 With a semantic grounder (:mod:`brainnav.grounding`), a paraphrase of a stored instruction from
 the same start in the same scene is reused too: see :meth:`ExperienceStore.lookup`.
 
@@ -10,6 +13,9 @@ replay passes every place a subgoal needed, and loops are removed only inside a 
 whose subgoal was literal motions keeps those commands, to be carried out as they were.
 Experiences stored before legs were kept (their ``legs`` column is empty) may skip a subgoal;
 :meth:`ExperienceStore.lookup` does not offer them, and the next success replaces them.
+Experiences stored before the config key was kept cannot say which agent walked them (MapGPT
+stored too): a database from then is migrated in place, its rows get :data:`LEGACY_KEY`, are
+listed, and are never offered; the next success of each agent stores its own.
 """
 
 from __future__ import annotations
@@ -45,6 +51,11 @@ LOCK_PAUSE = 0.5  # seconds between attempts
 PARAPHRASE_MIN_SCORE = 0.55
 PARAPHRASE_MIN_MARGIN = 0.02
 
+#: The config key of rows stored before experience was kept apart by agent: never offered.
+LEGACY_KEY = ""
+#: The config key of a store opened without one (tests, scripts).
+DEFAULT_KEY = "default"
+
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS experiences (
     id INTEGER PRIMARY KEY,
@@ -58,11 +69,14 @@ CREATE TABLE IF NOT EXISTS experiences (
     created_at TEXT NOT NULL,
     uses INTEGER NOT NULL DEFAULT 0,
     legs TEXT,
-    UNIQUE (instruction_key, environment, start_key)
+    config_key TEXT NOT NULL DEFAULT '',
+    UNIQUE (instruction_key, environment, start_key, config_key)
 )
 """
 _COLUMNS = ("id, instruction, environment, start_key, step_length, cells, final_heading, "
-            "created_at, uses, legs")
+            "created_at, uses, legs, config_key")
+_OLD_COLUMNS = ("id, instruction, instruction_key, environment, start_key, step_length, cells, "
+                "final_heading, created_at, uses, legs")
 
 
 def _one_line(error: BaseException) -> str:
@@ -146,6 +160,7 @@ class Experience:
     created_at: str
     uses: int
     legs: tuple[Leg, ...] = ()  # empty: stored before legs were kept (not replayed)
+    key: str = DEFAULT_KEY  # the agent and configuration that walked it; LEGACY_KEY: unknown
     match: str = "exact"  # how lookup() found it: "exact" (the key) or "paraphrase"
     score: float = 1.0  # the instructions' similarity (1.0 for the exact key)
 
@@ -160,12 +175,26 @@ class Experience:
     def moves(self) -> int:
         return sum(leg.moves for leg in self.legs) if self.legs else len(self.cells) - 1
 
+    @property
+    def key_text(self) -> str:
+        """The config key for a listing."""
+        return self.key if self.key != LEGACY_KEY else "(unkeyed: stored before keys, not offered)"
+
 
 class ExperienceStore:
-    """``grounder``: with a semantic one, :meth:`lookup` also reuses paraphrases."""
+    """``grounder``: with a semantic one, :meth:`lookup` also reuses paraphrases.
+
+    ``key``: the agent, brain and configuration this store's lookups and stores are for
+    (:meth:`brainnav.compose.Composer.experience_key`); rows of other keys are kept, listed by
+    :meth:`all`, and never offered."""
 
     def __init__(self, path: str | Path | None = None, *,
-                 lock_timeout: float = LOCK_TIMEOUT, grounder: Grounder | None = None) -> None:
+                 lock_timeout: float = LOCK_TIMEOUT, grounder: Grounder | None = None,
+                 key: str = DEFAULT_KEY) -> None:
+        if key == LEGACY_KEY:
+            raise ValueError("an experience store needs a config key (the empty one is old "
+                             "rows')")
+        self.key = key
         self.grounder = grounder
         self.path = Path(path) if path is not None else default_memory_path()
         if self.path.is_dir():
@@ -196,6 +225,16 @@ class ExperienceStore:
             columns = {row[1] for row in db.execute("PRAGMA table_info(experiences)")}
             if "legs" not in columns:  # a store written before legs were kept
                 db.execute("ALTER TABLE experiences ADD COLUMN legs TEXT")
+            if "config_key" not in columns:
+                # a store written before the config key: its UNIQUE constraint leaves the key
+                # out, so the table is rebuilt (in this one transaction) with the key in it;
+                # the old rows get LEGACY_KEY and are never offered
+                db.execute("ALTER TABLE experiences RENAME TO experiences_before_keys")
+                db.execute(_SCHEMA)
+                db.execute(f"INSERT INTO experiences ({_OLD_COLUMNS}, config_key) "
+                           f"SELECT {_OLD_COLUMNS}, ? FROM experiences_before_keys",
+                           (LEGACY_KEY,))
+                db.execute("DROP TABLE experiences_before_keys")
 
     @property
     def _connection(self) -> sqlite3.Connection:
@@ -266,8 +305,10 @@ class ExperienceStore:
         """
         row = self._retrying(lambda: self._connection.execute(
             f"SELECT {_COLUMNS} FROM experiences WHERE instruction_key = ? AND environment = ? "
-            "AND start_key = ? AND abs(step_length - ?) < 1e-6 AND legs IS NOT NULL",
-            (instruction_key(instruction), environment, start_key(start), step_length),
+            "AND start_key = ? AND abs(step_length - ?) < 1e-6 AND legs IS NOT NULL "
+            "AND config_key = ?",
+            (instruction_key(instruction), environment, start_key(start), step_length,
+             self.key),
         ).fetchone())
         if row:
             return self._experience(row)
@@ -280,8 +321,9 @@ class ExperienceStore:
                     step_length: float, grounder: Grounder) -> Experience | None:
         rows = self._retrying(lambda: self._connection.execute(
             f"SELECT {_COLUMNS} FROM experiences WHERE environment = ? AND start_key = ? "
-            "AND abs(step_length - ?) < 1e-6 AND legs IS NOT NULL ORDER BY id",
-            (environment, start_key(start), step_length)).fetchall())
+            "AND abs(step_length - ?) < 1e-6 AND legs IS NOT NULL AND config_key = ? "
+            "ORDER BY id",
+            (environment, start_key(start), step_length, self.key)).fetchall())
         stored = [self._experience(r) for r in rows]
         chosen = choose_paraphrase(instruction, [e.instruction for e in stored], grounder,
                                    PARAPHRASE_MIN_SCORE, PARAPHRASE_MIN_MARGIN)
@@ -302,16 +344,16 @@ class ExperienceStore:
         cells = path_of(legs)
         self._write(
             "INSERT INTO experiences (instruction, instruction_key, environment, start_key, "
-            "step_length, cells, final_heading, created_at, legs) "
-            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?) "
-            "ON CONFLICT (instruction_key, environment, start_key) DO UPDATE SET "
+            "step_length, cells, final_heading, created_at, legs, config_key) "
+            "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?) "
+            "ON CONFLICT (instruction_key, environment, start_key, config_key) DO UPDATE SET "
             "cells = excluded.cells, final_heading = excluded.final_heading, "
             "step_length = excluded.step_length, created_at = excluded.created_at, "
             "legs = excluded.legs",
             (instruction, instruction_key(instruction), environment, start_key(start),
              step_length, json.dumps(cells), final_heading,
              datetime.now(UTC).isoformat(timespec="seconds"),
-             json.dumps([leg.to_json() for leg in legs])),
+             json.dumps([leg.to_json() for leg in legs]), self.key),
         )
 
     def _write(self, sql: str, parameters: tuple[Any, ...] = ()) -> int:
@@ -341,8 +383,9 @@ class ExperienceStore:
     @staticmethod
     def _experience(row: tuple[Any, ...]) -> Experience:
         (id_, instruction, environment, start, step_length, cells, heading, created, uses,
-         legs) = row
+         legs, key) = row
         return Experience(id_, instruction, environment, start, step_length,
                           tuple((int(c[0]), int(c[1])) for c in json.loads(cells)), heading,
                           created, uses,
-                          tuple(Leg.from_json(leg) for leg in json.loads(legs)) if legs else ())
+                          tuple(Leg.from_json(leg) for leg in json.loads(legs)) if legs else (),
+                          key=key)
