@@ -272,6 +272,11 @@ def find_mentions(text: str) -> list[Mention]:
     i = 0
     while i < len(toks):
         hit: Mention | None = None
+        if i and f"{words[i - 1]} {words[i]}" in COLOUR_WORDS and words[i] in COLOUR_WORDS:
+            # the second word of a colour ("dark green") starts no phrase ("green plant"):
+            # "the dark green plant" is a dark green plant, not a "dark" green plant
+            i += 1
+            continue
         for n in range(min(_MAX_WORDS, len(toks) - i), 0, -1):
             phrase = " ".join(words[i:i + n])
             if phrase in NAMES:

@@ -123,7 +123,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser = commands.add_parser(
         "eval", help="evaluate agents on a task suite and write the paper's tables")
     parser.add_argument("--suite", default="paper",
-                        help="paper, generated:N, builtin, or a task file (.yaml/.jsonl)")
+                        help="paper, generated:N[@SEED], val, test, builtin, or a task file "
+                        "(.yaml/.jsonl)")
     from brainnav.compose import BRAINS
     from brainnav.eval.agents import ABLATIONS, GROUPS, VARIANTS
 

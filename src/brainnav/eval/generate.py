@@ -1,11 +1,18 @@
-"""The ``generated:N`` suite: N seeded tasks per category over procedural scenes.
+"""The ``generated:N@SEED`` suites: N seeded tasks per category over procedural scenes.
 
-Task i of every category uses scene ``random:<i>`` (so N scenes serve 6N tasks); when a scene
-does not fit a category's template (no object to name unambiguously, no free room for a
-walker) the next seeds are tried, ``i + N``, ``i + 2N``... Every goal is checked reachable
-from the start on the simulator's occupancy grid, and named targets are picked out of sight
-from the start when the building has one (:mod:`brainnav.sim.building_sight`), so that a task
-asks for a search. Generation is deterministic in N and i.
+Task i of every category uses scene ``random:<SEED + i>`` (so N scenes serve 6N tasks); when a
+scene does not fit a category's template (no object to name unambiguously, no free room for a
+walker) the next seeds are tried, ``SEED + i + N``, ``SEED + i + 2N``... (at most
+:data:`ATTEMPTS` in all, so the suite keeps to seeds ``SEED`` to ``SEED + ATTEMPTS * N - 1``).
+``generated:N`` is ``generated:N@0``. The named splits :data:`SPLITS` (``val``, ``test``) are
+such suites on fixed, disjoint seed ranges.
+
+Every goal is checked reachable from the start on the simulator's occupancy grid, and named
+targets are picked out of sight from the start when the building has one
+(:mod:`brainnav.sim.building_sight`), so that a task asks for a search. A named target is
+unambiguous: no other object in the scene, nor one a task's event drops in (the avoidance
+obstacle), is of its kind and colour, and its words ("dark green plant") read back, through
+the rule parser, as its kind and colour. Generation is deterministic in N, SEED and i.
 """
 
 from __future__ import annotations
@@ -13,13 +20,16 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
+from brainnav import ontology
 from brainnav.errors import SceneError
 from brainnav.sim.building_sight import hidden_from_start
 from brainnav.sim.geometry import Geometry
-from brainnav.sim.layout import Layout, PlacedObject, resolve
+from brainnav.sim.layout import Layout, PlacedObject, find_objects, resolve
 from brainnav.sim.loader import load_scene
 from brainnav.tasks import CATEGORIES, Task, motions_end
 from brainnav.types import Pose
@@ -28,6 +38,30 @@ from brainnav.types import Pose
 NAMEABLE = ("trash_can", "chair", "table", "cabinet", "plant", "bookshelf", "sofa", "box",
             "door", "window")
 _TRIES = 6
+#: Scenes tried per task: ``SEED + i``, ``SEED + i + N``, ... ``SEED + i + (ATTEMPTS - 1) * N``.
+ATTEMPTS = _TRIES * 4
+
+
+@dataclass(frozen=True, slots=True)
+class Split:
+    """A named suite: ``count`` tasks per category on scenes from ``seed`` (seeds ``seed`` to
+    ``seed + ATTEMPTS * count - 1`` at most)."""
+
+    name: str
+    seed: int
+    count: int
+
+    @property
+    def seeds(self) -> range:
+        return range(self.seed, self.seed + ATTEMPTS * self.count)
+
+
+#: Tune on ``val``, report ``test``. Apart from each other, from ``generated:N`` (seeds from 0)
+#: for N up to 400, and from the hand-written tasks on ``random:1000``-``random:1024``.
+SPLITS: dict[str, Split] = {
+    "val": Split("val", 10_000, 20),   # seeds 10000-10479, 120 tasks
+    "test": Split("test", 20_000, 50),  # seeds 20000-21199, 300 tasks
+}
 _RELATION_WORDS = {"left_front": "left front", "right_front": "right front"}
 Template = Callable[[str, Layout, np.random.Generator], Task | None]
 
@@ -37,19 +71,48 @@ def _layout(scene: str) -> Layout:
     return resolve(load_scene(scene))
 
 
+def colour_words(colour: str) -> str:
+    """The words for a colour key ("dark_green" -> "dark green"), ones the ontology reads
+    back as that key."""
+    words = colour.replace("_", " ")
+    if ontology.COLOUR_WORDS.get(words) != colour:
+        raise SceneError(f"no colour words read back as {colour!r}")
+    return words
+
+
 def _words(obj: PlacedObject, with_colour: bool = True) -> str:
     noun = obj.category.replace("_", " ")
-    return f"{obj.colour.replace('_', ' ')} {noun}" if with_colour else noun
+    return f"{colour_words(obj.colour)} {noun}" if with_colour else noun
 
 
-def _unique(layout: Layout, rng: np.random.Generator, exclude: frozenset[str] = frozenset()
-            ) -> PlacedObject | None:
-    """A reachable object that its colour and category name unambiguously; one out of sight
-    from the start when there is one (the agent should have to search for it)."""
+@functools.lru_cache(maxsize=512)
+def reads_back(category: str, colour: str) -> bool:
+    """Whether "Find the <colour> <category>." parses as one target of that kind and colour
+    (the words keep the colour: "dark green plant" is not a "dark" "green plant")."""
+    from brainnav.language.instruction import parse_instruction
+
+    try:
+        words = f"{colour_words(colour)} {category.replace('_', ' ')}"
+    except SceneError:
+        return False
+    goals = parse_instruction(f"Find the {words}.")
+    targets = [t for g in goals for t in g.targets]
+    return (len(targets) == 1 and targets[0].colour == colour
+            and targets[0].category is not None
+            and ontology.answers_to(category, targets[0].category))
+
+
+def _unique(layout: Layout, rng: np.random.Generator, exclude: frozenset[str] = frozenset(),
+            added: tuple[PlacedObject, ...] = ()) -> PlacedObject | None:
+    """A reachable object that its colour and category name unambiguously, among the scene's
+    objects and those a task's events add (``added``), and whose words read back as them;
+    one out of sight from the start when there is one (the agent should have to search)."""
     geometry = Geometry.for_layout(layout)
     start = (layout.spec.start.x, layout.spec.start.y)
     options = [o for o in layout.objects if o.category in NAMEABLE and o.id not in exclude
                and len(layout.find(category=o.category, colour=o.colour)) == 1
+               and not find_objects(added, o.category, o.colour)
+               and reads_back(o.category, o.colour)
                and geometry.object_reachable(start, o, 0.9)]
     if not options:
         return None
@@ -107,12 +170,19 @@ def _multi_step(scene: str, layout: Layout, rng: np.random.Generator) -> Task | 
     return None
 
 
+#: The box an avoidance task drops one metre ahead at its second step.
+OBSTACLE: dict[str, Any] = {"id": "event-box", "category": "box", "colour": "brown",
+                            "size": [0.5, 0.4, 0.5], "ahead": 1.0, "trigger": {"step": 2}}
+#: The obstacle as a decoy: a target is never of its kind and colour.
+_OBSTACLE_DECOY = PlacedObject(OBSTACLE["id"], OBSTACLE["category"], OBSTACLE["colour"], None,
+                               0.0, 0.0, 0.0, 0.0, (0.5, 0.4, 0.5), 1, True, dynamic=True)
+
+
 def _avoidance(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None:
-    obj = _unique(layout, rng)
+    obj = _unique(layout, rng, added=(_OBSTACLE_DECOY,))
     if obj is None:
         return None
-    box = {"obstacle": {"id": "event-box", "category": "box", "colour": "brown",
-                        "size": [0.5, 0.4, 0.5], "ahead": 1.0, "trigger": {"step": 2}}}
+    box = {"obstacle": dict(OBSTACLE)}
     return Task("", scene, "avoidance", f"Avoid the obstacle and find the {_words(obj)}.",
                 ({"object": obj.id},), events=(box,))
 
@@ -162,9 +232,15 @@ TEMPLATES: dict[str, Template] = {
 assert set(TEMPLATES) == set(CATEGORIES)
 
 
-def _one(category: str, index: int, count: int) -> Task:
-    for attempt in range(_TRIES * 4):
-        seed = index + attempt * count
+def _prefix(first: int, split: str | None) -> str:
+    """Task ids: ``gen-`` for ``generated:N`` (as before seeds were chosen), ``gen<SEED>-``
+    for ``generated:N@SEED``, ``val-`` and ``test-`` for the splits."""
+    return split if split else "gen" if first == 0 else f"gen{first}"
+
+
+def _one(category: str, index: int, count: int, first: int = 0, prefix: str = "gen") -> Task:
+    for attempt in range(ATTEMPTS):
+        seed = first + index + attempt * count
         scene = f"random:{seed}"
         try:
             layout = _layout(scene)
@@ -173,19 +249,28 @@ def _one(category: str, index: int, count: int) -> Task:
         rng = np.random.default_rng([seed, CATEGORIES.index(category)])
         task = TEMPLATES[category](scene, layout, rng)
         if task is not None:
-            from dataclasses import replace
-
-            return replace(task, id=f"gen-{category}-{index:03d}")
-    raise SceneError(f"generated:{count}: no procedural scene fits a {category} task "
-                     f"(task {index})")
+            return replace(task, id=f"{prefix}-{category}-{index:03d}")
+    raise SceneError(f"generated:{count}@{first}: no procedural scene fits a {category} "
+                     f"task (task {index})")
 
 
 @functools.lru_cache(maxsize=8)
-def _generated(count: int) -> tuple[Task, ...]:
-    return tuple(_one(category, index, count) for category in CATEGORIES
+def _generated(count: int, first: int, split: str | None) -> tuple[Task, ...]:
+    prefix = _prefix(first, split)
+    return tuple(_one(category, index, count, first, prefix) for category in CATEGORIES
                  for index in range(count))
 
 
-def generated_suite(count: int) -> list[Task]:
-    """``count`` tasks per category (6 * count in all), deterministic in ``count``."""
-    return list(_generated(count))
+def generated_suite(count: int, seed: int = 0) -> list[Task]:
+    """``count`` tasks per category (6 * count in all) on scenes from ``random:<seed>`` on,
+    deterministic in ``count`` and ``seed``."""
+    if count < 1 or seed < 0:
+        raise ValueError(f"generated:{count}@{seed}: the count must be at least 1 and the "
+                         "seed at least 0")
+    return list(_generated(count, seed, None))
+
+
+def split_suite(name: str) -> list[Task]:
+    """The tasks of a named split (:data:`SPLITS`)."""
+    split = SPLITS[name]
+    return list(_generated(split.count, split.seed, split.name))

@@ -1,6 +1,8 @@
 """Task suites: ``paper`` (the appendix instructions in every built-in scene where they make
-sense), ``generated:N`` (N seeded tasks per category over procedural scenes), ``builtin``
-(the tasks of ``brainnav tasks``), or a task file."""
+sense), ``generated:N@SEED`` (N seeded tasks per category over procedural scenes from seed
+SEED on; ``generated:N`` is ``@0``), the splits ``val`` and ``test`` (generated suites on
+fixed, disjoint seed ranges: tune on ``val``, report ``test``), ``builtin`` (the tasks of
+``brainnav tasks``), or a task file."""
 
 from __future__ import annotations
 
@@ -15,7 +17,8 @@ if TYPE_CHECKING:
     from brainnav.goals import Goal
     from brainnav.sim.layout import Layout
 
-SUITES = ("paper", "generated:<N>", "builtin", "<task file .yaml/.jsonl>")
+SUITES = ("paper", "generated:<N>[@<SEED>]", "val", "test", "builtin",
+          "<task file .yaml/.jsonl>")
 
 _I = {  # the paper's appendix instructions, by number
     1: "Find a blue trash can.",
@@ -89,23 +92,40 @@ def load_suite(name: str) -> list[Task]:
         return list(paper_suite())
     if name == "builtin":
         return list(BUILTIN_TASKS)
+    if name in ("val", "test"):
+        from brainnav.eval.generate import split_suite
+
+        return split_suite(name)
     if name.startswith("generated:"):
         from brainnav.eval.generate import generated_suite
 
-        try:
-            count = int(name.split(":", 1)[1])
-        except ValueError:
-            raise UsageError(f"{name}: the count after 'generated:' must be an integer") \
-                from None
-        if count < 1:
-            raise UsageError(f"{name}: the count must be at least 1")
-        return generated_suite(count)
+        count, seed = _generated_args(name)
+        return generated_suite(count, seed)
     path = Path(name)
     if path.suffix in (".yaml", ".yml", ".jsonl", ".json") or path.exists():
         from brainnav.eval.taskfile import load_tasks
 
         return load_tasks(path)
     raise UsageError(f"unknown suite {name!r}; one of {', '.join(SUITES)}")
+
+
+def _generated_args(name: str) -> tuple[int, int]:
+    """(N, SEED) of ``generated:N`` or ``generated:N@SEED``, or a UsageError saying what is
+    wrong."""
+    count_text, at, seed_text = name.split(":", 1)[1].partition("@")
+    try:
+        count = int(count_text)
+    except ValueError:
+        raise UsageError(f"{name}: the count after 'generated:' must be an integer "
+                         "(generated:N or generated:N@SEED)") from None
+    if count < 1:
+        raise UsageError(f"{name}: the count must be at least 1")
+    if not at:
+        return count, 0
+    if not seed_text.isdigit():
+        raise UsageError(f"{name}: the seed after '@' must be a whole number from 0 "
+                         "(generated:N@SEED)")
+    return count, int(seed_text)
 
 
 def check_tasks(tasks: list[Task]) -> None:

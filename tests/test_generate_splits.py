@@ -1,0 +1,137 @@
+"""Generated suites on chosen seeds (``generated:N@SEED``), the ``val`` and ``test`` splits,
+and generated targets that are unambiguous, keep their colour words and are out of sight."""
+
+from __future__ import annotations
+
+import pytest
+
+from brainnav import ontology
+from brainnav.errors import UsageError
+from brainnav.eval.generate import (
+    ATTEMPTS,
+    NAMEABLE,
+    OBSTACLE,
+    SPLITS,
+    _generated,
+    _layout,
+    colour_words,
+    generated_suite,
+    reads_back,
+    split_suite,
+)
+from brainnav.eval.suites import load_suite
+from brainnav.language.instruction import parse_instruction
+from brainnav.sim.building_sight import in_sight
+from brainnav.sim.layout import find_objects
+from brainnav.tasks import CATEGORIES, Task
+
+
+def _seed(task: Task) -> int:
+    return int(task.scene.split(":", 1)[1])
+
+
+def _object_goals(tasks: list[Task]) -> list[tuple[Task, str]]:
+    return [(t, g["object"]) for t in tasks for g in t.goals if "object" in g]
+
+
+def test_at_seed_shifts_the_scenes_and_at_zero_is_the_old_suite() -> None:
+    assert load_suite("generated:3") == load_suite("generated:3@0") == generated_suite(3)
+    shifted = load_suite("generated:3@500")
+    assert len(shifted) == 3 * len(CATEGORIES)
+    assert all(500 <= _seed(t) < 500 + ATTEMPTS * 3 for t in shifted)
+    # the first try of task i is scene SEED + i
+    assert [_seed(t) for t in shifted if t.category == "multi-step"] == [500, 501, 502]
+    assert {t.id for t in shifted}.isdisjoint({t.id for t in generated_suite(3)})
+    assert shifted[0].id == "gen500-targeted-search-000"
+
+
+@pytest.mark.parametrize("name", ["generated:3@", "generated:3@x", "generated:3@-1",
+                                  "generated:3@1.5", "generated:x@3", "generated:0@3",
+                                  "generated:", "vall", "tset"])
+def test_bad_suites_say_what_is_wrong(name: str) -> None:
+    with pytest.raises(UsageError, match=r"seed|count|unknown suite"):
+        load_suite(name)
+
+
+def test_splits_are_fixed_disjoint_and_apart_from_other_seeds() -> None:
+    val, test = SPLITS["val"], SPLITS["test"]
+    assert (val.seed, val.count, test.seed, test.count) == (10_000, 20, 20_000, 50)
+    assert set(val.seeds).isdisjoint(test.seeds)
+    for split in (val, test):
+        assert set(split.seeds).isdisjoint(range(1000, 1025))  # hand-written tasks
+        assert set(split.seeds).isdisjoint(range(ATTEMPTS * 400))  # generated:N, N <= 400
+    tasks = {name: load_suite(name) for name in ("val", "test")}
+    for name, split in SPLITS.items():
+        assert len(tasks[name]) == split.count * len(CATEGORIES)
+        assert all(_seed(t) in split.seeds for t in tasks[name])
+        assert all(t.id.startswith(f"{name}-") for t in tasks[name])
+    assert {t.scene for t in tasks["val"]}.isdisjoint({t.scene for t in tasks["test"]})
+    assert {t.id for t in tasks["val"]}.isdisjoint({t.id for t in tasks["test"]})
+
+
+def test_splits_are_deterministic() -> None:
+    val = split_suite("val")
+    _generated.cache_clear()
+    _layout.cache_clear()
+    assert split_suite("val") == val == load_suite("val")
+
+
+def test_colour_words_read_back_as_their_colour() -> None:
+    for colour in ontology.COLOURS:
+        if colour == "skin":
+            continue
+        assert ontology.colour_of(colour_words(colour)) == colour
+    # "green plant" names a plant, so "dark green plant" must not become "dark" + plant
+    (goal,) = parse_instruction("Find the dark green plant.")
+    assert [(t.category, t.colour) for t in goal.targets] == [("plant", "dark_green")]
+    assert reads_back("plant", "dark_green")
+    assert not reads_back("plant", "green")  # "green plant" is the plant's own name
+
+
+@pytest.fixture(scope="module")
+def sample() -> list[Task]:
+    return [*generated_suite(8), *generated_suite(6, 3000)]
+
+
+def test_generated_targets_are_unambiguous_and_keep_their_colour(sample: list[Task]) -> None:
+    checked = 0
+    for task, object_id in _object_goals(sample):
+        layout = _layout(task.scene)
+        target = layout.object(object_id)
+        words = f"{colour_words(target.colour)} {target.category.replace('_', ' ')}"
+        assert words in task.instruction, (task.id, words)
+        same = layout.find(category=target.category, colour=target.colour)
+        assert [o.id for o in same] == [target.id], task.id
+        named = [t for g in parse_instruction(task.instruction) for t in g.targets
+                 if t.category is not None and ontology.answers_to(target.category, t.category)]
+        assert named and all(t.colour == target.colour for t in named), (task.id, named)
+        checked += 1
+    assert checked >= 50
+
+
+def test_avoidance_target_is_never_the_obstacle() -> None:
+    tasks = [t for t in [*generated_suite(30), *split_suite("val")]
+             if t.category == "avoidance"]
+    assert len(tasks) == 50
+    for task in tasks:
+        (event,) = task.events
+        obstacle = event["obstacle"]
+        assert (obstacle["category"], obstacle["colour"]) == (OBSTACLE["category"],
+                                                              OBSTACLE["colour"])
+        target = _layout(task.scene).object(task.goals[0]["object"])
+        assert not find_objects([target], obstacle["category"], obstacle["colour"]), task.id
+        assert "brown box" not in task.instruction
+
+
+def test_most_targets_are_out_of_sight_from_the_start(sample: list[Task]) -> None:
+    goals = _object_goals(sample)
+    seen = 0
+    for task, object_id in goals:
+        layout = _layout(task.scene)
+        seen += in_sight(layout, layout.object(object_id))
+    assert seen <= 0.2 * len(goals), f"{seen} of {len(goals)} targets in sight from the start"
+
+
+def test_nameable_kinds_have_colours_that_read_back() -> None:
+    for category in NAMEABLE:
+        assert any(reads_back(category, c) for c in ontology.COLOURS), category
