@@ -2,7 +2,7 @@
 
 The key is (instruction, environment signature, start pose) within the store's *config key*:
 the agent, brain and configuration that walked it (built from the resolved setup by
-:meth:`brainnav.compose.Composer.experience_key`), so one agent's walk is never replayed as
+the composer's ``Composer.experience_key``), so one agent's walk is never replayed as
 another's. The instruction is compared after normalising case, spaces and end punctuation; the
 start pose is rounded to 5 cm and 5 degrees.
 With a semantic grounder (:mod:`brainnav.grounding`), a paraphrase of a stored instruction from
@@ -185,7 +185,7 @@ class ExperienceStore:
     """``grounder``: with a semantic one, :meth:`lookup` also reuses paraphrases.
 
     ``key``: the agent, brain and configuration this store's lookups and stores are for
-    (:meth:`brainnav.compose.Composer.experience_key`); rows of other keys are kept, listed by
+    (the composer's ``Composer.experience_key``); rows of other keys are kept, listed by
     :meth:`all`, and never offered."""
 
     def __init__(self, path: str | Path | None = None, *,
