@@ -8,8 +8,6 @@ import html
 import json
 import math
 import re
-import shutil
-import subprocess
 from dataclasses import replace
 from pathlib import Path
 
@@ -23,6 +21,7 @@ from brainnav.eval.plots import PAGE_WIDTH_PX, goal_points, plot_hallucination
 from brainnav.eval.stats import bootstrap_interval
 from brainnav.eval.table import intervals, tabulate
 from brainnav.goals import Goal
+from brainnav.testing.browser import check_page, find_chromium
 
 TASKS = """\
 - id: bin
@@ -40,7 +39,6 @@ TASKS = """\
     - {point: [0.0, 1.0]}
   max_steps: 6
 """
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 
 @pytest.fixture(scope="module")
@@ -184,66 +182,15 @@ def test_a_goal_of_any_chair_is_marked_at_each_chair() -> None:
 
 
 # ------------------------------------------------------------------- in a browser
-#: Records JS errors, console.error calls and images that failed (or have no pixels) into
-#: the DOM, which --dump-dom prints once the page has loaded.
-PROBE = """<script>
-window.__errors = [];
-window.addEventListener('error', e => window.__errors.push(String(e.message || e.type)), true);
-const consoleError = console.error;
-console.error = (...args) => { window.__errors.push(args.join(' ')); consoleError(...args); };
-window.addEventListener('load', () => {
-  const bad = [...document.images].filter(i => !i.complete || i.naturalWidth === 0)
-                                  .map(i => i.getAttribute('src'));
-  const out = document.createElement('pre');
-  out.id = 'probe';
-  out.textContent = JSON.stringify({images: document.images.length, bad: bad,
-                                    errors: window.__errors});
-  document.body.appendChild(out);
-});
-</script>"""
-
-
-def _chromium(page: Path, profile: Path, *extra: str) -> subprocess.CompletedProcess[str]:
-    assert CHROMIUM is not None
-    return subprocess.run(
-        [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-         "--no-first-run", "--disable-background-networking", "--disable-component-update",
-         "--disable-sync", f"--user-data-dir={profile}", "--window-size=1400,1000",
-         "--virtual-time-budget=5000", *extra, page.as_uri()],
-        capture_output=True, text=True, timeout=120, check=False)
-
-
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (.ci/run installs it)")
+@pytest.mark.skipif(find_chromium() is None,
+                    reason="chromium is not installed (.ci/run installs it)")
 def test_the_page_in_headless_chromium(evaluation: tuple[Path, str], tmp_path: Path) -> None:
     out, _ = evaluation
-    probed = out / "index.probe.html"  # beside the page, so its relative links resolve
-    page = (out / "index.html").read_text(encoding="utf-8")
-    # lazy images load only near the viewport: the probe wants them all, so load eagerly
-    probed.write_text(page.replace('loading="lazy"', "").replace("<head>", "<head>" + PROBE,
-                                                                 1), encoding="utf-8")
-    dom = _chromium(probed, tmp_path / "profile-dom", "--dump-dom")
-    found = re.search(r'<pre id="probe">(.*?)</pre>', dom.stdout, re.S)
-    assert found, dom.stderr[-2000:]
-    probe = json.loads(html.unescape(found.group(1)))
-    assert probe["errors"] == [] and probe["bad"] == []
-    assert probe["images"] == 3  # the rates plot and the two maps
     shot = tmp_path / "index.png"
-    _chromium(out / "index.html", tmp_path / "profile-shot", f"--screenshot={shot}")
-    assert shot.exists()
+    result = check_page(out / "index.html", tmp_path / "chromium", screenshot=shot)
+    assert result.errors == [] and result.broken_images == []
+    assert len(result.images) == 3  # the rates plot and the two maps
+    assert result.screenshot == shot.resolve()
     with Image.open(shot) as image:
         assert image.size == (1400, 1000)
         assert len(image.convert("L").getcolors(1 << 16) or ()) > 10  # not a blank page
-
-
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (.ci/run installs it)")
-def test_the_browser_probe_sees_broken_images_and_errors(tmp_path: Path) -> None:
-    page = tmp_path / "broken.html"
-    page.write_text(f"<!doctype html><html><head>{PROBE}</head><body><img src='missing.png'>"
-                    "<script>notDefined()</script><script>console.error('logged')</script>"
-                    "</body></html>", encoding="utf-8")
-    dom = _chromium(page, tmp_path / "profile", "--dump-dom")
-    found = re.search(r'<pre id="probe">(.*?)</pre>', dom.stdout, re.S)
-    assert found, dom.stderr[-2000:]
-    probe = json.loads(html.unescape(found.group(1)))
-    assert probe["bad"] == ["missing.png"]
-    assert any("notDefined" in e for e in probe["errors"]) and "logged" in probe["errors"]
