@@ -9,7 +9,7 @@ Everything here works on logged values, so metrics can be recomputed from episod
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -66,25 +66,36 @@ class Outcome:
     reached: tuple[bool, ...] = field(default=())  # each goal, in order
 
 
+#: (goal, x, y, moving things' positions) -> metres; (goal, metres) -> arrived
+Measure = Callable[[Goal, float, float, dict[str, Sequence[float]]], float]
+Within = Callable[[Goal, float], bool]
+
+
 def judge(goals: Sequence[Goal], positions: Sequence[tuple[float, float]], stopped: bool,
           actions: Sequence[str] = (),
-          dynamic: Sequence[dict[str, Sequence[float]]] | None = None) -> Outcome:
+          dynamic: Sequence[dict[str, Sequence[float]]] | None = None, *,
+          measure: Measure | None = None, within: Within | None = None) -> Outcome:
     """Success: every goal reached in order (within its radius at some point of the path, each
     after the previous one), the robot chose to stop, and it stopped within the last goal's
-    radius. ``dynamic`` gives the positions of moving goals at each path point."""
+    radius. ``dynamic`` gives the positions of moving goals at each path point.
+
+    ``measure`` and ``within`` replace :meth:`Goal.distance` and ``d <= goal.radius`` (the
+    other conventions of brainnav.episode.verdict.SuccessRule: 3 m, strict, to the centre)."""
     if not goals or not positions:
         return Outcome(False, math.inf)
     moving = dynamic or [{}] * len(positions)
+    distance: Measure = measure or (lambda g, x, y, d: g.distance(x, y, d))
+    arrived: Within = within or (lambda g, d: d <= g.radius)
     reached: list[bool] = []
     cursor = 0
     for goal in goals:
         hit = next((i for i in range(cursor, len(positions))
-                    if goal.distance(*positions[i], moving[i]) <= goal.radius), None)
+                    if arrived(goal, distance(goal, *positions[i], moving[i]))), None)
         reached.append(hit is not None)
         cursor = hit if hit is not None else len(positions)
     last = goals[-1]
-    error = last.distance(*positions[-1], moving[-1])
-    success = all(reached) and stopped and error <= last.radius
+    error = distance(last, *positions[-1], moving[-1])
+    success = all(reached) and stopped and arrived(last, error)
     if last.kind == "motions":
         success = success and tuple(actions) == last.actions
     return Outcome(success, error, tuple(reached))

@@ -38,7 +38,9 @@ def _settings_record(args: argparse.Namespace, agents: list[str]) -> dict[str, A
             "model": _model(args.brain, agents), "width": args.width, "height": args.height,
             "suite": args.suite, "trials": args.trials, "limit": args.limit,
             # recorded only when on, so a folder from before the setting still resumes
-            **({"reuse_experience": True} if args.reuse_experience else {})}
+            **({"reuse_experience": True} if args.reuse_experience else {}),
+            **({"success_distance": args.success_distance}
+               if args.success_distance != "edge" else {})}
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
@@ -88,14 +90,16 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
     settings = EvalSettings(brain=args.brain, hallucination=args.hallucination,
                             width=args.width, height=args.height, seed=args.seed,
                             reports=args.reports, max_steps=args.max_steps,
-                            reuse_experience=args.reuse_experience)
+                            reuse_experience=args.reuse_experience,
+                            success_distance=args.success_distance)
     jobs = plan_jobs(tasks, agents, args.trials, out, settings)
     print(f"{len(tasks)} tasks x {len(agents)} agents x {args.trials} trials = {len(jobs)} "
           f"episodes -> {out}", file=sys.stderr)
     result = evaluate(jobs, workers=args.workers, executor=args.executor,
                       address=args.address, progress=Progress(len(jobs)))
     notes = [*notes, f"suite {args.suite}: {len(tasks)} tasks, {args.trials} trials, "
-             f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}"]
+             f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}",
+             _conventions_note(args.success_distance)]
     suite = Path(args.suite).name if Path(args.suite).suffix else args.suite  # a task file
     write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {suite}",
                   notes=notes, plots=not args.no_plots)
@@ -109,6 +113,13 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
               "again to retry them", file=sys.stderr)
         return 1
     return 0
+
+
+def _conventions_note(measure: str) -> str:
+    to = "the footprint's edge" if measure == "edge" else "the object's centre"
+    return (f"SR: stopped within each goal's radius (1 m unless the task says otherwise; "
+            f"d <= r, the paper) of {to}; SR_3m, OSR_3m: d < 3 m (R2R, VLN-CE); nDTW at "
+            "d_th 1 m, nDTW_3m at 3 m; TL in steps (the paper) and TL (m) (R2R)")
 
 
 def _closing(rows: list[Any], agents: list[str], out: Path) -> None:
@@ -169,4 +180,12 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser.add_argument("--reports", action="store_true",
                         help="also write each episode's map.png and report.html")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    # metric conventions (docs/metrics.md, "Conventions")
+    from brainnav.episode.verdict import SUCCESS_DISTANCES
+
+    parser.add_argument("--success-distance", choices=SUCCESS_DISTANCES, default="edge",
+                        help="what NE and success measure to: edge, the nearest point of the "
+                        "object's footprint (a person's body; the default, the paper's 'within "
+                        "1 meter of the target'), or centre, its centre as R2R and VLN-CE "
+                        "measure to a goal point")
     parser.set_defaults(handler=_cmd_eval)

@@ -8,6 +8,7 @@ and trial ran it) are read. Success is the episode record's own verdict
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
@@ -27,6 +28,7 @@ from brainnav.episode import (
     summarise,
     trajectory,
 )
+from brainnav.episode.verdict import R2R_RULE, SuccessDistance, SuccessRule
 from brainnav.eval import metrics as m
 from brainnav.goals import Goal
 from brainnav.sim.layout import Layout, resolve
@@ -138,13 +140,20 @@ class EvalEpisode:
             return None
 
     # --------------------------------------------------------------------- metrics
-    def metrics(self, trial: int | None = None) -> m.EpisodeMetrics:
+    def metrics(self, trial: int | None = None,
+                success_distance: SuccessDistance = "edge") -> m.EpisodeMetrics:
+        """Every figure; ``success_distance``: what NE and success measure to (the footprint's
+        edge, the paper's reading and the default, or the object's centre)."""
         job, episode = self.job, self.episode
         summary = summarise(episode) if episode else None
         header = episode.header if episode else None
         stopped = bool(summary and summary.stopped)
-        verdict = (judge_episode(episode.header, episode.steps, stopped) if episode else None)
-        verdict = verdict or _NO_VERDICT
+        rule = SuccessRule(measure=success_distance)
+        r2r = dataclasses.replace(R2R_RULE, measure=success_distance)
+        verdict = (judge_episode(episode.header, episode.steps, stopped, rule)
+                   if episode else None) or _NO_VERDICT
+        verdict_3m = (judge_episode(episode.header, episode.steps, stopped, r2r)
+                      if episode else None) or _NO_VERDICT
         goals = self.goals()
         points = self.points()
         length = m.trajectory_length(points)
@@ -157,7 +166,8 @@ class EvalEpisode:
         spacing = 0.5
         path_d, ref_d = m.densify(points, spacing), m.densify(reference, spacing)
         nd = m.ndtw(path_d, ref_d) if len(ref_d) else math.nan
-        ok = verdict.success
+        nd_3m = m.ndtw(path_d, ref_d, threshold=m.R2R_RADIUS) if len(ref_d) else math.nan
+        ok, ok_3m = verdict.success, verdict_3m.success
         steps = episode.steps if episode else ()
         return m.EpisodeMetrics(
             run_dir=str(self.run_dir), task=(header.task if header else None) or job.task,
@@ -184,7 +194,10 @@ class EvalEpisode:
             reason=summary.reason if summary else "unfinished",
             finished=bool(episode and episode.finished),
             follow_rate=verdict.follow_rate if verdict.follow_rate is not None else math.nan,
-            reached=verdict.reached)
+            reached=verdict.reached,
+            success_3m=ok_3m, oracle_success_3m=verdict_3m.oracle_success, ndtw_3m=nd_3m,
+            sdtw_3m=nd_3m * ok_3m if math.isfinite(nd_3m) else math.nan,
+            success_distance=success_distance)
 
 
 def _is_backtrack(step: StepRecord) -> bool:
@@ -202,6 +215,7 @@ def load_episode(run_dir: str | Path) -> EvalEpisode:
     return EvalEpisode(run_dir, episode, Job.read(run_dir))
 
 
-def episode_metrics(run_dir: str | Path, trial: int = 0) -> m.EpisodeMetrics:
+def episode_metrics(run_dir: str | Path, trial: int = 0,
+                    success_distance: SuccessDistance = "edge") -> m.EpisodeMetrics:
     """Read an episode folder's log and compute its metrics."""
-    return load_episode(run_dir).metrics(trial)
+    return load_episode(run_dir).metrics(trial, success_distance)

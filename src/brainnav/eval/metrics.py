@@ -1,7 +1,11 @@
 """Navigation metrics over positions, and the per-episode figures (see docs/metrics.md).
 
 The functions are plain functions over NumPy arrays of positions in metres (``(N, 2)`` paths,
-``(2,)`` goals) with Euclidean distances, as R2R and habitat-lab define them.
+``(2,)`` goals) with Euclidean distances, as VLN-CE and habitat-lab measure in continuous
+space. Given ``distance``, a callable ``(a, b) -> metres``, they take paths as sequences of
+anything that callable accepts instead: nodes of a connectivity graph with shortest-path
+distances, as R2R's ``eval.py`` and Ilharco et al.'s ``dtw.py`` measure. ``strict`` is R2R's
+and VLN-CE's ``d < r``; the default ``d <= r`` is the paper's (docs/metrics.md, "Conventions").
 :class:`EpisodeMetrics` holds every figure of one episode (computed from its typed record by
 :mod:`brainnav.eval.episode`); :func:`aggregate` averages a set of them. Success itself is the
 episode record's verdict (:mod:`brainnav.episode.verdict`, which also gives
@@ -10,17 +14,21 @@ episode record's verdict (:mod:`brainnav.episode.verdict`, which also gives
 
 from __future__ import annotations
 
+import itertools
 import math
-from collections.abc import Hashable, Iterable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 
-from brainnav.episode.verdict import follow_success
+from brainnav.episode.verdict import R2R_RADIUS, follow_success
 from brainnav.goals import Goal
 
 __all__ = [
+    "PAPER_RADIUS",
+    "R2R_RADIUS",
+    "Distance",
     "EpisodeMetrics",
     "aggregate",
     "chosen_revisits",
@@ -36,9 +44,14 @@ __all__ = [
     "spl",
     "success",
     "trajectory_length",
+    "within",
 ]
 
-_EPS = 1e-9  # "within the radius" is inclusive; this absorbs float noise at the boundary
+_EPS = 1e-9  # absorbs float noise at the boundary, against the claim (see within)
+#: The paper's success radius: "stops within 1 meter of the target" (inclusive).
+PAPER_RADIUS = 1.0
+#: A distance between two path elements (points, graph nodes) in metres.
+Distance = Callable[[Any, Any], float]
 
 
 def _points(path: Any) -> np.ndarray:
@@ -46,35 +59,60 @@ def _points(path: Any) -> np.ndarray:
     return array.reshape(-1, 2) if array.size else np.zeros((0, 2))
 
 
+def _to_goal(path: Any, goal: Any, distance: Distance | None) -> np.ndarray:
+    """The distance of every path element to the goal."""
+    if distance is not None:
+        return np.array([distance(p, goal) for p in path], dtype=float)
+    points = _points(path)
+    return np.linalg.norm(points - np.asarray(goal, dtype=float), axis=1)
+
+
+def within(distance: float, radius: float, strict: bool = False) -> bool:
+    """``d <= r`` (the paper), or ``d < r`` with ``strict`` (R2R, VLN-CE). Float noise at
+    the boundary counts against arriving in both: 3.0 up to rounding is not below 3."""
+    return distance < radius - _EPS if strict else distance <= radius + _EPS
+
+
 # ------------------------------------------------------------------ position metrics
-def navigation_error(path: Any, goal: Any) -> float:
+def navigation_error(path: Any, goal: Any, distance: Distance | None = None) -> float:
     """NE: metres from the path's last point to the goal; ``inf`` for an empty path."""
+    if distance is not None:
+        nodes = list(path)
+        return float(distance(nodes[-1], goal)) if nodes else math.inf
     points = _points(path)
     if len(points) == 0:
         return math.inf
     return float(np.linalg.norm(points[-1] - np.asarray(goal, dtype=float)))
 
 
-def trajectory_length(path: Any) -> float:
-    """TL in metres: the sum of the segment lengths (0 for fewer than two points)."""
+def trajectory_length(path: Any, distance: Distance | None = None) -> float:
+    """TL in metres: the sum of the segment lengths (0 for fewer than two points); with
+    ``distance``, the sum of the distances between consecutive elements (R2R: shortest
+    paths between the visited viewpoints)."""
+    if distance is not None:
+        nodes = list(path)
+        return float(sum(distance(a, b) for a, b in itertools.pairwise(nodes)))
     points = _points(path)
     if len(points) < 2:
         return 0.0
     return float(np.linalg.norm(np.diff(points, axis=0), axis=1).sum())
 
 
-def success(path: Any, goal: Any, radius: float = 1.0, stopped: bool = True) -> bool:
-    """SR's indicator: the agent chose to stop, within ``radius`` of the goal (inclusive)."""
-    return bool(stopped) and navigation_error(path, goal) <= radius + _EPS
+def success(path: Any, goal: Any, radius: float = PAPER_RADIUS, stopped: bool = True, *,
+            strict: bool = False, distance: Distance | None = None) -> bool:
+    """SR's indicator: the agent chose to stop, within ``radius`` of the goal (inclusive;
+    ``strict``: below it)."""
+    return bool(stopped) and within(navigation_error(path, goal, distance), radius, strict)
 
 
-def oracle_success(path: Any, goal: Any, radius: float = 1.0) -> bool:
-    """OSR's indicator: some point of the path came within ``radius`` of the goal."""
-    points = _points(path)
-    if len(points) == 0:
+def oracle_success(path: Any, goal: Any, radius: float = PAPER_RADIUS, *,
+                   strict: bool = False, distance: Distance | None = None) -> bool:
+    """OSR's indicator: some point of the path came within ``radius`` of the goal (R2R: the
+    nearest viewpoint's error below the margin)."""
+    distances = _to_goal(path, goal, distance)
+    if len(distances) == 0:
         return False
-    distances = np.linalg.norm(points - np.asarray(goal, dtype=float), axis=1)
-    return bool(distances.min() <= radius + _EPS)
+    return within(float(distances.min()), radius, strict)
 
 
 def spl(success: bool | float, shortest_length: float, path_length: float) -> float:
@@ -87,13 +125,24 @@ def spl(success: bool | float, shortest_length: float, path_length: float) -> fl
     return float(success) * float(shortest_length) / longest
 
 
-def dtw(path: Any, reference: Any) -> float:
-    """Dynamic time warping distance (sum of matched Euclidean distances); inf if either
-    path is empty."""
-    query, ref = _points(path), _points(reference)
+def _pairwise(query: Any, ref: Any, distance: Distance | None) -> np.ndarray:
+    if distance is not None:
+        return np.array([[distance(q, r) for r in ref] for q in query],
+                        dtype=float).reshape(len(query), len(ref))
+    return np.linalg.norm(query[:, None, :] - ref[None, :, :], axis=2)
+
+
+def _elements(path: Any, distance: Distance | None) -> Any:
+    return list(path) if distance is not None else _points(path)
+
+
+def dtw(path: Any, reference: Any, distance: Distance | None = None) -> float:
+    """Dynamic time warping distance (sum of matched distances, Euclidean unless
+    ``distance`` is given); inf if either path is empty."""
+    query, ref = _elements(path, distance), _elements(reference, distance)
     if len(query) == 0 or len(ref) == 0:
         return math.inf
-    cost = np.linalg.norm(query[:, None, :] - ref[None, :, :], axis=2)
+    cost = _pairwise(query, ref, distance)
     table = np.full((len(query) + 1, len(ref) + 1), np.inf)
     table[0, 0] = 0.0
     for i in range(1, len(query) + 1):
@@ -103,21 +152,26 @@ def dtw(path: Any, reference: Any) -> float:
     return float(table[-1, -1])
 
 
-def ndtw(path: Any, reference: Any, threshold: float = 1.0) -> float:
-    """exp(-DTW(Q, R) / (|R| * threshold)); 0 when either path is empty."""
-    ref = _points(reference)
-    distance = dtw(path, ref)
-    if not math.isfinite(distance):
+def ndtw(path: Any, reference: Any, threshold: float = PAPER_RADIUS,
+         distance: Distance | None = None) -> float:
+    """exp(-DTW(Q, R) / (|R| * threshold)); 0 when either path is empty. Ilharco et al. and
+    VLN-CE take threshold = 3 m; at 1 m the same warp scores ``nDTW_3m ** 3``."""
+    ref = _elements(reference, distance)
+    warped = dtw(path, ref, distance)
+    if not math.isfinite(warped):
         return 0.0
-    return float(math.exp(-distance / (len(ref) * threshold)))
+    return float(math.exp(-warped / (len(ref) * threshold)))
 
 
-def sdtw(path: Any, reference: Any, goal: Any, radius: float = 1.0,
-         threshold: float = 1.0) -> float:
-    """SDTW = success * nDTW (success with ``stopped=True``: the path is taken as final)."""
-    if not success(path, goal, radius):
+def sdtw(path: Any, reference: Any, goal: Any, radius: float = PAPER_RADIUS,
+         threshold: float = PAPER_RADIUS, *, strict: bool = False,
+         distance: Distance | None = None) -> float:
+    """SDTW = success * nDTW (success with ``stopped=True``: the path is taken as final).
+    Ilharco et al.'s success is the end within d_th of the reference's end, inclusive:
+    ``goal=reference[-1], radius=threshold``."""
+    if not success(path, goal, radius, strict=strict, distance=distance):
         return 0.0
-    return ndtw(path, reference, threshold)
+    return ndtw(path, reference, threshold, distance)
 
 
 def revisits(places: Iterable[Hashable]) -> bool:
@@ -215,6 +269,14 @@ class EpisodeMetrics:
     #: What failed when the episode ended on the infrastructure (the model server, the robot
     #: link, the disk), not on the agent: such an episode is counted apart, in no metric.
     error: str | None = None
+    # R2R's and VLN-CE's conventions beside the paper's (docs/metrics.md, "Conventions");
+    # None / NaN in a metrics.json written before they were computed
+    success_3m: bool | None = None  # success within 3 m, strictly (d < 3)
+    oracle_success_3m: bool | None = None
+    ndtw_3m: float = math.nan  # nDTW with d_th = 3 m (Ilharco et al., VLN-CE)
+    sdtw_3m: float = math.nan  # success_3m * ndtw_3m
+    #: what NE, success and oracle success measured to: "edge" (the footprint) or "centre"
+    success_distance: str = "edge"
 
     @property
     def errored(self) -> bool:
@@ -229,7 +291,8 @@ class EpisodeMetrics:
     def from_dict(cls, data: dict[str, Any]) -> EpisodeMetrics:
         values = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
         values["reached"] = tuple(values.get("reached", ()))
-        for key in ("navigation_error", "shortest_length", "follow_rate"):
+        for key in ("navigation_error", "shortest_length", "follow_rate", "ndtw_3m",
+                    "sdtw_3m"):
             if values.get(key) is None or values.get(key) in ("inf", "nan"):
                 values[key] = math.inf if values.get(key) == "inf" else math.nan
         return cls(**values)
@@ -241,11 +304,18 @@ def _mean(values: Sequence[float]) -> float:
     return float(np.mean(finite)) if finite else math.nan
 
 
+def _rate(values: Iterable[bool | None]) -> float:
+    """100 * the share of true among the known values (NaN when none is known)."""
+    return 100 * _mean([float(v) for v in values if v is not None])
+
+
 def aggregate(rows: Sequence[EpisodeMetrics]) -> dict[str, float]:
     """Means over episodes. SR, OSR, SPL, SDTW, BTR and BSCR in percent, as in the paper;
     NE over the episodes with a finite error; BSCR over the episodes that backtracked.
-    Errored episodes (the infrastructure failed, not the agent) are in no mean: ``errored``
-    counts them and ``episodes`` the rest."""
+    ``TL_steps`` is the paper's TL (decision steps), ``TL_m`` R2R's (metres). The ``_3m``
+    keys are R2R's and VLN-CE's conventions (3 m, strict; nDTW with d_th = 3 m), over the
+    episodes whose metrics have them. Errored episodes (the infrastructure failed, not the
+    agent) are in no mean: ``errored`` counts them and ``episodes`` the rest."""
     errored = sum(1 for r in rows if r.errored)
     rows = [r for r in rows if not r.errored]
     if not rows:
@@ -262,6 +332,10 @@ def aggregate(rows: Sequence[EpisodeMetrics]) -> dict[str, float]:
         "SPL": 100 * _mean([r.spl for r in rows]),
         "nDTW": 100 * _mean([r.ndtw for r in rows]),
         "SDTW": 100 * _mean([r.sdtw for r in rows]),
+        "SR_3m": _rate(r.success_3m for r in rows),
+        "OSR_3m": _rate(r.oracle_success_3m for r in rows),
+        "nDTW_3m": 100 * _mean([r.ndtw_3m for r in rows]),
+        "SDTW_3m": 100 * _mean([r.sdtw_3m for r in rows]),
         "BTR": 100 * len(back) / len(rows),
         "BSCR": 100 * _mean([float(r.success) for r in back]) if back else math.nan,
         "collisions": _mean([r.collisions for r in rows]),

@@ -157,7 +157,10 @@ _OVERALL = (("episodes", "episodes", 0), ("errored", "errored", 0), ("NE", "NE (
             ("OSR", "OSR", 1), ("SPL", "SPL", 1), ("nDTW", "nDTW", 1), ("SDTW", "SDTW", 1),
             ("collisions", "collisions", 2), ("decision_calls", "decisions", 1),
             ("model_calls", "model calls", 1), ("tokens", "tokens", 0),
-            ("cost", "cost ($)", 4), ("wall_time", "time (s)", 2))
+            ("cost", "cost ($)", 4), ("wall_time", "time (s)", 2),
+            # R2R's and VLN-CE's conventions (docs/metrics.md, "Conventions")
+            ("SR_3m", "SR 3 m (&lt;)", 1), ("OSR_3m", "OSR 3 m (&lt;)", 1),
+            ("nDTW_3m", "nDTW 3 m", 1), ("SDTW_3m", "SDTW 3 m", 1))
 
 
 def _cards(table: Table, spread: Intervals, agents: Sequence[str]) -> str:

@@ -23,7 +23,8 @@ _NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
 _CORE = ("NE", "TL_steps", "SR", "SPL")
 CSV_FIELDS = ("agent", "category", "episodes", "NE", "TL_steps", "TL_m", "SR", "OSR", "SPL",
               "nDTW", "SDTW", "BTR", "BSCR", "collisions", "decision_calls", "model_calls",
-              "tokens", "cost", "wall_time", "errored")
+              "tokens", "cost", "wall_time", "errored",
+              "SR_3m", "OSR_3m", "nDTW_3m", "SDTW_3m")  # R2R / VLN-CE conventions
 
 def _fmt(value: float | None, digits: int = 2) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
@@ -47,7 +48,7 @@ def _core(cell: dict[str, float]) -> list[str]:
 
 def _category_table(table: Table, agents: Sequence[str], categories: Sequence[str]) -> str:
     header = ["Method"] + [f"{_NAMES[c]} {k}" for c in categories
-                           for k in ("NE↓", "TL↓", "SR↑", "SPL↑")]
+                           for k in ("NE↓", "TL (steps)↓", "SR↑", "SPL↑")]
     lines = [[label(a)] + [v for c in categories for v in _core(table[(a, c)])]
              for a in agents]
     return _md_table(header, lines)
@@ -63,12 +64,14 @@ def _overall_lines(table: Table, agents: Sequence[str]) -> list[list[str]]:
                       _fmt(c.get("SDTW"), 1), _fmt(c.get("collisions")),
                       _fmt(c.get("decision_calls"), 1), _fmt(c.get("tokens"), 0),
                       _fmt(c.get("cost"), 4), _fmt(c.get("wall_time")),
-                      str(int(c.get("errored", 0)))])
+                      str(int(c.get("errored", 0))),
+                      *(_fmt(c.get(k), 1) for k in ("SR_3m", "OSR_3m", "nDTW_3m", "SDTW_3m"))])
     return lines
 
 
 _OVERALL = ["Method", "episodes", "NE (m)", "TL (steps)", "TL (m)", "SR", "OSR", "SPL", "nDTW",
-            "SDTW", "collisions", "decisions", "tokens", "cost ($)", "loop time (s)", "errored"]
+            "SDTW", "collisions", "decisions", "tokens", "cost ($)", "loop time (s)", "errored",
+            "SR 3 m (<)", "OSR 3 m (<)", "nDTW 3 m", "SDTW 3 m"]
 
 
 def errored_section(rows: Sequence[EpisodeMetrics]) -> list[str]:
@@ -107,7 +110,9 @@ def markdown(table: Table, agents: Sequence[str], title: str, notes: Sequence[st
                               _fmt(table[(a, "all")].get("BTR"), 1)] for a in ablations]), ""]
     parts += ["## All metrics (all tasks)", "", _md_table(_OVERALL, _overall_lines(table,
                                                                                    agents)),
-              "", "SR, OSR, SPL, nDTW, SDTW, BTR and BSCR in percent; see docs/metrics.md.", "",
+              "", "SR, OSR, SPL, nDTW, SDTW, BTR and BSCR in percent; see docs/metrics.md. "
+              "SR, OSR: within the task's radius (1 m), inclusive, as the paper; the 3 m columns: "
+              "strictly below 3 m, as R2R and VLN-CE (nDTW's d_th 1 m and 3 m).", "",
               *errored_section(rows)]
     return "\n".join(parts)
 

@@ -27,6 +27,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
+from brainnav.episode.verdict import SuccessDistance
 from brainnav.errors import MissingDependencyError, UsageError
 from brainnav.eval.episode import JOB_FILE
 from brainnav.eval.integrity import infrastructure_error, write_atomic
@@ -58,6 +59,9 @@ class EvalSettings:
     #: 2.. may reuse what trial 1 stored. Off: no episode reuses or stores experience, each
     #: starts as if with a fresh store (an episode is not tied to the ones before it).
     reuse_experience: bool = False
+    #: what NE and success measure to: "edge" (the footprint's nearest point, the paper's
+    #: reading, the default) or "centre" (docs/metrics.md, "Conventions")
+    success_distance: SuccessDistance = "edge"
 
 
 @dataclass(frozen=True)
@@ -144,12 +148,13 @@ def _episode_metrics(job: Job, error: str | None) -> dict[str, Any]:
     from brainnav.eval.episode import EvalEpisode, load_episode
     from brainnav.eval.episode import Job as Ran
 
+    measure = job.settings.success_distance
     try:
-        metrics = load_episode(job.run_dir).metrics(job.trial).to_dict()
+        metrics = load_episode(job.run_dir).metrics(job.trial, measure).to_dict()
     except Exception as failure:  # a log torn by the failure: no record to score
         bare = EvalEpisode(Path(job.run_dir), None, Ran(job.task.id, job.task.category,
                                                           job.agent, job.trial))
-        metrics = bare.metrics(job.trial).to_dict()
+        metrics = bare.metrics(job.trial, measure).to_dict()
         error = error or infrastructure_error(failure) or f"unreadable log: {failure}"
     metrics["error"] = error
     return metrics
