@@ -104,10 +104,24 @@ def test_a_person_measured_to_the_body_or_the_centre(tmp_path: Path) -> None:
     # their body, and stays there three steps (the following part of the interaction test)
     run = _episode(tmp_path / "run", PERSON, [1.0, 2.0, 3.0, 3.8, 3.8, 3.8],
                    dynamic={"walker": (5.0, 0.0)})
+    # measured to the centre it never came within the task's 1 m: no contact, so no
+    # following either, even though it stopped within 3 m
     assert _verdicts(run) == {"paper": True, "r2r": True, "paper-centre": False,
-                              "r2r-centre": True}
+                              "r2r-centre": False}
     assert episode_metrics(run, success_distance="centre").navigation_error == \
         pytest.approx(1.2)
+
+
+def test_following_starts_at_contact_whatever_the_stop_convention(tmp_path: Path) -> None:
+    # the robot comes within 3 m of the person's body at x = 2 but reaches them (1 m) only at
+    # x = 3.8: counted from 3 m, 2 of the 7 points trail more than 2 m behind (below 80 %),
+    # so a 3 m rule that also moved the contact would fail an episode that succeeds at 1 m
+    run = _episode(tmp_path / "run", PERSON, [1.5, 2.0, 2.5, 2.9, 3.3, 3.8, 3.8, 3.8],
+                   dynamic={"walker": (5.0, 0.0)})
+    row = episode_metrics(run)
+    assert row.success and row.success_3m
+    assert row.follow_rate == pytest.approx(1.0)  # from contact on, always within 2 m
+    assert not m.follow_success([[0, 0], [2, 0]], [[5, 0], [5, 0]], stop_radius=3.0)
 
 
 def test_centre_distance_of_any_matching_object() -> None:

@@ -123,20 +123,23 @@ def trajectory(header: EpisodeHeader, steps: Sequence[StepRecord]) -> Trajectory
 def follow_success(path: Any, person: Any, radius: float = 1.0,
                    follow_radius: float = FOLLOW_RADIUS, min_points: int = FOLLOW_MIN_POINTS,
                    min_share: float = FOLLOW_MIN_SHARE, stopped: bool = True, *,
-                   strict: bool = False, body: float = PERSON_RADIUS) -> bool:
+                   body: float = PERSON_RADIUS, stop_radius: float | None = None,
+                   strict: bool = False) -> bool:
     """Interaction, with ``person`` the person's position at each path point: the robot got
-    within ``radius`` of the person's body, stayed within ``follow_radius`` at ``min_share``
-    of the points from then on (at least ``min_points`` of them), chose to stop, and stopped
-    within ``radius``. ``strict``: within means ``< radius``; ``body`` 0 measures to the
-    person's centre."""
+    within ``radius`` of the person's body (contact), stayed within ``follow_radius`` at
+    ``min_share`` of the points from then on (at least ``min_points`` of them), chose to
+    stop, and stopped within ``stop_radius`` (default ``radius``; ``strict``: below it).
+    ``body`` 0 measures to the person's centre. Contact stays at the task's radius whatever
+    the stop's convention: R2R's 3 m is about where the robot stops, and starting the
+    following at 3 m would count the approach as trailing behind."""
     points = np.asarray(path, dtype=float).reshape(-1, 2)
     people = np.asarray(person, dtype=float).reshape(-1, 2)
     if len(points) == 0 or len(points) != len(people) or not stopped:
         return False
     gap = np.maximum(np.linalg.norm(points - people, axis=1) - body, 0.0)
-    inside = gap < radius - _EPS if strict else gap <= radius + _EPS
-    close = np.flatnonzero(inside)
-    if len(close) == 0 or not inside[-1]:
+    close = np.flatnonzero(gap <= radius + _EPS)
+    end = radius if stop_radius is None else stop_radius
+    if len(close) == 0 or not (gap[-1] < end - _EPS if strict else gap[-1] <= end + _EPS):
         return False
     after = gap[close[0]:]
     return len(after) >= min_points and float(np.mean(after <= follow_radius)) >= min_share
@@ -147,11 +150,10 @@ def _follow(goal: Goal, path: Trajectory, stopped: bool,
     person = np.array([d.get(goal.object_id or "", (goal.x, goal.y))[:2] for d in path.dynamic],
                       dtype=float).reshape(-1, 2)
     body = PERSON_RADIUS if rule.measure == "edge" else 0.0
-    radius = rule.radius_of(goal)
-    ok = follow_success(path.points, person, radius, stopped=stopped, strict=rule.strict,
-                        body=body)
+    ok = follow_success(path.points, person, goal.radius, stopped=stopped, body=body,
+                        stop_radius=rule.radius_of(goal), strict=rule.strict)
     gap = np.maximum(np.linalg.norm(path.points - person, axis=1) - body, 0.0)
-    close = np.flatnonzero(gap < radius if rule.strict else gap <= radius)
+    close = np.flatnonzero(gap <= goal.radius)
     rate = float(np.mean(gap[close[0]:] <= FOLLOW_RADIUS)) if len(close) else 0.0
     return ok, rate
 
