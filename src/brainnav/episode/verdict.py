@@ -23,12 +23,18 @@ from brainnav.goals import PERSON_RADIUS, Goal, judge
 FOLLOW_RADIUS = 2.0
 FOLLOW_MIN_POINTS = 3
 FOLLOW_MIN_SHARE = 0.8
-_EPS = 1e-9  # "within the radius" is inclusive; this absorbs float noise at the boundary
+_EPS = 1e-9  # float noise at the boundary, counted against arriving (see within)
 
 #: What the distance to a goal is measured to: the nearest point of the object's footprint
 #: (a person's body) or its centre (a person's centre). Point and motion goals are points.
 SuccessDistance = Literal["edge", "centre"]
 SUCCESS_DISTANCES: tuple[str, ...] = get_args(SuccessDistance)
+
+
+def within(distance: float, radius: float, strict: bool = False) -> bool:
+    """``d <= r`` (the paper), or ``d < r`` with ``strict`` (R2R, VLN-CE). Float noise at
+    the boundary counts against arriving in both: 3.0 up to rounding is not below 3."""
+    return distance < radius - _EPS if strict else distance <= radius + _EPS
 
 
 def centre_distance(goal: Goal, x: float, y: float,
@@ -72,9 +78,7 @@ class SuccessRule:
         return goal.distance(x, y, dynamic)
 
     def within(self, goal: Goal, distance: float) -> bool:
-        # the float noise goes against the claim either way: 3.0 up to rounding is not < 3
-        radius = self.radius_of(goal)
-        return distance < radius - _EPS if self.strict else distance <= radius + _EPS
+        return within(distance, self.radius_of(goal), self.strict)
 
 
 #: R2R's ``error_margin`` and VLN-CE's ``SUCCESS_DISTANCE`` (metres); also Ilharco et al.'s
@@ -139,7 +143,7 @@ def follow_success(path: Any, person: Any, radius: float = 1.0,
     gap = np.maximum(np.linalg.norm(points - people, axis=1) - body, 0.0)
     close = np.flatnonzero(gap <= radius + _EPS)
     end = radius if stop_radius is None else stop_radius
-    if len(close) == 0 or not (gap[-1] < end - _EPS if strict else gap[-1] <= end + _EPS):
+    if len(close) == 0 or not within(float(gap[-1]), end, strict):
         return False
     after = gap[close[0]:]
     return len(after) >= min_points and float(np.mean(after <= follow_radius)) >= min_share

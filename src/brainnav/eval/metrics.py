@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from brainnav.episode.verdict import R2R_RADIUS, follow_success
+from brainnav.episode.verdict import R2R_RADIUS, follow_success, within
 from brainnav.goals import Goal
 
 __all__ = [
@@ -47,7 +47,6 @@ __all__ = [
     "within",
 ]
 
-_EPS = 1e-9  # absorbs float noise at the boundary, against the claim (see within)
 #: The paper's success radius: "stops within 1 meter of the target" (inclusive).
 PAPER_RADIUS = 1.0
 #: A distance between two path elements (points, graph nodes) in metres.
@@ -65,12 +64,6 @@ def _to_goal(path: Any, goal: Any, distance: Distance | None) -> np.ndarray:
         return np.array([distance(p, goal) for p in path], dtype=float)
     points = _points(path)
     return np.linalg.norm(points - np.asarray(goal, dtype=float), axis=1)
-
-
-def within(distance: float, radius: float, strict: bool = False) -> bool:
-    """``d <= r`` (the paper), or ``d < r`` with ``strict`` (R2R, VLN-CE). Float noise at
-    the boundary counts against arriving in both: 3.0 up to rounding is not below 3."""
-    return distance < radius - _EPS if strict else distance <= radius + _EPS
 
 
 # ------------------------------------------------------------------ position metrics
