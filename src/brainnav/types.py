@@ -233,6 +233,23 @@ class Observation:
 
 
 @dataclass(frozen=True, slots=True)
+class NavGoalOutcome:
+    """What one Nav2 ``NavigateToPose`` goal did (``--motion nav2``): a macro action sent to
+    a navigation stack instead of driven on ``/cmd_vel`` (see brainnav.robots.nav2)."""
+
+    status: str  # succeeded | aborted | canceled | rejected | no server
+    frame: str  # the goal pose's frame: odom or map
+    goal: tuple[float, float, float]  # x, y (m) and yaw (rad, CCW) in ``frame`` (REP 103)
+    distance_remaining: float | None = None  # metres, from the last feedback (None: none came)
+    recoveries: int = 0  # number_of_recoveries of the last feedback
+    navigation_time: float = 0.0  # seconds, from the last feedback
+    feedback: int = 0  # feedback messages received
+    error_code: int = 0  # the result's error_code (0: none)
+    error_msg: str = ""
+    cancel_reason: str = ""  # why BrainNav cancelled the goal ("" when it did not)
+
+
+@dataclass(frozen=True, slots=True)
 class MotionResult:
     """What executing one macro action did."""
 
@@ -244,6 +261,7 @@ class MotionResult:
     angle_turned: float = 0.0  # degrees actually turned (ground truth, clockwise)
     duration: float = 0.0  # simulated or wall seconds the motion took
     true_pose: Pose | None = None  # ground truth after the action, where known (simulator)
+    nav2: NavGoalOutcome | None = None  # the Nav2 goal that carried it out (--motion nav2)
 
 
 # --------------------------------------------------------------------------- perception

@@ -138,6 +138,22 @@ class DecisionRecord(Record):
     subgoal_index: int = 0
 
 
+class Nav2Record(Record):
+    """The Nav2 NavigateToPose goal that carried out one macro action (``--motion nav2``):
+    its final status, the goal pose and the last feedback (see docs/robots.md)."""
+
+    status: str  # succeeded | aborted | canceled | rejected | no server
+    frame: str  # odom | map
+    goal: tuple[float, float, float]  # x, y (m), yaw (rad, CCW) in ``frame`` (REP 103)
+    distance_remaining: float | None = None  # metres, last feedback
+    recoveries: int = 0  # number_of_recoveries, last feedback
+    navigation_time: float = 0.0  # seconds, last feedback
+    feedback: int = 0  # feedback messages received
+    error_code: int = 0
+    error_msg: str = ""
+    cancel_reason: str = ""  # why BrainNav cancelled it (Ctrl-C, a safety stop); "" if not
+
+
 class MotionRecord(Record):
     """One macro action carried out: odometry after it and, where known, the truth."""
 
@@ -149,6 +165,7 @@ class MotionRecord(Record):
     angle_turned: float = 0.0
     duration: float = 0.0
     true_pose: PoseRecord | None = None
+    nav2: Nav2Record | None = None  # None: driven by BrainNav's own closed loop
 
 
 # ------------------------------------------------------------------------ model calls
