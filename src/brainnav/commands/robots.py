@@ -46,6 +46,14 @@ _ROBOT_OPTIONS: tuple[tuple[str, str, Any, str], ...] = (
      "ROS 2 PoseStamped with the true pose, for evaluation"),
     ("--topic-timeout", "topic_timeout", float,
      "seconds of silence on odometry or the camera before the episode ends"),
+    # --motion nav2 (brainnav.robots.nav2): macro actions as Nav2 NavigateToPose goals
+    ("--motion", "motion", str, "ros2: closed-loop (default: BrainNav drives /cmd_vel) or nav2 "
+     "(each macro action is a Nav2 NavigateToPose goal to the next place)"),
+    ("--nav2-frame", "nav2_frame", str, "ros2 --motion nav2: goal frame, odom (default) or map"),
+    ("--nav2-action", "nav2_action", str,
+     "ros2 --motion nav2: the action's name (default navigate_to_pose)"),
+    ("--nav2-behavior-tree", "nav2_behavior_tree", str,
+     "ros2 --motion nav2: behavior tree for the goals (default: the navigator's own)"),
 )
 
 
@@ -174,7 +182,7 @@ def _cmd_sim_serve(args: argparse.Namespace) -> int:
     config = ServeConfig(scene=args.scene, width=args.width, height=args.height,
                          rate=args.rate, camera_rate=args.camera_rate, seed=args.seed,
                          cmd_vel_topic=args.cmd_vel_topic, odom_topic=args.odom_topic,
-                         image_topic=args.image_topic)
+                         image_topic=args.image_topic, nav2=args.nav2)
     from brainnav.commands.view import serve_recorder
 
     recorder = serve_recorder(args)  # --view, --view-save: what is served, in Rerun
@@ -221,6 +229,10 @@ def register(commands: argparse._SubParsersAction) -> None:
     serve.add_argument("--cmd-vel-topic", default="/cmd_vel")
     serve.add_argument("--odom-topic", default="odom")
     serve.add_argument("--image-topic", default="/camera/color/image_raw")
+    serve.add_argument("--nav2", action="store_true",
+                       help="also serve Nav2's NavigateToPose action (navigate_to_pose), "
+                       "driving the robot to each goal (needs nav2_msgs: python -m "
+                       "brainnav.robots.nav2_build)")
     from brainnav.commands.view import add_serve_options
 
     add_serve_options(serve)

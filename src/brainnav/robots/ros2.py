@@ -136,8 +136,18 @@ class Ros2Config(RobotSettings):
     #: robot waits then anyway), or keep facing the last view and fold the turn back into
     #: the next motion (on-move: a left turn then costs nothing, a forward move a turn)
     face_front: FaceFront = "while-waiting"
+    #: closed-loop: BrainNav drives /cmd_vel on odometry; nav2: each macro action is a Nav2
+    #: NavigateToPose goal (brainnav.robots.nav2), in nav2_frame (odom or map)
+    motion: Literal["closed-loop", "nav2"] = "closed-loop"
+    nav2_action: str = "navigate_to_pose"
+    nav2_frame: Literal["odom", "map"] = "odom"
+    nav2_behavior_tree: str = ""  # "" : the navigator's default tree
+    nav2_pose_topic: str = "/amcl_pose"  # map goals: the robot's map pose (without --sim-topics)
+    nav2_server_timeout: float = 5.0  # s to wait for the action server
 
     def __post_init__(self) -> None:
+        if self.motion not in ("closed-loop", "nav2") or self.nav2_frame not in ("odom", "map"):
+            raise InvalidValue("motion", "motion is closed-loop or nav2, nav2_frame odom or map")
         if self.sensing not in ("sequential", "pipelined"):
             raise InvalidValue("sensing", "sensing is sequential or pipelined")
         if self.face_front not in ("on-move", "while-waiting"):
@@ -314,6 +324,7 @@ class Ros2Robot(Robot):
             provided.add(Capability.DEPTH)
         self.provides = frozenset(provided)
         self._link: Ros2Link | None = None
+        self._nav2: Any = None  # brainnav.robots.nav2.Nav2Client, made on first use
         self._guard: MotorGuard | None = None
         self.monitor = LinkMonitor(LINK_CHECK.format(topic=self.config.odom_topic),
                                    channel=self.config.cmd_vel_topic)
@@ -489,11 +500,31 @@ class Ros2Robot(Robot):
 
     def execute(self, action: MacroAction, distance: float | None = None) -> MotionResult:
         truth = self.ground_truth if self.config.truth_topic else None
+        if self.config.motion == "nav2":  # a NavigateToPose goal instead of our own loop
+            from brainnav.robots.nav2 import execute_nav2
+
+            return execute_nav2(self, self.nav2, action, distance, self.step_length,
+                                self.tuning, self._origin, truth, front=self.front.take(action))
         return execute_macro(self, action, distance, self.step_length, self.tuning, truth,
                              front=self.front.take(action))
 
+    @property
+    def nav2(self) -> Any:
+        """The NavigateToPose client of ``motion = "nav2"`` (brainnav.robots.nav2)."""
+        if self._nav2 is None:
+            from brainnav.robots.nav2 import Nav2Client, map_pose_reader
+
+            cfg, node = self.config, self.link.node
+            self._nav2 = Nav2Client(node, cfg.nav2_action, cfg.nav2_frame,
+                                    cfg.nav2_behavior_tree, cfg.nav2_server_timeout,
+                                    map_pose_reader(node, cfg.nav2_pose_topic, cfg.sim)
+                                    if cfg.nav2_frame == "map" else None)
+        return self._nav2
+
     def stop(self) -> None:
         """Zero velocity; never raises (a failure is reported once, by ``monitor``)."""
+        if self._nav2 is not None:  # a safety stop cancels Nav2's goal too
+            self._nav2.cancel("the robot was stopped")
         if self._guard is not None and not self._guard.closed:  # before connect(): at rest
             self.monitor.stopped(self._guard.halt())
 
@@ -502,6 +533,8 @@ class Ros2Robot(Robot):
             return
         self._closed = True
         try:
+            if self._nav2 is not None:
+                self._nav2.destroy()
             if self._guard is not None and not self._guard.closed:
                 self.monitor.closed(self._guard.close())
                 time.sleep(0.05)  # let the zero velocity leave before the node goes

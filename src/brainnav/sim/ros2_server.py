@@ -61,6 +61,7 @@ class ServeConfig:
     node_name: str = "brainnav_sim"
     domain_id: int | None = None
     seed: int | None = None
+    nav2: bool = False  # also serve Nav2's NavigateToPose (brainnav.sim.ros2_nav2)
 
 
 class SimRos2Server:
@@ -93,6 +94,11 @@ class SimRos2Server:
         self.images = 0
         self.interrupted: KeyboardInterrupt | None = None  # what ended spin(), if not time
         self._create_endpoints()
+        self.nav2: Any = None  # brainnav.sim.ros2_nav2.SimNav2Server with --nav2
+        if cfg.nav2:
+            from brainnav.sim.ros2_nav2 import attach
+
+            self.nav2 = attach(self)
 
     def _create_endpoints(self) -> None:
         from geometry_msgs.msg import PoseStamped, Twist
@@ -194,6 +200,8 @@ class SimRos2Server:
 
     def close(self) -> None:
         try:
+            if self.nav2 is not None:
+                self.nav2.close()
             self.node.destroy_node()
         finally:
             self.context.try_shutdown()
