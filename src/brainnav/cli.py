@@ -50,6 +50,7 @@ RUN_FLAGS: dict[str, tuple[str, str]] = {
     "robot": ("robot", "type"), "width": ("robot", "width"), "height": ("robot", "height"),
     "capture_mode": ("robot", "capture_mode"), "perception": ("perception", "type"),
     "decision": ("decision", "type"), "hallucination": ("noise", "level"),
+    "bag": ("run", "bag"),
 }
 #: (section, key, value, where it was set) of one setting given on the command line.
 Setting = tuple[str, str, Any, str]
@@ -290,6 +291,9 @@ def _add_run(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
                      f"{DEFAULT_IMAGE_SIZE[1]})")
     run.add_argument("--capture-mode", choices=["rig", "turn"],
                      help="sim: four fixed cameras (default rig) or turning in place")
+    run.add_argument("--bag", metavar="DIR", help="also record the episode (a ROS 2 robot's "
+                     "topics and BrainNav's decisions) as a ROS 2 bag in MCAP; needs pip "
+                     "install 'brainnav[bag]'")
     run.set_defaults(handler=_cmd_run)
     return run
 

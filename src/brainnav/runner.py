@@ -266,6 +266,13 @@ def _run_in(run_dir: Path, made: Path | None, setup: Setup, composer: Composer, 
                 if recording is not None:
                     closing.callback(recording.close)
                 on_step = step_callback(recording, episode_log, on_step)
+                bag = None
+                if setup.run.bag is not None:  # --bag DIR (brainnav.bag)
+                    from brainnav.bag.recorder import start_bag
+
+                    bag = start_bag(setup.run.bag, robot)
+                    closing.callback(bag.close)
+                    on_step = bag.step_callback(episode_log, on_step)
                 layout = world_of(robot).layout
                 if recording is not None:
                     recording.layout = layout  # the floor plan, not loaded twice
@@ -293,6 +300,8 @@ def _run_in(run_dir: Path, made: Path | None, setup: Setup, composer: Composer, 
                 try:
                     summary = agent.run(text, subgoals)
                 finally:
+                    if bag is not None:
+                        bag.follow(episode_log)
                     if recording is not None:  # the summary and any last events
                         recording.follow(episode_log)
                         log.debug("Rerun logging took %.1f ms per step",

@@ -71,6 +71,7 @@ class RunConfig:
     #: refuse a move that depth says runs into something (robots with depth; the simulator
     #: then renders depth unless [robot] depth is set)
     depth_veto: bool = True
+    bag: Path | None = None  # also record the episode as a ROS 2 bag (MCAP) in this folder
 
     def __post_init__(self) -> None:
         if self.instruction is not None:  # control characters never reach a brain or the log
