@@ -111,6 +111,58 @@ def hold_viewer(sink: LiveSink | None) -> None:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
+    from brainnav.bag.reader import is_bag
+
+    target = Path(args.run_dir)
+    if is_bag(target):
+        return _view_bag(args, target)
+    if target.suffix == ".rrd":
+        return _view_rrd(args, target)
+    return _view_run(args)
+
+
+def _view_bag(args: argparse.Namespace, bag: Path) -> int:
+    """A ROS 2 bag: its summary, then (unless --summary) its Rerun recording, opened."""
+    from brainnav.bag.reader import summarise
+
+    summary = summarise(bag)
+    print(summary.describe(), flush=True)
+    if args.summary:
+        return 0
+    from brainnav.viewer.bag import convert, open_recording
+    from brainnav.viewer.live import hold, require_rerun
+
+    require_rerun()
+    converted = convert(bag, args.save)
+    skipped = ", ".join(f"{count} {kind}" for kind, count in converted.skipped.items())
+    print(f"wrote {converted.path}: {converted.logged} messages shown"
+          + (f" (not shown: {skipped})" if skipped else ""), flush=True)
+    if args.save:
+        return 0
+    sink = open_viewer(live_options(args))
+    open_recording(converted.path, sink.sinks)
+    hold(sink)
+    return 0
+
+
+def _view_rrd(args: argparse.Namespace, path: Path) -> int:
+    """A Rerun recording (an episode.rrd, a bag.rrd): opened as it is."""
+    from brainnav.errors import UsageError
+    from brainnav.viewer.bag import open_recording
+    from brainnav.viewer.live import hold, require_rerun
+
+    if not path.is_file():
+        raise UsageError(f"{path}: no such recording")
+    if args.save or args.summary:
+        raise UsageError("--save and --summary are for run folders and bags, not an .rrd")
+    require_rerun()
+    sink = open_viewer(live_options(args))
+    open_recording(path, sink.sinks)
+    hold(sink)
+    return 0
+
+
+def _view_run(args: argparse.Namespace) -> int:
     from brainnav.episode import read_episode
     from brainnav.viewer import RECORDING_NAME
     from brainnav.viewer.contents import read_contents
@@ -132,11 +184,18 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 def register(commands: argparse._SubParsersAction[Any]) -> None:
     view = commands.add_parser(
-        "view", help="open a run folder's episode in the Rerun viewer (or --save it)",
+        "view", help="open a run folder, an .rrd or a ROS 2 bag in the Rerun viewer",
         description="Build the Rerun recording of a finished (or killed) run from its "
         "episode log, save it as RUN_DIR/episode.rrd and open it: the native viewer where "
-        "there is a display, else the web viewer on 127.0.0.1.")
-    view.add_argument("run_dir", metavar="RUN_DIR", help="a run folder (holds episode.jsonl)")
+        "there is a display, else the web viewer on 127.0.0.1. An .rrd opens as it is. A ROS "
+        "2 bag (a folder with metadata.yaml, or an .mcap file) prints its topics and counts, "
+        "is converted to BAG/bag.rrd (images, poses and their trails, decisions, speeds on "
+        "the bag's clock) and opens the same way.")
+    view.add_argument("run_dir", metavar="PATH",
+                      help="a run folder (holds episode.jsonl), an .rrd file, or a ROS 2 bag "
+                      "(folder with metadata.yaml, or .mcap)")
     view.add_argument("--save", metavar="PATH", help="only write the recording to PATH")
+    view.add_argument("--summary", action="store_true",
+                      help="a bag: only print its topics, types and message counts")
     _add_live_options(view, run=False)
     view.set_defaults(handler=_cmd_view)
