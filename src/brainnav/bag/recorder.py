@@ -4,14 +4,18 @@ BrainNav's own side is written from the episode record as it grows (like the Rer
 it follows the :class:`~brainnav.episode.EpisodeWriter` after each step), so the simulator,
 which has no ROS graph, records too:
 
-| topic | type | what |
-|---|---|---|
-| ``/brainnav/decision`` | std_msgs/String | JSON per step: step, place, thought, plan, action, commands, motions (with Nav2's outcome) |
-| ``/brainnav/pose`` | geometry_msgs/PoseStamped | odometry where the robot sensed, frame ``odom`` (REP 103) |
-| ``/brainnav/views/<view>/compressed`` | sensor_msgs/CompressedImage | the step's four views (JPEG), frame ``camera_<view>`` |
-| ``/brainnav/ground_truth`` | geometry_msgs/PoseStamped | the true pose (simulator), frame ``map`` (scene ENU) |
-| ``/brainnav/episode``, ``/brainnav/events``, ``/brainnav/summary`` | std_msgs/String | the header, events and summary as JSON |
-| ``/odom`` | nav_msgs/Odometry | simulator only: odometry at each sensing and after each motion |
+- ``/brainnav/decision`` (std_msgs/String): JSON per step: step, place, thought, plan,
+  action, commands, motions (with Nav2's outcome);
+- ``/brainnav/pose`` (geometry_msgs/PoseStamped): odometry where the robot sensed, frame
+  ``odom`` (REP 103);
+- ``/brainnav/views/<view>/compressed`` (sensor_msgs/CompressedImage): the step's four views
+  (JPEG), frame ``camera_<view>``;
+- ``/brainnav/ground_truth`` (geometry_msgs/PoseStamped): the true pose (simulator), frame
+  ``map`` (the scene as ENU);
+- ``/brainnav/episode``, ``/brainnav/events``, ``/brainnav/summary`` (std_msgs/String): the
+  header, events and summary as JSON;
+- ``/odom`` (nav_msgs/Odometry), simulator only: odometry at each sensing and after each
+  motion.
 
 With ``--robot ros2`` the robot's own topics are recorded as they arrive, CDR bytes
 unchanged, beside BrainNav's (:mod:`brainnav.bag.topics`). Stamps: the episode's wall clock

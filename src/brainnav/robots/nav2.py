@@ -53,7 +53,7 @@ ANSWER_TIMEOUT = 5.0
 def import_navigate_to_pose() -> Any:
     """The NavigateToPose action type; a missing nav2_msgs says how to get it."""
     try:
-        from nav2_msgs.action import NavigateToPose
+        from nav2_msgs.action import NavigateToPose  # type: ignore[import-not-found]
     except ImportError as error:
         raise MissingDependencyError(
             "nav2_msgs (not on PyPI: build it with `python -m brainnav.robots.nav2_build`, or "
@@ -145,7 +145,7 @@ class _Goal:
                               error_msg=error_msg, cancel_reason=self.cancel_reason)
 
 
-def _wait(future: Any, timeout: float, check: Callable[[], None] | None = None) -> bool:
+def _wait(future: Any, timeout: float, check: Callable[[], object] | None = None) -> bool:
     """Wait for an rclpy future spun by the robot's own thread; ``check`` may raise."""
     deadline = time.monotonic() + timeout
     while not future.done():
@@ -170,7 +170,7 @@ class Nav2Client:
         self.node, self.action_name, self.frame = node, action_name, frame
         self.behavior_tree, self.server_timeout = behavior_tree, server_timeout
         self.map_pose = map_pose
-        self.client = ActionClient(node, self.action_type, action_name)
+        self.client: Any = ActionClient(node, self.action_type, action_name)
         self._active: _Goal | None = None
         self._lock = threading.Lock()
         #: the outcome of the last goal, cancelled ones included (also when an exception
@@ -234,7 +234,9 @@ class Nav2Client:
                                       str(getattr(error, "error_msg", "")))
             return self.last
         except BaseException as error:  # Ctrl-C, a lost link, the budget: never leave it on
-            if state.handle is not None and not state.cancel_reason:
+            if state.handle is None and _wait(sent, ANSWER_TIMEOUT):
+                state.handle = sent.result()  # interrupted before the acceptance came back
+            if state.handle is not None and state.handle.accepted and not state.cancel_reason:
                 self._cancel(state, _reason(error))
             robot.stop()
             raise

@@ -76,7 +76,7 @@ def _require_tools() -> None:
         raise BrainNavError(f"building nav2_msgs needs {', '.join(missing)} (Debian: apt-get "
                             "install cmake build-essential)")
     try:
-        import catkin_pkg  # noqa: F401  (ament's package.xml parser, run by CMake)
+        import catkin_pkg  # type: ignore[import-untyped]  # noqa: F401  (run by CMake)
     except ImportError as error:
         raise MissingDependencyError("catkin_pkg", "nav2") from error
 
@@ -107,6 +107,39 @@ def build(prefix: Path | None = None, jobs: int = 2) -> Path:
                 raise BrainNavError(f"building nav2_msgs failed at `{' '.join(step[:2])}`:\n"
                                     f"{tail}")
     log.info("installed nav2_msgs (NavigateToPose) into %s", prefix)
+    return prefix
+
+
+def source_digest() -> str:
+    """A short hash of the interface's sources and this Python (names a cached build)."""
+    import hashlib
+
+    package = resources.files("brainnav.robots") / "nav2_interface"
+    digest = hashlib.sha256(f"{sys.version_info[:2]}{sys.prefix}".encode())
+    for name in _SOURCE_FILES:
+        digest.update((package / name).read_bytes())
+    return digest.hexdigest()[:12]
+
+
+def cached_build(cache: Path) -> Path:
+    """A build under ``cache/nav2_msgs-<digest>``, made once (built aside, then renamed, so
+    an interrupted build is never taken for a finished one)."""
+    prefix = cache / f"nav2_msgs-{source_digest()}"
+    if (site_packages(prefix) / "nav2_msgs" / "action").is_dir():
+        return prefix
+    cache.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix="building-", dir=cache))
+    try:
+        build(scratch / "prefix")
+        # the install's CMake files name their prefix; a rename keeps the Python side only
+        # needing LD_LIBRARY_PATH and PYTHONPATH, which environment_for() gives
+        try:
+            (scratch / "prefix").rename(prefix)
+        except OSError:  # another process finished first
+            if not prefix.exists():
+                raise
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
     return prefix
 
 

@@ -1,0 +1,162 @@
+"""``--motion nav2``: macro actions as Nav2 NavigateToPose goals, against the NavigateToPose
+server of ``brainnav sim serve --ros2 --nav2`` in another process.
+
+``nav2_msgs`` is not on PyPI; the tests build its NavigateToPose action once against the ROS 2
+wheels (:mod:`brainnav.robots.nav2_build`, cached under the user's cache folder) and run the
+server and the robot in processes whose environment finds it.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from brainnav.robots.nav2 import map_goal, odom_goal, plan_goal
+from brainnav.ros2_protocol import ros_from_pose
+from brainnav.types import MacroAction, Pose
+
+
+# ------------------------------------------------------------------------- the goals
+def test_a_forward_goal_is_one_step_along_the_grid_heading() -> None:
+    # a heading 3 degrees off the grid is aimed back at it, the step along it
+    target = plan_goal(MacroAction.FORWARD, None, 0.5, Pose(1.0, 2.0, 3.0))
+    assert (target.x, target.y, target.heading) == pytest.approx((1.0, 2.5, 0.0))
+    left = plan_goal(MacroAction.TURN_LEFT, None, 0.5, Pose(0.0, 0.0, 0.0))
+    assert (left.x, left.y, left.heading) == pytest.approx((0.0, 0.0, 270.0))
+    back = plan_goal(MacroAction.BACKWARD, 0.2, 0.5, Pose(0.0, 0.0, 90.0))
+    assert (back.x, back.y, back.heading) == pytest.approx((-0.2, 0.0, 90.0))
+    # after a pipelined capture the robot faces the last view: the front given wins
+    front = plan_goal(MacroAction.FORWARD, None, 0.5, Pose(0.0, 0.0, 270.0), front=0.0)
+    assert (front.x, front.y, front.heading) == pytest.approx((0.0, 0.5, 0.0))
+
+
+def test_odom_goals_are_rep103_in_the_raw_odometry_frame() -> None:
+    # the robot connected at raw odometry (BrainNav axes) x 1, y 1, facing 90 (ROS: -y)
+    origin = Pose(1.0, 1.0, 90.0)
+    goal = odom_goal(Pose(0.0, 0.5, 0.0), origin)  # half a metre ahead of where it started
+    x, y, yaw = ros_from_pose(Pose(1.5, 1.0, 90.0))
+    assert (goal.frame, goal.x, goal.y, goal.yaw) == pytest.approx(("odom", x, y, yaw))
+
+
+def test_map_goals_apply_the_move_to_the_map_pose() -> None:
+    # odometry says: facing forward, a step ahead; the map says the robot is at (5, 2)
+    # looking along +y (yaw 90 deg): the goal is half a metre further along +y
+    goal = map_goal(Pose(0.0, 0.5, 90.0), Pose(0.0, 0.0, 0.0), (5.0, 2.0, math.pi / 2))
+    assert (goal.x, goal.y) == pytest.approx((5.0, 2.5))
+    assert goal.yaw == pytest.approx(0.0, abs=1e-9)  # and turned right by 90 deg
+
+
+# --------------------------------------------------------------- against the server
+pytest.importorskip("rclpy")
+
+
+def _nav2_env(base: dict[str, str]) -> dict[str, str] | None:
+    """An environment in which nav2_msgs imports: as it is, or with a cached build."""
+    probe = [sys.executable, "-c", "import nav2_msgs.action"]
+    if subprocess.run(probe, env=base, capture_output=True, check=False).returncode == 0:
+        return base
+    from brainnav.robots.nav2_build import cached_build, environment_for
+
+    if not (shutil.which("cmake") and shutil.which("cc")):
+        return None
+    try:
+        import catkin_pkg  # noqa: F401
+    except ImportError:
+        return None
+    cache = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "brainnav"
+    return environment_for(cached_build(cache), base)
+
+
+@pytest.fixture(scope="module")
+def nav2_env() -> dict[str, str]:
+    env = _nav2_env(dict(os.environ))
+    if env is None:
+        pytest.skip("nav2_msgs is not importable and cannot be built (cmake, a C compiler "
+                    "and the nav2 extra)")
+    env.update(ROS_DOMAIN_ID=str(random.randint(100, 180)),
+               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+               MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"), RERUN_ANALYTICS="off")
+    return env
+
+
+@pytest.fixture
+def nav2_server(nav2_env: dict[str, str]) -> Iterator[subprocess.Popen[str]]:
+    command = [sys.executable, "-m", "brainnav", "-v", "sim", "serve", "--ros2", "--nav2",
+               "--scene", "lab", "--width", "160", "--height", "120", "--camera-rate", "20"]
+    process = subprocess.Popen(command, env=nav2_env, text=True, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT)
+    assert process.stdout is not None
+    line = process.stdout.readline()
+    assert "serving scene" in line, line
+    yield process
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            process.kill()
+
+
+def _run(instruction: str, out: Path) -> list[str]:
+    return [sys.executable, "-m", "brainnav", "run", instruction, "--robot", "ros2",
+            "--sim-topics", "--motion", "nav2", "--out", str(out), "--no-experience"]
+
+
+def _server_log(server: subprocess.Popen[str]) -> str:
+    server.send_signal(signal.SIGINT)
+    output, _ = server.communicate(timeout=20)
+    return output
+
+
+def test_each_macro_move_is_a_goal_that_reaches_the_next_place(
+        nav2_server: subprocess.Popen[str], nav2_env: dict[str, str], tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    done = subprocess.run([*_run("move forward, turn left, move forward and stop", out),
+                           "--json"], env=nav2_env, capture_output=True, text=True,
+                          timeout=240, check=False)
+    assert done.returncode == 0, done.stderr
+    steps = [json.loads(line) for line in (out / "episode.jsonl").read_text().splitlines()
+             if '"type":"step"' in line]
+    moves = [m for s in steps for m in s["motion"] if m["action"] != "stop"]
+    assert [m["action"] for m in moves] == ["forward", "turn_left", "forward"]
+    for move in moves:
+        nav2 = move["nav2"]
+        assert nav2["status"] == "succeeded" and nav2["frame"] == "odom"
+        assert nav2["feedback"] > 0 and nav2["distance_remaining"] is not None
+        assert nav2["recoveries"] == 0 and not move["collided"]
+    # the places reached: half a metre ahead, then half a metre to the left (odometry)
+    first, last = moves[0]["pose"], moves[-1]["pose"]
+    assert (first["x"], first["y"]) == pytest.approx((0.0, 0.5), abs=0.04)
+    assert (last["x"], last["y"]) == pytest.approx((-0.5, 0.5), abs=0.06)
+    assert abs(((last["heading"] - 270.0 + 180.0) % 360.0) - 180.0) < 3.0
+    log = _server_log(nav2_server)
+    assert log.count("NavigateToPose goal succeeded") == 3, log
+
+
+def test_ctrl_c_cancels_the_goal_in_flight(nav2_server: subprocess.Popen[str],
+                                           nav2_env: dict[str, str], tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    run = subprocess.Popen(_run("go forward 3 metres", out), env=nav2_env, text=True,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    assert nav2_server.stdout is not None and run.stdout is not None
+    # wait until the server has a goal being driven, then press Ctrl-C in the run
+    for line in nav2_server.stdout:
+        if "NavigateToPose goal in odom" in line:
+            break
+    run.send_signal(signal.SIGINT)
+    output, _ = run.communicate(timeout=60)
+    assert run.returncode == 130, output
+    assert "cancelled the Nav2 goal (interrupted)" in output, output
+    log = _server_log(nav2_server)
+    assert "NavigateToPose goal canceled" in log, log
+    assert "NavigateToPose goal succeeded" not in log.split("goal canceled")[-1]
