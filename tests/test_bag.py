@@ -15,10 +15,10 @@ from brainnav.cli import main
 pytest.importorskip("mcap")
 pytest.importorskip("mcap_ros2")
 
-from mcap.reader import make_reader  # noqa: E402
+from mcap.reader import make_reader
 
-from brainnav.bag import BagWriter  # noqa: E402
-from brainnav.bag.reader import messages, summarise  # noqa: E402
+from brainnav.bag import BagWriter
+from brainnav.bag.reader import messages, summarise
 
 VIEWS = ("front", "right", "back", "left")
 

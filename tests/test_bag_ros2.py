@@ -14,12 +14,13 @@ import pytest
 pytest.importorskip("rclpy")
 pytest.importorskip("mcap_ros2")
 
-from mcap.reader import make_reader  # noqa: E402
-from test_ros2 import FAST, domain, server  # noqa: E402, F401  (fixtures)
+from mcap.reader import make_reader
+
+from test_ros2 import FAST, domain, server  # noqa: F401  (fixtures)
 
 
 def test_a_ros2_run_records_the_robots_topics_and_the_decisions(
-        server: subprocess.Popen[str], tmp_path: Path) -> None:
+        server: subprocess.Popen[str], tmp_path: Path) -> None:  # noqa: F811
     from nav_msgs.msg import Odometry
     from rclpy.serialization import deserialize_message
 

@@ -146,8 +146,10 @@ def test_each_macro_move_is_a_goal_that_reaches_the_next_place(
 def test_ctrl_c_cancels_the_goal_in_flight(nav2_server: subprocess.Popen[str],
                                            nav2_env: dict[str, str], tmp_path: Path) -> None:
     out = tmp_path / "run"
-    run = subprocess.Popen(_run("go forward 3 metres", out), env=nav2_env, text=True,
-                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    bag = tmp_path / "bag"
+    run = subprocess.Popen([*_run("go forward 3 metres", out), "--bag", str(bag)],
+                           env=nav2_env, text=True, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT)
     assert nav2_server.stdout is not None and run.stdout is not None
     # wait until the server has a goal being driven, then press Ctrl-C in the run
     for line in nav2_server.stdout:
@@ -160,3 +162,9 @@ def test_ctrl_c_cancels_the_goal_in_flight(nav2_server: subprocess.Popen[str],
     log = _server_log(nav2_server)
     assert "NavigateToPose goal canceled" in log, log
     assert "NavigateToPose goal succeeded" not in log.split("goal canceled")[-1]
+    # the interrupted run's bag was closed: readable, with its summary index and metadata
+    pytest.importorskip("mcap_ros2")
+    from brainnav.bag.reader import summarise
+
+    assert summarise(bag).counts()["/brainnav/episode"] == 1
+    assert (bag / "metadata.yaml").exists()

@@ -29,7 +29,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, Protocol
 
-from brainnav.errors import MissingDependencyError, MotionOverrunError, RobotConnectionError
+from brainnav.errors import MotionOverrunError, RobotConnectionError
+from brainnav.nav2_action import GOAL_STATUS, import_navigate_to_pose
 from brainnav.robots.safety import MotionTuning, grid_heading, time_budget
 from brainnav.ros2_protocol import ros_from_pose, set_yaw, yaw_of
 from brainnav.types import (
@@ -44,21 +45,8 @@ from brainnav.types import (
 
 log = logging.getLogger(__name__)
 
-#: action_msgs/GoalStatus codes (the ones a finished goal can have)
-_STATUS = {4: "succeeded", 5: "canceled", 6: "aborted"}
 #: seconds to wait for the server to accept a goal or a cancel request
 ANSWER_TIMEOUT = 5.0
-
-
-def import_navigate_to_pose() -> Any:
-    """The NavigateToPose action type; a missing nav2_msgs says how to get it."""
-    try:
-        from nav2_msgs.action import NavigateToPose  # type: ignore[import-not-found]
-    except ImportError as error:
-        raise MissingDependencyError(
-            "nav2_msgs (not on PyPI: build it with `python -m brainnav.robots.nav2_build`, or "
-            "source a ROS 2 installation with Nav2)", "nav2") from error
-    return NavigateToPose
 
 
 class Nav2Robot(Protocol):
@@ -228,7 +216,7 @@ class Nav2Client:
                     f"within the time budget of {budget:.1f} s; it was cancelled and the robot "
                     "stopped. Check Nav2's logs (planner, controller) or raise time_margin")
             answer = result.result()
-            status = _STATUS.get(int(answer.status), f"status {answer.status}")
+            status = GOAL_STATUS.get(int(answer.status), f"status {answer.status}")
             error = answer.result
             self.last = state.outcome(status, int(getattr(error, "error_code", 0)),
                                       str(getattr(error, "error_msg", "")))

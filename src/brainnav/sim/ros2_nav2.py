@@ -21,12 +21,14 @@ import logging
 import math
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from brainnav.nav2_action import import_navigate_to_pose
 from brainnav.ros2_protocol import enu_yaw, ros_from_pose, set_yaw
 
-if TYPE_CHECKING:
-    from brainnav.sim.ros2_server import SimRos2Server
+#: the served robot: a brainnav.sim.ros2_server.SimRos2Server (its node, world and config;
+#: not imported, the server imports this module)
+SimRos2Server = Any
 
 log = logging.getLogger(__name__)
 
@@ -78,8 +80,6 @@ class SimNav2Server:
     def __init__(self, server: SimRos2Server, config: Nav2ServeConfig | None = None) -> None:
         from geometry_msgs.msg import Twist
         from rclpy.action import ActionServer, CancelResponse, GoalResponse
-
-        from brainnav.robots.nav2 import import_navigate_to_pose
 
         self.server, self.config = server, config or Nav2ServeConfig()
         self.action_type = import_navigate_to_pose()
