@@ -118,12 +118,14 @@ def _server_log(server: subprocess.Popen[str]) -> str:
     return output
 
 
+@pytest.mark.parametrize("frame", ["odom", "map"])
 def test_each_macro_move_is_a_goal_that_reaches_the_next_place(
-        nav2_server: subprocess.Popen[str], nav2_env: dict[str, str], tmp_path: Path) -> None:
+        nav2_server: subprocess.Popen[str], nav2_env: dict[str, str], tmp_path: Path,
+        frame: str) -> None:
     out = tmp_path / "run"
     done = subprocess.run([*_run("move forward, turn left, move forward and stop", out),
-                           "--json"], env=nav2_env, capture_output=True, text=True,
-                          timeout=240, check=False)
+                           "--nav2-frame", frame, "--json"], env=nav2_env,
+                          capture_output=True, text=True, timeout=240, check=False)
     assert done.returncode == 0, done.stderr
     steps = [json.loads(line) for line in (out / "episode.jsonl").read_text().splitlines()
              if '"type":"step"' in line]
@@ -131,13 +133,14 @@ def test_each_macro_move_is_a_goal_that_reaches_the_next_place(
     assert [m["action"] for m in moves] == ["forward", "turn_left", "forward"]
     for move in moves:
         nav2 = move["nav2"]
-        assert nav2["status"] == "succeeded" and nav2["frame"] == "odom"
+        assert nav2["status"] == "succeeded" and nav2["frame"] == frame
         assert nav2["feedback"] > 0 and nav2["distance_remaining"] is not None
         assert nav2["recoveries"] == 0 and not move["collided"]
     # the places reached: half a metre ahead, then half a metre to the left (odometry)
+    # (each goal starts from the place the last one reached: the tolerances do not add up)
     first, last = moves[0]["pose"], moves[-1]["pose"]
-    assert (first["x"], first["y"]) == pytest.approx((0.0, 0.5), abs=0.04)
-    assert (last["x"], last["y"]) == pytest.approx((-0.5, 0.5), abs=0.06)
+    assert (first["x"], first["y"]) == pytest.approx((0.0, 0.5), abs=0.03)
+    assert (last["x"], last["y"]) == pytest.approx((-0.5, 0.5), abs=0.03)
     assert abs(((last["heading"] - 270.0 + 180.0) % 360.0) - 180.0) < 3.0
     log = _server_log(nav2_server)
     assert log.count("NavigateToPose goal succeeded") == 3, log

@@ -47,6 +47,8 @@ log = logging.getLogger(__name__)
 
 #: seconds to wait for the server to accept a goal or a cancel request
 ANSWER_TIMEOUT = 5.0
+#: metres within which the robot counts as standing at the place its last goal reached
+PLACE_RADIUS = 0.1
 
 
 class Nav2Robot(Protocol):
@@ -161,6 +163,8 @@ class Nav2Client:
         self.client: Any = ActionClient(node, self.action_type, action_name)
         self._active: _Goal | None = None
         self._lock = threading.Lock()
+        #: the place (odometry) the last goal reached; the next goal starts from it
+        self.place: Pose | None = None
         #: the outcome of the last goal, cancelled ones included (also when an exception
         #: ended the wait, so a caller that catches it can still say what Nav2 did)
         self.last: NavGoalOutcome | None = None
@@ -169,7 +173,13 @@ class Nav2Client:
     def goal_for(self, target: Pose, current: Pose, origin: Pose) -> Nav2Goal:
         if self.frame == "odom":
             return odom_goal(target, origin)
-        where = self.map_pose() if self.map_pose is not None else None
+        # the first map pose may still be on its way (the subscription starts with the client)
+        deadline = time.monotonic() + self.server_timeout
+        where = None
+        while self.map_pose is not None and where is None and time.monotonic() < deadline:
+            where = self.map_pose()
+            if where is None:
+                time.sleep(0.02)
         if where is None:
             raise RobotConnectionError(
                 "a map-frame Nav2 goal needs the robot's pose in the map: nothing on the map "
@@ -278,7 +288,12 @@ def execute_nav2(robot: Nav2Robot, client: Nav2Client, action: MacroAction,
         robot.stop()
         return MotionResult(action=action, pose=current)
     true_before = truth() if truth else None
-    target = plan_goal(action, distance, step_length, current, front)
+    # from the place the last goal reached, not from where the goal checker let the robot
+    # stop short of it: the tolerance would otherwise add up over the steps
+    place = client.place
+    start = current if place is None or place.distance_to(current) > PLACE_RADIUS else \
+        Pose(place.x, place.y, current.heading)
+    target = plan_goal(action, distance, step_length, start, front)
     goal = client.goal_for(target, current, origin)
     turn = heading_difference(target.heading, current.heading)
     length = current.distance_to(target)
@@ -291,6 +306,7 @@ def execute_nav2(robot: Nav2Robot, client: Nav2Client, action: MacroAction,
     if true_before is not None and true_after is not None:
         moved = true_before.distance_to(true_after)
     blocked = outcome.status != "succeeded"
+    client.place = None if blocked else target
     return MotionResult(action=action, pose=pose, collided=blocked,
                         obstacle=f"nav2: {outcome.status}" if blocked else None,
                         distance_moved=moved,
