@@ -152,15 +152,19 @@ class Nav2Client:
 
     def __init__(self, node: Any, action_name: str, frame: str, behavior_tree: str = "",
                  server_timeout: float = 5.0,
-                 map_pose: Callable[[], tuple[float, float, float] | None] | None = None
-                 ) -> None:
-        from rclpy.action import ActionClient
-
-        self.action_type = import_navigate_to_pose()
+                 map_pose: Callable[[], tuple[float, float, float] | None] | None = None,
+                 *, action_type: Any = None, client: Any = None) -> None:
+        """``action_type`` and ``client`` replace nav2_msgs' type and rclpy's ActionClient
+        (tests drive the cancellation paths with doubles of both)."""
+        self.action_type = action_type or import_navigate_to_pose()
         self.node, self.action_name, self.frame = node, action_name, frame
         self.behavior_tree, self.server_timeout = behavior_tree, server_timeout
         self.map_pose = map_pose
-        self.client: Any = ActionClient(node, self.action_type, action_name)
+        if client is None:
+            from rclpy.action import ActionClient
+
+            client = ActionClient(node, self.action_type, action_name)
+        self.client: Any = client
         self._active: _Goal | None = None
         self._lock = threading.Lock()
         #: the place (odometry) the last goal reached; the next goal starts from it
@@ -220,7 +224,8 @@ class Nav2Client:
                 return self.last
             result = state.handle.get_result_async()
             if not _wait(result, budget, robot.pose):
-                self._cancel(state, f"over the motion's time budget of {budget:.1f} s")
+                if not state.cancel_reason:  # not cancelled yet (by a stop() meanwhile)
+                    self._cancel(state, f"over the motion's time budget of {budget:.1f} s")
                 raise MotionOverrunError(
                     f"the Nav2 goal ({goal.frame} {goal.x:+.2f}, {goal.y:+.2f}) was not reached "
                     f"within the time budget of {budget:.1f} s; it was cancelled and the robot "
