@@ -69,6 +69,9 @@ def run_settings(args: argparse.Namespace) -> list[Setting]:
         settings.append(("run", "depth_veto", False, "--no-depth-veto"))
     if args.without:
         settings.append(("run", "without", tuple(args.without), "--without"))
+    if args.sensor_model is not None:  # --sensor-model on, --perfect-perception off
+        settings.append(("noise", "sensor", args.sensor_model,
+                         "--sensor-model" if args.sensor_model else "--perfect-perception"))
     for hook in getattr(args, "settings_hooks", ()):
         settings.extend(hook(args))
     return settings
@@ -266,6 +269,14 @@ def _add_run(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
                      help=f"override the brain's decision centre: {choices['decision']}")
     run.add_argument("--hallucination", type=float,
                      help="perception noise level emulating a vision model's errors (0 = none)")
+    senses = run.add_mutually_exclusive_group()
+    senses.add_argument("--sensor-model", dest="sensor_model", action="store_true",
+                        default=None,
+                        help="imperfect senses, as brainnav eval uses by default: detection "
+                        "by visible size and range, distance and bearing noise, odometry drift")
+    senses.add_argument("--perfect-perception", dest="sensor_model", action="store_false",
+                        help="exact perception and odometry (the default of brainnav run; "
+                        "overrides a config file's [noise] sensor)")
     run.add_argument("--max-steps", type=int, default=None,
                      help="step budget (default the task's, else 25)")
     run.add_argument("--seed", type=int, help="the episode's seed (default 0)")

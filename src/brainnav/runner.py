@@ -77,6 +77,9 @@ class RunOptions:
     height: int = DEFAULT_IMAGE_SIZE[1]
     capture_mode: Literal["rig", "turn"] = "rig"
     hallucination: float = 0.0  # perception noise level, 0 = none (see perception.noise)
+    #: the sensor model (detection, distance and bearing noise) and odometry drift: what
+    #: evaluation uses unless --perfect-perception (see perception.sensor); off, exact
+    sensor_model: bool = False
     reports: bool = True
     #: settings of parts: {"robot": {...}, "model": {...}, "mapgpt_max_images": N}
     extras: Mapping[str, Any] = field(default_factory=dict)
@@ -106,6 +109,7 @@ class RunOptions:
         if self.decision is not None:
             sections.set("decision", "type", self.decision, "RunOptions.decision")
         sections.set("noise", "level", self.hallucination, "RunOptions.hallucination")
+        sections.set("noise", "sensor", self.sensor_model, "RunOptions.sensor_model")
         for name, value in self.extras.items():
             if name in ("robot", "model") and isinstance(value, Mapping):
                 for key, setting in value.items():

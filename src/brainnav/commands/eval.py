@@ -38,7 +38,10 @@ def _settings_record(args: argparse.Namespace, agents: list[str]) -> dict[str, A
             "model": _model(args.brain, agents), "width": args.width, "height": args.height,
             "suite": args.suite, "trials": args.trials, "limit": args.limit,
             # recorded only when on, so a folder from before the setting still resumes
-            **({"reuse_experience": True} if args.reuse_experience else {})}
+            **({"reuse_experience": True} if args.reuse_experience else {}),
+            # the sensor model is the default since it came; folders from before were exact,
+            # as --perfect-perception is, so only the sensor model is recorded
+            **({} if args.perfect_perception else {"sensor_model": True})}
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
@@ -88,14 +91,17 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
     settings = EvalSettings(brain=args.brain, hallucination=args.hallucination,
                             width=args.width, height=args.height, seed=args.seed,
                             reports=args.reports, max_steps=args.max_steps,
-                            reuse_experience=args.reuse_experience)
+                            reuse_experience=args.reuse_experience,
+                            perfect_perception=args.perfect_perception)
     jobs = plan_jobs(tasks, agents, args.trials, out, settings)
     print(f"{len(tasks)} tasks x {len(agents)} agents x {args.trials} trials = {len(jobs)} "
           f"episodes -> {out}", file=sys.stderr)
     result = evaluate(jobs, workers=args.workers, executor=args.executor,
                       address=args.address, progress=Progress(len(jobs)))
     notes = [*notes, f"suite {args.suite}: {len(tasks)} tasks, {args.trials} trials, "
-             f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}"]
+             f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}, "
+             + ("perfect perception" if args.perfect_perception
+                else "sensor model with odometry drift")]
     suite = Path(args.suite).name if Path(args.suite).suffix else args.suite  # a task file
     write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {suite}",
                   notes=notes, plots=not args.no_plots)
@@ -157,6 +163,10 @@ def register(commands: argparse._SubParsersAction) -> None:
                             for n, (p, d) in BRAINS.items()))
     parser.add_argument("--hallucination", type=float, default=0.0,
                         help="perception noise level emulating a vision model's errors")
+    parser.add_argument("--perfect-perception", action="store_true",
+                        help="exact perception and odometry; by default the sensor model "
+                        "(detection by visible size and range, distance and bearing noise) "
+                        "and odometry drift, see docs/agent.md")
     parser.add_argument("--seed", type=int, default=0, help="base seed of every episode")
     parser.add_argument("--max-steps", type=int, default=None,
                         help="step budget for every task (default each task's own)")

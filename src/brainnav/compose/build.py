@@ -105,6 +105,7 @@ class Composer:
         self.setup = setup
         self.models = ModelClients(setup.model)
         self.decision: DecisionCenter | None = None
+        self.subgoals: tuple[Subgoal, ...] | None = None  # the plan, once made
 
     @property
     def builds_decision_early(self) -> bool:
@@ -125,7 +126,15 @@ class Composer:
         an instruction it cannot follow). None for the oracle until the world is open."""
         if world is None and not self.builds_decision_early:
             return None
-        return self.decision_centre(world).plan(instruction)
+        self.subgoals = self.decision_centre(world).plan(instruction)
+        return self.subgoals
+
+    def targets(self) -> tuple[tuple[str, str | None], ...]:
+        """The (kind, colour) pairs the plan looks for: what the hallucination noise makes
+        phantoms of. Empty before a plan, or for a plan in words only (a model's)."""
+        found = {(t.category, t.colour) for goal in self.subgoals or () for t in goal.targets
+                 if t.category}
+        return tuple(sorted(found, key=lambda t: (t[0], t[1] or "")))
 
     def perceiver(self, step_length: float | None = None) -> Perceiver:
         part = self.setup.perceiver
@@ -133,7 +142,7 @@ class Composer:
         perceiver = factory(part.config, model=self.models,
                             step_length=self.setup.step_length if step_length is None
                             else step_length)
-        return with_noise(perceiver, self.setup.noise, self.setup.run.seed)
+        return with_noise(perceiver, self.setup.noise, self.setup.run.seed, self.targets())
 
     def open_robot(self, scene: str | None) -> Robot:
         part = self.setup.robot

@@ -135,9 +135,14 @@ MAX_LEVEL = 1.0
 
 @dataclass(frozen=True, slots=True)
 class NoiseConfig:
-    """Seeded spatial hallucinations over any perceiver (``--hallucination``, ``[noise]``)."""
+    """Imperfect senses over a perceiver (``[noise]``): the sensor model (``sensor``, on in
+    evaluation unless ``--perfect-perception``; ``brainnav run --sensor-model``) and seeded
+    vision-model errors (``level``, ``--hallucination``)."""
 
     level: float = 0.0  # 0 = none, 1 = heavy (see brainnav.perception.noise)
+    #: range-dependent detection, distance and bearing noise, and odometry drift on the
+    #: simulator (see brainnav.perception.sensor); perceivers that read no truth ignore it
+    sensor: bool = False
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.level <= MAX_LEVEL:  # also refuses nan
@@ -146,14 +151,24 @@ class NoiseConfig:
                 f"(heavy), not {self.level}")
 
 
-def with_noise(perceiver: Perceiver, config: NoiseConfig, seed: int) -> Perceiver:
-    """``perceiver`` wrapped in the noise when its level is above 0."""
+def with_noise(perceiver: Perceiver, config: NoiseConfig, seed: int,
+               targets: tuple[tuple[str, str | None], ...] = ()) -> Perceiver:
+    """``perceiver`` behind the sensor model (when on, and the perceiver reads the
+    simulator's truth) and the hallucination noise (when its level is above 0). ``targets``
+    are the (kind, colour) pairs the instruction asks for, from the plan: the noise's phantoms
+    are of those kinds (nothing else of the task reaches the perceiver)."""
+    from brainnav.interfaces import Capability
+
+    if config.sensor and Capability.SIM_TRUTH in perceiver.requires:
+        from brainnav.perception.sensor import SensorPerceiver
+
+        perceiver = SensorPerceiver(perceiver, seed=seed)
     if config.level <= 0:
         return perceiver
     from brainnav.perception.noise import NoisyPerceiver
 
     # the same seed as the robot's: the same episode hallucinates the same things
-    return NoisyPerceiver(perceiver, config.level, seed=seed)
+    return NoisyPerceiver(perceiver, config.level, seed=seed, targets=targets)
 
 
 __all__ = ["PERCEIVERS", "BlindConfig", "DepthConfig", "FreeSpaceConfig", "GroundTruthConfig",

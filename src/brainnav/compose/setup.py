@@ -166,6 +166,17 @@ def _exact_free_space(perception: str, noise: NoiseConfig) -> bool:
     return perception in _EXACT_FREE_SPACE and noise.level == 0.0
 
 
+def _drifting(config: Any, sections: Sections) -> Any:
+    """The simulator's config with the sensor model's odometry drift, where the robot's
+    config does not set its own."""
+    from brainnav.perception.sensor import DRIFT_ROTATION, DRIFT_TRANSLATION
+
+    drift = {"odometry_translation_noise": DRIFT_TRANSLATION,
+             "odometry_rotation_noise": DRIFT_ROTATION}
+    return replace(config, **{key: value for key, value in drift.items()
+                              if ("robot", key) not in sections.origins})
+
+
 def resolve(sections: Sections) -> Setup:
     """The validated setup; ConfigError / UsageError name the file and key or the flag."""
     from brainnav.errors import ConfigError
@@ -188,6 +199,8 @@ def resolve(sections: Sections) -> Setup:
                                                                                 noise))):
         # the veto and the depth perceiver read depth: the simulator renders it on request
         robot = Part(robot.type, replace(robot.config, depth=True))
+    if robot_type == "sim" and noise.sensor:
+        robot = Part(robot.type, _drifting(robot.config, sections))
     if (robot_type == "sim" and perception == "vlm"
             and ("robot", "multisample") not in sections.origins):
         # a vision model reads the pixels: smooth edges for it (the simulator's own perceivers

@@ -46,7 +46,8 @@ COMPARED: dict[str, str] = {"seed": "seed", "hallucination": "hallucination",
                             "max_steps": "step budget (--max-steps)", "agents": "agents",
                             "brain": "brain", "model": "model", "width": "image width",
                             "height": "image height",
-                            "reuse_experience": "experience reuse (--reuse-experience)"}
+                            "reuse_experience": "experience reuse (--reuse-experience)",
+                            "sensor_model": "the sensor model (off: --perfect-perception)"}
 #: Disk errors an episode cannot be blamed for.
 _DISK_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO}
 

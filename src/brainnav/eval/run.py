@@ -58,6 +58,9 @@ class EvalSettings:
     #: 2.. may reuse what trial 1 stored. Off: no episode reuses or stores experience, each
     #: starts as if with a fresh store (an episode is not tied to the ones before it).
     reuse_experience: bool = False
+    #: exact perception and odometry; off (the default), the sensor model and odometry drift
+    #: (brainnav.perception.sensor): imperfect senses, as a real robot has
+    perfect_perception: bool = False
 
 
 @dataclass(frozen=True)
@@ -121,7 +124,8 @@ def run_job(job: Job) -> dict[str, Any]:
         write_atomic(run_dir / JOB_FILE, json.dumps(job.describe()))
         # without the repeat-trial setting no episode reuses or stores experience (reuse
         # would tie an episode to the ones before it); with it, the agent's own store
-        options = RunOptions(brain=s.brain, hallucination=s.hallucination, width=s.width,
+        options = RunOptions(brain=s.brain, hallucination=s.hallucination,
+                             sensor_model=not s.perfect_perception, width=s.width,
                              height=s.height, seed=job.seed, reports=s.reports, out=run_dir,
                              max_steps=s.max_steps,
                              memory_path=Path(job.memory) if job.memory else None,
