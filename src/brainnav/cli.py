@@ -268,7 +268,9 @@ def _add_run(commands: argparse._SubParsersAction) -> argparse.ArgumentParser:
     run.add_argument("--decision", metavar="DECISION",
                      help=f"override the brain's decision centre: {choices['decision']}")
     run.add_argument("--hallucination", type=float,
-                     help="perception noise level emulating a vision model's errors (0 = none)")
+                     help="a vision model's errors: persistent misreadings and phantoms of "
+                     "the target's kind, plus per-look noise (0 = none, 1 = heavy; "
+                     "docs/agent.md has the rates)")
     senses = run.add_mutually_exclusive_group()
     senses.add_argument("--sensor-model", dest="sensor_model", action="store_true",
                         default=None,

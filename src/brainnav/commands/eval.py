@@ -162,7 +162,8 @@ def register(commands: argparse._SubParsersAction) -> None:
                             f"{n} ({p} + {d}{', default, offline' if n == 'rule' else ''})"
                             for n, (p, d) in BRAINS.items()))
     parser.add_argument("--hallucination", type=float, default=0.0,
-                        help="perception noise level emulating a vision model's errors")
+                        help="a vision model's errors: persistent misreadings and phantoms "
+                        "of the target's kind, plus per-look noise (0 = none, 1 = heavy)")
     parser.add_argument("--perfect-perception", action="store_true",
                         help="exact perception and odometry; by default the sensor model "
                         "(detection by visible size and range, distance and bearing noise) "
