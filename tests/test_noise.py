@@ -15,7 +15,12 @@ from brainnav.memory import Memory
 from brainnav.ontology import describe_category
 from brainnav.perception import noise
 from brainnav.perception.confusion import SIMILAR_COLOURS, SIMILAR_KINDS
-from brainnav.perception.noise import PHANTOM_VIEW_RADIUS, NoiseRates, NoisyPerceiver
+from brainnav.perception.noise import (
+    PHANTOM_MIN_SHOWN,
+    PHANTOM_VIEW_RADIUS,
+    NoiseRates,
+    NoisyPerceiver,
+)
 from brainnav.types import (
     Direction,
     Observation,
@@ -170,6 +175,7 @@ def test_phantoms_are_of_the_target_kind_and_stay_where_they_were_seen() -> None
                         abs(heading_difference(heading_of(p.position[0] - pose.x,
                                                           p.position[1] - pose.y), along)) < 0.1
                         and math.dist(p.seen_from, (pose.x, pose.y)) <= PHANTOM_VIEW_RADIUS
+                        and math.dist(p.position, (pose.x, pose.y)) >= PHANTOM_MIN_SHOWN
                         for p in noisy.phantoms)
     assert shown > 0
 

@@ -19,11 +19,11 @@ object). When a track is first made it draws, once:
 had not looked from, the model may see a phantom there, with probability ``phantom``: of one of
 the instruction's target kinds (told by the composer, from the plan; else of a kind in view),
 with the target's colour or a similar one, and its label ("blue trash can"). It stays where it
-was seen, in the odometry frame, and is seen again from any pose within
-:data:`PHANTOM_VIEW_RADIUS` of where it was first seen (with probability
-:data:`PHANTOM_RECUR` per look) and from nowhere else: come close, or look from elsewhere, and
-it is gone. Memory's "seen more often than missed" filter is what can tell it from a real
-object, which keeps being seen.
+was seen (2 to 5 m away), in the odometry frame, and is seen again from any pose within
+:data:`PHANTOM_VIEW_RADIUS` of where it was first seen and at least :data:`PHANTOM_MIN_SHOWN`
+from it (with probability :data:`PHANTOM_RECUR` per look), and from nowhere else: come close,
+or look from elsewhere, and it is gone. Memory's "seen more often than missed" filter is
+what can tell it from a real object, which keeps being seen.
 
 **Per look, correlated over nearby poses.** Each error below is drawn half from a component
 keyed by the object and the robot's pose cell (0.5 m, 90 deg: the same look from the same
@@ -85,7 +85,9 @@ PHANTOM = 0.1
 PHANTOM_VIEW_RADIUS = 1.5
 PHANTOM_RECUR = 0.9  # the chance it shows at each look from there
 PHANTOM_HALF_ANGLE = 30.0  # degrees from a view's centre it shows in
-PHANTOM_RANGE = (1.0, 5.0)  # metres from where it is first seen
+PHANTOM_RANGE = (2.0, 5.0)  # metres from where it is first seen
+#: Metres closer than which a phantom is not seen: up close, the model sees what is there.
+PHANTOM_MIN_SHOWN = 1.5
 #: Pose cells the correlated errors and phantoms are keyed by.
 CELL = 0.5
 #: Same kind and colour closer than this (or a quarter of the distance) is one object.
@@ -318,7 +320,7 @@ class NoisyPerceiver:
                 continue
             dx, dy = phantom.position[0] - pose.x, phantom.position[1] - pose.y
             distance = math.hypot(dx, dy)
-            if distance < 0.3:
+            if distance < PHANTOM_MIN_SHOWN:
                 continue
             bearing = heading_difference(heading_of(dx, dy), view.heading)
             if abs(bearing) > PHANTOM_HALF_ANGLE:
