@@ -56,7 +56,7 @@ level = 0.2
     assert configs["run"]["task"] == "paper-1" and configs["run"]["max_steps"] == 3
     assert configs["run"]["seed"] == 9  # the flag won
     assert (configs["robot"]["width"], configs["robot"]["height"]) == (96, 48)
-    assert configs["noise"] == {"level": 0.2}
+    assert configs["noise"] == {"level": 0.2, "sensor": False}  # run: exact senses
     assert configs["perceiver"]["type"] == "ground-truth" and configs["decision"]["type"] == "rule"
     assert not (out / "report.html").exists()
 
