@@ -40,7 +40,10 @@ def _settings_record(args: argparse.Namespace, agents: list[str]) -> dict[str, A
             # recorded only when on, so a folder from before the setting still resumes
             **({"reuse_experience": True} if args.reuse_experience else {}),
             **({"success_distance": args.success_distance}
-               if args.success_distance != "edge" else {})}
+               if args.success_distance != "edge" else {}),
+            # the sensor model is the default since it came; folders from before were exact,
+            # as --perfect-perception is, so only the sensor model is recorded
+            **({} if args.perfect_perception else {"sensor_model": True})}
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
@@ -91,14 +94,17 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
                             width=args.width, height=args.height, seed=args.seed,
                             reports=args.reports, max_steps=args.max_steps,
                             reuse_experience=args.reuse_experience,
-                            success_distance=args.success_distance)
+                            success_distance=args.success_distance,
+                            perfect_perception=args.perfect_perception)
     jobs = plan_jobs(tasks, agents, args.trials, out, settings)
     print(f"{len(tasks)} tasks x {len(agents)} agents x {args.trials} trials = {len(jobs)} "
           f"episodes -> {out}", file=sys.stderr)
     result = evaluate(jobs, workers=args.workers, executor=args.executor,
                       address=args.address, progress=Progress(len(jobs)))
     notes = [*notes, f"suite {args.suite}: {len(tasks)} tasks, {args.trials} trials, "
-             f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}",
+             f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}, "
+             + ("perfect perception" if args.perfect_perception
+                else "sensor model with odometry drift"),
              _conventions_note(args.success_distance)]
     suite = Path(args.suite).name if Path(args.suite).suffix else args.suite  # a task file
     write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {suite}",
@@ -167,7 +173,12 @@ def register(commands: argparse._SubParsersAction) -> None:
                             f"{n} ({p} + {d}{', default, offline' if n == 'rule' else ''})"
                             for n, (p, d) in BRAINS.items()))
     parser.add_argument("--hallucination", type=float, default=0.0,
-                        help="perception noise level emulating a vision model's errors")
+                        help="a vision model's errors: persistent misreadings and phantoms "
+                        "of the target's kind, plus per-look noise (0 = none, 1 = heavy)")
+    parser.add_argument("--perfect-perception", action="store_true",
+                        help="exact perception and odometry; by default the sensor model "
+                        "(detection by visible size and range, distance and bearing noise) "
+                        "and odometry drift, see docs/agent.md")
     parser.add_argument("--seed", type=int, default=0, help="base seed of every episode")
     parser.add_argument("--max-steps", type=int, default=None,
                         help="step budget for every task (default each task's own)")

@@ -47,7 +47,8 @@ COMPARED: dict[str, str] = {"seed": "seed", "hallucination": "hallucination",
                             "brain": "brain", "model": "model", "width": "image width",
                             "height": "image height",
                             "reuse_experience": "experience reuse (--reuse-experience)",
-                            "success_distance": "success distance (--success-distance)"}
+                            "success_distance": "success distance (--success-distance)",
+                            "sensor_model": "the sensor model (off: --perfect-perception)"}
 #: Disk errors an episode cannot be blamed for.
 _DISK_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO}
 

@@ -62,6 +62,9 @@ class EvalSettings:
     #: what NE and success measure to: "edge" (the footprint's nearest point, the paper's
     #: reading, the default) or "centre" (docs/metrics.md, "Conventions")
     success_distance: SuccessDistance = "edge"
+    #: exact perception and odometry; off (the default), the sensor model and odometry drift
+    #: (brainnav.perception.sensor): imperfect senses, as a real robot has
+    perfect_perception: bool = False
 
 
 @dataclass(frozen=True)
@@ -125,7 +128,8 @@ def run_job(job: Job) -> dict[str, Any]:
         write_atomic(run_dir / JOB_FILE, json.dumps(job.describe()))
         # without the repeat-trial setting no episode reuses or stores experience (reuse
         # would tie an episode to the ones before it); with it, the agent's own store
-        options = RunOptions(brain=s.brain, hallucination=s.hallucination, width=s.width,
+        options = RunOptions(brain=s.brain, hallucination=s.hallucination,
+                             sensor_model=not s.perfect_perception, width=s.width,
                              height=s.height, seed=job.seed, reports=s.reports, out=run_dir,
                              max_steps=s.max_steps,
                              memory_path=Path(job.memory) if job.memory else None,
