@@ -176,17 +176,25 @@ def build_agent(robot: Robot, options: RunOptions | Setup, episode_log: EpisodeW
 SCENE_FILE = "scene.yaml"  # a task's modified scene, kept beside its episode log
 
 
-def _scene_for_run(task: Task | None, scene: str, run_dir: Path) -> str:
-    """The scene to open: the task's modified copy (start pose, events) written to the run
+def _scene_for_run(task: Task | None, scene: str, run_dir: Path,
+                   vary: int | None = None) -> str:
+    """The scene to open: the task's modified copy (start pose, events; with ``vary``, the
+    trial's start jitter and people's pace, :mod:`brainnav.sim.vary`) written to the run
     folder, so the log names a scene that reproduces the episode, or the scene as named."""
-    if task is None or not task.changes_scene:
+    if (task is None or not task.changes_scene) and vary is None:
         return scene
     import yaml
 
     from brainnav.sim.loader import load_scene
     from brainnav.tasks import scene_for_task
 
-    spec = scene_for_task(task, load_scene(scene))
+    spec = load_scene(scene)
+    if task is not None:
+        spec = scene_for_task(task, spec)
+    if vary is not None:
+        from brainnav.sim.vary import vary_scene
+
+        spec = vary_scene(spec, vary)
     path = run_dir / SCENE_FILE
     run_dir.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(spec.model_dump(mode="json"), sort_keys=False),
@@ -196,9 +204,10 @@ def _scene_for_run(task: Task | None, scene: str, run_dir: Path) -> str:
 
 def run_episode(instruction: str | None, options: RunOptions | Setup,
                 on_step: StepCallback | None = None, task: Task | None = None,
-                live: LiveSink | None = None) -> EpisodeSummary:
+                live: LiveSink | None = None, vary: int | None = None) -> EpisodeSummary:
     """Run one episode; ``task`` (a :class:`Task`, e.g. from a task file) overrides the
-    configured task and the instruction; ``live`` streams it to a viewer (brainnav.viewer)."""
+    configured task and the instruction; ``live`` streams it to a viewer (brainnav.viewer);
+    ``vary`` (an evaluation's trial seed) jitters the simulated start and paces the people."""
     setup = _as_setup(options)
     text, scene, task = resolve_task(instruction, setup.run, task)
     # everything that can refuse the run does so before anything is opened or moves
@@ -210,7 +219,7 @@ def run_episode(instruction: str | None, options: RunOptions | Setup,
     made = prepare_run_dir(run_dir)
     try:
         return _run_in(run_dir, made, setup, composer, text, scene, task, subgoals, perceiver,
-                       on_step, live)
+                       on_step, live, vary)
     except (BrainNavError, KeyboardInterrupt) as error:
         # the CLI names the folder on every way out (Ctrl-C, SIGTERM and SIGHUP included)
         error.run_dir = run_dir if run_dir.is_dir() else None  # type: ignore[union-attr]
@@ -246,14 +255,14 @@ def _discard_unbegun(run_dir: Path, made: Path | None) -> None:
 def _run_in(run_dir: Path, made: Path | None, setup: Setup, composer: Composer, text: str,
             scene: str, task: Task | None, subgoals: tuple[Subgoal, ...] | None,
             perceiver: Perceiver, on_step: StepCallback | None,
-            live: LiveSink | None = None) -> EpisodeSummary:
+            live: LiveSink | None = None, vary: int | None = None) -> EpisodeSummary:
     from brainnav.episode import EpisodeWriter
     from brainnav.viewer.recording import start_recording, step_callback
 
     try:
         simulated = setup.robot.type == "sim"
         if simulated:
-            scene = _scene_for_run(task, scene, run_dir)
+            scene = _scene_for_run(task, scene, run_dir, vary)
         # the experience store opens before anything is written: a bad --memory leaves nothing
         experience = composer.experience_store()
         with ExitStack() as closing:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -33,12 +34,37 @@ def _model(brain: str, agents: list[str]) -> str | None:
 def _settings_record(args: argparse.Namespace, agents: list[str]) -> dict[str, Any]:
     """What ``settings.json`` records; the keys of brainnav.eval.integrity.COMPARED must
     match on a resume, the others are for the reader."""
-    return {"seed": args.seed, "hallucination": args.hallucination,
+    return {"seed": args.seed, "hallucination": list(args.hallucination),
             "max_steps": args.max_steps, "agents": list(agents), "brain": args.brain,
             "model": _model(args.brain, agents), "width": args.width, "height": args.height,
             "suite": args.suite, "trials": args.trials, "limit": args.limit,
             # recorded only when on, so a folder from before the setting still resumes
-            **({"reuse_experience": True} if args.reuse_experience else {})}
+            **({"reuse_experience": True} if args.reuse_experience else {}),
+            # how episode seeds are drawn and trials varied (brainnav.eval.run): a folder
+            # from before common seeds and trial variation holds other episodes
+            "episodes": EPISODE_SCHEME}
+
+
+#: settings.json's name for how this version draws episodes: seeds common to agents and
+#: levels, each trial's start jitter and people's pace from its seed, a folder per level.
+EPISODE_SCHEME = "common-seeds, varied-trials, level-folders"
+
+
+def parse_levels(text: str) -> list[float]:
+    """``--hallucination``: one level or a comma-separated sweep (``0,0.25,0.5``), in the
+    order given, duplicates dropped (each level's range is the noise config's to check)."""
+    levels: list[float] = []
+    for part in (p.strip() for p in str(text).split(",")):
+        try:
+            level = float(part)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"levels separated by commas, such as 0,0.5,1; got {part!r}") from None
+        if not math.isfinite(level) or level < 0:
+            raise argparse.ArgumentTypeError(f"a level is 0 or more; got {part}")
+        if level not in levels:
+            levels.append(level)
+    return levels
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
@@ -85,17 +111,22 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
     from brainnav.eval.report import write_reports
     from brainnav.eval.run import EvalSettings, Progress, evaluate, plan_jobs
 
-    settings = EvalSettings(brain=args.brain, hallucination=args.hallucination,
+    levels: list[float] = args.hallucination
+    settings = EvalSettings(brain=args.brain, hallucination=levels[0],
                             width=args.width, height=args.height, seed=args.seed,
                             reports=args.reports, max_steps=args.max_steps,
                             reuse_experience=args.reuse_experience)
-    jobs = plan_jobs(tasks, agents, args.trials, out, settings)
-    print(f"{len(tasks)} tasks x {len(agents)} agents x {args.trials} trials = {len(jobs)} "
-          f"episodes -> {out}", file=sys.stderr)
+    jobs = plan_jobs(tasks, agents, args.trials, out, settings, levels)
+    sweep = f" x {len(levels)} levels" if len(levels) > 1 else ""
+    print(f"{len(tasks)} tasks x {len(agents)} agents{sweep} x {args.trials} trials = "
+          f"{len(jobs)} episodes -> {out}", file=sys.stderr)
     result = evaluate(jobs, workers=args.workers, executor=args.executor,
                       address=args.address, progress=Progress(len(jobs)))
     notes = [*notes, f"suite {args.suite}: {len(tasks)} tasks, {args.trials} trials, "
-             f"brain {args.brain}, hallucination {args.hallucination:g}, seed {args.seed}"]
+             f"brain {args.brain}, hallucination {', '.join(f'{v:g}' for v in levels)}, "
+             f"seed {args.seed}",
+             "trials vary the start (up to 0.15 m and 10 degrees) and the people's pace, "
+             "from the episode seed; every agent and level of a (task, trial) shares it"]
     suite = Path(args.suite).name if Path(args.suite).suffix else args.suite  # a task file
     write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {suite}",
                   notes=notes, plots=not args.no_plots)
@@ -155,8 +186,11 @@ def register(commands: argparse._SubParsersAction) -> None:
                         help="BrainNav's brain: " + ", ".join(
                             f"{n} ({p} + {d}{', default, offline' if n == 'rule' else ''})"
                             for n, (p, d) in BRAINS.items()))
-    parser.add_argument("--hallucination", type=float, default=0.0,
-                        help="perception noise level emulating a vision model's errors")
+    parser.add_argument("--hallucination", type=parse_levels, default=[0.0],
+                        metavar="LEVEL[,LEVEL...]",
+                        help="perception noise level emulating a vision model's errors; "
+                        "several (0,0.25,0.5,0.75,1) sweep them in one evaluation, a folder "
+                        "per level, and plot SR against the level")
     parser.add_argument("--seed", type=int, default=0, help="base seed of every episode")
     parser.add_argument("--max-steps", type=int, default=None,
                         help="step budget for every task (default each task's own)")

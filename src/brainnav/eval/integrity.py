@@ -5,6 +5,8 @@ agent's.
 - ``settings.json`` records what every episode of the folder shares (seed, hallucination,
   step budget, agents, brain, model). A resume with other settings is refused, naming each
   difference (:func:`check_settings`), so old numbers are never labelled with new settings.
+  The hallucination levels are the exception: each level has its own folders, so a resume
+  may sweep more (or fewer) levels; the record keeps every level the folder holds.
 - ``eval.lock`` names the evaluation running in the folder (pid, host, start time); a second
   one is refused while the holder lives, and a lock whose process is gone is taken over
   (:class:`EvalLock`).
@@ -35,18 +37,21 @@ from brainnav.errors import (
 )
 
 __all__ = ["LOCK_FILE", "SETTINGS_FILE", "EvalLock", "check_settings", "differences",
-           "fresh_out", "infrastructure_error", "read_settings", "write_atomic",
+           "fresh_out", "infrastructure_error", "levels_of", "read_settings", "write_atomic",
            "write_settings"]
 
 SETTINGS_FILE = "settings.json"
 LOCK_FILE = "eval.lock"
 
 #: The settings a resume must share with the folder's results, with how to name them.
-COMPARED: dict[str, str] = {"seed": "seed", "hallucination": "hallucination",
+COMPARED: dict[str, str] = {"seed": "seed",
                             "max_steps": "step budget (--max-steps)", "agents": "agents",
                             "brain": "brain", "model": "model", "width": "image width",
                             "height": "image height",
-                            "reuse_experience": "experience reuse (--reuse-experience)"}
+                            "reuse_experience": "experience reuse (--reuse-experience)",
+                            "episodes": "episode seeds and trial variation"}
+#: The setting a resume may change: the sweep's levels (a folder per level).
+LEVELS = "hallucination"
 #: Disk errors an episode cannot be blamed for.
 _DISK_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EIO}
 
@@ -121,6 +126,17 @@ def check_settings(out: Path, wanted: dict[str, Any]) -> None:
         raise UsageError(f"{out} holds results of other settings: {'; '.join(changed)}. "
                          "Resume with the same settings, choose another --out, or pass "
                          "--new-out to run into a fresh folder beside it")
+    held = levels_of(recorded.get(LEVELS))
+    every = held + [v for v in levels_of(wanted.get(LEVELS)) if v not in held]
+    if every != held:  # a sweep grown by new levels: the record names them all
+        write_settings(out, {**recorded, LEVELS: every})
+
+
+def levels_of(value: Any) -> list[float]:
+    """The hallucination levels a record names: a list, or one level (older folders)."""
+    if isinstance(value, list):
+        return [float(v) for v in value]
+    return [] if value is None else [float(value)]
 
 
 def fresh_out(out: Path, wanted: dict[str, Any]) -> Path:

@@ -1,14 +1,21 @@
 """Run an evaluation: every (task, agent, trial) episode, in-process, on a process pool or
 as Ray tasks; resumable, and independent of how many workers share the work.
 
-Each episode gets its own folder ``<out>/episodes/<task>/<agent>/trial<k>`` with its log, a
+Each episode gets its own folder ``<out>/episodes/<task>/<agent>/h<level>/trial<k>`` (``h0``,
+``h0.25``, ...: the hallucination level, so one evaluation can sweep several) with its log, a
 ``job.json`` (what ran, with which seed) and, once finished, ``metrics.json`` (written whole,
 through a rename). An episode with readable metrics that did not error is done and is skipped
 on the next run; any other folder (an interrupted episode, a corrupt result, an episode the
 model server, the robot link or the disk ended) is run again from scratch. The folder's
-settings, its lock and what counts as errored: :mod:`brainnav.eval.integrity`. The seed of
-an episode is derived from (task, agent, trial, base seed) alone, so the results do not depend
-on the order in which workers pick episodes up.
+settings, its lock and what counts as errored: :mod:`brainnav.eval.integrity`.
+
+The seed of an episode is derived from (task, trial, base seed) alone: not from the order in
+which workers pick episodes up, and not from the agent or the hallucination level either.
+Common random numbers: every agent and every level of a (task, trial) meets the same start
+jitter, the same people's pace and the same noise stream, so a difference between two agents,
+or between two levels, is the agent's or the level's and not the draw's, and paired
+comparisons (:mod:`brainnav.eval.paired`) are tight. The trials of a task differ
+(:mod:`brainnav.sim.vary`) unless ``EvalSettings.vary_trials`` is off.
 """
 
 from __future__ import annotations
@@ -22,8 +29,8 @@ import os
 import shutil
 import sys
 import time
-from collections.abc import Callable, Iterable, Iterator
-from dataclasses import asdict, dataclass, field
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -58,6 +65,9 @@ class EvalSettings:
     #: 2.. may reuse what trial 1 stored. Off: no episode reuses or stores experience, each
     #: starts as if with a fresh store (an episode is not tied to the ones before it).
     reuse_experience: bool = False
+    #: each trial's start jitter and people's pace from its seed (brainnav.sim.vary); off,
+    #: every trial starts where the task says and trials of a deterministic agent coincide
+    vary_trials: bool = True
 
 
 @dataclass(frozen=True)
@@ -77,8 +87,9 @@ class Job:
                 "seed": self.seed, "settings": asdict(self.settings)}
 
 
-def episode_seed(task: str, agent: str, trial: int, base: int = 0) -> int:
-    digest = hashlib.sha256(f"{task}|{agent}|{trial}|{base}".encode()).digest()
+def episode_seed(task: str, trial: int, base: int = 0) -> int:
+    """The seed of every episode of (task, trial): the same for every agent and level."""
+    digest = hashlib.sha256(f"{task}|{trial}|{base}".encode()).digest()
     return int.from_bytes(digest[:4], "big") & 0x7FFFFFFF
 
 
@@ -86,19 +97,40 @@ def _safe(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
 
 
+def level_folder(level: float) -> str:
+    """The folder of one hallucination level: ``h0``, ``h0.25``, ``h1``."""
+    return f"h{level:g}"
+
+
 def plan_jobs(tasks: Iterable[Task], agents: Iterable[str], trials: int, out: Path,
-              settings: EvalSettings) -> list[Job]:
+              settings: EvalSettings, levels: Sequence[float] | None = None) -> list[Job]:
+    """Every (task, agent, level, trial) episode; ``levels`` defaults to the settings' one
+    hallucination level, and each job's settings carry its own."""
     agents = list(agents)
-    return [Job(task, agent, trial, episode_seed(task.id, agent, trial, settings.seed),
-                str(out / EPISODES_DIR / _safe(task.id) / agent / f"trial{trial}"), settings,
-                memory=experience_path(out, agent) if settings.reuse_experience else None)
-            for task in tasks for agent in agents for trial in range(trials)]
+    swept = [settings.hallucination] if levels is None else list(dict.fromkeys(levels))
+    jobs = []
+    for task in tasks:
+        for agent in agents:
+            for level in swept:
+                # a sweep keeps each level's store apart: no level replays what the
+                # trials of another level stored
+                memory = (experience_path(out, agent, level if len(swept) > 1 else None)
+                          if settings.reuse_experience else None)
+                at = replace(settings, hallucination=float(level))
+                for trial in range(trials):
+                    run_dir = (out / EPISODES_DIR / _safe(task.id) / agent
+                               / level_folder(level) / f"trial{trial}")
+                    jobs.append(Job(task, agent, trial,
+                                    episode_seed(task.id, trial, settings.seed), str(run_dir),
+                                    at, memory=memory))
+    return jobs
 
 
-def experience_path(out: Path, agent: str) -> str:
+def experience_path(out: Path, agent: str, level: float | None = None) -> str:
     """The experience store of one agent of an evaluation (the repeat-trial setting): its
-    own file, never the user's store nor another agent's."""
-    return str(out / EXPERIENCE_DIR / f"{_safe(agent)}.sqlite")
+    own file, never the user's store nor another agent's (nor, in a sweep, another level's)."""
+    suffix = "" if level is None else f"-{level_folder(level)}"
+    return str(out / EXPERIENCE_DIR / f"{_safe(agent)}{suffix}.sqlite")
 
 
 # ---------------------------------------------------------------------- one episode
@@ -126,7 +158,7 @@ def run_job(job: Job) -> dict[str, Any]:
                              max_steps=s.max_steps,
                              memory_path=Path(job.memory) if job.memory else None,
                              use_memory_store=job.memory is not None, **overrides(job.agent))
-        run_episode(None, options, task=job.task)
+        run_episode(None, options, task=job.task, vary=job.seed if s.vary_trials else None)
     except Exception as failure:  # a failed episode is a result too: its log says why
         error = infrastructure_error(failure)
         log.warning("episode %s %s: %s", run_dir, "errored" if error else "failed", failure)

@@ -1,12 +1,19 @@
 """Per-episode metrics aggregated per (agent, category): what every report of an evaluation
-is drawn from, with bootstrap intervals for the paper's four figures."""
+is drawn from, with bootstrap intervals for the means (SR and SPL in every cell).
+
+A sweep over hallucination levels is tabulated one level at a time (:func:`by_level`): a
+cell never mixes levels. Figures other branches add to :class:`EpisodeMetrics`
+(``success_3m``, ``spl_geodesic``, ``ndtw_3m``) get intervals when the rows carry them."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
+import numpy as np
+
 from brainnav.eval.metrics import EpisodeMetrics, aggregate
-from brainnav.eval.stats import bootstrap_interval
+from brainnav.eval.stats import bootstrap_intervals
 from brainnav.tasks import CATEGORIES
 
 Table = dict[tuple[str, str], dict[str, float]]
@@ -14,12 +21,28 @@ Table = dict[tuple[str, str], dict[str, float]]
 #: where the cell has fewer than two episodes.
 Intervals = dict[tuple[str, str], dict[str, tuple[float, float]]]
 
+
+def _field(name: str, scale: float = 100.0) -> Callable[[EpisodeMetrics], float]:
+    """A per-episode value read by name: NaN when the metrics have no such field (results
+    from before it existed), so the interval is simply absent."""
+    def value(row: EpisodeMetrics) -> float:
+        found = getattr(row, name, None)
+        return math.nan if found is None else scale * float(found)
+    return value
+
+
 #: The per-episode value each aggregated figure is the mean of (as aggregate() scales it).
 PER_EPISODE: dict[str, Callable[[EpisodeMetrics], float]] = {
     "SR": lambda r: 100.0 * r.success,
     "SPL": lambda r: 100.0 * r.spl,
     "NE": lambda r: r.navigation_error,
     "TL_steps": lambda r: float(r.steps),
+}
+#: Figures of other conventions, interval'd when the rows carry them (aggregate key: field).
+OPTIONAL: dict[str, Callable[[EpisodeMetrics], float]] = {
+    "SR_3m": _field("success_3m"),
+    "SPL_geodesic": _field("spl_geodesic"),
+    "nDTW_3m": _field("ndtw_3m"),
 }
 
 
@@ -39,18 +62,39 @@ def tabulate(rows: Sequence[EpisodeMetrics], agents: Sequence[str]) -> Table:
     return {key: aggregate(cell) for key, cell in _cells(rows, agents).items()}
 
 
+def _present(rows: Sequence[EpisodeMetrics]) -> dict[str, Callable[[EpisodeMetrics], float]]:
+    """The core figures, and the optional ones some row carries."""
+    extra = {k: v for k, v in OPTIONAL.items() if any(math.isfinite(v(r)) for r in rows)}
+    return {**PER_EPISODE, **extra}
+
+
 def intervals(rows: Sequence[EpisodeMetrics], agents: Sequence[str]) -> Intervals:
     """95 % bootstrap intervals over the episodes of each cell (errored ones left out, as
-    in the means) for SR, SPL, NE and TL in steps."""
+    in the means) for SR, SPL, NE and TL in steps (and SR at 3 m, geodesic SPL, nDTW at
+    3 m when the rows have them); all metrics of a cell share one resampling."""
     found: Intervals = {}
+    metrics = _present([r for r in rows if not r.errored])
     for key, cell in _cells(rows, agents).items():
         counted = [r for r in cell if not r.errored]
         found[key] = {}
-        for metric, value in PER_EPISODE.items():
-            interval = bootstrap_interval([value(r) for r in counted])
+        if len(counted) < 2:
+            continue
+        matrix = np.array([[value(r) for r in counted] for value in metrics.values()])
+        for metric, interval in zip(metrics, bootstrap_intervals(matrix), strict=True):
             if interval is not None:
                 found[key][metric] = interval
     return found
 
 
-__all__ = ["PER_EPISODE", "Intervals", "Table", "intervals", "tabulate"]
+def levels(rows: Sequence[EpisodeMetrics]) -> list[float]:
+    """The hallucination levels the results hold (a sweep has two or more)."""
+    return sorted({r.hallucination for r in rows})
+
+
+def by_level(rows: Sequence[EpisodeMetrics]) -> dict[float, list[EpisodeMetrics]]:
+    """The rows of each hallucination level, in level order."""
+    return {level: [r for r in rows if r.hallucination == level] for level in levels(rows)}
+
+
+__all__ = ["OPTIONAL", "PER_EPISODE", "Intervals", "Table", "by_level", "intervals", "levels",
+           "tabulate"]
