@@ -147,7 +147,13 @@ def _closing(rows: list[Any], agents: list[str], out: Path) -> None:
     from brainnav.eval.page import compact_table
     from brainnav.eval.table import intervals, tabulate
 
-    print(compact_table(tabulate(rows, agents), intervals(rows, agents), agents))
+    from brainnav.eval.table import by_level
+
+    levels = by_level(rows)
+    for level, at in levels.items():
+        if len(levels) > 1:
+            print(f"\nhallucination {level:g}")
+        print(compact_table(tabulate(at, agents), intervals(at, agents), agents))
     page = out / "index.html"
     print(f"\nevaluation page: {page.resolve()}\n"
           f"tables: {out / 'summary.md'}, {out / 'summary.csv'}, {out / 'summary.tex'}")

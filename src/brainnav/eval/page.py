@@ -13,11 +13,14 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from brainnav.eval.agents import ABLATIONS, label
+from brainnav.eval.agents import label
 from brainnav.eval.metrics import EpisodeMetrics
 from brainnav.eval.stats import LEVEL
 from brainnav.eval.table import Intervals, Table
 from brainnav.tasks import CATEGORIES
+
+#: level -> (table, intervals, rows) of a hallucination sweep
+Levels = dict[float, tuple[Table, Intervals, list[EpisodeMetrics]]]
 
 SINGLE = ("path", "targeted-search")
 COMPLEX = ("multi-step", "avoidance", "multi-target", "interaction")
@@ -142,14 +145,72 @@ def _episodes(table: Table, agents: Sequence[str], category: str) -> str:
     return f"{'/'.join(str(c) for c in counts)} episodes per agent"
 
 
+def _ci(interval: tuple[float, float] | None, digits: int) -> str:
+    if interval is None:
+        return ""
+    rough = max(digits - 1, 0)
+    return f'<span class="ci">[{fmt(interval[0], rough)}, {fmt(interval[1], rough)}]</span>'
+
+
 def _simple_table(table: Table, agents: Sequence[str],
-                  columns: Sequence[tuple[str, str, int]]) -> str:
+                  columns: Sequence[tuple[str, str, int]], spread: Intervals | None = None
+                  ) -> str:
+    """One row per agent over all tasks; a figure with an interval carries it beneath."""
     head = "".join(f"<th>{h}</th>" for _, h, _ in columns)
     body = "".join(f"<tr><td>{html.escape(label(a))}</td>" + "".join(
-        f"<td>{fmt(table[(a, 'all')].get(k), d)}</td>" for k, _, d in columns) + "</tr>"
-        for a in agents)
+        f"<td>{fmt(table[(a, 'all')].get(k), d)}"
+        f"{_ci((spread or {}).get((a, 'all'), {}).get(k), d)}</td>" for k, _, d in columns)
+        + "</tr>" for a in agents)
     return ('<div class="scroll narrow"><table><tr><th class="l">Method</th>'
             f"{head}</tr>{body}</table></div>")
+
+
+def _optional(table: Table) -> list[tuple[str, str, int]]:
+    """Figures of other conventions (SR at 3 m, geodesic SPL, nDTW at 3 m) when present."""
+    names = (("SR_3m", "SR 3 m"), ("SPL_geodesic", "SPL geodesic"), ("nDTW_3m", "nDTW 3 m"))
+    return [(k, h, 1) for k, h in names
+            if any(math.isfinite(c.get(k, math.nan)) for c in table.values())]
+
+
+def paired_table(rows: Sequence[EpisodeMetrics], agents: Sequence[str],
+                 same: dict[str, tuple[int, int]]) -> str:
+    """Each ablation minus BrainNav (paired over the same task and trial) with its 95 %
+    interval per category, and the count of trajectories identical to BrainNav's."""
+    from brainnav.eval.paired import compared_agents, differences, flagged
+
+    ablations = compared_agents(agents)
+    if not ablations:
+        return ""
+    found = {(d.agent, d.category, d.metric): d for d in differences(rows, agents)}
+    shown = [c for c in ("all", *CATEGORIES) if any((a, c, "SR") in found for a in ablations)]
+    head = "".join(f'<th colspan="2" style="text-align:center">{NAMES[c]}</th>'
+                   for c in shown)
+    sub = "".join("<th>ΔSR</th><th>ΔSPL</th>" for _ in shown)
+    warned = flagged(same)
+    body = []
+    for agent in ablations:
+        count, pairs = same.get(agent, (0, 0))
+        mark = (f'<b style="color:var(--errb)">{count}/{pairs} identical</b>'
+                if agent in warned else f"{count}/{pairs}")
+        cells = []
+        for c in shown:
+            for k in ("SR", "SPL"):
+                d = found.get((agent, c, k))
+                cells.append("<td>–</td>" if d is None else
+                             f'<td{" class=best" if d.significant else ""}>{fmt(d.mean, 1)}'
+                             f"{_ci(d.interval, 1)}</td>")
+        body.append(f"<tr><td>{html.escape(label(agent))}</td><td>{mark}</td>"
+                    + "".join(cells) + "</tr>")
+    note = ('<p class="note">Δ: the ablation minus BrainNav in points over episodes of the '
+            "same task and trial (same start, people and noise), with a paired-bootstrap 95 % "
+            "interval; bold where it excludes 0. Identical: episodes whose true positions "
+            "equal BrainNav's.</p>")
+    flags = "".join(f'<p class="note" style="color:var(--errb)"><b>{html.escape(label(a))} '
+                    "is trajectory-identical to BrainNav on every episode</b>: the tasks never "
+                    "exercised what it removes.</p>" for a in warned)
+    return ('<div class="scroll"><table class="cat"><tr><th rowspan="2" class="l">Ablation'
+            '</th><th rowspan="2">identical trajectories</th>'
+            f"{head}</tr><tr>{sub}</tr>{''.join(body)}</table></div>{note}{flags}")
 
 
 _OVERALL = (("episodes", "episodes", 0), ("errored", "errored", 0), ("NE", "NE (m)", 2),
@@ -231,12 +292,40 @@ def _figure(path: Path, out: Path, caption: str) -> str:
             f'loading="lazy"></a><figcaption>{html.escape(caption)}</figcaption></figure>')
 
 
+def _tables(table: Table, spread: Intervals, agents: Sequence[str],
+            rows: Sequence[EpisodeMetrics], same: dict[str, tuple[int, int]] | None
+            ) -> list[str]:
+    """The paper's tables of one level, every SR and SPL with its interval."""
+    from brainnav.eval.paired import identical
+
+    parts = []
+    for heading, categories in (("Single-command tasks", SINGLE),
+                                ("Complex instruction tasks", COMPLEX)):
+        block = category_table(table, spread, agents, categories)
+        missing = [NAMES[c] for c in categories
+                   if not any(table[(a, c)].get("episodes") for a in agents)]
+        note = (f'<p class="note">No episodes of {", ".join(missing)} in this evaluation.'
+                "</p>" if missing else "")
+        parts.append(f"<h3>{heading}</h3>{block}{note}")
+    parts.append("<h3>Backtracking</h3>" + _simple_table(
+        table, agents, (("BTR", "BTR (%)", 1), ("BSCR", "BSCR (%)", 1))))
+    paired = paired_table(rows, agents, same if same is not None else identical(rows, agents))
+    if paired:
+        parts.append("<h3>Ablations against BrainNav (paired)</h3>" + paired)
+    columns = [*_OVERALL[:10], *_optional(table), *_OVERALL[10:]]
+    parts.append("<h3>All metrics (all tasks)</h3>" + _simple_table(table, agents, columns,
+                                                                    spread))
+    return parts
+
+
 def index_html(rows: Sequence[EpisodeMetrics], out: Path, table: Table, spread: Intervals,
                agents: Sequence[str], title: str = "BrainNav evaluation",
                notes: Sequence[str] = (), rates: Path | None = None,
-               sweep: Path | None = None, maps: Sequence[Path] = ()) -> str:
-    """The whole page as one string."""
-    ablations = [a for a in agents if a == "brainnav" or a in ABLATIONS]
+               sweep: Path | None = None, maps: Sequence[Path] = (),
+               levels: Levels | None = None,
+               same: dict[str, tuple[int, int]] | None = None) -> str:
+    """The whole page as one string; a sweep (``levels`` with two or more) gets the tables
+    of each level."""
     errored = [r for r in rows if r.errored]
     parts = [f"<h1>{html.escape(title)}</h1>",
              f'<p class="lead">{len(rows)} episodes · {len(agents)} agents · '
@@ -251,30 +340,23 @@ def index_html(rows: Sequence[EpisodeMetrics], out: Path, table: Table, spread: 
         parts.append(f'<p class="note" style="color:var(--errb)"><b>{len(errored)} errored '
                      "episodes are excluded from every metric</b>; run the same "
                      "<code>brainnav eval --out</code> again to retry them.</p>")
-    parts += ['<h2 id="tables">The paper\'s tables</h2>']
-    for heading, categories in (("Single-command tasks", SINGLE),
-                                ("Complex instruction tasks", COMPLEX)):
-        block = category_table(table, spread, agents, categories)
-        missing = [NAMES[c] for c in categories
-                   if not any(table[(a, c)].get("episodes") for a in agents)]
-        note = (f'<p class="note">No episodes of {", ".join(missing)} in this evaluation.'
-                "</p>" if missing else "")
-        parts.append(f"<h3>{heading}</h3>{block}{note}")
-    parts.append("<h3>Backtracking</h3>" + _simple_table(
-        table, agents, (("BTR", "BTR (%)", 1), ("BSCR", "BSCR (%)", 1))))
-    if len(ablations) > 1:
-        parts.append("<h3>Ablations (all tasks)</h3>" + _simple_table(
-            table, ablations, (("SR", "SR (%)", 1), ("SPL", "SPL (%)", 1),
-                               ("NE", "NE (m)", 2), ("TL_steps", "TL (steps)", 1),
-                               ("BTR", "BTR (%)", 1))))
-    parts.append("<h3>All metrics (all tasks)</h3>" + _simple_table(table, agents, _OVERALL))
+    if levels and len(levels) > 1:
+        parts.append('<h2 id="tables">The paper\'s tables, per hallucination level</h2>')
+        for level, (at, spread_at, rows_at) in levels.items():
+            parts.append(f"<h2>Hallucination {level:g}</h2>")
+            parts += _tables(at, spread_at, agents, rows_at, None)
+    else:
+        parts.append('<h2 id="tables">The paper\'s tables</h2>')
+        parts += _tables(table, spread, agents, rows, same)
     if rates is not None or sweep is not None:
         parts.append('<h2 id="plots">Plots</h2>')
         if rates is not None:
             parts.append(_figure(rates, out, "Success rate and SPL per category and agent, "
                                  "with 95 % bootstrap intervals"))
         if sweep is not None:
-            parts.append(_figure(sweep, out, "SR and SPL against the hallucination level"))
+            parts.append(_figure(sweep, out, "SR and SPL against the hallucination level, per "
+                                 "agent: the mean over the level's episodes and its 95 % "
+                                 "bootstrap band"))
     if maps:
         parts.append('<h2 id="maps">Trajectories</h2><p class="note">Each task\'s scene '
                      "from above: the start arrow, the goal stars, every episode's path in "

@@ -10,25 +10,47 @@ from pathlib import Path
 
 from brainnav.eval.agents import ABLATIONS, label
 from brainnav.eval.metrics import EpisodeMetrics
-from brainnav.eval.page import index_html
+from brainnav.eval.page import Levels, index_html
+from brainnav.eval.paired import Difference, compared_agents, differences, flagged, identical
 from brainnav.eval.plots import plot_hallucination, plot_rates, plot_trajectories
-from brainnav.eval.table import Table, intervals, tabulate
+from brainnav.eval.table import Intervals, Table, by_level, intervals, tabulate
 from brainnav.tasks import CATEGORIES
 
 SINGLE = ("path", "targeted-search")
 COMPLEX = ("multi-step", "avoidance", "multi-target", "interaction")
 _NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
           "multi-step": "Multi-step", "avoidance": "Avoidance", "multi-target": "Multi-target",
-          "interaction": "Interaction"}
+          "interaction": "Interaction", "all": "All tasks"}
 _CORE = ("NE", "TL_steps", "SR", "SPL")
-CSV_FIELDS = ("agent", "category", "episodes", "NE", "TL_steps", "TL_m", "SR", "OSR", "SPL",
-              "nDTW", "SDTW", "BTR", "BSCR", "collisions", "decision_calls", "model_calls",
-              "tokens", "cost", "wall_time", "errored")
+#: Figures of other conventions, shown where the aggregate has them (other branches' fields).
+OPTIONAL_COLUMNS = (("SR_3m", "SR 3 m"), ("SPL_geodesic", "SPL geodesic"),
+                    ("nDTW_3m", "nDTW 3 m"))
+CSV_FIELDS = ("agent", "category", "hallucination", "episodes", "NE", "TL_steps", "TL_m", "SR",
+              "SR_low", "SR_high", "OSR", "SPL", "SPL_low", "SPL_high", "nDTW", "SDTW", "BTR",
+              "BSCR", "collisions", "decision_calls", "model_calls", "tokens", "cost",
+              "wall_time", "errored")
+
 
 def _fmt(value: float | None, digits: int = 2) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "-"
     return f"{value:.{digits}f}"
+
+
+def with_interval(value: float | None, interval: tuple[float, float] | None,
+                  digits: int = 1) -> str:
+    """``62.5 [50–75]``: the mean and its 95 % interval (one digit rougher)."""
+    text = _fmt(value, digits)
+    if interval is None or text == "-":
+        return text
+    rough = max(digits - 1, 0)
+    return f"{text} [{_fmt(interval[0], rough)}–{_fmt(interval[1], rough)}]"
+
+
+def optional_keys(table: Table) -> list[tuple[str, str]]:
+    """The optional figures some cell of ``table`` has."""
+    return [(k, h) for k, h in OPTIONAL_COLUMNS
+            if any(math.isfinite(c.get(k, math.nan)) for c in table.values())]
 
 
 # ---------------------------------------------------------------------- markdown
@@ -38,29 +60,42 @@ def _md_table(header: list[str], lines: list[list[str]]) -> str:
     return "\n".join(out)
 
 
-def _core(cell: dict[str, float]) -> list[str]:
+def _core(cell: dict[str, float], spread: dict[str, tuple[float, float]] | None = None
+          ) -> list[str]:
     if not cell.get("episodes"):
-        return ["-"] * len(_CORE)
-    return [_fmt(cell["NE"]), _fmt(cell["TL_steps"]), _fmt(cell["SR"], 1),
-            _fmt(cell["SPL"], 1)]
+        return ["-"] * (len(_CORE) + 1)
+    spread = spread or {}
+    return [str(int(cell["episodes"])), _fmt(cell["NE"]), _fmt(cell["TL_steps"]),
+            with_interval(cell["SR"], spread.get("SR")),
+            with_interval(cell["SPL"], spread.get("SPL"))]
 
 
-def _category_table(table: Table, agents: Sequence[str], categories: Sequence[str]) -> str:
+def _category_table(table: Table, agents: Sequence[str], categories: Sequence[str],
+                    spread: Intervals | None = None) -> str:
+    categories = [c for c in categories if any(table[(a, c)].get("episodes") for a in agents)]
+    if not categories:
+        return "No episodes of these categories in this evaluation."
     header = ["Method"] + [f"{_NAMES[c]} {k}" for c in categories
-                           for k in ("NE↓", "TL↓", "SR↑", "SPL↑")]
-    lines = [[label(a)] + [v for c in categories for v in _core(table[(a, c)])]
+                           for k in ("n", "NE↓", "TL↓", "SR↑", "SPL↑")]
+    lines = [[label(a)] + [v for c in categories
+                           for v in _core(table[(a, c)], (spread or {}).get((a, c)))]
              for a in agents]
     return _md_table(header, lines)
 
 
-def _overall_lines(table: Table, agents: Sequence[str]) -> list[list[str]]:
+def _overall_lines(table: Table, agents: Sequence[str], spread: Intervals | None = None,
+                   extra: Sequence[tuple[str, str]] = ()) -> list[list[str]]:
     lines = []
     for agent in agents:
         c = table[(agent, "all")]
+        s = (spread or {}).get((agent, "all"), {})
         lines.append([label(agent), str(c.get("episodes", 0)), _fmt(c.get("NE")),
-                      _fmt(c.get("TL_steps")), _fmt(c.get("TL_m")), _fmt(c.get("SR"), 1),
-                      _fmt(c.get("OSR"), 1), _fmt(c.get("SPL"), 1), _fmt(c.get("nDTW"), 1),
-                      _fmt(c.get("SDTW"), 1), _fmt(c.get("collisions")),
+                      _fmt(c.get("TL_steps")), _fmt(c.get("TL_m")),
+                      with_interval(c.get("SR"), s.get("SR")), _fmt(c.get("OSR"), 1),
+                      with_interval(c.get("SPL"), s.get("SPL")), _fmt(c.get("nDTW"), 1),
+                      _fmt(c.get("SDTW"), 1),
+                      *(with_interval(c.get(k), s.get(k)) for k, _ in extra),
+                      _fmt(c.get("collisions")),
                       _fmt(c.get("decision_calls"), 1), _fmt(c.get("tokens"), 0),
                       _fmt(c.get("cost"), 4), _fmt(c.get("wall_time")),
                       str(int(c.get("errored", 0)))])
@@ -77,37 +112,90 @@ def errored_section(rows: Sequence[EpisodeMetrics]) -> list[str]:
     errored = [r for r in rows if r.errored]
     if not errored:
         return []
-    lines = [f"- {r.task} / {r.agent} / trial {r.trial}: {r.error}" for r in errored]
+    lines = [f"- {r.task} / {r.agent} / h{r.hallucination:g} / trial {r.trial}: {r.error}"
+             for r in errored]
     return ["## Errored episodes", "",
             f"{len(errored)} of {len(rows)} episodes errored: the infrastructure failed, not "
             "the agent. They are excluded from every metric above (SR, SPL, ...); run the "
             "same `brainnav eval --out` again to retry them.", "", *lines, ""]
 
 
+def _difference(found: Difference | None) -> str:
+    if found is None:
+        return "-"
+    return f"{with_interval(found.mean, found.interval)} (n={found.pairs})"
+
+
+def ablation_section(rows: Sequence[EpisodeMetrics], agents: Sequence[str],
+                     same: dict[str, tuple[int, int]] | None = None) -> list[str]:
+    """Each ablation minus BrainNav over matched (task, trial) episodes, per category, with
+    paired-bootstrap 95 % intervals; and which ablations never changed a trajectory."""
+    ablations = compared_agents(agents)
+    if not ablations:
+        return []
+    found = {(d.agent, d.category, d.metric): d for d in differences(rows, agents)}
+    shown = [c for c in ("all", *CATEGORIES) if any((a, c, "SR") in found for a in ablations)]
+    same = same if same is not None else identical(rows, agents)
+    header = ["Ablation", "identical trajectories"] + [f"{_NAMES[c]} Δ{k}" for c in shown
+                                                      for k in ("SR", "SPL")]
+    lines = []
+    for agent in ablations:
+        count, pairs = same.get(agent, (0, 0))
+        mark = f"{count}/{pairs}" + (" **all identical**" if agent in flagged(same) else "")
+        lines.append([label(agent), mark] + [_difference(found.get((agent, c, k)))
+                                             for c in shown for k in ("SR", "SPL")])
+    out = ["## Ablations against BrainNav (paired)", "",
+           "Δ: the ablation minus BrainNav in points, over episodes of the same task and trial "
+           "(the same start, people and noise draw), with a paired-bootstrap 95 % interval; "
+           "n: matched pairs. An interval that excludes 0 is a difference the trials support.",
+           "", _md_table(header, lines), ""]
+    for agent in flagged(same):
+        out += [f"- **{label(agent)} is trajectory-identical to BrainNav on every episode** "
+                f"({same[agent][1]} of {same[agent][1]}): the tasks never exercised what it "
+                "removes; its row is no evidence about that module.", ""]
+    return out
+
+
+def _level_body(table: Table, spread: Intervals, agents: Sequence[str],
+                rows: Sequence[EpisodeMetrics], depth: str = "##",
+                same: dict[str, tuple[int, int]] | None = None) -> list[str]:
+    extra = optional_keys(table)
+    body = [f"{depth} Single-command tasks", "", _category_table(table, agents, SINGLE, spread),
+            "", f"{depth} Complex instruction tasks", "",
+            _category_table(table, agents, COMPLEX, spread), "",
+            f"{depth} Backtracking", "",
+            _md_table(["Method", "BTR", "BSCR"],
+                      [[label(a), _fmt(table[(a, "all")].get("BTR"), 1),
+                        _fmt(table[(a, "all")].get("BSCR"), 1)] for a in agents]), ""]
+    body += [line.replace("## ", f"{depth} ", 1) if line.startswith("## ") else line
+             for line in ablation_section(rows, agents, same)]
+    body += [f"{depth} All metrics (all tasks)", "",
+             _md_table(_OVERALL[:10] + [h for _, h in extra] + _OVERALL[10:],
+                       _overall_lines(table, agents, spread, extra)), ""]
+    return body
+
+
 def markdown(table: Table, agents: Sequence[str], title: str, notes: Sequence[str],
-             rows: Sequence[EpisodeMetrics] = ()) -> str:
-    ablations = [a for a in agents if a == "brainnav" or a in ABLATIONS]
+             rows: Sequence[EpisodeMetrics] = (), spread: Intervals | None = None,
+             levels: Levels | None = None) -> str:
+    """summary.md: the tables of each hallucination level (one level: no level headings),
+    every SR and SPL with its 95 % interval and every cell with its episode count."""
     errored = sum(1 for r in rows if r.errored)
     warning = ([f"- **{errored} errored episodes are excluded from every metric** (see "
                 "Errored episodes)"] if errored else [])
-    parts = [f"# {title}", "", *[f"- {n}" for n in notes], *warning, "",
-             "## Single-command tasks", "", _category_table(table, agents, SINGLE), "",
-             "## Complex instruction tasks", "", _category_table(table, agents, COMPLEX), "",
-             "## Backtracking", "",
-             _md_table(["Method", "BTR", "BSCR"],
-                       [[label(a), _fmt(table[(a, "all")].get("BTR"), 1),
-                         _fmt(table[(a, "all")].get("BSCR"), 1)] for a in agents]), ""]
-    if len(ablations) > 1:
-        parts += ["## Ablations (all tasks)", "",
-                  _md_table(["Method", "SR", "SPL", "NE (m)", "TL (steps)", "BTR"],
-                            [[label(a), _fmt(table[(a, "all")].get("SR"), 1),
-                              _fmt(table[(a, "all")].get("SPL"), 1),
-                              _fmt(table[(a, "all")].get("NE")),
-                              _fmt(table[(a, "all")].get("TL_steps")),
-                              _fmt(table[(a, "all")].get("BTR"), 1)] for a in ablations]), ""]
-    parts += ["## All metrics (all tasks)", "", _md_table(_OVERALL, _overall_lines(table,
-                                                                                   agents)),
-              "", "SR, OSR, SPL, nDTW, SDTW, BTR and BSCR in percent; see docs/metrics.md.", "",
+    counts = sorted({int(c.get("episodes", 0)) for c in table.values() if c.get("episodes")})
+    cells = [f"- episodes per cell (agent x category): {', '.join(map(str, counts))}; "
+             "[a–b]: 95 % bootstrap interval over the cell's episodes"] if counts else []
+    parts = [f"# {title}", "", *[f"- {n}" for n in notes], *cells, *warning, ""]
+    if levels is None or len(levels) < 2:
+        parts += _level_body(table, spread or {}, agents, rows)
+    else:
+        parts += ["Hallucination sweep: the tables of each level below; "
+                  "hallucination.png draws SR and SPL against the level.", ""]
+        for level, (at, spread_at, rows_at) in levels.items():
+            parts += [f"## Hallucination {level:g}", "",
+                      *_level_body(at, spread_at, agents, rows_at, "###")]
+    parts += ["SR, OSR, SPL, nDTW, SDTW, BTR and BSCR in percent; see docs/metrics.md.", "",
               *errored_section(rows)]
     return "\n".join(parts)
 
@@ -117,15 +205,22 @@ def _tex_escape(text: str) -> str:
     return text.replace("&", r"\&").replace("%", r"\%").replace("_", r"\_")
 
 
+def _tex_core(cell: dict[str, float], spread: dict[str, tuple[float, float]]) -> list[str]:
+    values = _core(cell, spread)[1:]
+    return [v.replace("–", "--").replace(" [", r" {\scriptsize [") + "}" if "[" in v else v
+            for v in values]
+
+
 def _tex_category(table: Table, agents: Sequence[str], categories: Sequence[str],
-                  caption: str) -> str:
+                  caption: str, spread: Intervals | None = None) -> str:
     cols = "|".join("cccc" for _ in categories)
     head = " & ".join(rf"\multicolumn{{4}}{{c{'|' if i < len(categories) - 1 else ''}}}"
                       rf"{{\textbf{{{_NAMES[c]}}}}}" for i, c in enumerate(categories))
     sub = " & ".join(r"NE $\downarrow$ & TL $\downarrow$ & SR $\uparrow$ & SPL $\uparrow$"
                      for _ in categories)
     body = [rf"{_tex_escape(label(a))} & " + " & ".join(
-        v for c in categories for v in _core(table[(a, c)])) + r" \\" for a in agents]
+        v for c in categories for v in _tex_core(table[(a, c)], (spread or {}).get((a, c), {})))
+        + r" \\" for a in agents]
     return "\n".join([r"\begin{table}[htb]", r"\centering", rf"\caption{{{caption}}}",
                       rf"\begin{{tabular}}{{l|{cols}}}", r"\hline",
                       rf"\textbf{{Method}} & {head} \\", r"\hline", rf" & {sub} \\", r"\hline",
@@ -142,32 +237,47 @@ def _tex_simple(table: Table, agents: Sequence[str], keys: Sequence[str], captio
                       r"\end{tabular}", r"\end{table}", ""])
 
 
-def latex(table: Table, agents: Sequence[str]) -> str:
+def latex(table: Table, agents: Sequence[str], spread: Intervals | None = None,
+          level: str = "") -> str:
+    """The paper's tables; SR and SPL with their 95 % intervals in small type."""
     ablations = [a for a in agents if a == "brainnav" or a in ABLATIONS]
     parts = [_tex_category(table, agents, SINGLE,
-                           "Experimental results under single-command tasks."),
+                           f"Experimental results under single-command tasks{level}.", spread),
              _tex_category(table, agents, COMPLEX,
-                           "Experimental results under complex instruction tasks"),
+                           f"Experimental results under complex instruction tasks{level}",
+                           spread),
              _tex_simple(table, agents, ("BTR", "BSCR"), "Backtracking rate and backtracking "
-                         "success correction rate comparison")]
+                         f"success correction rate comparison{level}")]
     if len(ablations) > 1:
         parts.append(_tex_simple(table, ablations, ("SR", "SPL", "NE", "TL_steps"),
-                                 "Ablation study"))
+                                 f"Ablation study{level}"))
     return "\n".join(parts)
 
 
 # -------------------------------------------------------------------------- csv
-def write_csv(table: Table, agents: Sequence[str], path: Path) -> None:
+def write_csv(table: Table, agents: Sequence[str], path: Path,
+              spread: Intervals | None = None, levels: Levels | None = None) -> None:
+    """summary.csv: a row per (agent, category, level) with SR's and SPL's 95 % bounds, and
+    the optional figures (SR_3m, SPL_geodesic, nDTW_3m) when some cell has them."""
+    if levels is None:
+        levels = {math.nan: (table, spread or {}, [])}
+    extra = [k for k, _ in optional_keys({key: c for at, _, _ in levels.values()
+                                          for key, c in at.items()})]
+    fields = [*CSV_FIELDS[:-1], *extra, CSV_FIELDS[-1]]
     with path.open("w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
-        writer.writerow(CSV_FIELDS)
-        for agent in agents:
-            for category in ("all", *CATEGORIES):
-                cell = table[(agent, category)]
-                if not cell.get("episodes") and not cell.get("errored"):
-                    continue
-                writer.writerow([agent, category] + [_csv_value(cell.get(k))
-                                                     for k in CSV_FIELDS[2:]])
+        writer.writerow(fields)
+        for level, (at, spread_at, _) in levels.items():
+            for agent in agents:
+                for category in ("all", *CATEGORIES):
+                    cell = dict(at[(agent, category)])
+                    if not cell.get("episodes") and not cell.get("errored"):
+                        continue
+                    cell["hallucination"] = level
+                    for key, bounds in spread_at.get((agent, category), {}).items():
+                        cell[f"{key}_low"], cell[f"{key}_high"] = bounds
+                    writer.writerow([agent, category] + [_csv_value(cell.get(k))
+                                                         for k in fields[2:]])
 
 
 def _csv_value(value: float | None) -> str:
@@ -177,24 +287,38 @@ def _csv_value(value: float | None) -> str:
 
 
 # ------------------------------------------------------------------------- index
+def per_level(rows: Sequence[EpisodeMetrics], agents: Sequence[str]) -> Levels:
+    """Each hallucination level's table, intervals and rows."""
+    return {level: (tabulate(at, agents), intervals(at, agents), at)
+            for level, at in by_level(rows).items()}
+
+
 def write_reports(rows: Sequence[EpisodeMetrics], agents: Sequence[str], out: Path,
                   title: str = "BrainNav evaluation", notes: Sequence[str] = (),
                   plots: bool = True) -> list[Path]:
-    """Write every report into ``out``; returns the files written."""
+    """Write every report into ``out``; returns the files written. A sweep's tables are
+    per level; the per-category bars are drawn at the lowest level."""
     out.mkdir(parents=True, exist_ok=True)
-    table = tabulate(rows, agents)
-    spread = intervals(rows, agents)
-    (out / "summary.md").write_text(markdown(table, agents, title, notes, rows),
-                                    encoding="utf-8")
-    (out / "summary.tex").write_text(latex(table, agents), encoding="utf-8")
-    write_csv(table, agents, out / "summary.csv")
+    levels = per_level(rows, agents)
+    first = next(iter(levels.values()), None)
+    table, spread, _ = first if first else (tabulate(rows, agents), intervals(rows, agents), [])
+    (out / "summary.md").write_text(markdown(table, agents, title, notes, rows, spread,
+                                             levels), encoding="utf-8")
+    sweep_tex = len(levels) > 1
+    (out / "summary.tex").write_text("\n".join(
+        latex(at, agents, spread_at, f" (hallucination {level:g})" if sweep_tex else "")
+        for level, (at, spread_at, _) in (levels or {0.0: (table, spread, [])}).items()),
+        encoding="utf-8")
+    write_csv(table, agents, out / "summary.csv", spread, levels or None)
     rates = sweep = None
     maps: list[Path] = []
     if plots:
         rates = plot_rates(table, agents, out / "sr_spl.png", spread)
         sweep = plot_hallucination(rows, agents, out / "hallucination.png")
         maps = plot_trajectories(rows, agents, out / "trajectories")
-    page = index_html(rows, out, table, spread, agents, title, notes, rates, sweep, maps)
+    same = identical(rows, agents)
+    page = index_html(rows, out, table, spread, agents, title, notes, rates, sweep, maps,
+                      levels=levels, same=same)
     (out / "index.html").write_text(page, encoding="utf-8")
     images = [p for p in (rates, sweep) if p is not None] + maps
     return [out / n for n in ("summary.md", "summary.csv", "summary.tex", "index.html")] + images
