@@ -100,12 +100,18 @@ def identical(rows: Sequence[EpisodeMetrics], agents: Sequence[str],
               reference: str = REFERENCE,
               points: Callable[[EpisodeMetrics], np.ndarray] = _points
               ) -> dict[str, tuple[int, int]]:
-    """Per ablation: (episodes whose true positions equal the reference's, matched pairs)."""
+    """Per ablation: (episodes whose true positions equal the reference's, matched pairs
+    with a trajectory on both sides: a log that is gone proves nothing either way)."""
     found = {}
     for agent in compared_agents(agents, reference):
-        pairs = matched(rows, agent, reference)
-        same = sum(1 for a, b in pairs if same_path(points(a), points(b)))
-        found[agent] = (same, len(pairs))
+        same = compared = 0
+        for a, b in matched(rows, agent, reference):
+            path_a, path_b = points(a), points(b)
+            if not len(path_a) or not len(path_b):
+                continue
+            compared += 1
+            same += same_path(path_a, path_b)
+        found[agent] = (same, compared)
     return found
 
 

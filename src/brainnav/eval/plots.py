@@ -112,6 +112,7 @@ def plot_hallucination(rows: Sequence[EpisodeMetrics], agents: Sequence[str], pa
                 highs.append(high)
             axes.plot(found, means, marker="o", color=colours[agent], label=label(agent))
             axes.fill_between(found, lows, highs, color=colours[agent], alpha=0.15)
+        axes.set_xticks(found, [f"{v:g}" for v in found])
         axes.set_title(f"{key} (%) against hallucination level", fontsize=10)
         axes.set_xlabel("hallucination level (perception noise)", fontsize=8)
         axes.set_ylim(0, 105)
@@ -119,7 +120,10 @@ def plot_hallucination(rows: Sequence[EpisodeMetrics], agents: Sequence[str], pa
         axes.tick_params(labelsize=8)
     figure.legend(*figure.axes[0].get_legend_handles_labels(), loc="upper center",
                   ncol=min(len(agents), 6), fontsize=8, frameon=False)
-    figure.tight_layout(rect=(0, 0, 1, 0.92))
+    figure.text(0.5, 0.01, "line: the mean over the level's episodes; band: its 95 % "
+                "bootstrap interval (every level runs the same tasks, trials and seeds)",
+                ha="center", fontsize=7, color="#555")
+    figure.tight_layout(rect=(0, 0.04, 1, 0.92))
     figure.savefig(path)
     return path
 
