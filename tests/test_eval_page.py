@@ -62,7 +62,7 @@ def evaluation(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
 
 def _rows(out: Path) -> list[EpisodeMetrics]:
     return [EpisodeMetrics.from_dict(json.loads(p.read_text()))
-            for p in sorted(out.glob("episodes/*/*/*/metrics.json"))]
+            for p in sorted(out.glob("episodes/*/*/*/*/metrics.json"))]
 
 
 def test_eval_prints_a_compact_table_and_the_page(evaluation: tuple[Path, str]) -> None:

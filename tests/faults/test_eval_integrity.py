@@ -42,7 +42,7 @@ def _eval(out: Path, *extra: str) -> int:
 
 
 def _metrics_files(out: Path) -> list[Path]:
-    return sorted((out / "episodes").glob("*/*/trial*/" + METRICS_FILE))
+    return sorted((out / "episodes").glob("*/*/h*/trial*/" + METRICS_FILE))
 
 
 # ----------------------------------------------------------- 4. resume compares settings
@@ -57,7 +57,8 @@ def test_a_resume_with_other_settings_is_refused_naming_each_difference(
 
     assert _eval(out, "--seed", "3", "--hallucination", "0.2", "--max-steps", "5") == 2
     err = capsys.readouterr().err
-    assert "seed 0 (now 3)" in err and "hallucination 0 (now 0.2)" in err
+    # another level is no other setting: a sweep may grow (tests/test_eval_sweep.py)
+    assert "seed 0 (now 3)" in err and "hallucination" not in err
     assert "step budget (--max-steps) none (now 5)" in err
     assert "Traceback" not in err and "--new-out" in err
 
@@ -160,11 +161,12 @@ def test_a_dropped_robot_link_and_a_full_disk_are_errored_and_rerun(
         "paper-4-lab": LinkLostError("the serial link dropped", True, "the cable"),
         "paper-10-lab": OSError(errno.ENOSPC, "No space left on device")}
 
-    def flaky(instruction: Any, options: Any, on_step: Any = None, task: Any = None) -> Any:
+    def flaky(instruction: Any, options: Any, on_step: Any = None, task: Any = None,
+              **more: Any) -> Any:
         fault = faults.get(task.id)
         if fault is not None:
             raise fault
-        return real(instruction, options, on_step, task)
+        return real(instruction, options, on_step, task, **more)
 
     monkeypatch.setattr(brainnav.runner, "run_episode", flaky)
     jobs = _two_jobs(tmp_path)
