@@ -35,16 +35,22 @@ def test_the_vectorised_bootstrap_matches_a_plain_resampling() -> None:
     rng = np.random.default_rng(3)
     values = rng.random(600) < 0.7  # 600 episodes, SR about 70 %
     low, high = bootstrap_interval(100.0 * values)  # type: ignore[misc]
-    # the plain bootstrap, loop over resamples: the bounds agree to well under a point
+    # the plain bootstrap, loop over resamples: the bounds agree to about a point (SR takes
+    # the multinomial path; the continuous figures below take the index path)
     plain = [100.0 * rng.choice(values, len(values)).mean() for _ in range(2000)]
     assert low == pytest.approx(np.percentile(plain, 2.5), abs=1.0)
     assert high == pytest.approx(np.percentile(plain, 97.5), abs=1.0)
     # the normal approximation's half-width, 1.96 * sqrt(p (1 - p) / n), in points
     half = 196 * math.sqrt(0.7 * 0.3 / 600)
     assert (high - low) / 2 == pytest.approx(half, rel=0.15)
+    spl = rng.random(600)  # continuous: every value distinct
+    low, high = bootstrap_interval(spl)  # type: ignore[misc]
+    plain = [rng.choice(spl, len(spl)).mean() for _ in range(2000)]
+    assert low == pytest.approx(np.percentile(plain, 2.5), abs=0.005)
+    assert high == pytest.approx(np.percentile(plain, 97.5), abs=0.005)
 
 
-def test_rows_of_a_cell_share_one_resampling_and_skip_values_that_are_not_finite() -> None:
+def test_each_figure_of_a_cell_skips_values_that_are_not_finite() -> None:
     matrix = np.array([[0.0, 100.0] * 10, [1.0, math.inf] * 10, [5.0] * 20])
     sr, ne, flat = bootstrap_intervals(matrix)
     assert sr is not None and sr[0] < 50.0 < sr[1]

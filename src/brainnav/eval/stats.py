@@ -6,11 +6,13 @@ resampling interval needs no assumption about either, and at the sizes an evalua
 (tens to hundreds of episodes per cell) 2,000 resamples settle the bounds to about a point.
 The generator is seeded, so the same results give the same page.
 
-Speed: one resampling draws a (resamples, n) index matrix once and takes every statistic
-from it with NumPy (no Python loop over resamples), so a cell of 600 episodes and several
-metrics costs a few milliseconds (``benchmarks/`` measures it). A value that is not finite
-(an NE of ``inf``, an SPL of NaN) is left out of the mean of each resample, as the
-aggregate's mean leaves it out.
+Speed: no Python loop over resamples. A figure with few distinct values (SR's 0/1, TL in
+steps) is resampled as a multinomial draw of how often each value comes up, which is the same
+distribution as drawing episodes and costs (resamples x distinct values): microseconds for SR
+over 600 episodes. Any other figure draws a (resamples, n) index matrix and averages the
+gathered values in one NumPy call. A value that is not finite (an NE of ``inf``, an SPL of
+NaN) is left out, as the aggregate's mean leaves it out. ``benchmarks/eval_intervals.py``
+measures both.
 """
 
 from __future__ import annotations
@@ -25,18 +27,9 @@ LEVEL = 0.95
 Interval = tuple[float, float]
 
 
-def _indices(n: int, resamples: int, seed: int) -> np.ndarray:
-    """The bootstrap's (resamples, n) draw of episode indices; int32 halves the memory."""
-    rng = np.random.default_rng(seed)
-    return rng.integers(0, n, size=(resamples, n), dtype=np.int32)
-
-
-def _bounds(means: np.ndarray, level: float) -> np.ndarray:
-    """Percentile bounds per row of ``means`` (metrics, resamples) -> (metrics, 2); NaN where
-    a metric had no finite value in some resample (percentiles then skip those)."""
-    tail = 100 * (1 - level) / 2
-    with np.errstate(all="ignore"):
-        return np.nanpercentile(means, [tail, 100 - tail], axis=1).T
+#: Up to this many distinct values, resample counts per value (multinomial) rather than
+#: episodes: the same distribution, at a cost that no longer grows with the episodes.
+_FEW_VALUES = 64
 
 
 def _as_array(values: Sequence[float | None] | np.ndarray) -> np.ndarray:
@@ -46,28 +39,16 @@ def _as_array(values: Sequence[float | None] | np.ndarray) -> np.ndarray:
     return np.asarray([np.nan if v is None else v for v in values], dtype=float)
 
 
-def bootstrap_intervals(matrix: np.ndarray, *, level: float = LEVEL,
-                        resamples: int = RESAMPLES, seed: int = 0
-                        ) -> list[Interval | None]:
-    """The percentile bootstrap interval of the mean of each row of ``matrix`` (metrics,
-    episodes), all rows resampled with the same episode draw (the columns are episodes, so
-    the metrics of one cell stay together). A row with fewer than two finite values: None."""
-    values = np.atleast_2d(np.asarray(matrix, dtype=float))
-    rows, n = values.shape
-    finite = np.isfinite(values)
-    counts = finite.sum(axis=1)
-    if n < 2 or not (counts >= 2).any():
-        return [None] * rows
-    index = _indices(n, resamples, seed)
-    clean = np.where(finite, values, 0.0)
-    # (metrics, resamples): the sum of the finite values drawn over how many were drawn
-    sums = clean[:, index].sum(axis=2)
-    drawn = finite[:, index].sum(axis=2)
-    with np.errstate(all="ignore"):
-        means = np.where(drawn > 0, sums / np.maximum(drawn, 1), np.nan)
-    bounds = _bounds(means, level)
-    return [(float(low), float(high)) if counts[k] >= 2 and np.isfinite(low) else None
-            for k, (low, high) in enumerate(bounds)]
+def _resampled_means(finite: np.ndarray, resamples: int, seed: int) -> np.ndarray:
+    """``resamples`` bootstrap means of ``finite`` (all finite, two or more)."""
+    rng = np.random.default_rng(seed)
+    n = len(finite)
+    distinct, counts = np.unique(finite, return_counts=True)
+    if len(distinct) <= _FEW_VALUES:
+        drawn = rng.multinomial(n, counts / n, size=resamples)
+        return np.asarray(drawn @ distinct / n, dtype=float)
+    index = rng.integers(0, n, size=(resamples, n), dtype=np.int32)
+    return np.asarray(finite[index].mean(axis=1), dtype=float)
 
 
 def bootstrap_interval(values: Sequence[float | None] | np.ndarray, *, level: float = LEVEL,
@@ -78,8 +59,20 @@ def bootstrap_interval(values: Sequence[float | None] | np.ndarray, *, level: fl
     finite = array[np.isfinite(array)]
     if len(finite) < 2:
         return None
-    return bootstrap_intervals(finite[None, :], level=level, resamples=resamples,
-                               seed=seed)[0]
+    if finite.min() == finite.max():  # no spread: every resample has the same mean
+        return float(finite[0]), float(finite[0])
+    tail = 100 * (1 - level) / 2
+    low, high = np.percentile(_resampled_means(finite, resamples, seed), [tail, 100 - tail])
+    return float(low), float(high)
+
+
+def bootstrap_intervals(matrix: np.ndarray, *, level: float = LEVEL,
+                        resamples: int = RESAMPLES, seed: int = 0
+                        ) -> list[Interval | None]:
+    """:func:`bootstrap_interval` of each row of ``matrix`` (figures, episodes)."""
+    values = np.atleast_2d(np.asarray(matrix, dtype=float))
+    return [bootstrap_interval(row, level=level, resamples=resamples, seed=seed)
+            for row in values]
 
 
 def paired_difference(treated: Sequence[float] | np.ndarray,
