@@ -145,9 +145,7 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
 def _closing(rows: list[Any], agents: list[str], out: Path) -> None:
     """A compact table and where the page is: the whole markdown is in summary.md."""
     from brainnav.eval.page import compact_table
-    from brainnav.eval.table import intervals, tabulate
-
-    from brainnav.eval.table import by_level
+    from brainnav.eval.table import by_level, intervals, tabulate
 
     levels = by_level(rows)
     for level, at in levels.items():

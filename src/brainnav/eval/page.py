@@ -15,6 +15,7 @@ from pathlib import Path
 
 from brainnav.eval.agents import label
 from brainnav.eval.metrics import EpisodeMetrics
+from brainnav.eval.page_format import NAMES, ci_span, fmt
 from brainnav.eval.stats import LEVEL
 from brainnav.eval.table import Intervals, Table
 from brainnav.tasks import CATEGORIES
@@ -24,9 +25,6 @@ Levels = dict[float, tuple[Table, Intervals, list[EpisodeMetrics]]]
 
 SINGLE = ("path", "targeted-search")
 COMPLEX = ("multi-step", "avoidance", "multi-target", "interaction")
-NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
-         "multi-step": "Multi-step", "avoidance": "Avoidance", "multi-target": "Multi-target",
-         "interaction": "Interaction", "all": "All tasks"}
 #: The paper's four figures: key, heading (name, arrow, unit), digits, higher is better.
 CORE = (("NE", "NE ↓|m", 2, False), ("TL_steps", "TL ↓|steps", 1, False),
         ("SR", "SR ↑|%", 1, True), ("SPL", "SPL ↑|%", 1, True))
@@ -76,13 +74,6 @@ figcaption{color:var(--mute);font-size:13px;padding:4px 4px 0}
 
 def _percent(value: float | None) -> float | None:
     return None if value is None else 100 * value
-
-
-def fmt(value: float | None, digits: int = 2) -> str:
-    """A figure, or an en dash where there is none (an errored episode records no SPL)."""
-    if value is None or not math.isfinite(value):
-        return "–"
-    return f"{value:.{digits}f}"
 
 
 def _href(target: Path, out: Path) -> str:
@@ -145,13 +136,6 @@ def _episodes(table: Table, agents: Sequence[str], category: str) -> str:
     return f"{'/'.join(str(c) for c in counts)} episodes per agent"
 
 
-def _ci(interval: tuple[float, float] | None, digits: int) -> str:
-    if interval is None:
-        return ""
-    rough = max(digits - 1, 0)
-    return f'<span class="ci">[{fmt(interval[0], rough)}, {fmt(interval[1], rough)}]</span>'
-
-
 def _simple_table(table: Table, agents: Sequence[str],
                   columns: Sequence[tuple[str, str, int]], spread: Intervals | None = None
                   ) -> str:
@@ -159,7 +143,7 @@ def _simple_table(table: Table, agents: Sequence[str],
     head = "".join(f"<th>{h}</th>" for _, h, _ in columns)
     body = "".join(f"<tr><td>{html.escape(label(a))}</td>" + "".join(
         f"<td>{fmt(table[(a, 'all')].get(k), d)}"
-        f"{_ci((spread or {}).get((a, 'all'), {}).get(k), d)}</td>" for k, _, d in columns)
+        f"{ci_span((spread or {}).get((a, 'all'), {}).get(k), d)}</td>" for k, _, d in columns)
         + "</tr>" for a in agents)
     return ('<div class="scroll narrow"><table><tr><th class="l">Method</th>'
             f"{head}</tr>{body}</table></div>")
@@ -170,47 +154,6 @@ def _optional(table: Table) -> list[tuple[str, str, int]]:
     names = (("SR_3m", "SR 3 m"), ("SPL_geodesic", "SPL geodesic"), ("nDTW_3m", "nDTW 3 m"))
     return [(k, h, 1) for k, h in names
             if any(math.isfinite(c.get(k, math.nan)) for c in table.values())]
-
-
-def paired_table(rows: Sequence[EpisodeMetrics], agents: Sequence[str],
-                 same: dict[str, tuple[int, int]]) -> str:
-    """Each ablation minus BrainNav (paired over the same task and trial) with its 95 %
-    interval per category, and the count of trajectories identical to BrainNav's."""
-    from brainnav.eval.paired import compared_agents, differences, flagged
-
-    ablations = compared_agents(agents)
-    if not ablations:
-        return ""
-    found = {(d.agent, d.category, d.metric): d for d in differences(rows, agents)}
-    shown = [c for c in ("all", *CATEGORIES) if any((a, c, "SR") in found for a in ablations)]
-    head = "".join(f'<th colspan="2" style="text-align:center">{NAMES[c]}</th>'
-                   for c in shown)
-    sub = "".join("<th>ΔSR</th><th>ΔSPL</th>" for _ in shown)
-    warned = flagged(same)
-    body = []
-    for agent in ablations:
-        count, pairs = same.get(agent, (0, 0))
-        mark = (f'<b style="color:var(--errb)">{count}/{pairs} identical</b>'
-                if agent in warned else f"{count}/{pairs}")
-        cells = []
-        for c in shown:
-            for k in ("SR", "SPL"):
-                d = found.get((agent, c, k))
-                cells.append("<td>–</td>" if d is None else
-                             f'<td{" class=best" if d.significant else ""}>{fmt(d.mean, 1)}'
-                             f"{_ci(d.interval, 1)}</td>")
-        body.append(f"<tr><td>{html.escape(label(agent))}</td><td>{mark}</td>"
-                    + "".join(cells) + "</tr>")
-    note = ('<p class="note">Δ: the ablation minus BrainNav in points over episodes of the '
-            "same task and trial (same start, people and noise), with a paired-bootstrap 95 % "
-            "interval; bold where it excludes 0. Identical: episodes whose true positions "
-            "equal BrainNav's.</p>")
-    flags = "".join(f'<p class="note" style="color:var(--errb)"><b>{html.escape(label(a))} '
-                    "is trajectory-identical to BrainNav on every episode</b>: the tasks never "
-                    "exercised what it removes.</p>" for a in warned)
-    return ('<div class="scroll"><table class="cat"><tr><th rowspan="2" class="l">Ablation'
-            '</th><th rowspan="2">identical trajectories</th>'
-            f"{head}</tr><tr>{sub}</tr>{''.join(body)}</table></div>{note}{flags}")
 
 
 _OVERALL = (("episodes", "episodes", 0), ("errored", "errored", 0), ("NE", "NE (m)", 2),
@@ -297,6 +240,7 @@ def _tables(table: Table, spread: Intervals, agents: Sequence[str],
             ) -> list[str]:
     """The paper's tables of one level, every SR and SPL with its interval."""
     from brainnav.eval.paired import identical
+    from brainnav.eval.paired_page import paired_table
 
     parts = []
     for heading, categories in (("Single-command tasks", SINGLE),
