@@ -271,6 +271,8 @@ def index_html(rows: Sequence[EpisodeMetrics], out: Path, table: Table, spread: 
     """The whole page as one string; a sweep (``levels`` with two or more) gets the tables
     of each level."""
     errored = [r for r in rows if r.errored]
+    sweeping = levels is not None and len(levels) > 1
+    lowest = min(levels) if levels else 0.0
     parts = [f"<h1>{html.escape(title)}</h1>",
              f'<p class="lead">{len(rows)} episodes · {len(agents)} agents · '
              f"{len({r.task for r in rows})} tasks"
@@ -279,12 +281,15 @@ def index_html(rows: Sequence[EpisodeMetrics], out: Path, table: Table, spread: 
              '<a href="#maps">trajectories</a><a href="#episodes">episodes</a>'
              '<a href="summary.md">summary.md</a><a href="summary.csv">summary.csv</a>'
              '<a href="summary.tex">summary.tex</a></nav>',
+             *([f'<p class="note">Cards and the per-category bars: hallucination '
+                f"{lowest:g}, the sweep's lowest level.</p>"]
+               if sweeping else []),
              _cards(table, spread, agents), _EXPLAIN]
     if errored:
         parts.append(f'<p class="note" style="color:var(--errb)"><b>{len(errored)} errored '
                      "episodes are excluded from every metric</b>; run the same "
                      "<code>brainnav eval --out</code> again to retry them.</p>")
-    if levels and len(levels) > 1:
+    if levels is not None and sweeping:
         parts.append('<h2 id="tables">The paper\'s tables, per hallucination level</h2>')
         for level, (at, spread_at, rows_at) in levels.items():
             parts.append(f"<h2>Hallucination {level:g}</h2>")
