@@ -134,7 +134,7 @@ def test_every_sr_and_spl_cell_carries_an_interval_and_the_count(tmp_path: Path)
     assert "## Hallucination 0" in text and "## Hallucination 0.5" in text
     assert "episodes per cell (agent x category): 8" in text
     low, high = spread[("brainnav", "path")]["SR"]
-    assert f"75.0 [{low:.0f}–{high:.0f}]" in text  # SR 75 % with its interval
+    assert f"75.0 [{low:.0f}, {high:.0f}]" in text  # SR 75 % with its interval
     write_csv(table, agents, tmp_path / "s.csv", spread, levels)
     lines = (tmp_path / "s.csv").read_text().splitlines()
     header = lines[0].split(",")

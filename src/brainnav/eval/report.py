@@ -39,12 +39,12 @@ def _fmt(value: float | None, digits: int = 2) -> str:
 
 def with_interval(value: float | None, interval: tuple[float, float] | None,
                   digits: int = 1) -> str:
-    """``62.5 [50–75]``: the mean and its 95 % interval (one digit rougher)."""
+    """``62.5 [50, 75]``: the mean and its 95 % interval (one digit rougher)."""
     text = _fmt(value, digits)
     if interval is None or text == "-":
         return text
     rough = max(digits - 1, 0)
-    return f"{text} [{_fmt(interval[0], rough)}–{_fmt(interval[1], rough)}]"
+    return f"{text} [{_fmt(interval[0], rough)}, {_fmt(interval[1], rough)}]"
 
 
 def optional_keys(table: Table) -> list[tuple[str, str]]:
@@ -185,7 +185,7 @@ def markdown(table: Table, agents: Sequence[str], title: str, notes: Sequence[st
                 "Errored episodes)"] if errored else [])
     counts = sorted({int(c.get("episodes", 0)) for c in table.values() if c.get("episodes")})
     cells = [f"- episodes per cell (agent x category): {', '.join(map(str, counts))}; "
-             "[a–b]: 95 % bootstrap interval over the cell's episodes"] if counts else []
+             "[a, b]: 95 % bootstrap interval over the cell's episodes"] if counts else []
     parts = [f"# {title}", "", *[f"- {n}" for n in notes], *cells, *warning, ""]
     if levels is None or len(levels) < 2:
         parts += _level_body(table, spread or {}, agents, rows)
@@ -207,7 +207,7 @@ def _tex_escape(text: str) -> str:
 
 def _tex_core(cell: dict[str, float], spread: dict[str, tuple[float, float]]) -> list[str]:
     values = _core(cell, spread)[1:]
-    return [v.replace("–", "--").replace(" [", r" {\scriptsize [") + "}" if "[" in v else v
+    return [v.replace(" [", r" {\scriptsize [") + "}" if "[" in v else v
             for v in values]
 
 
