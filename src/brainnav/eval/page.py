@@ -13,17 +13,18 @@ import math
 from collections.abc import Sequence
 from pathlib import Path
 
-from brainnav.eval.agents import ABLATIONS, label
+from brainnav.eval.agents import label
 from brainnav.eval.metrics import EpisodeMetrics
+from brainnav.eval.page_format import NAMES, ci_span, fmt
 from brainnav.eval.stats import LEVEL
 from brainnav.eval.table import Intervals, Table
 from brainnav.tasks import CATEGORIES
 
+#: level -> (table, intervals, rows) of a hallucination sweep
+Levels = dict[float, tuple[Table, Intervals, list[EpisodeMetrics]]]
+
 SINGLE = ("path", "targeted-search")
 COMPLEX = ("multi-step", "avoidance", "multi-target", "interaction")
-NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
-         "multi-step": "Multi-step", "avoidance": "Avoidance", "multi-target": "Multi-target",
-         "interaction": "Interaction", "all": "All tasks"}
 #: The paper's four figures: key, heading (name, arrow, unit), digits, higher is better.
 CORE = (("NE", "NE ↓|m", 2, False), ("TL_steps", "TL ↓|steps", 1, False),
         ("SR", "SR ↑|%", 1, True), ("SPL", "SPL ↑|%", 1, True))
@@ -73,13 +74,6 @@ figcaption{color:var(--mute);font-size:13px;padding:4px 4px 0}
 
 def _percent(value: float | None) -> float | None:
     return None if value is None else 100 * value
-
-
-def fmt(value: float | None, digits: int = 2) -> str:
-    """A figure, or an en dash where there is none (an errored episode records no SPL)."""
-    if value is None or not math.isfinite(value):
-        return "–"
-    return f"{value:.{digits}f}"
 
 
 def _href(target: Path, out: Path) -> str:
@@ -143,13 +137,25 @@ def _episodes(table: Table, agents: Sequence[str], category: str) -> str:
 
 
 def _simple_table(table: Table, agents: Sequence[str],
-                  columns: Sequence[tuple[str, str, int]]) -> str:
+                  columns: Sequence[tuple[str, str, int]], spread: Intervals | None = None
+                  ) -> str:
+    """One row per agent over all tasks; a figure with an interval carries it beneath."""
     head = "".join(f"<th>{h}</th>" for _, h, _ in columns)
     body = "".join(f"<tr><td>{html.escape(label(a))}</td>" + "".join(
-        f"<td>{fmt(table[(a, 'all')].get(k), d)}</td>" for k, _, d in columns) + "</tr>"
-        for a in agents)
+        f"<td>{fmt(table[(a, 'all')].get(k), d)}"
+        f"{ci_span((spread or {}).get((a, 'all'), {}).get(k), d)}</td>" for k, _, d in columns)
+        + "</tr>" for a in agents)
     return ('<div class="scroll narrow"><table><tr><th class="l">Method</th>'
             f"{head}</tr>{body}</table></div>")
+
+
+def _optional(table: Table) -> list[tuple[str, str, int]]:
+    """Figures of other conventions (SR at 3 m, geodesic SPL, nDTW at 3 m) when present."""
+    # R2R's and VLN-CE's conventions (docs/metrics.md, "Conventions")
+    names = (("SR_3m", "SR 3 m (&lt;)"), ("OSR_3m", "OSR 3 m (&lt;)"),
+             ("SPL_geodesic", "SPL geodesic"), ("nDTW_3m", "nDTW 3 m"), ("SDTW_3m", "SDTW 3 m"))
+    return [(k, h, 1) for k, h in names
+            if any(math.isfinite(c.get(k, math.nan)) for c in table.values())]
 
 
 _OVERALL = (("episodes", "episodes", 0), ("errored", "errored", 0), ("NE", "NE (m)", 2),
@@ -157,10 +163,7 @@ _OVERALL = (("episodes", "episodes", 0), ("errored", "errored", 0), ("NE", "NE (
             ("OSR", "OSR", 1), ("SPL", "SPL", 1), ("nDTW", "nDTW", 1), ("SDTW", "SDTW", 1),
             ("collisions", "collisions", 2), ("decision_calls", "decisions", 1),
             ("model_calls", "model calls", 1), ("tokens", "tokens", 0),
-            ("cost", "cost ($)", 4), ("wall_time", "time (s)", 2),
-            # R2R's and VLN-CE's conventions (docs/metrics.md, "Conventions")
-            ("SR_3m", "SR 3 m (&lt;)", 1), ("OSR_3m", "OSR 3 m (&lt;)", 1),
-            ("nDTW_3m", "nDTW 3 m", 1), ("SDTW_3m", "SDTW 3 m", 1))
+            ("cost", "cost ($)", 4), ("wall_time", "time (s)", 2))
 
 
 def _cards(table: Table, spread: Intervals, agents: Sequence[str]) -> str:
@@ -234,27 +237,14 @@ def _figure(path: Path, out: Path, caption: str) -> str:
             f'loading="lazy"></a><figcaption>{html.escape(caption)}</figcaption></figure>')
 
 
-def index_html(rows: Sequence[EpisodeMetrics], out: Path, table: Table, spread: Intervals,
-               agents: Sequence[str], title: str = "BrainNav evaluation",
-               notes: Sequence[str] = (), rates: Path | None = None,
-               sweep: Path | None = None, maps: Sequence[Path] = ()) -> str:
-    """The whole page as one string."""
-    ablations = [a for a in agents if a == "brainnav" or a in ABLATIONS]
-    errored = [r for r in rows if r.errored]
-    parts = [f"<h1>{html.escape(title)}</h1>",
-             f'<p class="lead">{len(rows)} episodes · {len(agents)} agents · '
-             f"{len({r.task for r in rows})} tasks"
-             + "".join(f" · {html.escape(n)}" for n in notes) + "</p>",
-             '<nav><a href="#tables">tables</a><a href="#plots">plots</a>'
-             '<a href="#maps">trajectories</a><a href="#episodes">episodes</a>'
-             '<a href="summary.md">summary.md</a><a href="summary.csv">summary.csv</a>'
-             '<a href="summary.tex">summary.tex</a></nav>',
-             _cards(table, spread, agents), _EXPLAIN]
-    if errored:
-        parts.append(f'<p class="note" style="color:var(--errb)"><b>{len(errored)} errored '
-                     "episodes are excluded from every metric</b>; run the same "
-                     "<code>brainnav eval --out</code> again to retry them.</p>")
-    parts += ['<h2 id="tables">The paper\'s tables</h2>']
+def _tables(table: Table, spread: Intervals, agents: Sequence[str],
+            rows: Sequence[EpisodeMetrics], same: dict[str, tuple[int, int]] | None
+            ) -> list[str]:
+    """The paper's tables of one level, every SR and SPL with its interval."""
+    from brainnav.eval.paired import identical
+    from brainnav.eval.paired_page import paired_table
+
+    parts = []
     for heading, categories in (("Single-command tasks", SINGLE),
                                 ("Complex instruction tasks", COMPLEX)):
         block = category_table(table, spread, agents, categories)
@@ -265,19 +255,59 @@ def index_html(rows: Sequence[EpisodeMetrics], out: Path, table: Table, spread: 
         parts.append(f"<h3>{heading}</h3>{block}{note}")
     parts.append("<h3>Backtracking</h3>" + _simple_table(
         table, agents, (("BTR", "BTR (%)", 1), ("BSCR", "BSCR (%)", 1))))
-    if len(ablations) > 1:
-        parts.append("<h3>Ablations (all tasks)</h3>" + _simple_table(
-            table, ablations, (("SR", "SR (%)", 1), ("SPL", "SPL (%)", 1),
-                               ("NE", "NE (m)", 2), ("TL_steps", "TL (steps)", 1),
-                               ("BTR", "BTR (%)", 1))))
-    parts.append("<h3>All metrics (all tasks)</h3>" + _simple_table(table, agents, _OVERALL))
+    paired = paired_table(rows, agents, same if same is not None else identical(rows, agents))
+    if paired:
+        parts.append("<h3>Ablations against BrainNav (paired)</h3>" + paired)
+    columns = [*_OVERALL[:10], *_optional(table), *_OVERALL[10:]]
+    parts.append("<h3>All metrics (all tasks)</h3>" + _simple_table(table, agents, columns,
+                                                                    spread))
+    return parts
+
+
+def index_html(rows: Sequence[EpisodeMetrics], out: Path, table: Table, spread: Intervals,
+               agents: Sequence[str], title: str = "BrainNav evaluation",
+               notes: Sequence[str] = (), rates: Path | None = None,
+               sweep: Path | None = None, maps: Sequence[Path] = (),
+               levels: Levels | None = None,
+               same: dict[str, tuple[int, int]] | None = None) -> str:
+    """The whole page as one string; a sweep (``levels`` with two or more) gets the tables
+    of each level."""
+    errored = [r for r in rows if r.errored]
+    sweeping = levels is not None and len(levels) > 1
+    lowest = min(levels) if levels else 0.0
+    parts = [f"<h1>{html.escape(title)}</h1>",
+             f'<p class="lead">{len(rows)} episodes · {len(agents)} agents · '
+             f"{len({r.task for r in rows})} tasks"
+             + "".join(f" · {html.escape(n)}" for n in notes) + "</p>",
+             '<nav><a href="#tables">tables</a><a href="#plots">plots</a>'
+             '<a href="#maps">trajectories</a><a href="#episodes">episodes</a>'
+             '<a href="summary.md">summary.md</a><a href="summary.csv">summary.csv</a>'
+             '<a href="summary.tex">summary.tex</a></nav>',
+             *([f'<p class="note">Cards and the per-category bars: hallucination '
+                f"{lowest:g}, the sweep's lowest level.</p>"]
+               if sweeping else []),
+             _cards(table, spread, agents), _EXPLAIN]
+    if errored:
+        parts.append(f'<p class="note" style="color:var(--errb)"><b>{len(errored)} errored '
+                     "episodes are excluded from every metric</b>; run the same "
+                     "<code>brainnav eval --out</code> again to retry them.</p>")
+    if levels is not None and sweeping:
+        parts.append('<h2 id="tables">The paper\'s tables, per hallucination level</h2>')
+        for level, (at, spread_at, rows_at) in levels.items():
+            parts.append(f"<h2>Hallucination {level:g}</h2>")
+            parts += _tables(at, spread_at, agents, rows_at, None)
+    else:
+        parts.append('<h2 id="tables">The paper\'s tables</h2>')
+        parts += _tables(table, spread, agents, rows, same)
     if rates is not None or sweep is not None:
         parts.append('<h2 id="plots">Plots</h2>')
         if rates is not None:
             parts.append(_figure(rates, out, "Success rate and SPL per category and agent, "
                                  "with 95 % bootstrap intervals"))
         if sweep is not None:
-            parts.append(_figure(sweep, out, "SR and SPL against the hallucination level"))
+            parts.append(_figure(sweep, out, "SR and SPL against the hallucination level, per "
+                                 "agent: the mean over the level's episodes and its 95 % "
+                                 "bootstrap band"))
     if maps:
         parts.append('<h2 id="maps">Trajectories</h2><p class="note">Each task\'s scene '
                      "from above: the start arrow, the goal stars, every episode's path in "
