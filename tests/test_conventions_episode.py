@@ -166,7 +166,7 @@ def test_the_flag_is_recorded_and_a_resume_with_another_refuses(
     assert main([*base, "--success-distance", "centre"]) == 0
     settings = json.loads((out / "settings.json").read_text(encoding="utf-8"))
     assert settings["success_distance"] == "centre"
-    (metrics,) = out.glob("episodes/*/*/*/metrics.json")
+    (metrics,) = out.glob("episodes/*/*/h*/*/metrics.json")
     assert json.loads(metrics.read_text(encoding="utf-8"))["success_distance"] == "centre"
     assert "SR 3 m" in (out / "summary.md").read_text(encoding="utf-8")
     assert main(base) == 2  # the default, edge, is another setting
