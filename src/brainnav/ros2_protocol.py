@@ -99,3 +99,65 @@ def truth_from_json(text: str) -> tuple[Stamp, ViewTruth]:
                     for o in data["objects"])
     stamp = (int(data["stamp"][0]), int(data["stamp"][1]))
     return stamp, ViewTruth(objects=objects, free_distance=float(data["free_distance"]))
+
+
+# ------------------------------------------------------------------ cameras and transforms
+#: A rigid transform as ROS writes it: translation (x, y, z) and rotation (x, y, z, w).
+Transform = tuple[tuple[float, float, float], tuple[float, float, float, float]]
+IDENTITY: Transform = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+#: camera_link (x forward, y left, z up; REP 103) to an optical frame (x right, y down,
+#: z forward; REP 103's "_optical" suffix): roll -90 deg, then yaw -90 deg
+OPTICAL_ROTATION = (-0.5, 0.5, -0.5, 0.5)
+
+
+def _quat_multiply(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, float, float,
+                                                                         float]:
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def rotate(rotation: tuple[float, ...], vector: tuple[float, float, float]
+           ) -> tuple[float, float, float]:
+    """A vector turned by a unit quaternion (x, y, z, w)."""
+    x, y, z, w = rotation
+    turned = _quat_multiply(_quat_multiply(rotation, (*vector, 0.0)), (-x, -y, -z, w))
+    return turned[0], turned[1], turned[2]
+
+
+def compose(parent: Transform, child: Transform) -> Transform:
+    """``parent`` (A -> B) then ``child`` (B -> C): the transform A -> C, as tf2 chains them."""
+    moved = rotate(parent[1], child[0])
+    translation = (parent[0][0] + moved[0], parent[0][1] + moved[1], parent[0][2] + moved[2])
+    return translation, _quat_multiply(parent[1], child[1])
+
+
+def camera_intrinsics(width: int, height: int, hfov: float) -> tuple[float, float, float, float]:
+    """(fx, fy, cx, cy) of a pinhole camera with square pixels and ``hfov`` degrees across,
+    the principal point at the image centre in OpenCV's pixel coordinates (pixel centres on
+    integers), as sensor_msgs/CameraInfo's K wants them."""
+    fx = (width / 2.0) / math.tan(math.radians(hfov) / 2.0)
+    return fx, fx, (width - 1) / 2.0, (height - 1) / 2.0
+
+
+#: What a depth image is sent as: 16UC1 millimetres (RealSense and Orbbec drivers' default)
+#: or 32FC1 metres (REP 118).
+DEPTH_IMAGE_ENCODINGS = ("16UC1", "32FC1")
+
+
+def depth_image_data(metres: np.ndarray, encoding: str) -> tuple[bytes, int]:
+    """(data, step) of a little-endian depth image from (H, W) metres.
+
+    16UC1: millimetres, 0 where nothing was measured or it is out of the 16-bit range; 32FC1:
+    metres, NaN where nothing was measured and +inf where nothing is in range (REP 118)."""
+    if encoding.upper() == "16UC1":
+        millimetres = np.rint(np.nan_to_num(metres, nan=0.0, posinf=0.0) * 1000.0)
+        millimetres[(millimetres < 0) | (millimetres > 65535)] = 0
+        values: np.ndarray = millimetres.astype("<u2")
+    elif encoding.upper() == "32FC1":
+        values = metres.astype("<f4")
+    else:
+        raise ValueError(f"depth encoding is one of {', '.join(DEPTH_IMAGE_ENCODINGS)}, "
+                         f"not {encoding!r}")
+    return np.ascontiguousarray(values).tobytes(), metres.shape[1] * values.itemsize

@@ -42,6 +42,10 @@ _ROBOT_OPTIONS: tuple[tuple[str, str, Any, str], ...] = (
     ("--depth-topic", "depth_topic", str,
      "ROS 2 depth image topic (32FC1 m or 16UC1 mm, e.g. /camera/depth/image_raw): the robot "
      "then gives depth, for the depth veto and --perception depth"),
+    ("--odom-frame", "odom_frame", str,
+     "ROS 2 odometry frame; without odometry the pose is this -> --base-frame on /tf "
+     "(default odom)"),
+    ("--base-frame", "base_frame", str, "ROS 2 robot frame (default base_link)"),
     ("--ground-truth-topic", "ground_truth_topic", str,
      "ROS 2 PoseStamped with the true pose, for evaluation"),
     ("--topic-timeout", "topic_timeout", float,
@@ -104,7 +108,7 @@ def _camera_report(robot: Any) -> str:
 def _odometry_rate(robot: Any) -> float:
     if robot.name == "ros2":
         time.sleep(1.0)
-        return float(robot.rates()["odom"])
+        return float(robot.rates()[robot.pose_source])  # odometry, or /tf without it
     before = robot.driver.counts["odometry"]
     time.sleep(1.0)
     return float(robot.driver.counts["odometry"] - before)
@@ -171,10 +175,18 @@ def _cmd_sim_serve(args: argparse.Namespace) -> int:
     from brainnav.sim.ros2_server import ServeConfig, serve
 
     load_scene(args.scene)  # an unknown scene is a usage error before ROS starts
+    from brainnav.sim.ros2_names import Names
+
+    names = Names(camera_name=args.camera_name, odom_frame=args.odom_frame,
+                  base_frame=args.base_frame, image_topic=args.image_topic,
+                  camera_info_topic=args.camera_info_topic, depth_topic=args.depth_topic,
+                  depth_info_topic=args.depth_info_topic)
+    depth = None if args.depth_encoding == "none" else args.depth_encoding
     config = ServeConfig(scene=args.scene, width=args.width, height=args.height,
                          rate=args.rate, camera_rate=args.camera_rate, seed=args.seed,
                          cmd_vel_topic=args.cmd_vel_topic, odom_topic=args.odom_topic,
-                         image_topic=args.image_topic)
+                         names=names, depth_encoding=depth, tf=not args.no_tf,
+                         use_sim_time=args.use_sim_time)
     from brainnav.commands.view import serve_recorder
 
     recorder = serve_recorder(args)  # --view, --view-save: what is served, in Rerun
@@ -189,6 +201,30 @@ def _cmd_sim_serve(args: argparse.Namespace) -> int:
     if server.interrupted is not None:  # the exit code says which signal stopped it
         raise server.interrupted
     return 0
+
+
+def _add_serve_names(serve: argparse.ArgumentParser) -> None:
+    """Topics, frames, depth and clock of `sim serve --ros2` (the Limo/Orbbec names)."""
+    group = serve.add_argument_group("ROS 2 names, depth and clock (defaults: the Limo Pro's "
+                                     "base and Orbbec DaBai drivers)")
+    group.add_argument("--camera-name", default="camera",
+                       help="the camera driver's name: topics /NAME/color/..., frames "
+                       "NAME_link, NAME_color_optical_frame, ... (default camera)")
+    for stream, leaf in (("image", "color/image_raw"), ("camera-info", "color/camera_info"),
+                         ("depth", "depth/image_raw"), ("depth-info", "depth/camera_info")):
+        group.add_argument(f"--{stream}-topic", default="",
+                           help=f"default /CAMERA_NAME/{leaf}")
+    group.add_argument("--depth-encoding", choices=["16UC1", "32FC1", "none"], default="16UC1",
+                       help="depth image: 16UC1 millimetres (RealSense/Orbbec, default), "
+                       "32FC1 metres (REP 118), or none")
+    group.add_argument("--odom-frame", default="odom")
+    group.add_argument("--base-frame", default="base_link")
+    group.add_argument("--no-tf", action="store_true",
+                       help="publish no /tf and /tf_static (they need tf2_msgs: "
+                       "tools/ros2/build_tf2_msgs.sh)")
+    group.add_argument("--use-sim-time", action="store_true",
+                       help="stamp everything with the simulator's clock and publish /clock "
+                       "(run the other nodes with use_sim_time:=true)")
 
 
 def register(commands: argparse._SubParsersAction) -> None:
@@ -208,7 +244,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     sim = commands.add_parser("sim", help="simulator services")
     sim_commands = sim.add_subparsers(dest="sim_command", metavar="COMMAND", required=True)
     serve = sim_commands.add_parser(
-        "serve", help="serve the simulator as a robot (ROS 2: /cmd_vel in, odom and camera out)")
+        "serve", help="serve the simulator as a robot (ROS 2: /cmd_vel in; odom, tf, colour "
+        "and depth camera out)")
     serve.add_argument("--ros2", action="store_true", help="serve over ROS 2")
     serve.add_argument("--scene", default="lab", help="scene to serve (default lab)")
     serve.add_argument("--width", type=int, default=DEFAULT_IMAGE_SIZE[0])
@@ -220,7 +257,7 @@ def register(commands: argparse._SubParsersAction) -> None:
                        help="stop after this many seconds (default: until Ctrl-C)")
     serve.add_argument("--cmd-vel-topic", default="/cmd_vel")
     serve.add_argument("--odom-topic", default="odom")
-    serve.add_argument("--image-topic", default="/camera/color/image_raw")
+    _add_serve_names(serve)
     from brainnav.commands.view import add_serve_options
 
     add_serve_options(serve)

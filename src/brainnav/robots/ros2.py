@@ -108,6 +108,11 @@ class Ros2Config(RobotSettings):
     odom_qos: QoS = "best_effort"
     odom_frame: str = ""  # expected header frame of odometry ("" = accept any)
     base_frame: str = ""  # expected child frame of odometry ("" = accept any)
+    #: without odometry on odom_topic, take the pose from /tf's odom_frame -> base_frame
+    #: ("odom" -> "base_link" when those are empty), as a robot whose driver only
+    #: broadcasts tf needs (needs tf2_msgs: tools/ros2/build_tf2_msgs.sh)
+    use_tf: bool = True
+    tf_topic: str = "/tf"
     sim: bool = False  # also read the simulator's ground truth, scene and sightings
     ground_truth_topic: str | None = None  # a geometry_msgs/PoseStamped in the scene frame
     node_name: str = "brainnav"
@@ -147,7 +152,7 @@ class Ros2Config(RobotSettings):
             if qos not in ("best_effort", "reliable"):
                 raise InvalidValue(key, f"QoS is best_effort or reliable, not {qos!r}")
         for key in ("cmd_vel_topic", "odom_topic", "image_topic", "ground_truth_topic",
-                    "depth_topic"):
+                    "depth_topic", "tf_topic"):
             topic = getattr(self, key)
             if topic is not None and not _TOPIC.fullmatch(topic):
                 raise InvalidValue(key, f"{key} {topic!r} is not a ROS 2 topic name (words of "
@@ -168,6 +173,11 @@ class Ros2Config(RobotSettings):
     @property
     def truth_topic(self) -> str | None:
         return self.ground_truth_topic or (SIM_GROUND_TRUTH if self.sim else None)
+
+    @property
+    def tf_frames(self) -> tuple[str, str]:
+        """(parent, child) of the transform that stands in for odometry on /tf."""
+        return self.odom_frame or "odom", self.base_frame or "base_link"
 
 
 
@@ -246,6 +256,27 @@ class Ros2Link:
             latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
             self._subscribe(String, SIM_SCENE, "scene", latched)
             node.create_subscription(String, SIM_SIGHTINGS, self._on_sightings, 10)
+        if cfg.use_tf:
+            self._subscribe_tf()
+
+    def _subscribe_tf(self) -> None:
+        """Keep the latest odom -> base_link of /tf under "tf" (a TransformStamped)."""
+        try:
+            from tf2_msgs.msg import TFMessage
+        except ImportError:  # PyPI has no tf2_msgs: without it, odometry is the only source
+            log.debug("tf2_msgs is not installed: the pose comes from odometry only")
+            return
+        parent, child = self.config.tf_frames
+        latest = self.topics.setdefault("tf", _Latest())
+
+        def callback(message: Any) -> None:
+            for transform in message.transforms:
+                if transform.header.frame_id.lstrip("/") == parent \
+                        and transform.child_frame_id.lstrip("/") == child:
+                    with self.lock:
+                        latest.put(transform)
+
+        self.node.create_subscription(TFMessage, self.config.tf_topic, callback, 100)
 
     def _subscribe(self, kind: Any, topic: str, key: str, qos: Any) -> None:
         latest = self.topics.setdefault(key, _Latest())
@@ -319,6 +350,8 @@ class Ros2Robot(Robot):
                                    channel=self.config.cmd_vel_topic)
         self._closed = False
         self._layout: Layout | None = None
+        #: where the pose comes from: "odom" (odometry) or "tf" (/tf without odometry)
+        self.pose_source = "odom"
         self._origin = Pose(0.0, 0.0, 0.0)
         self._begin = time.monotonic()
 
@@ -353,17 +386,37 @@ class Ros2Robot(Robot):
         return self._guard
 
     def _wait_for_odometry(self) -> Pose:
-        deadline = time.monotonic() + self.config.connect_timeout
+        """The first pose: from odometry, or, when none has come after a moment while /tf
+        carries odom -> base_link, from /tf (and from then on)."""
+        begin = time.monotonic()
+        deadline = begin + self.config.connect_timeout
+        grace = min(1.0, self.config.connect_timeout / 2)  # odometry is preferred
         while time.monotonic() < deadline:
             odom = self.link.latest("odom")
             if odom.message is not None:
                 self._check_frames(odom.message)
                 return self._ros_pose(odom.message)
+            tf = self.link.latest("tf")
+            if tf.message is not None and time.monotonic() - begin > grace:
+                self.pose_source = "tf"
+                log.info("no odometry on %r: the pose comes from %s's %s -> %s",
+                         self.config.odom_topic, self.config.tf_topic, *self.config.tf_frames)
+                return self._ros_pose(tf.message)
             time.sleep(0.02)
+        parent, child = self.config.tf_frames
         raise RobotConnectionError(
-            f"no odometry on {self.config.odom_topic!r} within {self.config.connect_timeout:.0f}"
-            " s: is the robot driver running, ROS_DOMAIN_ID the same on both sides, and the "
-            "topic name right (`ros2 topic list`)?")
+            f"no odometry on {self.config.odom_topic!r} (nor {parent} -> {child} on "
+            f"{self.config.tf_topic}) within {self.config.connect_timeout:.0f} s: is the robot "
+            "driver running, ROS_DOMAIN_ID the same on both sides, and the topic name right "
+            "(`ros2 topic list`)?")
+
+    @property
+    def pose_topic(self) -> str:
+        """What the pose is read from, for messages."""
+        if self.pose_source == "tf":
+            parent, child = self.config.tf_frames
+            return f"{parent} -> {child} on {self.config.tf_topic}"
+        return f"odometry on {self.config.odom_topic!r}"
 
     def _check_frames(self, message: Any) -> None:
         cfg = self.config
@@ -376,6 +429,10 @@ class Ros2Robot(Robot):
 
     @staticmethod
     def _ros_pose(message: Any) -> Pose:
+        """The pose in a nav_msgs/Odometry or a geometry_msgs/TransformStamped."""
+        if hasattr(message, "transform"):
+            t = message.transform
+            return pose_from_ros(t.translation.x, t.translation.y, yaw_of(t.rotation))
         p = message.pose.pose
         return pose_from_ros(p.position.x, p.position.y, yaw_of(p.orientation))
 
@@ -389,11 +446,10 @@ class Ros2Robot(Robot):
         guard.command(linear, angular)
 
     def pose(self) -> Pose:
-        odom = self.link.latest("odom")
+        odom = self.link.latest(self.pose_source)
         self.monitor.raise_if_lost()
         try:
-            require_fresh(odom.time, self.config.topic_timeout,
-                          f"odometry on {self.config.odom_topic!r}")
+            require_fresh(odom.time, self.config.topic_timeout, self.pose_topic)
         except RobotConnectionError as error:
             raise self.monitor.lost(error, self._guard) from error
         return self._ros_pose(odom.message).relative_to(self._origin)
@@ -553,5 +609,6 @@ class Ros2Robot(Robot):
         return f"ros2:sim:{scene}" if scene else f"ros2:{self.config.odom_topic}"
 
     def rates(self) -> dict[str, float]:
-        """Messages per second seen so far on odometry and the camera."""
-        return {key: self.link.latest(key).rate() for key in ("odom", "image")}
+        """Messages per second seen so far on odometry (or /tf) and the camera (and depth)."""
+        keys = [self.pose_source, "image"] + (["depth"] if self.config.depth_topic else [])
+        return {key: self.link.latest(key).rate() for key in keys}

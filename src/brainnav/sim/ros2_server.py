@@ -1,10 +1,13 @@
 """``brainnav sim serve --ros2``: the embedded simulator as a ROS 2 robot.
 
-It behaves like the Limo's ROS 2 driver: it subscribes ``/cmd_vel`` (geometry_msgs/Twist),
-integrates it in real time with collisions (:meth:`SimWorld.drive`), and publishes ``odom``
-(nav_msgs/Odometry, REP 103, anchored at the start pose) and the front camera on
-``/camera/color/image_raw`` (sensor_msgs/Image rgb8, best effort). A velocity older than
-``cmd_timeout`` is dropped, as a real driver's safety timeout does.
+It behaves like the Limo's ROS 2 drivers (base and Orbbec DaBai camera): it subscribes
+``/cmd_vel`` (geometry_msgs/Twist), integrates it in real time with collisions
+(:meth:`SimWorld.drive`), and publishes ``odom`` (nav_msgs/Odometry, REP 103, anchored at the
+start pose), the transform tree on ``/tf`` and ``/tf_static`` (:mod:`brainnav.sim.ros2_tf`),
+and the front camera's colour and depth images with their camera_info
+(:mod:`brainnav.sim.ros2_camera`; names in :mod:`brainnav.sim.ros2_names`). With
+``use_sim_time`` every stamp is the simulator's clock, also published on ``/clock``. A
+velocity older than ``cmd_timeout`` is dropped, as a real driver's safety timeout does.
 
 For evaluation and offline brains it adds side topics a real robot does not have:
 ``/brainnav_sim/ground_truth`` (geometry_msgs/PoseStamped, scene frame as ENU: x east, y north,
@@ -22,11 +25,12 @@ import logging
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from brainnav.errors import MissingDependencyError
+from brainnav.errors import InvalidValue, MissingDependencyError
 from brainnav.ros2_protocol import (
+    DEPTH_IMAGE_ENCODINGS,
     SIM_GROUND_TRUTH,
     SIM_SCENE,
     SIM_SIGHTINGS,
@@ -37,6 +41,7 @@ from brainnav.ros2_protocol import (
     truth_to_json,
 )
 from brainnav.sim.config import DEFAULT_IMAGE_SIZE
+from brainnav.sim.ros2_names import Names
 from brainnav.types import Direction
 
 if TYPE_CHECKING:
@@ -57,10 +62,19 @@ class ServeConfig:
     cmd_timeout: float = 0.5  # s: an older velocity command is dropped
     cmd_vel_topic: str = "/cmd_vel"
     odom_topic: str = "odom"
-    image_topic: str = "/camera/color/image_raw"
+    names: Names = field(default_factory=Names)  # camera topics and frames (Orbbec's)
+    depth_encoding: str | None = "16UC1"  # or "32FC1"; None: no depth published
+    tf: bool = True  # /tf and /tf_static (needs tf2_msgs: tools/ros2/build_tf2_msgs.sh)
+    use_sim_time: bool = False  # stamp with the simulator's clock and publish /clock
     node_name: str = "brainnav_sim"
     domain_id: int | None = None
     seed: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.depth_encoding is not None and self.depth_encoding not in DEPTH_IMAGE_ENCODINGS:
+            raise InvalidValue("depth_encoding", "the depth image is "
+                               f"{' or '.join(DEPTH_IMAGE_ENCODINGS)}, not "
+                               f"{self.depth_encoding!r}")
 
 
 class SimRos2Server:
@@ -79,8 +93,9 @@ class SimRos2Server:
         from brainnav.sim.config import SimConfig
         from brainnav.sim.world import SimWorld
 
-        self.world = SimWorld(cfg.scene, SimConfig(width=cfg.width, height=cfg.height),
-                              seed=cfg.seed)
+        self.sim_config = SimConfig(width=cfg.width, height=cfg.height,
+                                    depth=cfg.depth_encoding is not None)
+        self.world = SimWorld(cfg.scene, self.sim_config, seed=cfg.seed)
         self._rclpy = rclpy
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=cfg.domain_id,
@@ -97,23 +112,44 @@ class SimRos2Server:
     def _create_endpoints(self) -> None:
         from geometry_msgs.msg import PoseStamped, Twist
         from nav_msgs.msg import Odometry
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-        from sensor_msgs.msg import Image
+        from rclpy.qos import DurabilityPolicy, QoSProfile
         from std_msgs.msg import String
 
-        cfg, node = self.config, self.node
-        self._types = {"odom": Odometry, "image": Image, "pose": PoseStamped, "text": String}
+        from brainnav.sim.ros2_camera import CameraModel, CameraPublisher
+        from brainnav.sim.ros2_tf import TfPublisher
+
+        cfg, node, sim = self.config, self.node, self.sim_config
+        self._types = {"odom": Odometry, "pose": PoseStamped, "text": String}
         node.create_subscription(Twist, cfg.cmd_vel_topic, self._on_cmd_vel, 10)
-        best_effort = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
         self._odom = node.create_publisher(Odometry, cfg.odom_topic, 10)
-        self._image = node.create_publisher(Image, cfg.image_topic, best_effort)
+        self.camera = CameraPublisher(node, cfg.names, CameraModel(sim.width, sim.height,
+                                                                   sim.hfov),
+                                      cfg.depth_encoding)
+        self.tf = TfPublisher(node, cfg.names, sim.camera_height) if cfg.tf else None
+        self._clock = None
+        if cfg.use_sim_time:
+            from rosgraph_msgs.msg import Clock
+
+            self._types["clock"] = Clock
+            self._clock = node.create_publisher(Clock, "/clock", 10)
         self._truth = node.create_publisher(PoseStamped, SIM_GROUND_TRUTH, 10)
         self._sightings = node.create_publisher(String, SIM_SIGHTINGS, 10)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         scene = node.create_publisher(String, SIM_SCENE, latched)
         scene.publish(String(data=cfg.scene))
+        if self.tf is not None:
+            self.tf.publish_static(self._stamp())
         node.create_timer(1.0 / cfg.rate, self._tick)
         node.create_timer(1.0 / cfg.camera_rate, self._publish_camera)
+
+    def _stamp(self) -> Any:
+        """Now, as a builtin_interfaces/Time: the simulator's clock with use_sim_time."""
+        if not self.config.use_sim_time:
+            return self.node.get_clock().now().to_msg()
+        from builtin_interfaces.msg import Time
+
+        nanoseconds = round(self.world.time * 1e9)
+        return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
 
     def _on_cmd_vel(self, message: Any) -> None:
         self._command = (float(message.linear.x), float(message.angular.z), time.monotonic())
@@ -135,10 +171,16 @@ class SimRos2Server:
         self._publish_odometry(linear if moving else 0.0, angular if moving else 0.0)
 
     def _publish_odometry(self, linear: float, angular: float) -> None:
-        stamp = self.node.get_clock().now().to_msg()
+        stamp = self._stamp()
+        if self._clock is not None:
+            self._clock.publish(self._types["clock"](clock=stamp))
+        names = self.config.names
         odom = self._types["odom"]()
-        odom.header.stamp, odom.header.frame_id, odom.child_frame_id = stamp, "odom", "base_link"
+        odom.header.stamp, odom.header.frame_id = stamp, names.odom_frame
+        odom.child_frame_id = names.base_frame
         x, y, yaw = ros_from_pose(self.world.odometry)
+        if self.tf is not None:
+            self.tf.publish_odometry(stamp, x, y, yaw)
         odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
         set_yaw(odom.pose.pose.orientation, yaw)
         odom.twist.twist.linear.x, odom.twist.twist.angular.z = linear, angular
@@ -154,15 +196,10 @@ class SimRos2Server:
     def _publish_camera(self) -> None:
         # the world's own view code: the picture and the truth about it, taken together
         view, truth = self.world.capture_view(Direction.FRONT)
-        stamp = self.node.get_clock().now().to_msg()
-        image = self._types["image"]()
-        image.header.stamp, image.header.frame_id = stamp, "camera_color_optical_frame"
-        image.height, image.width = view.rgb.shape[:2]
-        image.encoding, image.is_bigendian, image.step = "rgb8", 0, image.width * 3
-        image.data = view.rgb.tobytes()
+        stamp = self._stamp()
         # the truth goes first, so it is there when the robot picks the image
         self._sightings.publish(self._types["text"](data=truth_to_json(stamp_of(stamp), truth)))
-        self._image.publish(image)
+        self.camera.publish(stamp, view.rgb, view.depth)
         self.images += 1
         if self.observer is not None:
             self.observer(view.rgb, self.world.true_pose, self.world.odometry)
@@ -205,9 +242,15 @@ def serve(config: ServeConfig, duration: float | None = None,
     """Run a server until interrupted; returns it closed (its counters stay readable)."""
     server = SimRos2Server(config, observer)
     try:
+        names = config.names
+        out = [config.odom_topic, names.image, names.camera_info]
+        if config.depth_encoding is not None:
+            out += [f"{names.depth} ({config.depth_encoding})", names.depth_info]
+        out += ["/tf", "/tf_static"] if config.tf else []
+        out += ["/clock"] if config.use_sim_time else []
         print(f"serving scene {config.scene!r} as a ROS 2 robot: {config.cmd_vel_topic} in; "
-              f"{config.odom_topic}, {config.image_topic} ({config.width}x{config.height}), "
-              f"{SIM_GROUND_TRUTH} out. Ctrl-C stops.", flush=True)
+              f"{', '.join(out)} ({config.width}x{config.height}), {SIM_GROUND_TRUTH} out. "
+              "Ctrl-C stops.", flush=True)
         server.spin(duration)
     finally:
         server.close()
