@@ -112,9 +112,10 @@ class _DepthCamera:
         self.thread.join(timeout=2.0)
 
 
-#: as tests/test_ros2.py serves the simulator: its own domain, discovery on localhost only
+#: as tests/test_ros2.py serves the simulator: its own domain, discovery on localhost only;
+#: without the simulator's own depth, so the fake camera is the only one on DEPTH_TOPIC
 SERVE = [sys.executable, "-m", "brainnav", "sim", "serve", "--ros2", "--width", "160",
-         "--height", "120", "--camera-rate", "20", "--scene", "lab"]
+         "--height", "120", "--camera-rate", "20", "--scene", "lab", "--depth-encoding", "none"]
 FAST = {"angular_speed": 2.5, "max_angular": 3.0, "linear_speed": 0.8, "max_linear": 1.0}
 
 

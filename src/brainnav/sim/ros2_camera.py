@@ -58,6 +58,12 @@ class CameraPublisher:
             self._depth = node.create_publisher(Image, names.depth, sensor)
             self._depth_info = node.create_publisher(CameraInfo, names.depth_info, 10)
 
+    @property
+    def depth_wanted(self) -> bool:
+        """Someone listens to depth: only then is it rendered (an extra pass per frame)."""
+        return self._depth is not None and self._depth_info is not None and (
+            self._depth.get_subscription_count() + self._depth_info.get_subscription_count() > 0)
+
     def _info_message(self, stamp: Any, frame: str) -> Any:
         info = fill_camera_info(self._info_type(), self.model)
         info.header.stamp, info.header.frame_id = stamp, frame

@@ -93,8 +93,7 @@ class SimRos2Server:
         from brainnav.sim.config import SimConfig
         from brainnav.sim.world import SimWorld
 
-        self.sim_config = SimConfig(width=cfg.width, height=cfg.height,
-                                    depth=cfg.depth_encoding is not None)
+        self.sim_config = SimConfig(width=cfg.width, height=cfg.height)
         self.world = SimWorld(cfg.scene, self.sim_config, seed=cfg.seed)
         self._rclpy = rclpy
         self.context = rclpy.Context()
@@ -195,7 +194,8 @@ class SimRos2Server:
     # --------------------------------------------------------------------------- camera
     def _publish_camera(self) -> None:
         # the world's own view code: the picture and the truth about it, taken together
-        view, truth = self.world.capture_view(Direction.FRONT)
+        view, truth = self.world.capture_view(Direction.FRONT,
+                                              depth=self.camera.depth_wanted)
         stamp = self._stamp()
         # the truth goes first, so it is there when the robot picks the image
         self._sightings.publish(self._types["text"](data=truth_to_json(stamp_of(stamp), truth)))

@@ -340,11 +340,13 @@ class SimWorld:
         return Observation(views=tuple(v for v, _ in taken), pose=self._odometry,
                            time=self.time, truth=truth)
 
-    def capture_view(self, direction: Direction = Direction.FRONT) -> tuple[View, ViewTruth]:
-        """One camera's picture now and the truth about it (a streaming camera's frame)."""
+    def capture_view(self, direction: Direction = Direction.FRONT, *,
+                     depth: bool | None = None) -> tuple[View, ViewTruth]:
+        """One camera's picture now and the truth about it (a streaming camera's frame);
+        ``depth`` overrides the config's for this frame (a server renders it when wanted)."""
         mujoco.mj_kinematics(self.model, self.data)
         mujoco.mj_camlight(self.model, self.data)
-        return self._view(direction, direction)
+        return self._view(direction, direction, depth)
 
     def _capture_turning(self) -> list[tuple[View, ViewTruth]]:
         """Take the views as the paper's robot does: turn clockwise 90 deg between photos."""
@@ -366,14 +368,16 @@ class SimWorld:
         mujoco.mj_kinematics(self.model, self.data)
         return taken
 
-    def _view(self, camera: Direction, direction: Direction) -> tuple[View, ViewTruth]:
+    def _view(self, camera: Direction, direction: Direction,
+              wants_depth: bool | None = None) -> tuple[View, ViewTruth]:
         renderer = self.renderer
         camera_id = self._cameras[camera]
         rgb = renderer.rgb(self.data, camera_id)
         depth = segmentation = None
-        if self.config.depth or self.config.segmentation:
+        wants_depth = self.config.depth if wants_depth is None else wants_depth
+        if wants_depth or self.config.segmentation:
             metres, geoms = renderer.depth_and_geoms(self.data, camera_id)
-            depth = metres if self.config.depth else None
+            depth = metres if wants_depth else None
             if self.config.segmentation:
                 segmentation = np.where(geoms >= 0, self.geom_instance[geoms], -1).astype(np.int32)
         heading = self._true.heading + camera.offset
