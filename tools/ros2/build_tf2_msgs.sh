@@ -3,7 +3,7 @@
 # ROS 2 wheels of the `ros2` extra. PyPI ships rclpy, geometry_msgs, sensor_msgs ... as wheels but
 # no tf2_msgs, so it is generated here from the same .msg as upstream (same type hash: RViz,
 # Foxglove and tf2 read it) with the rosidl generators that PyPI does ship. Needs gcc and cmake;
-# takes about 10 s. Usage: tools/ros2/build_tf2_msgs.sh [VENV]   (default .venv)
+# takes well under a minute. Usage: tools/ros2/build_tf2_msgs.sh [VENV]   (default .venv)
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 venv="$(cd "${1:-.venv}" && pwd)"

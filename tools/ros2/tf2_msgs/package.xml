@@ -3,7 +3,7 @@
   <name>tf2_msgs</name>
   <version>0.14.0</version>
   <description>tf2_msgs/TFMessage only (the /tf and /tf_static message), built from the same definition as upstream so its type hash matches</description>
-  <maintainer email="brainnav@localhost">BrainNav</maintainer>
+  <maintainer email="brainnav@example.com">BrainNav</maintainer>
   <license>BSD</license>
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
