@@ -68,9 +68,10 @@ def main() -> None:
                                  "orientation": [p.orientation.x, p.orientation.y,
                                                  p.orientation.z, p.orientation.w]}
             elif isinstance(message, Image):
+                stamps = extra["images"].get(topic, {}).get("stamps", [])
                 extra["images"][topic] = {"encoding": message.encoding, "width": message.width,
                                           "height": message.height, "step": message.step,
-                                          "stamp": _stamp(message.header)}
+                                          "stamps": [*stamps, _stamp(message.header)]}
                 if "depth" in topic and extra["depth_centre"] is None:
                     metres = depth_to_metres(message)
                     extra["depth_centre"] = float(metres[message.height // 2,

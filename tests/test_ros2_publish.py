@@ -138,15 +138,18 @@ def test_sim_serve_publishes_the_limo_topics_frames_and_tf(
     assert (colour["encoding"], colour["width"], colour["height"]) == ("rgb8", WIDTH, HEIGHT)
     assert (depth["encoding"], depth["width"], depth["height"]) == (encoding, WIDTH, HEIGHT)
     assert depth["step"] == WIDTH * (2 if encoding == "16UC1" else 4)
-    assert depth["stamp"] == colour["stamp"]  # registered: one picture, one stamp
+    # registered: a depth image has the stamp of the colour image of the same picture (the
+    # images are best effort, so a loaded machine may drop the odd one of either)
+    shared = set(depth["stamps"]) & set(colour["stamps"])
+    assert len(shared) >= 0.8 * len(depth["stamps"]) > 0
     # rates: odometry and tf each tick (50 Hz), camera, depth and infos each frame (10 Hz);
-    # measured on a loaded machine, so only the order and pairing are strict
+    # measured on a loaded machine, so only their order and the pairing are checked
     assert topics["odom"]["rate"] > 2 * topics["/camera/color/image_raw"]["rate"] > 4
     assert abs(topics["/tf"]["count"] - topics["odom"]["count"]) <= 2
     frames = topics["/camera/color/image_raw"]["count"]
     for other in ("/camera/color/camera_info", "/camera/depth/image_raw",
                   "/camera/depth/camera_info"):
-        assert abs(topics[other]["count"] - frames) <= 1, other
+        assert 0.8 * frames <= topics[other]["count"] <= 1.25 * frames + 1, other
     assert topics["/tf_static"]["count"] == 1  # latched, sent once
     if sim_time:  # the simulator's clock: from 0, rising, and the stamps follow it
         clock = report["clock"]

@@ -5,8 +5,10 @@ created, never at import. The node spins on a daemon thread in its own rclpy con
 agent's thread only reads the latest messages and publishes velocities.
 
 Building the robot opens nothing; :meth:`Ros2Robot.connect` (``with robot:``) starts the node
-and waits for odometry. Frames and message conversions are in :mod:`brainnav.ros2_protocol`;
-poses are anchored at the pose the robot had when it connected.
+(:mod:`brainnav.robots.ros2_link`; settings in :mod:`brainnav.robots.ros2_config`) and waits
+for odometry, or, when the odometry topic stays silent, for ``odom`` -> ``base_link`` on
+``/tf``, which is then the pose's source. Frames and message conversions are in
+:mod:`brainnav.ros2_protocol`; poses are anchored at the pose the robot had when it connected.
 
 A real robot's observations carry colour images (``provides`` RGB) and, with ``depth_topic``
 set (an RGB-D camera such as the Limo Pro's Orbbec DaBai: ``/camera/depth/image_raw``, 32FC1
@@ -22,22 +24,20 @@ ground-truth perceiver works; such a robot also provides SIM_TRUTH.
 from __future__ import annotations
 
 import logging
-import re
-import threading
 import time
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from brainnav.errors import InvalidValue, MissingDependencyError, RobotConnectionError
-from brainnav.interfaces.robot import FaceFront, SensingMode, ViewSink
+from brainnav.errors import RobotConnectionError
+from brainnav.interfaces.robot import ViewSink
 from brainnav.robots.base import Capability, Robot
+from brainnav.robots.ros2_config import Ros2Config
 from brainnav.robots.ros2_depth import depth_to_metres
+from brainnav.robots.ros2_link import Ros2Link
 from brainnav.robots.safety import (
     LinkMonitor,
     MotorGuard,
-    RobotSettings,
     SpeedLimits,
     capture_turning,
     execute_macro,
@@ -48,13 +48,11 @@ from brainnav.ros2_protocol import (
     SIM_GROUND_TRUTH,
     SIM_SCENE,
     SIM_SIGHTINGS,
-    Stamp,
     image_to_rgb,
     pose_from_ros,
     ros_from_pose,
     scene_pose_from_enu,
     stamp_of,
-    truth_from_json,
     yaw_of,
 )
 from brainnav.types import (
@@ -84,239 +82,6 @@ TRUTH_ATTEMPTS = 3
 LINK_CHECK = ("that the robot's drivers are running and publishing (`ros2 topic hz {topic}`), "
               "the network, and that ROS_DOMAIN_ID and the RMW are the same on both sides")
 
-QoS = Literal["best_effort", "reliable"]
-
-
-#: A ROS 2 topic name (absolute, relative or private), as rclpy validates it on use.
-_TOPIC = re.compile(r"(~/|/)?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*|~")
-_NODE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-
-
-@dataclass(frozen=True)
-class Ros2Config(RobotSettings):
-    cmd_vel_topic: str = "/cmd_vel"
-    odom_topic: str = "odom"  # the Limo driver publishes a relative "odom"
-    image_topic: str = "/camera/color/image_raw"
-    image_qos: QoS = "best_effort"  # cameras publish best effort; it also matches reliable
-    #: a depth image topic (sensor_msgs/Image 32FC1 m or 16UC1 mm), None: no depth is read
-    depth_topic: str | None = None
-    depth_qos: QoS = "best_effort"
-    depth_hfov: float = 71.0  # the depth camera's horizontal field of view, degrees (DaBai)
-    camera_height: float = 0.23  # metres from the floor to the depth camera
-    camera_pitch: float = 0.0  # degrees the depth camera looks below the horizon
-    _signed: ClassVar[frozenset[str]] = RobotSettings._signed | {"camera_pitch"}
-    odom_qos: QoS = "best_effort"
-    odom_frame: str = ""  # expected header frame of odometry ("" = accept any)
-    base_frame: str = ""  # expected child frame of odometry ("" = accept any)
-    #: without odometry on odom_topic, take the pose from /tf's odom_frame -> base_frame
-    #: ("odom" -> "base_link" when those are empty), as a robot whose driver only
-    #: broadcasts tf needs (needs tf2_msgs: tools/ros2/build_tf2_msgs.sh)
-    use_tf: bool = True
-    tf_topic: str = "/tf"
-    sim: bool = False  # also read the simulator's ground truth, scene and sightings
-    ground_truth_topic: str | None = None  # a geometry_msgs/PoseStamped in the scene frame
-    node_name: str = "brainnav"
-    domain_id: int | None = None  # None: ROS_DOMAIN_ID from the environment
-    step_length: float = 0.5
-    linear_speed: float = 0.3
-    angular_speed: float = 1.0
-    max_linear: float = 0.6
-    max_angular: float = 2.0
-    turn_tolerance: float = 0.5
-    move_tolerance: float = 0.005
-    watchdog_timeout: float = 0.5  # s without a command while moving: publish zero
-    topic_timeout: float = 1.0  # s without odometry (or a wanted image): connection lost
-    connect_timeout: float = 10.0  # s to wait for the first odometry (discovery included)
-    # the limits every motion stays within (see RobotSettings.check_limits)
-    max_step_length: float = 2.0  # metres
-    max_turn: float = 360.0  # degrees in one turn
-    top_linear: float = 1.0  # m/s
-    top_angular: float = 3.0  # rad/s
-    time_margin: float = 3.0  # a motion may take 3x its time at cruising speed ...
-    time_slack: float = 4.0  # ... plus 4 s, then it is stopped and reported
-    #: pipelined: each view is perceived while the robot turns to the next (docs/robots.md);
-    #: with ``sim`` (the simulator's truth per view) capture stays sequential
-    sensing: SensingMode = "pipelined"
-    #: after a pipelined capture: turn back to the front while the model answers (the
-    #: robot waits then anyway), or keep facing the last view and fold the turn back into
-    #: the next motion (on-move: a left turn then costs nothing, a forward move a turn)
-    face_front: FaceFront = "while-waiting"
-
-    def __post_init__(self) -> None:
-        if self.sensing not in ("sequential", "pipelined"):
-            raise InvalidValue("sensing", "sensing is sequential or pipelined")
-        if self.face_front not in ("on-move", "while-waiting"):
-            raise InvalidValue("face_front", "face_front is on-move or while-waiting")
-        for key in ("image_qos", "odom_qos", "depth_qos"):
-            qos = getattr(self, key)
-            if qos not in ("best_effort", "reliable"):
-                raise InvalidValue(key, f"QoS is best_effort or reliable, not {qos!r}")
-        for key in ("cmd_vel_topic", "odom_topic", "image_topic", "ground_truth_topic",
-                    "depth_topic", "tf_topic"):
-            topic = getattr(self, key)
-            if topic is not None and not _TOPIC.fullmatch(topic):
-                raise InvalidValue(key, f"{key} {topic!r} is not a ROS 2 topic name (words of "
-                                   "letters, digits and '_', not starting with a digit, "
-                                   "joined by '/'; optionally starting with '/' or '~/')")
-        if not 1.0 <= self.depth_hfov <= 170.0:
-            raise InvalidValue("depth_hfov", f"depth_hfov is from 1 to 170 degrees, not "
-                               f"{self.depth_hfov}")
-        if not 0.0 < self.camera_height < 5.0 or not -60.0 <= self.camera_pitch <= 60.0:
-            raise InvalidValue("camera_height", "the depth camera sits 0 to 5 m above the floor "
-                               f"(not {self.camera_height}) and looks at most 60 degrees down "
-                               f"or up (not {self.camera_pitch})")
-        if not _NODE.fullmatch(self.node_name):
-            raise InvalidValue("node_name", f"node_name {self.node_name!r} is not a ROS 2 node "
-                               "name (letters, digits and '_', not starting with a digit)")
-        self.check_limits()
-
-    @property
-    def truth_topic(self) -> str | None:
-        return self.ground_truth_topic or (SIM_GROUND_TRUTH if self.sim else None)
-
-    @property
-    def tf_frames(self) -> tuple[str, str]:
-        """(parent, child) of the transform that stands in for odometry on /tf."""
-        return self.odom_frame or "odom", self.base_frame or "base_link"
-
-
-
-
-# ---------------------------------------------------------------------------- the node
-@dataclass
-class _Latest:
-    """Latest message of a topic, when it arrived (monotonic) and how many came."""
-
-    message: Any = None
-    time: float | None = None
-    count: int = 0
-    first: float | None = None
-
-    def put(self, message: Any) -> None:
-        now = time.monotonic()
-        self.message, self.time, self.count = message, now, self.count + 1
-        self.first = self.first or now
-
-    def rate(self) -> float:
-        if self.count < 2 or self.first is None or self.time is None:
-            return 0.0
-        return (self.count - 1) / max(self.time - self.first, 1e-9)
-
-
-class Ros2Link:
-    """The rclpy side: one node in its own context, spinning on a daemon thread."""
-
-    def __init__(self, config: Ros2Config) -> None:
-        try:
-            import rclpy
-            from rclpy.executors import SingleThreadedExecutor
-            from rclpy.signals import SignalHandlerOptions
-        except ImportError as error:
-            raise MissingDependencyError("rclpy", "ros2") from error
-        self.config = config
-        self._rclpy = rclpy
-        self.context = rclpy.Context()
-        # no rclpy signal handlers: Ctrl-C must reach the agent as KeyboardInterrupt
-        rclpy.init(context=self.context, domain_id=config.domain_id,
-                   signal_handler_options=SignalHandlerOptions.NO)
-        self.node = rclpy.create_node(config.node_name, context=self.context)
-        self.lock = threading.Lock()
-        self.topics: dict[str, _Latest] = {}
-        self.sightings: dict[Stamp, ViewTruth] = {}  # the simulator's truth, by image stamp
-        self._create_endpoints()
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self._spin, name="brainnav-ros2", daemon=True)
-        self._thread.start()
-
-    def _qos(self, kind: QoS, depth: int = 5) -> Any:
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
-
-        reliability = (ReliabilityPolicy.BEST_EFFORT if kind == "best_effort"
-                       else ReliabilityPolicy.RELIABLE)
-        return QoSProfile(depth=depth, reliability=reliability)
-
-    def _create_endpoints(self) -> None:
-        from geometry_msgs.msg import PoseStamped, Twist
-        from nav_msgs.msg import Odometry
-        from rclpy.qos import DurabilityPolicy, QoSProfile
-        from sensor_msgs.msg import Image
-        from std_msgs.msg import String
-
-        cfg, node = self.config, self.node
-        self.twist_type = Twist
-        self.cmd_vel = node.create_publisher(Twist, cfg.cmd_vel_topic, 10)
-        self._subscribe(Odometry, cfg.odom_topic, "odom", self._qos(cfg.odom_qos))
-        self._subscribe(Image, cfg.image_topic, "image", self._qos(cfg.image_qos, 2))
-        if cfg.depth_topic:
-            self._subscribe(Image, cfg.depth_topic, "depth", self._qos(cfg.depth_qos, 2))
-        if cfg.truth_topic:
-            self._subscribe(PoseStamped, cfg.truth_topic, "truth", self._qos("best_effort"))
-        if cfg.sim:
-            latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-            self._subscribe(String, SIM_SCENE, "scene", latched)
-            node.create_subscription(String, SIM_SIGHTINGS, self._on_sightings, 10)
-        if cfg.use_tf:
-            self._subscribe_tf()
-
-    def _subscribe_tf(self) -> None:
-        """Keep the latest odom -> base_link of /tf under "tf" (a TransformStamped)."""
-        try:
-            from tf2_msgs.msg import TFMessage
-        except ImportError:  # PyPI has no tf2_msgs: without it, odometry is the only source
-            log.debug("tf2_msgs is not installed: the pose comes from odometry only")
-            return
-        parent, child = self.config.tf_frames
-        latest = self.topics.setdefault("tf", _Latest())
-
-        def callback(message: Any) -> None:
-            for transform in message.transforms:
-                if transform.header.frame_id.lstrip("/") == parent \
-                        and transform.child_frame_id.lstrip("/") == child:
-                    with self.lock:
-                        latest.put(transform)
-
-        self.node.create_subscription(TFMessage, self.config.tf_topic, callback, 100)
-
-    def _subscribe(self, kind: Any, topic: str, key: str, qos: Any) -> None:
-        latest = self.topics.setdefault(key, _Latest())
-
-        def callback(message: Any) -> None:
-            with self.lock:
-                latest.put(message)
-
-        self.node.create_subscription(kind, topic, callback, qos)
-
-    def _on_sightings(self, message: Any) -> None:
-        stamp, truth = truth_from_json(message.data)
-        with self.lock:
-            self.sightings[stamp] = truth
-            while len(self.sightings) > 50:  # keep the last few seconds only
-                del self.sightings[next(iter(self.sightings))]
-
-    def _spin(self) -> None:
-        try:
-            self.executor.spin()
-        except Exception:  # shutting the context down ends spin() with an exception
-            log.debug("ROS 2 executor stopped", exc_info=True)
-
-    def latest(self, key: str) -> _Latest:
-        with self.lock:
-            item = self.topics.get(key, _Latest())
-            return _Latest(item.message, item.time, item.count, item.first)
-
-    def publish(self, linear: float, angular: float) -> None:
-        message = self.twist_type()
-        message.linear.x, message.angular.z = float(linear), float(angular)
-        self.cmd_vel.publish(message)
-
-    def close(self) -> None:
-        try:
-            self.executor.shutdown(timeout_sec=1.0)
-            self.node.destroy_node()
-        finally:
-            self.context.try_shutdown()
-        self._thread.join(timeout=2.0)
 
 
 # --------------------------------------------------------------------------- the robot

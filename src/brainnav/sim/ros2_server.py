@@ -106,40 +106,60 @@ class SimRos2Server:
         self._touching: str | None = None
         self.images = 0
         self.interrupted: KeyboardInterrupt | None = None  # what ended spin(), if not time
+        self._types: dict[str, Any] = {}  # message classes, imported with rclpy
         self._create_endpoints()
 
     def _create_endpoints(self) -> None:
-        from geometry_msgs.msg import PoseStamped, Twist
-        from nav_msgs.msg import Odometry
-        from rclpy.qos import DurabilityPolicy, QoSProfile
-        from std_msgs.msg import String
+        """The base driver's topics, the camera's, the simulator's side topics, the timers."""
+        self._create_driver()
+        self._create_camera()
+        self._create_side_topics()
+        self.node.create_timer(1.0 / self.config.rate, self._tick)
+        self.node.create_timer(1.0 / self.config.camera_rate, self._publish_camera)
 
-        from brainnav.sim.ros2_camera import CameraModel, CameraPublisher
+    def _create_driver(self) -> None:
+        """What the Limo's base driver has: /cmd_vel in; odometry, tf (and /clock) out."""
+        from geometry_msgs.msg import Twist
+        from nav_msgs.msg import Odometry
+
         from brainnav.sim.ros2_tf import TfPublisher
 
-        cfg, node, sim = self.config, self.node, self.sim_config
-        self._types = {"odom": Odometry, "pose": PoseStamped, "text": String}
+        cfg, node = self.config, self.node
+        self._types["odom"] = Odometry
         node.create_subscription(Twist, cfg.cmd_vel_topic, self._on_cmd_vel, 10)
         self._odom = node.create_publisher(Odometry, cfg.odom_topic, 10)
-        self.camera = CameraPublisher(node, cfg.names, CameraModel(sim.width, sim.height,
-                                                                   sim.hfov),
-                                      cfg.depth_encoding)
-        self.tf = TfPublisher(node, cfg.names, sim.camera_height) if cfg.tf else None
+        self.tf = TfPublisher(node, cfg.names, self.sim_config.camera_height) if cfg.tf else None
+        if self.tf is not None:
+            self.tf.publish_static(self._stamp())
         self._clock = None
         if cfg.use_sim_time:
             from rosgraph_msgs.msg import Clock
 
             self._types["clock"] = Clock
             self._clock = node.create_publisher(Clock, "/clock", 10)
+
+    def _create_camera(self) -> None:
+        """What the DaBai's driver has: colour, depth and their camera_info."""
+        from brainnav.sim.ros2_camera import CameraModel, CameraPublisher
+
+        sim = self.sim_config
+        self.camera = CameraPublisher(self.node, self.config.names,
+                                      CameraModel(sim.width, sim.height, sim.hfov),
+                                      self.config.depth_encoding)
+
+    def _create_side_topics(self) -> None:
+        """What only a simulator has: the true pose, the scene's name, the truth per image."""
+        from geometry_msgs.msg import PoseStamped
+        from rclpy.qos import DurabilityPolicy, QoSProfile
+        from std_msgs.msg import String
+
+        node = self.node
+        self._types.update(pose=PoseStamped, text=String)
         self._truth = node.create_publisher(PoseStamped, SIM_GROUND_TRUTH, 10)
         self._sightings = node.create_publisher(String, SIM_SIGHTINGS, 10)
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         scene = node.create_publisher(String, SIM_SCENE, latched)
-        scene.publish(String(data=cfg.scene))
-        if self.tf is not None:
-            self.tf.publish_static(self._stamp())
-        node.create_timer(1.0 / cfg.rate, self._tick)
-        node.create_timer(1.0 / cfg.camera_rate, self._publish_camera)
+        scene.publish(String(data=self.config.scene))
 
     def _stamp(self) -> Any:
         """Now, as a builtin_interfaces/Time: the simulator's clock with use_sim_time."""
