@@ -169,11 +169,12 @@ class Ros2Robot(Robot):
                 return self._ros_pose(tf.message)
             time.sleep(0.02)
         parent, child = self.config.tf_frames
+        nor_tf = f" (nor {parent} -> {child} on {self.config.tf_topic})" if self.config.use_tf \
+            else ""
         raise RobotConnectionError(
-            f"no odometry on {self.config.odom_topic!r} (nor {parent} -> {child} on "
-            f"{self.config.tf_topic}) within {self.config.connect_timeout:.0f} s: is the robot "
-            "driver running, ROS_DOMAIN_ID the same on both sides, and the topic name right "
-            "(`ros2 topic list`)?")
+            f"no odometry on {self.config.odom_topic!r}{nor_tf} within "
+            f"{self.config.connect_timeout:.0f} s: is the robot driver running, ROS_DOMAIN_ID "
+            "the same on both sides, and the topic name right (`ros2 topic list`)?")
 
     @property
     def pose_topic(self) -> str:
