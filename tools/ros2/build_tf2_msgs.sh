@@ -3,9 +3,16 @@
 # ROS 2 wheels of the `ros2` extra. PyPI ships rclpy, geometry_msgs, sensor_msgs ... as wheels but
 # no tf2_msgs, so it is generated here from the same .msg as upstream (same type hash: RViz,
 # Foxglove and tf2 read it) with the rosidl generators that PyPI does ship. Needs gcc and cmake;
-# takes well under a minute. Usage: tools/ros2/build_tf2_msgs.sh [VENV]   (default .venv)
+# takes well under a minute. Usage: tools/ros2/build_tf2_msgs.sh [--optional] [VENV]   (default
+# .venv). --optional: without cmake or a C++ compiler, say so and succeed (the tf tests skip).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
+optional=false
+if [ "${1:-}" = "--optional" ]; then optional=true; shift; fi
+if $optional && ! { command -v cmake >/dev/null && command -v c++ >/dev/null; }; then
+    echo "note: no cmake or C++ compiler: tf2_msgs not built, the /tf tests will skip" >&2
+    exit 0
+fi
 venv="$(cd "${1:-.venv}" && pwd)"
 python="$venv/bin/python"
 if "$python" -c "import tf2_msgs.msg" 2>/dev/null; then
