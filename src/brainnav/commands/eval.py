@@ -49,6 +49,10 @@ def _cmd_eval(args: argparse.Namespace) -> int:
     from brainnav.folders import make_folder
     from brainnav.signals import stop_on_signals
 
+    if args.trials is None:  # the suite's own count (paper-protocol: the paper's three)
+        from brainnav.eval.suites import default_trials
+
+        args.trials = default_trials(args.suite)
     if args.trials < 1:
         from brainnav.errors import UsageError
 
@@ -126,8 +130,8 @@ def register(commands: argparse._SubParsersAction) -> None:
     parser = commands.add_parser(
         "eval", help="evaluate agents on a task suite and write the paper's tables")
     parser.add_argument("--suite", default="paper",
-                        help="paper, generated:N[@SEED], val, test, builtin, or a task file "
-                        "(.yaml/.jsonl)")
+                        help="paper, generated:N[@SEED], val, test, builtin, paper-protocol, "
+                        "ablation[:N[@SEED]], or a task file (.yaml/.jsonl)")
     from brainnav.compose import BRAINS
     from brainnav.eval.agents import ABLATIONS, GROUPS, VARIANTS
 
@@ -136,7 +140,9 @@ def register(commands: argparse._SubParsersAction) -> None:
                         help=f"comma-separated: brainnav, an ablation ({', '.join(ABLATIONS)}),"
                         f" {', '.join(others)}; or a group: {', '.join(GROUPS)} (default "
                         "brainnav,oracle)")
-    parser.add_argument("--trials", type=int, default=1, help="repeats of each task")
+    parser.add_argument("--trials", type=int, default=None,
+                        help="repeats of each task (default the suite's: 3 for "
+                        "paper-protocol and ablation, else 1)")
     parser.add_argument("--workers", type=int, default=1, help="parallel episodes")
     parser.add_argument("--reuse-experience", action="store_true",
                         help="the repeat-trial setting: each agent's episodes share that "

@@ -12,6 +12,7 @@ from brainnav.eval.agents import ABLATIONS, label
 from brainnav.eval.metrics import EpisodeMetrics
 from brainnav.eval.page import index_html
 from brainnav.eval.plots import plot_hallucination, plot_rates, plot_trajectories
+from brainnav.eval.protocol_table import suite_sections
 from brainnav.eval.table import Table, intervals, tabulate
 from brainnav.tasks import CATEGORIES
 
@@ -105,6 +106,7 @@ def markdown(table: Table, agents: Sequence[str], title: str, notes: Sequence[st
                               _fmt(table[(a, "all")].get("NE")),
                               _fmt(table[(a, "all")].get("TL_steps")),
                               _fmt(table[(a, "all")].get("BTR"), 1)] for a in ablations]), ""]
+    parts += suite_sections(rows, agents)  # paper-protocol's and ablation's own tables
     parts += ["## All metrics (all tasks)", "", _md_table(_OVERALL, _overall_lines(table,
                                                                                    agents)),
               "", "SR, OSR, SPL, nDTW, SDTW, BTR and BSCR in percent; see docs/metrics.md.", "",

@@ -2,7 +2,9 @@
 sense), ``generated:N@SEED`` (N seeded tasks per category over procedural scenes from seed
 SEED on; ``generated:N`` is ``@0``), the splits ``val`` and ``test`` (generated suites on
 fixed, disjoint seed ranges: tune on ``val``, report ``test``), ``builtin`` (the tasks of
-``brainnav tasks``), or a task file."""
+``brainnav tasks``), ``paper-protocol`` (the paper's 200-instruction protocol on procedural
+buildings, :mod:`brainnav.eval.protocol`), ``ablation[:N[@SEED]]`` (tasks where each ablation
+can differ from BrainNav, :mod:`brainnav.eval.generate_ablation`), or a task file."""
 
 from __future__ import annotations
 
@@ -17,8 +19,17 @@ if TYPE_CHECKING:
     from brainnav.goals import Goal
     from brainnav.sim.layout import Layout
 
-SUITES = ("paper", "generated:<N>[@<SEED>]", "val", "test", "builtin",
-          "<task file .yaml/.jsonl>")
+SUITES = ("paper", "generated:<N>[@<SEED>]", "val", "test", "builtin", "paper-protocol",
+          "ablation[:<N>[@<SEED>]]", "<task file .yaml/.jsonl>")
+#: Trials ``brainnav eval`` runs when ``--trials`` is not given: the paper repeated each of
+#: its protocol's instructions three times; the ablation suite's repeated tasks measure reuse
+#: on trials 2-3.
+DEFAULT_TRIALS = {"paper-protocol": 3, "ablation": 3}
+
+
+def default_trials(name: str) -> int:
+    """The suite's own trial count (1 unless :data:`DEFAULT_TRIALS` says otherwise)."""
+    return DEFAULT_TRIALS.get(name.split(":", 1)[0], 1)
 
 _I = {  # the paper's appendix instructions, by number
     1: "Find a blue trash can.",
@@ -96,6 +107,14 @@ def load_suite(name: str) -> list[Task]:
         from brainnav.eval.generate import split_suite
 
         return split_suite(name)
+    if name == "paper-protocol":
+        from brainnav.eval.protocol import protocol_suite
+
+        return protocol_suite()
+    if name == "ablation" or name.startswith("ablation:"):
+        from brainnav.eval.generate_ablation import ablation_suite, parse_ablation
+
+        return ablation_suite(*parse_ablation(name))
     if name.startswith("generated:"):
         from brainnav.eval.generate import generated_suite
 
