@@ -70,7 +70,7 @@ _OUT_OF_ROOM = 3.0
 Template = Callable[[str, Layout, np.random.Generator], Task | None]
 
 
-@functools.lru_cache(maxsize=None)  # scenes are costly to build; a suite asks a few dozen
+@functools.cache  # scenes are costly to build; a suite asks a few dozen
 def _layout(scene: str) -> Layout:
     return resolve(load_scene(scene))
 

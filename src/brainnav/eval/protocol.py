@@ -33,6 +33,7 @@ Deterministic: the same tasks in every process (seeded generators only).
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from dataclasses import replace
 from typing import Any
@@ -86,7 +87,7 @@ assert sum(COUNTS[c] for c in SIMPLE) == 100 and sum(COUNTS[c] for c in COMPLEX)
 assert set(COUNTS) == set(CATEGORIES) and max(COUNTS.values()) <= STRIDE
 
 
-@functools.lru_cache(maxsize=None)  # a few hundred scenes; each is costly to build
+@functools.cache  # a few hundred scenes; each is costly to build
 def _layout(scene: str) -> Layout:
     return resolve(load_scene(scene))
 
@@ -111,7 +112,7 @@ def _way(task: Task, layout: Layout, scene: Layout) -> np.ndarray | None:
 
 def _point_at(path: np.ndarray, along: float) -> tuple[float, float, float]:
     """(x, y, heading of the path there) at ``along`` metres along the polyline."""
-    for a, b in zip(path[:-1], path[1:], strict=True):
+    for a, b in itertools.pairwise(path):
         seg = float(np.linalg.norm(b - a))
         if seg > 0 and along <= seg:
             x, y = a + (b - a) * (along / seg)
@@ -128,13 +129,14 @@ def way_obstacle(task: Task, scene: Layout, rng: np.random.Generator
     ``scene`` is the task's scene without the task's changes."""
     # the static occupancy is the scene's whatever the task adds (events are dynamic), so the
     # path is planned on the scene's cached grid; goals resolve in the task's layout (a walker)
-    path = _way(task, task_layout(task, scene.spec), scene)
+    layout = task_layout(task, scene.spec)
+    path = _way(task, layout, scene)
     if path is None:
         return None
     length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
     if length < 2 * _CLEAR + 0.5:
         return None
-    geometry = Geometry.for_layout(layout)
+    geometry = Geometry.for_layout(scene)
     start = _start(layout)
     for _ in range(_PLACES):
         x, y, heading = _point_at(path, float(rng.uniform(_CLEAR + 0.5, length - _CLEAR)))
