@@ -51,7 +51,7 @@ def test_three_trials_by_default() -> None:
 def test_seeds_are_apart_from_every_other_suite(suite: list[Task]) -> None:
     seeds = {_seed(t) for t in suite}
     assert seeds <= set(protocol.SEEDS)
-    assert protocol.SEEDS == range(30_000, 31_200)
+    assert range(30_000, 31_200) == protocol.SEEDS
     others = [range(0, ATTEMPTS * 400), range(1000, 1025), *(s.seeds for s in SPLITS.values()),
               range(generate_ablation.DEFAULT_SEED,
                     generate_ablation.DEFAULT_SEED + generate_ablation.ATTEMPTS * 400)]

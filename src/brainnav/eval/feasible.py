@@ -36,7 +36,7 @@ def _oracle_check() -> Check | None:
             continue
         check = getattr(module, "oracle_can_finish", None)
         if callable(check):
-            return check  # type: ignore[no-any-return]
+            return check
     return None
 
 
