@@ -4,12 +4,14 @@ dropped on the shortest way, the same in every process."""
 from __future__ import annotations
 
 import collections
+import itertools
 import json
 import math
 import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from brainnav.eval import generate_ablation, protocol
@@ -88,7 +90,7 @@ def test_a_box_drops_on_the_shortest_way(suite: list[Task]) -> None:
         # on the shortest path through the goals (planned without the box)
         way = reference_path(protocol._layout(task.scene), Pose(start.x, start.y, 0.0),
                              resolve_goals(task, layout)).path
-        gap = min(math.dist((box["x"], box["y"]), p) for p in way)
+        gap = min(_to_segment((box["x"], box["y"]), a, b) for a, b in itertools.pairwise(way))
         assert gap < 0.05, (task.id, gap)
         # an agent walking that way, one step length a step, is a metre short when it drops
         step = box["trigger"]["step"]
@@ -112,6 +114,12 @@ def test_the_box_blocks_the_planners_grid() -> None:
     free = reference_path(protocol._layout(task.scene), start, goals).length
     blocked = reference_path(with_obstacles(layout), start, goals).length
     assert math.isfinite(blocked) and blocked > free
+
+
+def _to_segment(point: tuple[float, float], a: np.ndarray, b: np.ndarray) -> float:
+    p, d = np.asarray(point) - a, b - a
+    t = float(np.clip(p @ d / (d @ d), 0.0, 1.0)) if d @ d > 0 else 0.0
+    return float(np.linalg.norm(p - t * d))
 
 
 _SAMPLE = (("path", 0), ("targeted-search", 3), ("avoidance", 1), ("multi-step", 2),

@@ -18,9 +18,9 @@ added at random along the robot's path to the target. Here:
 * every path, targeted-search, avoidance and multi-target task (:data:`WITH_OBSTACLE`) has
   one obstacle event: a box dropped on the shortest path to its goals (:func:`way_obstacle`),
   at a random step drawn so that an agent walking that path is still at least a metre short
-  of it when it appears; no agent can be under it either, since each step moves the robot at
-  most one step length and the box stands more than ``step x k + 1`` m from the start by the
-  geodesic (a backtracking step may cover more; that is the agent's choice). Avoidance tasks
+  of it when it appears. No agent can be under it: the simulator's step count is its macro
+  actions (a turn is one, a forward move of at most one step length is one), and the box
+  stands more than ``step length x k + 1`` m from the start by the geodesic. Avoidance tasks
   keep their own box ahead at step 2 as well;
 * every task passes :func:`brainnav.eval.feasible.can_finish` (the oracle's check when it is
   installed, else reachability with the box standing);
