@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from brainnav.eval import generate_ablation, protocol
-from brainnav.eval.feasible import reachable_with_events, task_layout
+from brainnav.eval.feasible import length_with_events, task_layout
 from brainnav.eval.generate import ATTEMPTS, SPLITS
 from brainnav.eval.reference import reference_path
 from brainnav.eval.suites import default_trials, load_suite
@@ -97,8 +97,11 @@ def test_a_box_drops_on_the_shortest_way(suite: list[Task]) -> None:
         distance = Geometry.for_layout(protocol._layout(task.scene)).geodesic_distance(
             (start.x, start.y), (box["x"], box["y"]))
         assert step >= 1 and distance - 0.5 * step >= 1.0 - 1e-6, task.id
-        # and the goals stay reachable round it
-        assert reachable_with_events(task, layout), task.id
+        # and the goals stay reachable round it, within the budget's forward moves
+        detour = length_with_events(task, layout)
+        assert math.isfinite(detour), task.id
+        assert task.max_steps == protocol.budget(detour, 40 if task.category == "multi-target"
+                                                 else 25), task.id
     avoidance = [t for t in suite if t.category == "avoidance"]
     assert all(any(e.get("obstacle", {}).get("ahead") for e in t.events) for t in avoidance)
 

@@ -60,18 +60,23 @@ def with_obstacles(layout: Layout) -> Layout:
     return replace(layout, objects=(*layout.objects, *placed)) if placed else layout
 
 
-def reachable_with_events(task: Task, layout: Layout) -> bool:
-    """Every goal reachable in order from the start, the task's fixed obstacles standing."""
+def length_with_events(task: Task, layout: Layout) -> float:
+    """The shortest length through every goal in order from the start, the task's fixed
+    obstacles standing; ``inf`` when a goal is out of reach."""
     from brainnav.eval.reference import reference_path
 
     blocked = with_obstacles(layout)
     try:
         goals = resolve_goals(task, blocked)
     except ConfigError:
-        return False
+        return math.inf
     start = blocked.spec.start
-    return math.isfinite(reference_path(blocked, Pose(start.x, start.y, start.heading),
-                                        goals).length)
+    return reference_path(blocked, Pose(start.x, start.y, start.heading), goals).length
+
+
+def reachable_with_events(task: Task, layout: Layout) -> bool:
+    """Every goal reachable in order from the start, the task's fixed obstacles standing."""
+    return math.isfinite(length_with_events(task, layout))
 
 
 def can_finish(task: Task, layout: Layout | None = None) -> bool:

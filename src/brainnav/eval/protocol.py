@@ -44,7 +44,7 @@ from brainnav.errors import ConfigError, SceneError
 from brainnav.eval.feasible import (
     can_finish,
     checker_name,
-    reachable_with_events,
+    length_with_events,
     task_layout,
 )
 from brainnav.eval.generate import TEMPLATES
@@ -82,6 +82,9 @@ _STEP = 0.5  # the robots' step length: bounds how far an agent can be at a step
 _CLEAR = 1.0  # metres kept free between the box and the start, and before the goal region
 _PLACES = 8  # positions on the path tried for the box
 _DRAWS = 4  # template picks tried on one scene
+#: A task's step budget: this many times the forward moves of its shortest way round the box
+#: (the turns and a search need more than the shortest way), at least the template's.
+BUDGET_FACTOR = 2.5
 
 assert sum(COUNTS[c] for c in SIMPLE) == 100 and sum(COUNTS[c] for c in COMPLEX) == 100
 assert set(COUNTS) == set(CATEGORIES) and max(COUNTS.values()) <= STRIDE
@@ -123,10 +126,10 @@ def _point_at(path: np.ndarray, along: float) -> tuple[float, float, float]:
 
 
 def way_obstacle(task: Task, scene: Layout, rng: np.random.Generator
-                 ) -> dict[str, Any] | None:
+                 ) -> tuple[dict[str, Any], float] | None:
     """An obstacle event on the task's shortest path, placed where the goals stay reachable
-    round it, with a random trigger step; None if the task has no such place (or is motions).
-    ``scene`` is the task's scene without the task's changes."""
+    round it, with a random trigger step, and the shortest length round it; None if the task
+    has no such place (or is motions). ``scene`` is the task's scene without its changes."""
     # the static occupancy is the scene's whatever the task adds (events are dynamic), so the
     # path is planned on the scene's cached grid; goals resolve in the task's layout (a walker)
     layout = task_layout(task, scene.spec)
@@ -150,10 +153,11 @@ def way_obstacle(task: Task, scene: Layout, rng: np.random.Generator
                               "trigger": {"step": int(rng.integers(1, last + 1))}}}
         candidate = replace(task, events=(*task.events, event))
         try:
-            if reachable_with_events(candidate, task_layout(candidate, scene.spec)):
-                return event
+            detour = length_with_events(candidate, task_layout(candidate, scene.spec))
         except (ConfigError, SceneError, ValueError):
             continue
+        if math.isfinite(detour):
+            return event, detour
     return None
 
 
@@ -193,19 +197,26 @@ def _fit(category: str, seed: int, index: int) -> Task | None:
     return None
 
 
+def budget(length: float, least: int) -> int:
+    """Steps for a task whose shortest way is ``length`` metres: :data:`BUDGET_FACTOR` times
+    the forward moves it needs, and never fewer than the template's ``least``."""
+    return max(least, math.ceil(BUDGET_FACTOR * length / _STEP))
+
+
 def _finish(task: Task, layout: Layout, rng: np.random.Generator) -> Task | None:
-    """The task with its box on the way, if it passes the feasibility check."""
-    category = task.category
-    event = way_obstacle(task, layout, rng) if category in WITH_OBSTACLE else None
-    if event is None and category in WITH_OBSTACLE:
+    """The task with its box on the way and its step budget, if it passes the feasibility
+    check."""
+    found = way_obstacle(task, layout, rng) if task.category in WITH_OBSTACLE else None
+    if found is None and task.category in WITH_OBSTACLE:
         return None
-    if event is not None:
+    if found is not None:
+        event, detour = found
         spec = event["obstacle"]
-        task = replace(task, events=(*task.events, event),
-                       note=f"a box drops on the shortest way at ({spec['x']:g}, "
-                            f"{spec['y']:g}) at step {spec['trigger']['step']}")
-    if event is not None and checker_name() == "reachability":
-        return task  # way_obstacle has just checked reachability with the box standing
+        task = replace(task, events=(*task.events, event), max_steps=budget(
+            detour, task.max_steps), note=f"a box drops on the shortest way at "
+            f"({spec['x']:g}, {spec['y']:g}) at step {spec['trigger']['step']}")
+        if checker_name() == "reachability":
+            return task  # way_obstacle has just checked reachability with the box standing
     return task if can_finish(task, task_layout(task, layout.spec)) else None
 
 
