@@ -97,3 +97,16 @@ def test_the_ablation_table_splits_the_repeated_trials() -> None:
     assert by[("repeat", "2-3", "BrainNav")][3:] == ["2", "100.0", "75.0", "11.00", "1.00"]
     assert by[("memory", "all", "w/o memory (HMC)")][4] == "0.0"
     assert ("memory", "1", "w/o memory (HMC)") not in by
+
+
+def test_eval_leaves_the_trial_count_to_the_suite_unless_given() -> None:
+    import argparse
+
+    from brainnav.commands import eval as command
+    from brainnav.eval.suites import default_trials
+
+    parser = argparse.ArgumentParser()
+    command.register(parser.add_subparsers())
+    assert parser.parse_args(["eval", "--suite", "paper-protocol"]).trials is None
+    assert parser.parse_args(["eval", "--trials", "2"]).trials == 2
+    assert default_trials("paper-protocol") == 3 and default_trials("val") == 1
