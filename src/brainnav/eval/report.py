@@ -13,6 +13,7 @@ from brainnav.eval.metrics import EpisodeMetrics
 from brainnav.eval.page import Levels, index_html
 from brainnav.eval.paired import Difference, compared_agents, differences, flagged, identical
 from brainnav.eval.plots import plot_hallucination, plot_rates, plot_trajectories
+from brainnav.eval.protocol_table import suite_sections
 from brainnav.eval.table import Intervals, Table, by_level, intervals, tabulate
 from brainnav.tasks import CATEGORIES
 
@@ -169,7 +170,8 @@ def _level_body(table: Table, spread: Intervals, agents: Sequence[str],
                       [[label(a), _fmt(table[(a, "all")].get("BTR"), 1),
                         _fmt(table[(a, "all")].get("BSCR"), 1)] for a in agents]), ""]
     body += [line.replace("## ", f"{depth} ", 1) if line.startswith("## ") else line
-             for line in ablation_section(rows, agents, same)]
+             for line in [*ablation_section(rows, agents, same),
+                          *suite_sections(rows, agents)]]  # paper-protocol's, ablation's
     body += [f"{depth} All metrics (all tasks)", "",
              _md_table(_OVERALL[:10] + [h for _, h in extra] + _OVERALL[10:],
                        _overall_lines(table, agents, spread, extra)), ""]
