@@ -1,62 +1,61 @@
 """The ``oracle`` baseline: a privileged decision centre that knows the map and the goals.
 
-Each step it reads the robot's true pose and plans, by breadth-first search over the lattice
-of places the robot can reach in whole steps (the same four one-step candidates the rule
-centre chooses among), the fewest moves into the current goal's success region; a lattice
-move is possible where the simulator's occupancy grid (with any obstacle that has appeared)
-is free along it and perception has not reported it blocked. When the lattice offers no way
-it falls back to the walkable candidate geodesically nearest to the region. It moves on to
-the next goal once inside the current one's region and stops inside the last. A person goal
-is followed for a few steps before stopping. It is the ceiling
-for SPL among agents that move one step at a time on the candidate lattice.
+At its first decision it reads the robot's true pose and plans, once, the fewest moves
+through every goal of the task on the agent's own action lattice
+(:class:`brainnav.eval.lattice.Lattice`: the four one-step candidates the rule centre chooses
+among, anchored at the start pose and heading) over the simulator's true geometry, with the
+obstacles the task's events will drop already known, and with "any X" goals chained jointly.
+Then it follows the plan move by move. It replans only when something it could not foresee
+is in the way: a walking person across the next planned move, or a move that did not end
+where the plan said (a collision). A plan is a fixed sequence, so the oracle never oscillates.
 
-It reads nothing of the instruction: its plan is the task's goals (one subgoal in words per
-goal). Its lattice is laid on the simulator's true geometry (that is what makes it an oracle),
-not a second belief about free space: the agent's own map is never consulted beyond the
-candidates perception reports blocked.
+A person goal moves, so that leg is planned afresh each step towards where the person is
+(the person and any other walker being obstacles), and once close the oracle follows for
+:data:`~brainnav.eval.lattice.FOLLOW_STEPS` steps before stopping. A motions goal's plan is
+the commanded motions. The oracle reads nothing of the instruction: its plan is the task's
+goals; its lattice is laid on the simulator's truth, never on the agent's map or perception.
+It is the ceiling for SPL among agents that move one step at a time on the candidate lattice.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections import deque
 from typing import Any, ClassVar
 
 import numpy as np
 
 from brainnav.decision.base import DecisionContext
 from brainnav.errors import UsageError
+from brainnav.eval.lattice import (
+    FOLLOW_STEPS,
+    TURNS,
+    Events,
+    Lattice,
+    LatticePlan,
+    in_region,
+    move_sweep,
+    overlaps,
+)
+from brainnav.eval.lattice import Decision as Commands
 from brainnav.goals import Goal
 from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate
 from brainnav.robots.base import Robot
-from brainnav.sim.geometry import (
-    OccupancyGrid,
-    distance_field,
-    line_of_sight,
-    occupancy_grid,
-    rectangle_distance,
-)
-from brainnav.sim.layout import Layout
+from brainnav.sim.layout import Layout, PlacedObject
 from brainnav.types import (
     Action,
     ActionKind,
     Decision,
-    Direction,
     MacroAction,
     Pose,
     Subgoal,
-    heading_difference,
-    heading_of,
 )
 
-Node = tuple[int, int]
-_NEIGHBOURS: tuple[Node, ...] = ((0, 1), (1, 0), (0, -1), (-1, 0))
-MAX_NODES = 20000  # a search bound: far more than any scene's lattice
-#: Aim this far inside a success region: the robot moves in whole steps and must end inside.
-MARGIN = 0.15
-FOLLOW_STEPS = 4  # steps spent close to a person before stopping (see docs/metrics.md)
+_DIRECTION_OF = {MacroAction.TURN_RIGHT: 1, MacroAction.TURN_AROUND: 2,
+                 MacroAction.TURN_LEFT: 3}
+#: How far (metres) the true pose may be from the plan's before the oracle replans.
+OFF_PLAN = 0.05
 
 
 class OracleDecisionCenter:
@@ -71,21 +70,22 @@ class OracleDecisionCenter:
         self.robot, self.layout, self.goals = robot, layout, goals
         self.step_length = step_length
         self.calls = 0
-        self._index = 0
-        self._motion = 0
+        self.replans = 0  # plans made after the first (a person in the way, a collision)
+        self._reset()
+
+    def _reset(self) -> None:
+        self._lattice: Lattice | None = None
+        self._plan: LatticePlan | None = None
+        self._leg = 0  # the plan's leg being carried out
+        self._within = 0  # the decision within that leg (a motions leg has several)
+        self._reached = 0
         self._followed = 0
-        self._grid_key: tuple[str, ...] = ()
-        self._grid: OccupancyGrid = occupancy_grid(layout)
-        self._fields: dict[Any, np.ndarray] = {}
-        self._origin: Pose | None = None  # the lattice's origin: where the episode began
-        self._edges: dict[tuple[Node, Node], bool] = {}  # lattice moves known free or not
 
     # --------------------------------------------------------------------- interface
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
         if not instruction.strip():  # it plans on the goals, and still refuses no instruction
             raise UsageError("the instruction is empty; say where to go")
-        self._index = self._motion = self._followed = 0
-        self._origin, self._edges = None, {}
+        self._reset()
         return tuple(Subgoal.in_words(goal.label) for goal in self.goals)
 
     def decide(self, context: DecisionContext) -> Decision:
@@ -93,171 +93,177 @@ class OracleDecisionCenter:
         pose = self.robot.ground_truth()
         assert pose is not None  # composition only builds it over a simulator
         dynamic = self.robot.ground_truth_objects()
-        if self._origin is None:
-            self._origin = pose
-        self._refresh_grid()
-        while self._index < len(self.goals) - 1 and self._inside(self.goals[self._index],
-                                                                 pose, dynamic):
-            self._index += 1
-        goal = self.goals[self._index]
-        if goal.kind == "motions":
-            return self._motions(goal)
-        if self._inside(goal, pose, dynamic):
-            if goal.kind != "person" or self._followed >= FOLLOW_STEPS:
-                return self._decision("Inside the last goal's region: stop.",
-                                      Action(ActionKind.STOP), (MacroAction.STOP,))
-            self._followed += 1
-        return self._step_towards(goal, pose, dynamic, context.map.candidates)
+        if self._lattice is None:  # the lattice's origin: where the episode began
+            self._lattice = Lattice(self.layout, pose, self.step_length)
+        self._advance(pose, dynamic)
+        candidates = context.map.candidates
+        if self._reached >= len(self.goals):
+            return self._stop("Every goal reached: stop.")
+        goal = self.goals[self._reached]
+        if goal.kind == "person":
+            return self._chase(goal, pose, dynamic, candidates)
+        if self._plan is None:
+            self._plan = self._lattice.plan(self.goals, self._state(pose))
+            self._leg = self._within = 0
+        elif not self._on_plan(pose) or self._blocked_ahead():
+            self._replan(pose)
+        if self._plan is None or self._leg >= len(self._plan.legs):
+            return self._fallback(goal, pose, candidates)
+        return self._follow(goal, candidates)
 
     # ---------------------------------------------------------------------- helpers
     def _decision(self, thought: str, action: Action,
                   commands: tuple[MacroAction, ...]) -> Decision:
-        plan = tuple(("[now] " if i == self._index else "") + g.label
+        index = min(self._reached, len(self.goals) - 1)
+        plan = tuple(("[now] " if i == index else "") + g.label
                      for i, g in enumerate(self.goals))
-        return Decision(thought, plan, action, commands, subgoal_index=self._index)
+        return Decision(thought, plan, action, commands, subgoal_index=index)
 
-    def _inside(self, goal: Goal, pose: Pose, dynamic: dict[str, Any]) -> bool:
-        return goal.distance(pose.x, pose.y, dynamic) <= goal.radius - MARGIN / 3
+    def _stop(self, thought: str) -> Decision:
+        return self._decision(thought, Action(ActionKind.STOP), (MacroAction.STOP,))
 
-    def _motions(self, goal: Goal) -> Decision:
-        if self._motion >= len(goal.actions) or goal.actions[self._motion] == "stop":
-            return self._decision("The commanded motions are done: stop.",
-                                  Action(ActionKind.STOP), (MacroAction.STOP,))
-        action = MacroAction.parse(goal.actions[self._motion])
-        self._motion += 1
-        return self._decision(f"Commanded motion: {action.value}.",
-                              Action(ActionKind.MACRO), (action,))
+    def _advance(self, pose: Pose, dynamic: dict[str, Any]) -> None:
+        """Count the goals reached, in order, as the verdict does (several at one place)."""
+        while self._reached < len(self.goals):
+            goal = self.goals[self._reached]
+            if goal.kind == "motions":
+                if self._plan is None or self._leg < len(self._plan.legs) or \
+                        not in_region(goal, pose.x, pose.y):
+                    return
+            elif goal.kind == "person" or not in_region(goal, pose.x, pose.y, dynamic):
+                return
+            self._reached += 1
 
-    def _refresh_grid(self) -> None:
-        """Re-rasterise when an obstacle appears (persons move, so they are left out)."""
+    def _state(self, pose: Pose) -> tuple[int, int, int, int, Events]:
+        assert self._lattice is not None
+        x, y, q = self._lattice.node(pose)
+        return x, y, q, self._reached, self._events()
+
+    def _events(self) -> Events:
+        """The task's events as the world has fired them so far (the plan's state)."""
+        assert self._lattice is not None
         world = getattr(self.robot, "world", None)
-        extra = [o for o in (world.objects() if world is not None else ())
-                 if o.dynamic and o.category != "person"]
-        key = tuple(sorted(o.id for o in extra))
-        if key != self._grid_key:
-            solid = tuple(dataclasses.replace(o, dynamic=False) for o in extra)
-            layout = dataclasses.replace(self.layout, objects=self.layout.objects + solid)
-            self._grid, self._grid_key, self._fields = occupancy_grid(layout), key, {}
-            self._edges = {k: v for k, v in self._edges.items() if not v}  # keep what was seen
+        if world is None:
+            return self._lattice.initial_events()
+        landed = []
+        for item in world.appearing:
+            at = item.placed
+            landed.append(None if at is None else (round(at.x, 6), round(at.y, 6),
+                                                   round(at.heading, 6)))
+        if len(landed) != len(self._lattice.events):
+            return self._lattice.initial_events()
+        return tuple(landed), int(world.steps)
 
-    # ------------------------------------------------------------------ the lattice
-    def _node(self, pose: Pose) -> Node:
-        assert self._origin is not None
-        local = pose.relative_to(self._origin)
-        return round(local.x / self.step_length), round(local.y / self.step_length)
+    def _on_plan(self, pose: Pose) -> bool:
+        assert self._plan is not None
+        if self._within:  # inside a motions leg: the plan's poses are per leg
+            return True
+        expected = self._plan.poses[min(self._leg, len(self._plan.poses) - 1)]
+        turned = abs((pose.heading - expected.heading + 180.0) % 360.0 - 180.0)
+        return math.dist((pose.x, pose.y), (expected.x, expected.y)) <= OFF_PLAN and turned < 10
 
-    def _world(self, node: Node) -> Pose:
-        assert self._origin is not None
-        return Pose(node[0] * self.step_length, node[1] * self.step_length).in_world(
-            self._origin)
+    def _persons(self) -> list[PlacedObject]:
+        world = getattr(self.robot, "world", None)
+        return [o for o in (world.objects() if world is not None else ())
+                if o.category == "person"]
 
-    def _free(self, a: Node, b: Node) -> bool:
-        if (a, b) not in self._edges:
-            pa, pb = self._world(a), self._world(b)
-            self._edges[(a, b)] = (self._grid.is_free(pb.x, pb.y) and line_of_sight(
-                self._grid, np.array([pa.x, pa.y]), np.array([pb.x, pb.y])))
-        return self._edges[(a, b)]
+    def _blocked_ahead(self) -> bool:
+        """Whether a walking person stands across the next planned move."""
+        assert self._plan is not None
+        if self._leg >= len(self._plan.legs) or self._within:
+            return False
+        persons = self._persons()
+        if not persons:
+            return False
+        start = self._plan.poses[self._leg]
+        end = self._plan.poses[self._leg + 1]
+        heading = end.heading
+        sweep = move_sweep(Pose(start.x, start.y, heading), self.step_length)
+        return overlaps(sweep, np.array([p.footprint() for p in persons]))
 
-    def _note_blocked(self, here: Node, pose: Pose, candidates: tuple[Candidate, ...]) -> None:
-        for candidate in candidates:
-            if not candidate.walkable:
-                self._edges[(here, self._neighbour(here, pose, int(candidate.direction)))] = False
+    def _replan(self, pose: Pose) -> None:
+        """Plan again from here, with the walking persons where they are now as obstacles."""
+        assert self._lattice is not None
+        self.replans += 1
+        persons = self._persons()
+        lattice = self._lattice
+        if persons:
+            lattice = Lattice(self.layout, lattice.start, self.step_length, extra=persons)
+        plan = lattice.plan(self.goals, self._state(pose))
+        if plan is None and persons:  # walled in by a person: the plan without them
+            plan = self._lattice.plan(self.goals, self._state(pose))
+        self._plan, self._leg, self._within = plan, 0, 0
 
-    def _neighbour(self, here: Node, pose: Pose, direction: int) -> Node:
-        assert self._origin is not None
-        turn = heading_difference(pose.heading + 90.0 * direction, self._origin.heading)
-        dx, dy = _NEIGHBOURS[round(turn / 90.0) % 4]
-        return here[0] + dx, here[1] + dy
+    def _follow(self, goal: Goal, candidates: tuple[Candidate, ...]) -> Decision:
+        assert self._plan is not None
+        leg = self._plan.legs[self._leg]
+        commands = leg[self._within]
+        self._within += 1
+        if self._within >= len(leg):
+            self._leg, self._within = self._leg + 1, 0
+        if goal.kind == "motions":
+            return self._decision(f"Commanded motion: {commands[0].value}.",
+                                  Action(ActionKind.MACRO), commands)
+        return self._move(commands, goal, candidates, "along the planned lattice path")
 
-    def _lattice_step(self, goal: Goal, pose: Pose, dynamic: dict[str, Any]) -> Node | None:
-        """The first move of a fewest-moves lattice path into the goal's region, if any."""
-        start = self._node(pose)
-        parent: dict[Node, Node | None] = {start: None}
-        queue = deque([start])
-        while queue and len(parent) < MAX_NODES:
-            node = queue.popleft()
-            place = self._world(node)
-            if node != start and goal.distance(place.x, place.y, dynamic) <= goal.radius - 0.05:
-                # walk back to the node whose parent is the start (only the start has None)
-                while (back := parent[node]) is not None and back != start:
-                    node = back
-                return node
-            for dx, dy in _NEIGHBOURS:
-                nxt = (node[0] + dx, node[1] + dy)
-                if nxt not in parent and self._free(node, nxt):
-                    parent[nxt] = node
-                    queue.append(nxt)
-        return None
+    def _move(self, commands: Commands, goal: Goal, candidates: tuple[Candidate, ...],
+              why: str) -> Decision:
+        direction = _DIRECTION_OF.get(commands[0], 0)
+        candidate = next(c for c in candidates if int(c.direction) == direction)
+        return self._decision(f"Towards {goal.label} {why}.",
+                              Action(ActionKind.MOVE, candidate.place), candidate.commands)
 
-    def _field(self, goal: Goal, dynamic: dict[str, Any]) -> np.ndarray:
-        target = goal
-        if goal.kind == "person" and goal.object_id in dynamic:
-            x, y = dynamic[goal.object_id][:2]
-            target = dataclasses.replace(goal, x=float(x), y=float(y))
-        key = (target.label, target.x, target.y)
-        if key not in self._fields:
-            self._fields[key] = distance_field(self._grid, _region(self._grid, target))
-        return self._fields[key]
+    def _fallback(self, goal: Goal, pose: Pose, candidates: tuple[Candidate, ...]) -> Decision:
+        """No lattice plan from here: inside the last goal, stop; else turn and look again."""
+        if self._reached >= len(self.goals) - 1 and goal.kind != "motions" and in_region(
+                goal, pose.x, pose.y):
+            return self._stop("Inside the last goal's region: stop.")
+        self._plan = None  # plan again next step (a person may have moved on)
+        return self._decision("No way on the lattice from here: turn round.",
+                              Action(ActionKind.MACRO), (MacroAction.TURN_AROUND,))
 
-    def _cost(self, field: np.ndarray, x: float, y: float) -> float:
-        grid = self._grid
-        row, col = grid.world_to_cell(x, y)
-        if not grid.inside(row, col) or grid.blocked[row, col]:
-            cell = grid.nearest_free_cell(x, y)
-            if cell is None:
-                return math.inf
-            row, col = cell
-            # standing in an inflated cell is allowed, but costs the way out of it
-            return float(field[row, col]) + math.dist((x, y), grid.cell_to_world(row, col))
-        return float(field[row, col])
-
-    def _step_towards(self, goal: Goal, pose: Pose, dynamic: dict[str, Any],
-                      candidates: tuple[Candidate, ...]) -> Decision:
-        here = self._node(pose)
-        self._note_blocked(here, pose, candidates)
-        step = self._lattice_step(goal, pose, dynamic)
-        if step is not None:
-            target = self._world(step)
-            turn = heading_difference(heading_of(target.x - pose.x, target.y - pose.y),
-                                      pose.heading)
-            direction = Direction.towards(turn)
-            best = next((c for c in candidates if c.direction is direction and c.walkable),
-                        None)
-            if best is not None:
-                return self._decision(f"Towards {goal.label} along the lattice.",
-                                      Action(ActionKind.MOVE, best.place), best.commands)
-        return self._nearest_candidate(goal, pose, dynamic, candidates)
-
-    def _nearest_candidate(self, goal: Goal, pose: Pose, dynamic: dict[str, Any],
-                           candidates: tuple[Candidate, ...]) -> Decision:
-        field = self._field(goal, dynamic)
-        scored = []
-        for candidate in candidates:
-            if not candidate.walkable:
-                continue
-            target = pose.moved(self.step_length, 90.0 * int(candidate.direction))
-            scored.append((self._cost(field, target.x, target.y), int(candidate.direction),
-                           candidate))
-        if not scored:
-            return self._decision("No way is walkable: turn around.",
+    # ----------------------------------------------------------------------- persons
+    def _chase(self, goal: Goal, pose: Pose, dynamic: dict[str, Any],
+               candidates: tuple[Candidate, ...]) -> Decision:
+        """Plan afresh towards where the person is now; once close, follow, then stop."""
+        assert self._lattice is not None
+        where = dynamic.get(goal.object_id or "")
+        target = goal if where is None else dataclasses.replace(goal, x=float(where[0]),
+                                                                 y=float(where[1]))
+        persons = self._persons()
+        lattice = Lattice(self.layout, self._lattice.start, self.step_length, extra=persons) \
+            if persons else self._lattice
+        x, y, q = lattice.node(pose)
+        if in_region(target, pose.x, pose.y):
+            if self._followed >= FOLLOW_STEPS:
+                return self._stop(f"Close to {goal.label} after following: stop.")
+            self._followed += 1
+            return self._keep_close(target, lattice, (x, y, q), candidates)
+        events = self._events()
+        plan = lattice.plan((target,), (x, y, q, 0, events))
+        if plan is None or not plan.legs:
+            return self._decision(f"No way to {goal.label} now: turn round.",
                                   Action(ActionKind.MACRO), (MacroAction.TURN_AROUND,))
-        cost, _, best = min(scored, key=lambda s: (s[0], s[1]))
-        return self._decision(f"Towards {goal.label}: {cost:.2f} m of shortest path left.",
-                              Action(ActionKind.MOVE, best.place), best.commands)
+        return self._move(plan.legs[0][0], goal, candidates, "where they are now")
 
-
-def _region(grid: OccupancyGrid, goal: Goal) -> np.ndarray:
-    """Centres of the free cells inside a goal's success region, shrunk by MARGIN."""
-    free = np.argwhere(~grid.blocked)
-    centres = grid.cell_centres(free)
-    radius = max(goal.radius - MARGIN, 0.05)
-    if goal.footprints:
-        near = np.min([rectangle_distance(centres, np.array(f)) for f in goal.footprints],
-                      axis=0) <= radius
-    else:
-        extra = 0.25 if goal.kind == "person" else 0.0  # the person's body
-        near = np.linalg.norm(centres - np.array([goal.x, goal.y]), axis=1) <= radius + extra
-    points = centres[near]
-    if len(points) == 0:  # a region the grid cannot reach: head for the goal itself
-        points = np.array([[goal.x, goal.y]])
-    return np.asarray(points, dtype=float)
+    def _keep_close(self, target: Goal, lattice: Lattice, node: tuple[int, int, int],
+                    candidates: tuple[Candidate, ...]) -> Decision:
+        """A free move that stays in the person's region, nearest them; else a turn."""
+        x, y, q = node
+        options = []
+        for direction, turn in enumerate(TURNS):
+            heading = (q + direction) % 4
+            if not (lattice.turn_free(x, y, q, turn)
+                    and lattice.move_free(x, y, heading, self.step_length)):
+                continue
+            dx, dy = ((0, 1), (1, 0), (0, -1), (-1, 0))[heading]
+            end = lattice.pose(x + dx, y + dy, heading)
+            if in_region(target, end.x, end.y):
+                options.append((math.hypot(end.x - target.x, end.y - target.y), direction))
+        if options:
+            _, direction = min(options)
+            candidate = next(c for c in candidates if int(c.direction) == direction)
+            return self._decision(f"Following {target.label}.",
+                                  Action(ActionKind.MOVE, candidate.place), candidate.commands)
+        return self._decision(f"Following {target.label}: facing them.",
+                              Action(ActionKind.MACRO), (MacroAction.TURN_RIGHT,))

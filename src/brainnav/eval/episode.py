@@ -149,11 +149,13 @@ class EvalEpisode:
         points = self.points()
         length = m.trajectory_length(points)
         shortest, reference = math.nan, np.zeros((0, 2))
+        lattice, lattice_spl = math.nan, math.nan
         layout, start = self.layout(), self.start
         if layout is not None and start is not None and goals:
             from brainnav.eval.reference import reference_path
 
             shortest, reference = reference_path(layout, start, goals)
+            lattice, lattice_spl = _lattice_spl(layout, start, goals, points, verdict.success)
         spacing = 0.5
         path_d, ref_d = m.densify(points, spacing), m.densify(reference, spacing)
         nd = m.ndtw(path_d, ref_d) if len(ref_d) else math.nan
@@ -170,7 +172,7 @@ class EvalEpisode:
             success=ok, oracle_success=verdict.oracle_success,
             navigation_error=verdict.navigation_error, steps=len(steps), path_length=length,
             shortest_length=shortest,
-            spl=m.spl(ok, shortest, length) if math.isfinite(shortest) else math.nan,
+            spl=lattice_spl,
             ndtw=nd, sdtw=nd * ok if math.isfinite(nd) else math.nan,
             backtracked=m.chosen_revisits(self.places(), self.instructed(),
                                           [_is_backtrack(s) for s in steps]),
@@ -184,7 +186,22 @@ class EvalEpisode:
             reason=summary.reason if summary else "unfinished",
             finished=bool(episode and episode.finished),
             follow_rate=verdict.follow_rate if verdict.follow_rate is not None else math.nan,
-            reached=verdict.reached)
+            reached=verdict.reached, lattice_length=lattice,
+            spl_geodesic=m.spl(ok, shortest, length) if math.isfinite(shortest) else math.nan)
+
+
+def _lattice_spl(layout: Layout, start: Pose, goals: tuple[Goal, ...], points: np.ndarray,
+                 success: bool) -> tuple[float, float]:
+    """SPL's lattice l (fewest moves times the step) and the SPL against it, the path measured
+    on the same lattice (docs/metrics.md, "SPL")."""
+    from brainnav.eval.reference import lattice_reference
+
+    step = 0.5
+    plan = lattice_reference(layout, start, goals, step)
+    if plan is None:
+        return math.inf, 0.0
+    travelled = m.lattice_path_length(points, (start.x, start.y), start.heading, step)
+    return plan.length, m.spl(success, plan.length, travelled)
 
 
 def _is_backtrack(step: StepRecord) -> bool:

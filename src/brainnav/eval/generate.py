@@ -12,7 +12,10 @@ targets are picked out of sight from the start when the building has one
 (:mod:`brainnav.sim.building_sight`), so that a task asks for a search. A named target is
 unambiguous: no other object in the scene, nor one a task's event drops in (the avoidance
 obstacle), is of its kind and colour, and its words ("dark green plant") read back, through
-the rule parser, as its kind and colour. Generation is deterministic in N, SEED and i.
+the rule parser, as its kind and colour. A task the oracle cannot finish within its step
+budget (:func:`brainnav.eval.lattice.oracle_can_finish`: the fewest moves on the agent's own
+lattice over the true geometry, events included) is rejected and the next seed tried, so the
+oracle succeeds on every generated task. Generation is deterministic in N, SEED and i.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ import numpy as np
 
 from brainnav import ontology
 from brainnav.errors import SceneError
+from brainnav.eval.lattice import oracle_can_finish
 from brainnav.sim.building_sight import hidden_from_start
 from brainnav.sim.geometry import Geometry
 from brainnav.sim.layout import Layout, PlacedObject, find_objects, resolve
@@ -248,7 +252,8 @@ def _one(category: str, index: int, count: int, first: int = 0, prefix: str = "g
             continue
         rng = np.random.default_rng([seed, CATEGORIES.index(category)])
         task = TEMPLATES[category](scene, layout, rng)
-        if task is not None:
+        # a task the oracle cannot finish in its step budget measures nothing: the next seed
+        if task is not None and oracle_can_finish(task, layout):
             return replace(task, id=f"{prefix}-{category}-{index:03d}")
     raise SceneError(f"generated:{count}@{first}: no procedural scene fits a {category} "
                      f"task (task {index})")

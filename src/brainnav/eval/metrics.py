@@ -28,6 +28,7 @@ __all__ = [
     "dtw",
     "follow_success",
     "goal_distance",
+    "lattice_path_length",
     "navigation_error",
     "ndtw",
     "oracle_success",
@@ -85,6 +86,25 @@ def spl(success: bool | float, shortest_length: float, path_length: float) -> fl
     if longest <= 0:
         return float(success)
     return float(success) * float(shortest_length) / longest
+
+
+def lattice_path_length(path: Any, start: Any, heading: float, step_length: float = 0.5
+                        ) -> float:
+    """A path measured on the lattice of ``step_length`` cells anchored at ``start`` (x, y)
+    and ``heading`` (degrees, clockwise from +y): the cell-to-cell moves between consecutive
+    points (Manhattan, in cells) times the step length. A robot that moves in whole steps
+    along the lattice's axes gets its moves times the step; a move that collided and backed
+    out to where it began counts nothing, one that ended past half a step counts there and
+    back."""
+    points = _points(path)
+    if len(points) < 2:
+        return 0.0
+    rad = math.radians(heading)
+    forward, right = np.array([math.sin(rad), math.cos(rad)]), np.array([math.cos(rad),
+                                                                         -math.sin(rad)])
+    local = points - np.asarray(start, dtype=float)
+    cells = np.round(np.stack([local @ right, local @ forward], axis=1) / step_length)
+    return float(np.abs(np.diff(cells, axis=0)).sum() * step_length)
 
 
 def dtw(path: Any, reference: Any) -> float:
@@ -215,6 +235,11 @@ class EpisodeMetrics:
     #: What failed when the episode ended on the infrastructure (the model server, the robot
     #: link, the disk), not on the agent: such an episode is counted apart, in no metric.
     error: str | None = None
+    #: SPL's l on the agent's lattice: fewest lattice moves times the step length (R2R-style,
+    #: the oracle's own plan); ``spl`` is against it, ``spl_geodesic`` against the continuous
+    #: geodesic ``shortest_length`` (Habitat-style). See docs/metrics.md, "SPL".
+    lattice_length: float = math.nan
+    spl_geodesic: float = math.nan
 
     @property
     def errored(self) -> bool:
@@ -229,7 +254,8 @@ class EpisodeMetrics:
     def from_dict(cls, data: dict[str, Any]) -> EpisodeMetrics:
         values = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
         values["reached"] = tuple(values.get("reached", ()))
-        for key in ("navigation_error", "shortest_length", "follow_rate"):
+        for key in ("navigation_error", "shortest_length", "follow_rate", "lattice_length",
+                    "spl_geodesic"):
             if values.get(key) is None or values.get(key) in ("inf", "nan"):
                 values[key] = math.inf if values.get(key) == "inf" else math.nan
         return cls(**values)
