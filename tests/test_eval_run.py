@@ -89,10 +89,12 @@ def test_oracle_is_the_ceiling_on_the_paper_suite(tmp_path: Path) -> None:
     jobs = plan_jobs(paper_suite(), ["oracle"], 1, tmp_path, EvalSettings())
     rows = evaluate(jobs).rows
     assert all(r.success for r in rows), [r.task for r in rows if not r.success]
-    spl = [r.spl for r in rows if r.category != "interaction"]
-    # the lattice of 0.5 m moves and quarter turns caps SPL below 1 (docs/metrics.md)
-    assert sum(spl) / len(spl) > 0.65
-    assert min(spl) > 0.4
+    # SPL is against the fewest lattice moves, the oracle's own plan: it scores exactly 1
+    # (following a person is longer than reaching them: interaction is left out); against
+    # the any-angle geodesic the 4-direction, 0.5 m lattice costs it up to a third
+    assert all(r.spl == 1.0 for r in rows if r.category != "interaction")
+    geodesic = [r.spl_geodesic for r in rows if r.category != "interaction"]
+    assert 0.65 < sum(geodesic) / len(geodesic) < 1.0 and min(geodesic) > 0.4
 
 
 def test_same_results_whatever_the_workers_and_resume(tmp_path: Path) -> None:

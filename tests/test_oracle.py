@@ -1,0 +1,69 @@
+"""The oracle is a ceiling: it plans once on the lattice, follows its plan without
+oscillating, succeeds on every generated task, and no agent's SPL exceeds its own."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from brainnav.eval.episode import episode_metrics, load_episode
+from brainnav.eval.generate import TEMPLATES, _layout, generated_suite
+from brainnav.eval.lattice import Lattice, oracle_can_finish
+from brainnav.eval.metrics import revisits
+from brainnav.eval.run import EvalSettings, evaluate, plan_jobs
+from brainnav.runner import RunOptions, run_episode
+from brainnav.tasks import CATEGORIES, Task, resolve_goals
+from brainnav.types import Pose
+
+
+def _run(task: Task, out: Path, agent: str = "oracle"):  # type: ignore[no-untyped-def]
+    options = RunOptions(agent=agent, width=160, height=120, out=out, seed=0,
+                         use_memory_store=False, reports=False)
+    return run_episode(None, options, task=task)
+
+
+def _gen_path_009() -> Task:
+    """gen-path-009 of generated:30 as it was before the generator's oracle check: scene
+    random:9, where the oracle used to oscillate between two lattice points."""
+    layout = _layout("random:9")
+    rng = np.random.default_rng([9, CATEGORIES.index("path")])
+    task = TEMPLATES["path"]("random:9", layout, rng)
+    assert task is not None
+    return replace(task, id="gen-path-009-old")
+
+
+def test_the_oracle_follows_its_plan_on_the_task_it_oscillated_on(tmp_path: Path) -> None:
+    task = _gen_path_009()
+    layout = _layout(task.scene)
+    # it needs more decisions than the 25 the task allows: the generator now rejects it
+    assert not oracle_can_finish(task, layout)
+    start = layout.spec.start
+    plan = Lattice(layout, Pose(start.x, start.y, start.heading)).plan(
+        resolve_goals(task, layout))
+    assert plan is not None
+    roomy = replace(task, max_steps=plan.decisions + 1)
+    summary = _run(roomy, tmp_path)
+    assert summary.success
+    episode = load_episode(tmp_path)
+    assert not revisits(episode.places())  # no place left and come back to: no oscillation
+    row = episode_metrics(tmp_path)
+    assert row.steps == plan.decisions + 1 and row.collisions == 0
+    assert row.spl == 1.0 and row.lattice_length == plan.length
+
+
+def test_no_agent_beats_the_oracle_and_the_oracle_succeeds_on_generated_tasks(
+        tmp_path: Path) -> None:
+    tasks = generated_suite(1, seed=40)
+    rows = evaluate(plan_jobs(tasks, ["oracle", "brainnav", "random"], 1, tmp_path,
+                              EvalSettings())).rows
+    oracle = {r.task: r for r in rows if r.agent == "oracle"}
+    assert all(r.success for r in oracle.values()), [t for t, r in oracle.items()
+                                                      if not r.success]
+    for task, row in oracle.items():
+        if row.category != "interaction":  # following a person is longer than reaching them
+            assert row.spl == 1.0, task
+    for row in rows:
+        assert row.spl <= oracle[row.task].spl + 1e-9, (row.agent, row.task, row.spl)
+        assert row.spl_geodesic <= 1.0
