@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from brainnav.eval.lattice import Lattice, body_at, move_sweep, oracle_can_finish, overlaps
+from brainnav.baselines.lattice import Lattice, body_at, move_sweep, oracle_can_finish, overlaps
 from brainnav.eval.suites import paper_suite
 from brainnav.goals import Goal
 from brainnav.perception.ground_truth import GroundTruthPerceiver
@@ -30,7 +30,7 @@ def test_the_separating_axis_test() -> None:
     square = np.array([[[0, 0], [1, 0], [1, 1], [0, 1]]], dtype=float)
     assert overlaps(square + 0.5, square)
     assert not overlaps(square + 1.01, square)
-    diamond = np.array([[[0.5, -0.6], [1.1, 0.0], [0.5, 0.6], [-0.1, 0.0]]]) + [1.4, 0.5]
+    diamond = np.array([[[0.85, 1.45], [1.45, 0.85], [2.05, 1.45], [1.45, 2.05]]])
     assert not overlaps(diamond, square)  # its bounding box overlaps, the diamond does not
     sweep = move_sweep(Pose(0.5, -2.0, 0.0), 2.0)  # 2 m north, through the square
     assert overlaps(sweep, square) and not overlaps(body_at(Pose(0.5, -2.0, 0.0)), square)
@@ -40,7 +40,7 @@ def test_the_separating_axis_test() -> None:
                                      "paper-8-lab"])
 def test_every_planned_move_is_one_the_robot_makes_and_perception_calls_walkable(
         task_id: str) -> None:
-    task, spec, layout, goals = _task(task_id)
+    _, spec, layout, goals = _task(task_id)
     start = Pose(spec.start.x, spec.start.y, spec.start.heading)
     plan = Lattice(layout, start).plan(goals)
     assert plan is not None
@@ -65,7 +65,7 @@ def test_every_planned_move_is_one_the_robot_makes_and_perception_calls_walkable
 
 
 def test_the_obstacle_an_event_drops_is_known_from_the_start() -> None:
-    task, spec, layout, goals = _task("paper-9-corridor")
+    _, spec, layout, goals = _task("paper-9-corridor")
     start = Pose(spec.start.x, spec.start.y, spec.start.heading)
     blind = Lattice(layout, start, events=()).plan(goals)
     knowing = Lattice(layout, start).plan(goals)

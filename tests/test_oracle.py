@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from brainnav.baselines.lattice import Lattice, oracle_can_finish
 from brainnav.eval.episode import episode_metrics, load_episode
 from brainnav.eval.generate import TEMPLATES, _layout, generated_suite
-from brainnav.eval.lattice import Lattice, oracle_can_finish
 from brainnav.eval.metrics import revisits
 from brainnav.eval.run import EvalSettings, evaluate, plan_jobs
 from brainnav.runner import RunOptions, run_episode

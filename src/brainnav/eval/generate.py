@@ -13,7 +13,7 @@ targets are picked out of sight from the start when the building has one
 unambiguous: no other object in the scene, nor one a task's event drops in (the avoidance
 obstacle), is of its kind and colour, and its words ("dark green plant") read back, through
 the rule parser, as its kind and colour. A task the oracle cannot finish within its step
-budget (:func:`brainnav.eval.lattice.oracle_can_finish`: the fewest moves on the agent's own
+budget (:func:`brainnav.baselines.lattice.oracle_can_finish`: the fewest moves on the agent's own
 lattice over the true geometry, events included) is rejected and the next seed tried, so the
 oracle succeeds on every generated task. Generation is deterministic in N, SEED and i.
 """
@@ -29,8 +29,8 @@ from typing import Any
 import numpy as np
 
 from brainnav import ontology
+from brainnav.baselines.lattice import oracle_can_finish
 from brainnav.errors import SceneError
-from brainnav.eval.lattice import oracle_can_finish
 from brainnav.sim.building_sight import hidden_from_start
 from brainnav.sim.geometry import Geometry
 from brainnav.sim.layout import Layout, PlacedObject, find_objects, resolve

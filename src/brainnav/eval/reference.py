@@ -9,7 +9,7 @@ choices, each leg from where the previous one ended; not the nearest footprint l
 A motion-sequence goal's reference is the commanded motions.
 
 :func:`lattice_reference` is the fewest moves on the agent's own action lattice from its start
-pose and heading (:mod:`brainnav.eval.lattice`, the task's events included): its length,
+pose and heading (:mod:`brainnav.baselines.lattice`, the task's events included): its length,
 moves times the step length, is the R2R-style l_i on which the oracle scores SPL 1.
 """
 
@@ -24,7 +24,7 @@ from typing import cast
 
 import numpy as np
 
-from brainnav.eval.lattice import Lattice, LatticePlan
+from brainnav.baselines.lattice import Lattice, LatticePlan
 from brainnav.goals import PERSON_RADIUS, Goal
 from brainnav.sim.geometry import GeodesicResult, Geometry, geodesic_to_object
 from brainnav.sim.layout import Layout, PlacedObject
