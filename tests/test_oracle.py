@@ -62,8 +62,12 @@ def test_no_agent_beats_the_oracle_and_the_oracle_succeeds_on_generated_tasks(
     assert all(r.success for r in oracle.values()), [t for t, r in oracle.items()
                                                       if not r.success]
     for task, row in oracle.items():
-        if row.category != "interaction":  # following a person is longer than reaching them
+        if row.category != "interaction":
             assert row.spl == 1.0, task
     for row in rows:
-        assert row.spl <= oracle[row.task].spl + 1e-9, (row.agent, row.task, row.spl)
         assert row.spl_geodesic <= 1.0
+        # interaction's l ends where the person's region begins at the start, and a walker
+        # moves on: following them is no shortest path, so SPL there is no ceiling measure
+        # (docs/metrics.md, "SPL"; read SR and the follow rate)
+        if row.category != "interaction":
+            assert row.spl <= oracle[row.task].spl + 1e-9, (row.agent, row.task, row.spl)

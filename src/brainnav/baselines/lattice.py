@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -435,6 +435,30 @@ class Lattice:
                 if nxt not in parent:
                     parent[nxt] = (state, leg, moves)
                     depth[nxt] = depth[state] + len(leg)
+                    queue.append(nxt)
+        return None
+
+    def intercept(self, start: State, where: Callable[[float], tuple[float, float]],
+                  reach: float, durations: Callable[[Decision], float],
+                  max_decisions: int) -> Decision | None:
+        """The first decision of the fewest-decision way to within ``reach`` of a moving
+        point, ``where(t)`` its position ``t`` seconds from now and ``durations`` how long a
+        decision takes (each state is timed along the first way the search found to it)."""
+        timed: dict[State, tuple[float, int, Decision | None]] = {start: (0.0, 0, None)}
+        queue = deque([start])
+        while queue and len(timed) < MAX_STATES:
+            state = queue.popleft()
+            time, depth, first = timed[state]
+            if first is not None:
+                here = self.pose(state[0], state[1], state[2])
+                px, py = where(time)
+                if math.hypot(here.x - px, here.y - py) <= reach:
+                    return first
+            if depth >= max_decisions:
+                continue
+            for leg, nxt, _ in self._successors(state, ()):
+                if nxt not in timed:
+                    timed[nxt] = (time + durations(leg[0]), depth + 1, first or leg[0])
                     queue.append(nxt)
         return None
 

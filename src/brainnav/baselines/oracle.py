@@ -38,7 +38,7 @@ from brainnav.baselines.lattice import (
 from brainnav.baselines.lattice import Decision as Commands
 from brainnav.decision.base import DecisionContext
 from brainnav.errors import UsageError
-from brainnav.goals import Goal
+from brainnav.goals import PERSON_RADIUS, Goal
 from brainnav.interfaces import Capability
 from brainnav.mapping import Candidate
 from brainnav.robots.base import Robot
@@ -56,6 +56,8 @@ _DIRECTION_OF = {MacroAction.TURN_RIGHT: 1, MacroAction.TURN_AROUND: 2,
                  MacroAction.TURN_LEFT: 3}
 #: How far (metres) the true pose may be from the plan's before the oracle replans.
 OFF_PLAN = 0.05
+#: How far inside a person's region (metres) the oracle aims to meet them.
+INTERCEPT_MARGIN = 0.3
 
 
 class OracleDecisionCenter:
@@ -238,13 +240,44 @@ class OracleDecisionCenter:
             if self._followed >= FOLLOW_STEPS:
                 return self._stop(f"Close to {goal.label} after following: stop.")
             self._followed += 1
+            move = self._intercept(goal, lattice, (x, y, q, 0, self._events()))
+            if move is not None:  # keep with them: where they will be after this move
+                return self._move(move, goal, candidates, "keeping with them")
             return self._keep_close(target, lattice, (x, y, q), candidates)
-        events = self._events()
-        plan = lattice.plan((target,), (x, y, q, 0, events))
-        if plan is None or not plan.legs:
+        move = self._intercept(goal, lattice, (x, y, q, 0, self._events()))
+        if move is None:
+            plan = lattice.plan((target,), (x, y, q, 0, self._events()))
+            move = plan.legs[0][0] if plan is not None and plan.legs else None
+        if move is None:
             return self._decision(f"No way to {goal.label} now: turn round.",
                                   Action(ActionKind.MACRO), (MacroAction.TURN_AROUND,))
-        return self._move(plan.legs[0][0], goal, candidates, "where they are now")
+        return self._move(move, goal, candidates, "where they will be")
+
+    def _intercept(self, goal: Goal, lattice: Lattice, state: tuple[int, int, int, int, Events]
+                   ) -> Commands | None:
+        """Towards where the walking person will be when the robot gets there: the oracle
+        knows their route and speed (it does not know they wait for a robot in the way)."""
+        world = getattr(self.robot, "world", None)
+        walker = next((w for w in getattr(world, "walkers", ()) if w.spec.id == goal.object_id),
+                      None)
+        if world is None or walker is None:
+            return None
+        config = world.config
+        travelled = walker.travelled
+        waiting = max(0.0, walker.spec.start_time - world.time)
+
+        def where(t: float) -> tuple[float, float]:
+            pose = walker.pose_at(travelled + walker.spec.speed * max(0.0, t - waiting))
+            return pose.x, pose.y
+
+        def duration(commands: Commands) -> float:
+            return sum(abs(c.turn) / config.angular_speed
+                       + abs(c.translation) * self.step_length / config.linear_speed
+                       for c in commands)
+
+        # aim well inside the region: the prediction ignores the person's waiting
+        reach = goal.radius + PERSON_RADIUS - INTERCEPT_MARGIN
+        return lattice.intercept(state, where, reach, duration, max_decisions=40)
 
     def _keep_close(self, target: Goal, lattice: Lattice, node: tuple[int, int, int],
                     candidates: tuple[Candidate, ...]) -> Decision:

@@ -236,6 +236,27 @@ TEMPLATES: dict[str, Template] = {
 assert set(TEMPLATES) == set(CATEGORIES)
 
 
+def oracle_finishes(task: Task, layout: Layout) -> bool:
+    """Whether the oracle finishes a task: its lattice plan fits the step budget
+    (:func:`brainnav.baselines.lattice.oracle_can_finish`) and, for a task with a walking
+    person to follow (whose moves no plan foresees exactly), an oracle episode run headless at
+    seed 0 succeeds."""
+    if not oracle_can_finish(task, layout):
+        return False
+    if not any("person" in goal for goal in task.goals):
+        return True
+    import tempfile
+    from pathlib import Path
+
+    from brainnav.runner import RunOptions, run_episode
+
+    with tempfile.TemporaryDirectory(prefix="brainnav-oracle-check-") as folder:
+        # the smallest images: the oracle reads the simulator's truth, not the pictures
+        options = RunOptions(agent="oracle", width=16, height=16, out=Path(folder), seed=0,
+                             use_memory_store=False, reports=False)
+        return bool(run_episode(None, options, task=task).success)
+
+
 def _prefix(first: int, split: str | None) -> str:
     """Task ids: ``gen-`` for ``generated:N`` (as before seeds were chosen), ``gen<SEED>-``
     for ``generated:N@SEED``, ``val-`` and ``test-`` for the splits."""
@@ -253,7 +274,7 @@ def _one(category: str, index: int, count: int, first: int = 0, prefix: str = "g
         rng = np.random.default_rng([seed, CATEGORIES.index(category)])
         task = TEMPLATES[category](scene, layout, rng)
         # a task the oracle cannot finish in its step budget measures nothing: the next seed
-        if task is not None and oracle_can_finish(task, layout):
+        if task is not None and oracle_finishes(task, layout):
             return replace(task, id=f"{prefix}-{category}-{index:03d}")
     raise SceneError(f"generated:{count}@{first}: no procedural scene fits a {category} "
                      f"task (task {index})")
