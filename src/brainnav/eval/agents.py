@@ -23,7 +23,7 @@ VARIANTS: dict[str, tuple[dict[str, Any], str]] = {
     "no-decision": ({"without": frozenset({"decision"})}, "w/o decision centre (PDC)"),
     "no-motion": ({"without": frozenset({"motion"})}, "w/o motion unit (CMEU)"),
     "mapgpt": ({"agent": "mapgpt"}, "MapGPT"),
-    "oracle": ({"agent": "oracle"}, "Oracle (geodesic)"),
+    "oracle": ({"agent": "oracle"}, "Oracle (lattice)"),
     "random": ({"agent": "random"}, "Random walk"),
 }
 ABLATIONS = ("no-memory", "no-mapping", "coordinate-only", "topological-only",
