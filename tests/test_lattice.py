@@ -102,3 +102,31 @@ def test_any_x_goals_are_chained_jointly_not_greedily() -> None:
 def test_the_paper_suite_is_finishable_by_the_oracle() -> None:
     for task in paper_suite():
         assert oracle_can_finish(task, resolve(load_scene(task.scene))), task.id
+
+
+def test_a_path_is_measured_on_the_lattice_in_whole_moves() -> None:
+    from brainnav.eval.metrics import EpisodeMetrics, lattice_path_length
+
+    start = (2.0, 1.0)
+    # heading 90 (east): forward is +x. Two steps east, a move that collided after 0.1 m and
+    # backed out, one step north (left), with a little float noise
+    path = [(2.0, 1.0), (2.5, 1.0), (3.0, 1.0), (3.1, 1.0), (3.0, 1.0), (3.0, 1.5000001)]
+    assert lattice_path_length(path, start, 90.0, 0.5) == pytest.approx(1.5)
+    assert lattice_path_length(path[:1], start, 90.0) == 0.0
+    # metrics written before the lattice fields read back with them unknown
+    old = {k: v for k, v in _row().to_dict().items()
+           if k not in ("lattice_length", "spl_geodesic")}
+    row = EpisodeMetrics.from_dict(old)
+    assert math.isnan(row.lattice_length) and math.isnan(row.spl_geodesic)
+
+
+def _row():  # type: ignore[no-untyped-def]
+    from brainnav.eval.metrics import EpisodeMetrics
+
+    return EpisodeMetrics(run_dir="x", task="t", category="path", scene="lab", agent="oracle",
+                          trial=0, seed=0, hallucination=0.0, success=True,
+                          oracle_success=True, navigation_error=0.5, steps=3,
+                          path_length=1.0, shortest_length=0.9, spl=1.0, ndtw=1.0, sdtw=1.0,
+                          backtracked=False, collisions=0, decision_calls=3, model_calls=0,
+                          tokens=0, cost=0.0, wall_time=0.1, stopped=True, reason="stopped",
+                          finished=True)
