@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from brainnav.baselines.lattice import Lattice, body_at, move_sweep, oracle_can_finish, overlaps
+from brainnav.baselines.contact import body_at, move_sweep, overlaps
+from brainnav.baselines.lattice import Lattice, oracle_can_finish
 from brainnav.eval.suites import paper_suite
 from brainnav.goals import Goal
 from brainnav.perception.ground_truth import GroundTruthPerceiver

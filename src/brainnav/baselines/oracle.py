@@ -25,6 +25,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from brainnav.baselines.contact import move_sweep, overlaps
 from brainnav.baselines.lattice import (
     FOLLOW_STEPS,
     TURNS,
@@ -32,8 +33,6 @@ from brainnav.baselines.lattice import (
     Lattice,
     LatticePlan,
     in_region,
-    move_sweep,
-    overlaps,
 )
 from brainnav.baselines.lattice import Decision as Commands
 from brainnav.decision.base import DecisionContext
