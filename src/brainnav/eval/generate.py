@@ -12,7 +12,10 @@ targets are picked out of sight from the start when the building has one
 (:mod:`brainnav.sim.building_sight`), so that a task asks for a search. A named target is
 unambiguous: no other object in the scene, nor one a task's event drops in (the avoidance
 obstacle), is of its kind and colour, and its words ("dark green plant") read back, through
-the rule parser, as its kind and colour. Generation is deterministic in N, SEED and i.
+the rule parser, as its kind and colour. A task the oracle cannot finish within its step
+budget (:func:`brainnav.baselines.lattice.oracle_can_finish`: the fewest moves on the agent's own
+lattice over the true geometry, events included) is rejected and the next seed tried, so the
+oracle succeeds on every generated task. Generation is deterministic in N, SEED and i.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from brainnav import ontology
+from brainnav.baselines.lattice import oracle_can_finish
 from brainnav.errors import SceneError
 from brainnav.sim.building_sight import hidden_from_start
 from brainnav.sim.geometry import Geometry
@@ -232,6 +236,27 @@ TEMPLATES: dict[str, Template] = {
 assert set(TEMPLATES) == set(CATEGORIES)
 
 
+def oracle_finishes(task: Task, layout: Layout) -> bool:
+    """Whether the oracle finishes a task: its lattice plan fits the step budget
+    (:func:`brainnav.baselines.lattice.oracle_can_finish`) and, for a task with a walking
+    person to follow (whose moves no plan foresees exactly), an oracle episode run headless at
+    seed 0 succeeds."""
+    if not oracle_can_finish(task, layout):
+        return False
+    if not any("person" in goal for goal in task.goals):
+        return True
+    import tempfile
+    from pathlib import Path
+
+    from brainnav.runner import RunOptions, run_episode
+
+    with tempfile.TemporaryDirectory(prefix="brainnav-oracle-check-") as folder:
+        # the smallest images: the oracle reads the simulator's truth, not the pictures
+        options = RunOptions(agent="oracle", width=16, height=16, out=Path(folder), seed=0,
+                             use_memory_store=False, reports=False)
+        return bool(run_episode(None, options, task=task).success)
+
+
 def _prefix(first: int, split: str | None) -> str:
     """Task ids: ``gen-`` for ``generated:N`` (as before seeds were chosen), ``gen<SEED>-``
     for ``generated:N@SEED``, ``val-`` and ``test-`` for the splits."""
@@ -248,7 +273,8 @@ def _one(category: str, index: int, count: int, first: int = 0, prefix: str = "g
             continue
         rng = np.random.default_rng([seed, CATEGORIES.index(category)])
         task = TEMPLATES[category](scene, layout, rng)
-        if task is not None:
+        # a task the oracle cannot finish in its step budget measures nothing: the next seed
+        if task is not None and oracle_finishes(task, layout):
             return replace(task, id=f"{prefix}-{category}-{index:03d}")
     raise SceneError(f"generated:{count}@{first}: no procedural scene fits a {category} "
                      f"task (task {index})")
