@@ -1,19 +1,15 @@
 """Whether a generated task can be finished: the feasibility check every generator of the
 paper-protocol and ablation suites passes its tasks through.
 
-The oracle's lattice module gives ``oracle_can_finish(task, layout) -> bool`` (the oracle
-plans on the agent's own action lattice over the true occupancy, obstacles the task's events
-drop included, within the step budget). Until that module is present this falls back to plain
-reachability: every goal reachable in order on the occupancy grid with the task's fixed-place
-obstacles already standing (an obstacle dropped ``ahead`` of the robot has no place before the
-episode, so the fallback cannot foresee it).
+The check is the oracle's (:func:`brainnav.eval.generate.oracle_finishes`: its lattice plan
+over the true occupancy, the obstacles the task's events drop included, fits the step budget;
+a task with a walking person is also run once). The reachability helpers below measure the
+detour an obstacle forces, for the step budget.
 """
 
 from __future__ import annotations
 
-import importlib
 import math
-from collections.abc import Callable
 from dataclasses import replace
 
 from brainnav.errors import ConfigError, SceneError
@@ -22,22 +18,6 @@ from brainnav.sim.loader import load_scene
 from brainnav.sim.schema import SceneObject, SceneSpec
 from brainnav.tasks import Task, resolve_goals, scene_for_task
 from brainnav.types import Pose
-
-#: Where the oracle branch may put its lattice module; the first that has the check wins.
-_LATTICE_MODULES = ("brainnav.eval.lattice", "brainnav.baselines.lattice")
-Check = Callable[[Task, Layout], bool]
-
-
-def _oracle_check() -> Check | None:
-    for name in _LATTICE_MODULES:
-        try:
-            module = importlib.import_module(name)
-        except ImportError:
-            continue
-        check = getattr(module, "oracle_can_finish", None)
-        if callable(check):
-            return check
-    return None
 
 
 def task_layout(task: Task, base: SceneSpec | None = None) -> Layout:
@@ -80,15 +60,12 @@ def reachable_with_events(task: Task, layout: Layout) -> bool:
 
 
 def can_finish(task: Task, layout: Layout | None = None) -> bool:
-    """The oracle's verdict on the task when its check is available, else reachability."""
+    """The oracle's verdict on the task; ``layout``: its scene as loaded (the task's start and
+    events are applied by the check)."""
+    from brainnav.eval.generate import oracle_finishes
+
     try:
-        layout = layout if layout is not None else task_layout(task)
+        layout = layout if layout is not None else resolve(load_scene(task.scene))
+        return oracle_finishes(task, layout)
     except (ConfigError, SceneError, ValueError):
         return False
-    check = _oracle_check()
-    return check(task, layout) if check is not None else reachable_with_events(task, layout)
-
-
-def checker_name() -> str:
-    """Which check :func:`can_finish` uses now (for the suite's notes)."""
-    return "oracle_can_finish" if _oracle_check() is not None else "reachability"

@@ -228,7 +228,7 @@ def ablation_task(kind: str, index: int, count: int, seed: int) -> Task:
             continue
         rng = np.random.default_rng([scene_seed, KINDS.index(kind), 4242])
         task = TEMPLATES[kind](scene, layout, rng)
-        if task is not None and can_finish(task, task_layout(task, layout.spec)):
+        if task is not None and can_finish(task, layout):
             return replace(task, id=f"{PREFIX}-{kind}-{index:03d}")
     raise SceneError(f"ablation:{count}@{seed}: no procedural scene fits a {kind} task "
                      f"(task {index})")

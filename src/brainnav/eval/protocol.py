@@ -22,8 +22,8 @@ added at random along the robot's path to the target. Here:
   actions (a turn is one, a forward move of at most one step length is one), and the box
   stands more than ``step length x k + 1`` m from the start by the geodesic. Avoidance tasks
   keep their own box ahead at step 2 as well;
-* every task passes :func:`brainnav.eval.feasible.can_finish` (the oracle's check when it is
-  installed, else reachability with the box standing);
+* every task passes :func:`brainnav.eval.feasible.can_finish`: the oracle finishes it within
+  its step budget, box included;
 * the suite's default trial count is :data:`DEFAULT_TRIALS` (``brainnav eval`` uses it when
   ``--trials`` is not given).
 
@@ -43,7 +43,6 @@ import numpy as np
 from brainnav.errors import ConfigError, SceneError
 from brainnav.eval.feasible import (
     can_finish,
-    checker_name,
     length_with_events,
     task_layout,
 )
@@ -215,9 +214,7 @@ def _finish(task: Task, layout: Layout, rng: np.random.Generator) -> Task | None
         task = replace(task, events=(*task.events, event), max_steps=budget(
             detour, task.max_steps), note=f"a box drops on the shortest way at "
             f"({spec['x']:g}, {spec['y']:g}) at step {spec['trigger']['step']}")
-        if checker_name() == "reachability":
-            return task  # way_obstacle has just checked reachability with the box standing
-    return task if can_finish(task, task_layout(task, layout.spec)) else None
+    return task if can_finish(task, layout) else None
 
 
 def protocol_task(category: str, index: int) -> Task:
