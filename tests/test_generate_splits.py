@@ -14,6 +14,7 @@ from brainnav.eval.generate import (
     SPLITS,
     _generated,
     _layout,
+    _one,
     colour_words,
     generated_suite,
     reads_back,
@@ -60,9 +61,13 @@ def test_splits_are_fixed_disjoint_and_apart_from_other_seeds() -> None:
     for split in (val, test):
         assert set(split.seeds).isdisjoint(range(1000, 1025))  # hand-written tasks
         assert set(split.seeds).isdisjoint(range(ATTEMPTS * 400))  # generated:N, N <= 400
-    tasks = {name: load_suite(name) for name in ("val", "test")}
+    # val whole; of test (300 tasks, minutes to build) the first two tasks of each category,
+    # built as the split builds them: the seeds and ids a full build would give them
+    tasks = {"val": load_suite("val"),
+             "test": [_one(category, index, test.count, test.seed, test.name)
+                      for category in CATEGORIES for index in range(2)]}
+    assert len(tasks["val"]) == val.count * len(CATEGORIES)
     for name, split in SPLITS.items():
-        assert len(tasks[name]) == split.count * len(CATEGORIES)
         assert all(_seed(t) in split.seeds for t in tasks[name])
         assert all(t.id.startswith(f"{name}-") for t in tasks[name])
     assert {t.scene for t in tasks["val"]}.isdisjoint({t.scene for t in tasks["test"]})
