@@ -105,15 +105,18 @@ def test_trials_differ_in_their_start_and_agents_and_levels_share_it(
     task_start = load_scene("lab").start
     first = _start(runs / "brainnav" / "h0" / "trial0")
     second = _start(runs / "brainnav" / "h0" / "trial1")
-    assert first != second  # trials differ, trial 0 included: it is jittered too
-    for x, y, heading in (first, second):
+    # trial 0 is the task as written (the oracle's budget was checked from there); the
+    # trials after it are jittered draws
+    assert first == pytest.approx((task_start.x, task_start.y, task_start.heading), abs=1e-3)
+    assert first != second
+    for x, y, heading in (second,):
         assert abs(x - task_start.x) <= JITTER_XY + 1e-9
         assert abs(y - task_start.y) <= JITTER_XY + 1e-9
         turn = (heading - task_start.heading + 180) % 360 - 180
         assert abs(turn) <= JITTER_HEADING + 1e-6
     # common random numbers: every agent and level of a (task, trial) starts the same
-    assert _start(runs / "random" / "h0" / "trial0") == first
-    assert _start(runs / "brainnav" / "h0.75" / "trial0") == first
+    assert _start(runs / "random" / "h0" / "trial1") == second
+    assert _start(runs / "brainnav" / "h0.75" / "trial1") == second
     # and the reference path is measured from that start: shortest lengths differ by trial
     lengths = {json.loads((runs / "brainnav" / "h0" / f"trial{k}" / "metrics.json")
                           .read_text())["shortest_length"] for k in (0, 1)}

@@ -7,6 +7,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from brainnav.baselines.lattice import Lattice, oracle_can_finish
 from brainnav.eval.episode import episode_metrics, load_episode
@@ -14,7 +15,7 @@ from brainnav.eval.generate import TEMPLATES, _layout, generated_suite
 from brainnav.eval.metrics import revisits
 from brainnav.eval.run import EvalSettings, evaluate, plan_jobs
 from brainnav.runner import RunOptions, run_episode
-from brainnav.tasks import CATEGORIES, Task, resolve_goals
+from brainnav.tasks import BUILTIN_TASKS, CATEGORIES, Task, resolve_goals
 from brainnav.types import Pose
 
 
@@ -71,3 +72,18 @@ def test_no_agent_beats_the_oracle_and_the_oracle_succeeds_on_generated_tasks(
         # (docs/metrics.md, "SPL"; read SR and the follow rate)
         if row.category != "interaction":
             assert row.spl <= oracle[row.task].spl + 1e-9, (row.agent, row.task, row.spl)
+
+
+def test_commanded_motions_no_lattice_plan_fits_are_carried_out_as_commanded(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # a varied start can put a wall where the lattice needs room for a commanded move: the
+    # oracle then carries out the motions literally (the instruction asks for them), instead
+    # of turning round in place until the budget runs out
+    (task,) = [t for t in BUILTIN_TASKS if t.id == "paper-8"]
+    monkeypatch.setattr(Lattice, "plan", lambda self, *args, **kwargs: None)
+    summary = _run(task, tmp_path)
+    episode = load_episode(summary.run_dir).episode
+    assert episode is not None
+    done = [m.action.value for s in episode.steps for m in s.motion]
+    assert done == ["forward", "backward", "turn_left", "turn_right", "stop"]
+    assert summary.success

@@ -81,6 +81,8 @@ class OracleDecisionCenter:
         self._within = 0  # the decision within that leg (a motions leg has several)
         self._reached = 0
         self._followed = 0
+        #: the commanded motions carried out literally (no lattice plan fits them from here)
+        self._literal: int | None = None
 
     # --------------------------------------------------------------------- interface
     def plan(self, instruction: str) -> tuple[Subgoal, ...]:
@@ -103,6 +105,8 @@ class OracleDecisionCenter:
         goal = self.goals[self._reached]
         if goal.kind == "person":
             return self._chase(goal, pose, dynamic, candidates)
+        if goal.kind == "motions" and self._literal is not None:
+            return self._commanded(goal)
         if self._plan is None:
             self._plan = self._lattice.plan(self.goals, self._state(pose))
             self._leg = self._within = 0
@@ -215,13 +219,27 @@ class OracleDecisionCenter:
                               Action(ActionKind.MOVE, candidate.place), candidate.commands)
 
     def _fallback(self, goal: Goal, pose: Pose, candidates: tuple[Candidate, ...]) -> Decision:
-        """No lattice plan from here: inside the last goal, stop; else turn and look again."""
-        if self._reached >= len(self.goals) - 1 and goal.kind != "motions" and in_region(
-                goal, pose.x, pose.y):
+        """No lattice plan from here: commanded motions are carried out as commanded (a
+        jittered start may put a wall where the lattice would need room, and the instruction
+        still asks for them); inside the last goal, stop; else turn and look again."""
+        if goal.kind == "motions":
+            self._literal = 0
+            return self._commanded(goal)
+        if self._reached >= len(self.goals) - 1 and in_region(goal, pose.x, pose.y):
             return self._stop("Inside the last goal's region: stop.")
         self._plan = None  # plan again next step (a person may have moved on)
         return self._decision("No way on the lattice from here: turn round.",
                               Action(ActionKind.MACRO), (MacroAction.TURN_AROUND,))
+
+    def _commanded(self, goal: Goal) -> Decision:
+        """The next of the goal's commanded motions, literally; stop after the last."""
+        assert self._literal is not None
+        if self._literal >= len(goal.actions) or goal.actions[self._literal] == "stop":
+            return self._stop("The commanded motions are done: stop.")
+        action = MacroAction.parse(goal.actions[self._literal])
+        self._literal += 1
+        return self._decision(f"Commanded motion: {action.value}.", Action(ActionKind.MACRO),
+                              (action,))
 
     # ----------------------------------------------------------------------- persons
     def _chase(self, goal: Goal, pose: Pose, dynamic: dict[str, Any],

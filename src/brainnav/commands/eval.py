@@ -138,8 +138,9 @@ def _evaluate(args: argparse.Namespace, tasks: list[Task], agents: list[str],
              f"seed {args.seed}, "
              + ("perfect perception" if args.perfect_perception
                 else "sensor model with odometry drift"),
-             "trials vary the start (up to 0.15 m and 10 degrees) and the people's pace, "
-             "from the episode seed; every agent and level of a (task, trial) shares it",
+             "trial 0 is each task as generated; later trials vary the start (up to 0.15 m "
+             "and 10 degrees) and the people's pace, from the episode seed; every agent and "
+             "level of a (task, trial) shares it",
              _conventions_note(args.success_distance)]
     suite = Path(args.suite).name if Path(args.suite).suffix else args.suite  # a task file
     write_reports(result.rows, agents, out, title=f"BrainNav evaluation: {suite}",

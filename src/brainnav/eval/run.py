@@ -166,9 +166,12 @@ def run_job(job: Job) -> dict[str, Any]:
                              max_steps=s.max_steps,
                              memory_path=Path(job.memory) if job.memory else None,
                              use_memory_store=job.memory is not None, **overrides(job.agent))
-        # the repeat-trial setting repeats a task from the very start it gives, as the
-        # paper's repeat trials do (experience is keyed by the start pose): no variation
-        vary = job.seed if s.vary_trials and not s.reuse_experience else None
+        # trial 0 is the task as generated (the one the generator checked the oracle
+        # finishes in its budget); later trials are varied draws of it. The repeat-trial
+        # setting repeats the task's very start, as the paper's repeat trials do (experience
+        # is keyed by the start pose): no variation
+        vary = (job.seed if s.vary_trials and not s.reuse_experience and job.trial > 0
+                else None)
         run_episode(None, options, task=job.task, vary=vary)
     except Exception as failure:  # a failed episode is a result too: its log says why
         error = infrastructure_error(failure)

@@ -2,8 +2,9 @@
 
 An evaluation's trials repeat a task with different episode seeds; without this, a
 deterministic agent (the rule brain with exact perception) walks the very same path every
-trial and the trial-to-trial spread the tables report is zero by construction. Every trial is
-varied, trial 0 included (no trial is privileged as "the task's own start"): the start moves
+trial and the trial-to-trial spread the tables report is zero by construction. Every trial
+after the first is varied (trial 0 is the task as generated, the episode whose step budget the
+generator checked the oracle can meet; :mod:`brainnav.eval.run` decides): the start moves
 by up to ``JITTER_XY`` metres along each axis and turns by up to ``JITTER_HEADING`` degrees,
 and each walking person's speed is scaled by up to ``PACE`` and their setting off delayed by
 up to ``DELAY`` seconds (a phase along their route). All drawn from the episode seed alone,
