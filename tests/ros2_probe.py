@@ -7,9 +7,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 from typing import Any
 
+import numpy as np
 import rclpy
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
@@ -43,7 +45,7 @@ def main() -> None:
                                        for t in TOPICS}
     transforms: dict[str, Any] = {}
     extra: dict[str, Any] = {"clock": [], "odom": None, "depth_centre": None, "images": {},
-                             "infos": {}}
+                             "infos": {}, "turning": False}
 
     def callback(topic: str) -> Any:
         def on_message(message: Any) -> None:
@@ -72,10 +74,12 @@ def main() -> None:
                 extra["images"][topic] = {"encoding": message.encoding, "width": message.width,
                                           "height": message.height, "step": message.step,
                                           "stamps": [*stamps, _stamp(message.header)]}
-                if "depth" in topic and extra["depth_centre"] is None:
+                # the centre's depth before the robot turns: the test renders the start pose
+                if "depth" in topic and extra["depth_centre"] is None and not extra["turning"]:
                     metres = depth_to_metres(message)
-                    extra["depth_centre"] = float(metres[message.height // 2,
-                                                         message.width // 2])
+                    row, col = message.height // 2, message.width // 2
+                    extra["depth_centre"] = float(np.median(metres[row - 1:row + 2,
+                                                                   col - 1:col + 2]))
             elif isinstance(message, CameraInfo):
                 extra["infos"][topic] = {"k": list(message.k), "p": list(message.p),
                                          "width": message.width, "height": message.height,
@@ -94,13 +98,22 @@ def main() -> None:
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     begin = time.monotonic()
-    turn = (begin + args.duration * 0.4, begin + args.duration * 0.7)
+    # turn from 40 % of the time until odometry shows a clear yaw (a loaded machine steps the
+    # simulator slower, so a fixed turning time may turn too little), at most until 85 %
+    turn = (begin + args.duration * 0.4, begin + args.duration * 0.85)
+    turned = False
     while (now := time.monotonic()) < begin + args.duration:
-        if turn[0] <= now < turn[1]:
+        odom = extra["odom"]
+        z, w = (odom["orientation"][2], odom["orientation"][3]) if odom else (0.0, 1.0)
+        yaw = abs(math.atan2(2 * w * z, 1 - 2 * z * z))  # the same for q and -q
+        turned = turned or yaw >= 0.5
+        # (not before a depth image came: under load the first one can be late)
+        if turn[0] <= now < turn[1] and not turned and extra["depth_centre"] is not None:
+            extra["turning"] = True
             twist = Twist()
             twist.angular.z = args.turn
             cmd_vel.publish(twist)
-        elif now >= turn[1]:
+        elif extra["turning"] or now >= turn[1]:
             cmd_vel.publish(Twist())
         executor.spin_once(timeout_sec=0.02)
     types = {name: kinds for name, kinds in node.get_topic_names_and_types()}

@@ -91,7 +91,10 @@ def _simulator_depth_centre() -> float:
     with SimWorld("lab", SimConfig(width=WIDTH, height=HEIGHT, depth=True), seed=0) as world:
         view, _ = world.capture_view(Direction.FRONT)
     assert view.depth is not None
-    return float(view.depth[HEIGHT // 2, WIDTH // 2])
+    # the median of the centre's 3 x 3 pixels, as the probe takes it: a centre pixel on an
+    # edge would otherwise compare two surfaces after the robot's first settling millimetres
+    row, col = HEIGHT // 2, WIDTH // 2
+    return float(np.median(view.depth[row - 1:row + 2, col - 1:col + 2]))
 
 
 def _chain(transforms: dict[str, Any], root: str, leaf: str) -> Transform:
