@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -87,3 +88,25 @@ def test_commanded_motions_no_lattice_plan_fits_are_carried_out_as_commanded(
     done = [m.action.value for s in episode.steps for m in s.motion]
     assert done == ["forward", "backward", "turn_left", "turn_right", "stop"]
     assert summary.success
+
+
+def test_the_depth_veto_never_guards_the_oracle(tmp_path: Path) -> None:
+    # with noisy perception the simulator renders depth for the veto; the oracle plans over the
+    # true occupancy with the robot's own body, so the veto's 0.1 m margin must not refuse its
+    # moves (it did: on a narrow way the oracle stood refused until the budget ran out)
+    from types import SimpleNamespace
+
+    from brainnav.compose.build import Composer
+    from brainnav.interfaces import Capability
+
+    robot: Any = SimpleNamespace(provides=frozenset({Capability.DEPTH}))
+    oracle = RunOptions(agent="oracle", hallucination=0.5).setup()
+    assert not getattr(oracle.robot.config, "depth", False)  # no depth rendered for it
+    assert Composer(oracle).depth_guard(robot) is None
+    brainnav = RunOptions(hallucination=0.5).setup()
+    assert getattr(brainnav.robot.config, "depth", False)
+    assert Composer(brainnav).depth_guard(robot) is not None
+    (task,) = [t for t in BUILTIN_TASKS if t.id == "paper-1"]
+    options = RunOptions(agent="oracle", width=160, height=120, out=tmp_path, seed=0,
+                         hallucination=0.5, use_memory_store=False, reports=False)
+    assert run_episode(None, options, task=task).success

@@ -232,7 +232,10 @@ class Composer:
     def depth_guard(self, robot: Robot) -> DepthGuard | None:
         """The depth veto, when it is on and the robot gives depth; its camera from the
         robot's settings (the simulator's and the Limo's DaBai by default)."""
-        if not self.setup.run.depth_veto or Capability.DEPTH not in robot.provides:
+        # the oracle plans over the true occupancy with the robot's own body: the veto's
+        # margin would refuse moves it knows fit (and it reads no perception to guard)
+        if (not self.setup.run.depth_veto or Capability.DEPTH not in robot.provides
+                or self.setup.run.agent == "oracle"):
             return None
         from brainnav.agent import DepthGuard
         from brainnav.perception.depth import DepthCamera, DepthFreeSpace

@@ -196,8 +196,8 @@ def resolve(sections: Sections) -> Setup:
     noise = build_config(NoiseConfig, sections.section("noise"), "the hallucination noise",
                          sections.where("noise"))
     if robot_type == "sim" and ("robot", "depth") not in sections.origins and (
-            perception == "depth" or (run.depth_veto and not _exact_free_space(perception,
-                                                                                noise))):
+            perception == "depth" or (run.depth_veto and run.agent != "oracle"
+                                      and not _exact_free_space(perception, noise))):
         # the veto and the depth perceiver read depth: the simulator renders it on request
         robot = Part(robot.type, replace(robot.config, depth=True))
     if robot_type == "sim" and noise.sensor:
