@@ -195,3 +195,20 @@ def test_tl_in_steps_and_in_metres_are_both_aggregated() -> None:
     summary = m.aggregate([_row(steps=4, path_length=2.0), _row(steps=6, path_length=3.0)])
     assert summary["TL_steps"] == pytest.approx(5.0)  # the paper's TL
     assert summary["TL_m"] == pytest.approx(2.5)  # R2R's trajectory_lengths
+
+
+def test_the_geodesic_spl_is_aggregated_beside_the_lattice_one() -> None:
+    from dataclasses import replace
+
+    from brainnav.eval.metrics import EpisodeMetrics, aggregate
+
+    base = EpisodeMetrics(run_dir="r", task="t", category="path", scene="lab", agent="a",
+                          trial=0, seed=0, hallucination=0.0, success=True,
+                          oracle_success=True, navigation_error=0.5, steps=4, path_length=2.0,
+                          shortest_length=1.5, spl=1.0, ndtw=0.9, sdtw=0.9, backtracked=False,
+                          collisions=0, decision_calls=4, model_calls=0, tokens=0, cost=0.0,
+                          wall_time=1.0, stopped=True, reason="stopped", finished=True)
+    rows = [replace(base, spl_geodesic=0.75), replace(base, spl_geodesic=0.25)]
+    figures = aggregate(rows)
+    assert figures["SPL"] == 100.0 and figures["SPL_geodesic"] == 50.0
+    assert math.isnan(aggregate([base])["SPL_geodesic"])  # old rows: no geodesic SPL

@@ -354,6 +354,8 @@ def aggregate(rows: Sequence[EpisodeMetrics]) -> dict[str, float]:
         "OSR_3m": _rate(r.oracle_success_3m for r in rows),
         "nDTW_3m": 100 * _mean([r.ndtw_3m for r in rows]),
         "SDTW_3m": 100 * _mean([r.sdtw_3m for r in rows]),
+        # Habitat-style SPL against the continuous geodesic (``SPL`` is the lattice's)
+        "SPL_geodesic": 100 * _mean([r.spl_geodesic for r in rows]),
         "BTR": 100 * len(back) / len(rows),
         "BSCR": 100 * _mean([float(r.success) for r in back]) if back else math.nan,
         "collisions": _mean([r.collisions for r in rows]),
