@@ -86,6 +86,63 @@ def test_topological_only_never_closes_loops() -> None:
     assert third.current == second.current
 
 
+def _walk(spatial: DualMap, state: MapState, direction: Direction, pose: Pose) -> MapState:
+    """Move to the candidate in ``direction`` and look round at ``pose``."""
+    target = next(c for c in state.candidates if c.direction is direction).place
+    spatial.record_move(state.current, target, arrived=True)
+    return spatial.update(pose, views(True, True, True, True))
+
+
+def test_topological_only_knows_the_way_back_but_not_a_loop() -> None:
+    spatial = DualMap(step_length=0.5, use_coordinates=False)
+    start = spatial.update(Pose(0, 0, 0), views(True, True, True, True))
+    ahead = _walk(spatial, start, Direction.FRONT, Pose(0, 0.5, 0))
+    # the way it came by leads back to the start: a known, visited place
+    back = next(c for c in ahead.candidates if c.direction is Direction.BACK)
+    assert back.place == start.current and back.visited
+    # facing the other way, the same way back is now in front, with the same id
+    turned = spatial.update(Pose(0, 0.5, 180), views(True, True, True, True))
+    assert turned.current == ahead.current
+    assert next(c for c in turned.candidates if c.direction is Direction.FRONT).place \
+        == start.current
+    home = _walk(spatial, turned, Direction.FRONT, Pose(0, 0, 180))
+    assert home.current == start.current
+    # the start's other ways keep their ids (no new place per look)
+    assert {c.place for c in home.candidates} == {c.place for c in start.candidates}
+    # round a square the other way: every arrival by a new way is a new place (no loop closure)
+    state = home
+    for direction, pose in ((Direction.LEFT, Pose(0.5, 0, 90)),
+                            (Direction.LEFT, Pose(0.5, 0.5, 0)),
+                            (Direction.LEFT, Pose(0, 0.5, 270))):
+        state = _walk(spatial, state, direction, pose)
+    assert state.current != ahead.current
+    assert state.leg_heading(state.current, start.current) is None
+
+
+def test_topological_only_backtracks_by_remembered_headings() -> None:
+    spatial = DualMap(step_length=0.5, use_coordinates=False)
+    start = spatial.update(Pose(0, 0, 0), views(True, True, True, True))
+    ahead = _walk(spatial, start, Direction.FRONT, Pose(0, 0.5, 0))
+    right = _walk(spatial, ahead, Direction.RIGHT, Pose(0.5, 0.5, 90))
+    path = right.shortest_path(right.current, start.current)
+    assert path == (right.current, ahead.current, start.current)
+    assert right.leg_heading(right.current, ahead.current) == 270.0
+    assert right.leg_heading(ahead.current, start.current) == 180.0
+    # an unvisited way seen from a place walked through is a frontier it can reach
+    assert set(right.frontier()) >= {c.place for c in start.candidates
+                                     if c.direction is Direction.LEFT}
+
+
+def test_without_mapping_nothing_is_remembered_between_steps() -> None:
+    spatial = DualMap(step_length=0.5, use_coordinates=False, use_topology=False)
+    start = spatial.update(Pose(0, 0, 0), views(True, True, True, True))
+    target = start.candidates[0].place
+    spatial.record_move(start.current, target, arrived=True)
+    spatial.forget()
+    ahead = spatial.update(Pose(0, 0.5, 0), views(True, True, True, True))
+    assert not any(c.visited for c in ahead.candidates) and ahead.ways == ()
+
+
 def test_coordinate_only_has_no_remembered_connectivity() -> None:
     spatial = DualMap(step_length=0.5, use_topology=False)
     state = spatial.update(Pose(0, 0, 0), views(True, True, True, True))
@@ -162,5 +219,5 @@ def test_a_snapshot_logs_only_its_fields() -> None:
     _, state = _ring()
     names = [f.name for f in dataclasses.fields(state)]
     assert names == ["current", "heading", "candidates", "places", "edges", "has_coordinates",
-                     "has_topology", "pose", "step_length"]
+                     "has_topology", "pose", "step_length", "ways"]
     assert state == dataclasses.replace(state)  # the belief is not compared

@@ -4,6 +4,7 @@ import pytest
 
 from brainnav.mapping import MapState, PlaceInfo
 from brainnav.motion import MotionUnit, turn_actions
+from brainnav.motion.unit import TURN_BACKUP
 from brainnav.robots.base import Robot
 from brainnav.types import (
     Action,
@@ -95,6 +96,55 @@ def test_backtracking_uses_absolute_orientation() -> None:
     assert [c for c, _ in robot.commands] == [L, F, L, F]
     assert report.legs == [(0, 1, True), (1, 2, True)]
     assert (robot.pose.x, robot.pose.y) == pytest.approx((-0.5, 0.5))
+
+
+def test_backtracking_without_coordinates_follows_the_remembered_ways() -> None:
+    # topological-only: no positions, but the map remembers where each way from a place leads
+    # ((place, quarter heading, place it leads to)): 0 -> 1 north, 1 -> 2 west
+    robot = FakeRobot(Pose(0, 0, 90))
+    state = MapState(current=0, heading=90.0, candidates=(),
+                     places=tuple(PlaceInfo(p, None, True) for p in (0, 1, 2)), edges=(),
+                     has_coordinates=False, has_topology=True, pose=Pose(0, 0, 90),
+                     ways=((0, 0, 1), (1, 270, 2), (1, 180, 0)))
+    assert state.leg_heading(0, 1) == 0.0 and state.leg_heading(2, 1) is None
+    report = MotionUnit(robot).execute(_decision(ActionKind.BACKTRACK, place=2, path=(0, 1, 2)),
+                                       state)
+    assert [c for c, _ in robot.commands] == [L, F, L, F]
+    assert report.legs == [(0, 1, True), (1, 2, True)]
+    assert (robot.pose.x, robot.pose.y) == pytest.approx((-0.5, 0.5))
+    # a leg the map holds no way for is not guessed
+    robot.commands.clear()
+    report = MotionUnit(robot).execute(_decision(ActionKind.BACKTRACK, place=1, path=(2, 1)),
+                                       state)
+    assert robot.commands == [] and "no way to orient" in report.note
+
+
+def test_a_turn_the_body_cannot_make_is_tried_again_after_backing_up() -> None:
+    robot = FakeRobot(blocked={0})  # the first turn sweeps into something
+    report = MotionUnit(robot).execute(_decision(ActionKind.MOVE, (L, F), place=1),
+                                       _state(0, 0.0, {0: (0, 0), 1: (-0.5, 0)}))
+    assert robot.commands == [(L, None), (B, TURN_BACKUP), (L, None), (F, None)]
+    assert report.legs == [(0, 1, True)] and report.collided  # the touch is still counted
+    assert (robot.pose.x, robot.pose.y) == pytest.approx((-0.5, -TURN_BACKUP))
+
+
+def test_a_turn_that_fails_again_leaves_the_robot_where_it_stood() -> None:
+    robot = FakeRobot(blocked={0, 2})
+    report = MotionUnit(robot).execute(_decision(ActionKind.MOVE, (R, F), place=1),
+                                       _state(0, 0.0, {0: (0, 0), 1: (0.5, 0)}))
+    assert robot.commands == [(R, None), (B, TURN_BACKUP), (R, None), (F, TURN_BACKUP)]
+    assert report.legs == [(0, 1, False)]
+    assert (robot.pose.x, robot.pose.y) == pytest.approx((0.0, 0.0))
+
+
+def test_a_blocked_turn_around_then_a_step_is_a_step_backwards() -> None:
+    robot = FakeRobot(Pose(0, 0.5, 0), blocked={0})
+    report = MotionUnit(robot).execute(
+        _decision(ActionKind.BACKTRACK, place=0, path=(1, 0)),
+        _state(1, 0.0, {0: (0.0, 0.0), 1: (0.0, 0.5)}))
+    assert [c for c, _ in robot.commands] == [A, B]
+    assert report.legs == [(1, 0, True)]
+    assert (robot.pose.x, robot.pose.y) == pytest.approx((0.0, 0.0))
 
 
 def test_blocked_backtrack_stops_following_the_path() -> None:

@@ -50,7 +50,6 @@ from brainnav.types import (
     Perception,
     Pose,
     Subgoal,
-    heading_of,
     normalize_heading,
 )
 
@@ -141,11 +140,10 @@ class DepthGuard:
         """The view the first translation drives along, and how many steps in a row it is."""
         action = decision.action
         if action.kind is ActionKind.BACKTRACK:
-            a, b = (state.position(p) for p in action.path[:2]) if len(action.path) > 1 \
-                else (None, None)
-            if a is None or b is None:
+            heading = state.leg_heading(*action.path[:2]) if len(action.path) > 1 else None
+            if heading is None:
                 return None
-            return Direction.towards(heading_of(b[0] - a[0], b[1] - a[1]) - state.heading), 1
+            return Direction.towards(heading - state.heading), 1
         if action.kind not in (ActionKind.MOVE, ActionKind.MACRO):
             return None
         turn, sign, steps = 0.0, 0, 0

@@ -55,9 +55,10 @@ class Moves:
                 "blocked.")
 
     def open(self, candidate: Candidate, state: MapState) -> bool:
-        """Walkable, and not a way a guard refused from here."""
-        return candidate.walkable and (state.current, quarter(candidate.heading)) not in \
-            self.refused
+        """Walkable, not a way the map holds blocked (a move along it failed, so the same
+        move is not tried again and again), and not a way a guard refused from here."""
+        return state.navigable(candidate) and (state.current, quarter(candidate.heading)) \
+            not in self.refused
 
     def open_ways(self, state: MapState) -> list[Candidate]:
         return [c for c in state.candidates if self.open(c, state)]

@@ -15,12 +15,16 @@ no word of which suite ran.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
+
+import numpy as np
 
 from brainnav.eval.agents import label
 from brainnav.eval.metrics import EpisodeMetrics, aggregate
 from brainnav.eval.protocol import COMPLEX, GROUPS, SIMPLE, is_protocol_task
+from brainnav.eval.stats import bootstrap_intervals
+from brainnav.eval.table import PER_EPISODE, with_interval
+from brainnav.eval.table import fmt as _fmt
 
 NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
          "multi-step": "Multi-step", "avoidance": "Avoidance", "multi-target": "Multi-target",
@@ -28,12 +32,26 @@ NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
 #: The paper's metric columns, in its order: (aggregate key, header, digits).
 COLUMNS = (("NE", "NE↓", 2), ("TL_steps", "TL↓", 2), ("SR", "SR↑", 1), ("SPL", "SPL↑", 1))
 ABLATION_PREFIX = "abl-"
+#: The figures a cell shows with its 95 % bootstrap interval.
+WITH_INTERVAL = ("SR", "SPL")
 
 
-def _fmt(value: float | None, digits: int) -> str:
-    if value is None or not math.isfinite(value):
-        return "-"
-    return f"{value:.{digits}f}"
+def _spread(rows: Sequence[EpisodeMetrics]) -> dict[str, tuple[float, float]]:
+    """95 % bootstrap intervals of SR and SPL over a cell's counted episodes (none for
+    fewer than two), as the main tables draw them."""
+    counted = [r for r in rows if not r.errored]
+    if len(counted) < 2:
+        return {}
+    matrix = np.array([[PER_EPISODE[k](r) for r in counted] for k in WITH_INTERVAL])
+    return {k: i for k, i in zip(WITH_INTERVAL, bootstrap_intervals(matrix), strict=True)
+            if i is not None}
+
+
+def _figure(cell: dict[str, float], spread: dict[str, tuple[float, float]], key: str,
+            digits: int) -> str:
+    if key in WITH_INTERVAL:
+        return with_interval(cell.get(key), spread.get(key), digits)
+    return _fmt(cell.get(key), digits)
 
 
 def _table(header: list[str], lines: list[list[str]]) -> list[str]:
@@ -42,8 +60,10 @@ def _table(header: list[str], lines: list[list[str]]) -> list[str]:
 
 
 def _cell(rows: Sequence[EpisodeMetrics], agent: str, keep: Callable[[EpisodeMetrics], bool]
-          ) -> dict[str, float]:
-    return aggregate([r for r in rows if r.agent == agent and keep(r)])
+          ) -> tuple[dict[str, float], dict[str, tuple[float, float]]]:
+    """A cell's aggregate and its SR/SPL intervals."""
+    mine = [r for r in rows if r.agent == agent and keep(r)]
+    return aggregate(mine), _spread(mine)
 
 
 def _column(column: str) -> Callable[[EpisodeMetrics], bool]:
@@ -60,10 +80,11 @@ def group_table(rows: Sequence[EpisodeMetrics], agents: Sequence[str],
     lines, counts = [], []
     for agent in agents:
         cells = [_cell(rows, agent, _column(c)) for c in columns]
-        lines.append([label(agent)] + [_fmt(cell.get(key), digits) if cell.get("episodes")
-                                       else "-" for cell in cells
+        lines.append([label(agent)] + [_figure(cell, spread, key, digits)
+                                       if cell.get("episodes") else "-"
+                                       for cell, spread in cells
                                        for key, _, digits in COLUMNS])
-        counts.append([label(agent)] + [str(cell.get("episodes", 0)) for cell in cells])
+        counts.append([label(agent)] + [str(cell.get("episodes", 0)) for cell, _ in cells])
     return [*_table(header, lines), "", "Episodes per cell:", "",
             *_table(["Method", *(NAMES[c] for c in columns)], counts)]
 
@@ -76,7 +97,8 @@ def protocol_markdown(rows: Sequence[EpisodeMetrics], agents: Sequence[str]) -> 
     return ["## The paper's protocol", "",
             f"{len(tasks)} instructions x {len(trials)} trials on procedural buildings "
             "(docs/metrics.md, \"The paper's protocol\"); NE in metres, TL in steps, SR and "
-            "SPL in percent; errored episodes are in no cell.", "",
+            "SPL in percent with their 95 % bootstrap interval over the cell's episodes; errored "
+            "episodes are in no cell.", "",
             "### Simple instructions", "", *group_table(mine, agents, SIMPLE, "simple"), "",
             "### Complex instructions", "", *group_table(mine, agents, COMPLEX, "complex"),
             ""]
@@ -93,11 +115,13 @@ def _ablation_lines(rows: Sequence[EpisodeMetrics], agents: Sequence[str], kind:
                     trials: str, keep: Callable[[EpisodeMetrics], bool]) -> list[list[str]]:
     lines = []
     for agent in agents:
-        cell = _cell(rows, agent, lambda r: ablation_kind(r.task) == kind and keep(r))
+        cell, spread = _cell(rows, agent,
+                             lambda r: ablation_kind(r.task) == kind and keep(r))
         if not cell.get("episodes"):
             continue
         lines.append([kind, trials, label(agent), str(cell["episodes"]),
-                      _fmt(cell["SR"], 1), _fmt(cell["SPL"], 1), _fmt(cell["TL_steps"], 2),
+                      _figure(cell, spread, "SR", 1), _figure(cell, spread, "SPL", 1),
+                      _fmt(cell["TL_steps"], 2),
                       _fmt(cell["decision_calls"], 2)])
     return lines
 
@@ -115,7 +139,7 @@ def ablation_markdown(rows: Sequence[EpisodeMetrics], agents: Sequence[str]) -> 
     return ["## Ablation tasks", "",
             "Per kind of task (docs/metrics.md, \"Ablation tasks\"); the repeated tasks also "
             "on trial 1 and on trials 2-3, where reuse of experience (`--reuse-experience`) "
-            "can act. SR and SPL in percent, TL in steps.", "",
+            "can act. SR and SPL in percent with their 95 % bootstrap interval, TL in steps.", "",
             *_table(["Kind", "Trials", "Method", "Episodes", "SR", "SPL", "TL (steps)",
                      "Decision calls"], lines), ""]
 

@@ -14,7 +14,15 @@ from brainnav.eval.page import Levels, index_html
 from brainnav.eval.paired import Difference, compared_agents, differences, flagged, identical
 from brainnav.eval.plots import plot_hallucination, plot_rates, plot_trajectories
 from brainnav.eval.protocol_table import suite_sections
-from brainnav.eval.table import Intervals, Table, by_level, intervals, tabulate
+from brainnav.eval.table import (
+    Intervals,
+    Table,
+    by_level,
+    intervals,
+    tabulate,
+    with_interval,
+)
+from brainnav.eval.table import fmt as _fmt
 from brainnav.tasks import CATEGORIES
 
 SINGLE = ("path", "targeted-search")
@@ -31,22 +39,6 @@ CSV_FIELDS = ("agent", "category", "hallucination", "episodes", "NE", "TL_steps"
               "SR_low", "SR_high", "OSR", "SPL", "SPL_low", "SPL_high", "nDTW", "SDTW", "BTR",
               "BSCR", "collisions", "decision_calls", "model_calls", "tokens", "cost",
               "wall_time", "errored")
-
-
-def _fmt(value: float | None, digits: int = 2) -> str:
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "-"
-    return f"{value:.{digits}f}"
-
-
-def with_interval(value: float | None, interval: tuple[float, float] | None,
-                  digits: int = 1) -> str:
-    """``62.5 [50, 75]``: the mean and its 95 % interval (one digit rougher)."""
-    text = _fmt(value, digits)
-    if interval is None or text == "-":
-        return text
-    rough = max(digits - 1, 0)
-    return f"{text} [{_fmt(interval[0], rough)}, {_fmt(interval[1], rough)}]"
 
 
 def optional_keys(table: Table) -> list[tuple[str, str]]:

@@ -86,6 +86,23 @@ def intervals(rows: Sequence[EpisodeMetrics], agents: Sequence[str]) -> Interval
     return found
 
 
+def fmt(value: float | None, digits: int = 2) -> str:
+    """A figure to ``digits`` places; ``-`` for none (or not finite)."""
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return f"{value:.{digits}f}"
+
+
+def with_interval(value: float | None, interval: tuple[float, float] | None,
+                  digits: int = 1) -> str:
+    """``62.5 [50, 75]``: the mean and its 95 % interval (one digit rougher)."""
+    text = fmt(value, digits)
+    if interval is None or text == "-":
+        return text
+    rough = max(digits - 1, 0)
+    return f"{text} [{fmt(interval[0], rough)}, {fmt(interval[1], rough)}]"
+
+
 def levels(rows: Sequence[EpisodeMetrics]) -> list[float]:
     """The hallucination levels the results hold (a sweep has two or more)."""
     return sorted({r.hallucination for r in rows})
@@ -96,5 +113,5 @@ def by_level(rows: Sequence[EpisodeMetrics]) -> dict[float, list[EpisodeMetrics]
     return {level: [r for r in rows if r.hallucination == level] for level in levels(rows)}
 
 
-__all__ = ["OPTIONAL", "PER_EPISODE", "Intervals", "Table", "by_level", "intervals", "levels",
-           "tabulate"]
+__all__ = ["OPTIONAL", "PER_EPISODE", "Intervals", "Table", "by_level", "fmt", "intervals",
+           "levels", "tabulate", "with_interval"]

@@ -6,8 +6,10 @@
   together on the grid (see :mod:`brainnav.mapping.free_space`).
 - coordinate-only: places, positions and the free-space belief, but no remembered
   connectivity (so no backtracking paths).
-- topological-only: a graph with no positions, as in the paper's own code: every arrival
-  somewhere new is a new place, so loops never close.
+- topological-only: a graph with no positions. Each place keeps the place it leads to in each
+  of the four (odometry) quarter headings, and a move that arrived joins the two both ways, so
+  walking back along a way returns to a known place and backtracking follows remembered
+  headings; but an arrival by any other way is a new place, so loops never close.
 - neither (``--without mapping``): only the current candidates exist, forgotten every step.
 """
 
@@ -39,6 +41,8 @@ class DualMap:
         self._edges: dict[tuple[int, int], Edge] = {}  # one entry per pair of places
         self._collided: set[tuple[int, int]] = set()  # ways a move along collided
         self._learned: dict[tuple[int, int], EdgeKind] = {}  # edges already in the belief
+        # topological-only: (place, quarter heading) -> the place that way leads to
+        self._ways: dict[tuple[int, int], int] = {}
 
     # --------------------------------------------------------------------------- ids
     def _new_id(self) -> int:
@@ -54,7 +58,12 @@ class DualMap:
             if created:
                 self._next_id += 1
             return place
-        return self._new_id()
+        if heading is None or self._current is None or not self.use_topology:
+            return self._new_id()
+        way = (self._current, quarter(heading))
+        if way not in self._ways:
+            self._ways[way] = self._new_id()
+        return self._ways[way]
 
     def place_for_cell(self, cell: tuple[int, int]) -> int:
         """The place at a coordinate-map cell, created if new (experience replay needs it)."""
@@ -142,6 +151,14 @@ class DualMap:
                           collision=not arrived)
         if arrived and not self.use_coordinates:
             self._pending = target
+            heading = self._way_heading(origin, target)
+            if heading is not None:  # the way back from there leads here
+                self._ways[(target, (heading + 180) % 360)] = origin
+
+    def _way_heading(self, origin: int, target: int) -> int | None:
+        """The quarter heading that leads from ``origin`` to ``target`` (topological-only)."""
+        return next((q for (place, q), to in self._ways.items()
+                     if place == origin and to == target), None)
 
     def forget(self) -> None:
         """Drop everything between steps (the ``--without mapping`` ablation)."""
@@ -149,6 +166,7 @@ class DualMap:
         self._edges.clear()
         self._collided.clear()
         self._learned.clear()
+        self._ways.clear()
         self.coordinates = CoordinateMap(self.step_length)
         self.free_space = FreeSpaceBelief()
 
@@ -160,4 +178,5 @@ class DualMap:
                         edges=tuple(self._edges.values()),
                         has_coordinates=self.use_coordinates, has_topology=self.use_topology,
                         pose=self._pose, step_length=self.step_length,
+                        ways=tuple((p, q, to) for (p, q), to in self._ways.items()),
                         free_space=self.free_space)

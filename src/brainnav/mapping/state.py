@@ -10,6 +10,7 @@ own, and "blocked" is interpreted here only.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Iterable
 from dataclasses import InitVar, dataclass
 from enum import StrEnum
@@ -18,7 +19,7 @@ import networkx as nx
 
 from brainnav.mapping.coordinates import Cell, cell_of, cell_position
 from brainnav.mapping.free_space import FreeSpaceBelief
-from brainnav.types import Direction, MacroAction, Pose
+from brainnav.types import Direction, MacroAction, Pose, heading_of
 
 ORIGIN = Pose(0.0, 0.0, 0.0)
 
@@ -81,6 +82,8 @@ class MapState:
     has_topology: bool
     pose: Pose = ORIGIN  # the odometry pose the map was last updated at
     step_length: float = 0.5  # metres between neighbouring places (the coordinate map's cell)
+    #: topological-only: (place, quarter heading, place that way leads to)
+    ways: tuple[tuple[int, int, int], ...] = ()
     free_space: InitVar[FreeSpaceBelief | None] = None
 
     def __post_init__(self, free_space: FreeSpaceBelief | None) -> None:
@@ -107,6 +110,19 @@ class MapState:
     def position(self, place: int) -> tuple[float, float] | None:
         info = self._places.get(place)
         return None if info is None else info.position
+
+    def leg_heading(self, origin: int, target: int) -> float | None:
+        """The absolute heading from one place to a neighbouring one: from their positions,
+        or (with no coordinates) from the way the topological map remembers between them."""
+        a, b = self.position(origin), self.position(target)
+        if a is not None and b is not None:
+            if math.dist(a, b) < 1e-6:
+                return None
+            return heading_of(b[0] - a[0], b[1] - a[1])
+        for place, heading, to in self.ways:
+            if (place, to) == (origin, target):
+                return float(heading)
+        return None
 
     @functools.cached_property
     def _places(self) -> dict[int, PlaceInfo]:

@@ -4,14 +4,14 @@ Normal moves use relative orientation (the decision says "turn right, forward").
 backtracking path or replaying a stored experience uses absolute orientation, as the paper
 describes: dx, dy to the next place give its absolute heading; the robot turns by the difference
 to its own heading, then moves. A blocked move backs out to the place it left, so the robot is
-always at a place of the map.
+always at a place of the map. A turn the body cannot make where it stands is tried once more
+after backing up a little (a turn-around then a step becomes a step backwards).
 """
 
 from __future__ import annotations
 
 import itertools
 import logging
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -23,10 +23,12 @@ from brainnav.types import (
     Direction,
     MacroAction,
     MotionResult,
-    heading_of,
 )
 
 log = logging.getLogger(__name__)
+#: How far the robot backs up to make room for a turn its body could not make (metres): under
+#: half a step, so it still stands on its place of the map.
+TURN_BACKUP = 0.2
 
 
 def turn_actions(degrees: float) -> tuple[MacroAction, ...]:
@@ -96,20 +98,46 @@ class MotionUnit:
         return result
 
     def _leg(self, commands: Sequence[MacroAction], report: MotionReport) -> bool:
-        """Run the commands of one move; True if its translation went the whole way."""
-        for command in commands:
+        """Run a leg's commands; False when it ends short of its place. A turn the body
+        cannot make where it stands (a corner sweeps into furniture) is recovered once
+        (:meth:`_recover_turn`) before the leg counts as blocked."""
+        for index, command in enumerate(commands):
             result = self._run(command, report)
-            if result.collided:
-                return False
+            if not result.collided:
+                continue
+            # a blocked step has failed; a blocked turn may be recovered with the rest
+            return not command.translation and self._recover_turn(
+                command, commands[index + 1:], report)
         return True
+
+    def _recover_turn(self, turn: MacroAction, rest: Sequence[MacroAction],
+                      report: MotionReport) -> bool:
+        """After a turn collided: a turn-around then one step is the step backwards (no turn
+        at all); otherwise back up a little, turn again, and carry on with the rest of the
+        leg. False (the robot back where it stood) if that does not work either."""
+        if turn is MacroAction.TURN_AROUND and tuple(rest) == (MacroAction.FORWARD,):
+            return not self._run(MacroAction.BACKWARD, report).collided
+        backed = self._run_distance(MacroAction.BACKWARD, TURN_BACKUP, report)
+        if backed.collided:
+            return False
+        if self._run(turn, report).collided:
+            self._run_distance(MacroAction.FORWARD, TURN_BACKUP, report)  # stand where it was
+            return False
+        return all(not self._run(command, report).collided for command in rest)
+
+    def _run_distance(self, command: MacroAction, distance: float,
+                      report: MotionReport) -> MotionResult:
+        result = self.robot.execute(command, distance=distance)
+        report.results.append(result)
+        self._heading = result.pose.heading
+        return result
 
     def follow_path(self, path: list[int], state: MapState, report: MotionReport,
                     final_heading: float | None = None) -> bool:
         """Walk a path of places (the first is the current one); False if it was blocked."""
         self._heading = state.heading
-        positions = {p.id: p.position for p in state.places}
         for origin, target in itertools.pairwise(path):
-            commands = self._leg_commands(origin, target, positions)
+            commands = self._leg_commands(origin, target, state)
             if commands is None:
                 report.note = f"no way to orient from place {origin} to place {target}"
                 return False
@@ -123,8 +151,7 @@ class MotionUnit:
                 self._run(command, report)
         return True
 
-    def _leg_commands(self, origin: int, target: int,
-                      positions: dict[int, tuple[float, float] | None]) -> \
+    def _leg_commands(self, origin: int, target: int, state: MapState) -> \
             tuple[MacroAction, ...] | None:
         if self.relative_only:
             if (origin, target) in self._relative_moves:
@@ -132,9 +159,8 @@ class MotionUnit:
             if (target, origin) in self._relative_moves:
                 return (MacroAction.TURN_AROUND, MacroAction.FORWARD)
             return None
-        a, b = positions.get(origin), positions.get(target)
-        if a is None or b is None or math.dist(a, b) < 1e-6:
+        # absolute orientation: the heading of the leg, minus the heading the robot has now
+        heading = state.leg_heading(origin, target)
+        if heading is None:
             return None
-        # absolute orientation: the heading of (dx, dy), minus the heading the robot has now
-        heading = heading_of(b[0] - a[0], b[1] - a[1])
         return (*turn_actions(heading - self._heading), MacroAction.FORWARD)
