@@ -1,6 +1,7 @@
 """Task goals in the scene frame, and whether an episode reached them.
 
-A goal is an object (success: stop within ``radius`` of its footprint), a point, a walking
+A goal is an object (success: stop within ``radius`` of its footprint, in sight of it: see
+:meth:`Goal.distance`), a point, a walking
 person (within ``radius`` of where the person is when the robot stops), or a motion sequence
 (the literal commands carried out, ending within ``radius`` of the expected end point).
 Everything here works on logged values, so metrics can be recomputed from episode logs.
@@ -15,9 +16,18 @@ from typing import Any, Literal
 
 import numpy as np
 
-from brainnav.geometry import rectangle_distance
+from brainnav.geometry import rectangle_distance, segments_hit_rectangles
 
 PERSON_RADIUS = 0.25  # metres from a person's centre to the edge of their body
+#: Within this many metres of an object, what counts is the nearest part of it in sight (the
+#: straight line to it crossing no wall); a point this close that sees no part of it counts
+#: as this far (behind a wall is not at the object). R2R's 3 m, so both conventions see it.
+SIGHT_RANGE = 3.0
+#: Points along each footprint edge tested for sight, and how far short of the footprint the
+#: line of sight stops (so a window set in its wall, or a door in its opening, is seen).
+_SIGHT_SAMPLES = 24
+_SIGHT_SHORT = 0.06
+Corners = tuple[tuple[float, float], ...]
 GoalKind = Literal["object", "point", "person", "motions"]
 
 
@@ -29,8 +39,10 @@ class Goal:
     y: float
     radius: float = 1.0
     object_id: str | None = None
-    footprints: tuple[tuple[tuple[float, float], ...], ...] = ()  # any of these objects
+    footprints: tuple[Corners, ...] = ()  # any of these objects
     actions: tuple[str, ...] = ()  # for motion goals
+    #: wall pieces (corners) within SIGHT_RANGE of a footprint: what can hide the object
+    walls: tuple[Corners, ...] = ()
 
     def distance(self, x: float, y: float,
                  dynamic: dict[str, Sequence[float]] | None = None) -> float:
@@ -41,14 +53,36 @@ class Goal:
             return max(0.0, math.hypot(x - px, y - py) - PERSON_RADIUS)
         if self.footprints:
             point = np.array([[x, y]])
-            return min(float(rectangle_distance(point, np.array(f))[0]) for f in self.footprints)
+            straight = min(float(rectangle_distance(point, np.array(f))[0])
+                           for f in self.footprints)
+            if not self.walls or straight > SIGHT_RANGE:
+                return straight
+            return self._in_sight(x, y)
         return math.hypot(x - self.x, y - self.y)
+
+    def _in_sight(self, x: float, y: float) -> float:
+        """Metres to the nearest footprint point the line of sight reaches (SIGHT_RANGE when
+        walls hide every part within it)."""
+        here = np.array([x, y])
+        samples = np.vstack([_boundary(np.array(f, dtype=float)) for f in self.footprints])
+        gaps = np.linalg.norm(samples - here, axis=1)
+        near = gaps <= SIGHT_RANGE
+        samples, gaps = samples[near], gaps[near]
+        if len(samples) == 0:
+            return SIGHT_RANGE
+        towards = (here - samples) / np.maximum(gaps, 1e-9)[:, None]
+        ends = samples + towards * np.minimum(_SIGHT_SHORT, gaps)[:, None]
+        hidden = segments_hit_rectangles(np.broadcast_to(here, ends.shape), ends,
+                                         np.array(self.walls, dtype=float))
+        seen = gaps[~hidden]
+        return float(seen.min()) if len(seen) else SIGHT_RANGE
 
     def to_dict(self) -> dict[str, Any]:
         return {"kind": self.kind, "label": self.label, "x": self.x, "y": self.y,
                 "radius": self.radius, "object_id": self.object_id,
                 "footprints": [[list(p) for p in f] for f in self.footprints],
-                "actions": list(self.actions)}
+                "actions": list(self.actions),
+                "walls": [[list(p) for p in w] for w in self.walls]}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Goal:
@@ -56,7 +90,14 @@ class Goal:
                    radius=data.get("radius", 1.0), object_id=data.get("object_id"),
                    footprints=tuple(tuple(tuple(p) for p in f)
                                     for f in data.get("footprints", ())),
-                   actions=tuple(data.get("actions", ())))
+                   actions=tuple(data.get("actions", ())),
+                   walls=tuple(tuple(tuple(p) for p in w) for w in data.get("walls", ())))
+
+
+def _boundary(corners: np.ndarray) -> np.ndarray:
+    """Points along a footprint's four edges, corners included."""
+    t = np.linspace(0.0, 1.0, _SIGHT_SAMPLES, endpoint=False)[:, None]
+    return np.vstack([corners[i] + (corners[(i + 1) % 4] - corners[i]) * t for i in range(4)])
 
 
 @dataclass(frozen=True, slots=True)

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from brainnav.errors import ConfigError, UsageError, did_you_mean
-from brainnav.goals import Goal
+from brainnav.geometry import rectangle_distance
+from brainnav.goals import SIGHT_RANGE, Goal
 from brainnav.sim.layout import Layout
 from brainnav.sim.schema import DynamicObstacle, Person, SceneSpec, Start
 from brainnav.types import MacroAction, Pose
@@ -124,6 +125,21 @@ def _footprint(layout: Layout, object_id: str, task: str) -> tuple[tuple[float, 
     return tuple((float(x), float(y)) for x, y in obj.footprint())
 
 
+def _walls_near(layout: Layout, footprints: tuple[tuple[tuple[float, float], ...], ...]
+                ) -> tuple[tuple[tuple[float, float], ...], ...]:
+    """The wall pieces within SIGHT_RANGE of any footprint: what can hide the object from a
+    point near enough to count (kept in the goal, so the judge needs no scene)."""
+    near = []
+    for wall in layout.walls:
+        corners = wall.corners()
+        # two rectangles' gap: the nearer of either's corners to the other
+        if any(min(float(rectangle_distance(corners, np.array(f)).min()),
+                   float(rectangle_distance(np.array(f), corners).min())) <= SIGHT_RANGE
+               for f in footprints):
+            near.append(tuple((round(float(x), 4), round(float(y), 4)) for x, y in corners))
+    return tuple(near)
+
+
 def resolve_goal(spec: dict[str, Any], layout: Layout, task: str,
                  start: tuple[float, float, float]) -> Goal:
     radius = float(spec.get("radius", 1.0))
@@ -132,7 +148,7 @@ def resolve_goal(spec: dict[str, Any], layout: Layout, task: str,
         obj = layout.object(spec["object"])
         cx, cy = np.mean(footprint, axis=0)
         return Goal("object", obj.name or obj.describe(), float(cx), float(cy), radius,
-                    obj.id, (footprint,))
+                    obj.id, (footprint,), walls=_walls_near(layout, (footprint,)))
     if "category" in spec:
         objects = layout.find(category=spec["category"])
         if not objects:
@@ -141,7 +157,7 @@ def resolve_goal(spec: dict[str, Any], layout: Layout, task: str,
         footprints = tuple(_footprint(layout, o.id, task) for o in objects)
         cx, cy = np.mean([np.mean(f, axis=0) for f in footprints], axis=0)
         return Goal("object", f"any {spec['category']}", float(cx), float(cy), radius, None,
-                    footprints)
+                    footprints, walls=_walls_near(layout, footprints))
     if "between" in spec:
         a, b = (np.mean(_footprint(layout, i, task), axis=0) for i in spec["between"])
         mid = (a + b) / 2

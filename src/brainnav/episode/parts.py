@@ -219,7 +219,9 @@ class GoalRecord(Record):
     object_id: str | None = None
     footprints: tuple[tuple[Point, ...], ...] = ()
     actions: tuple[str, ...] = ()
+    walls: tuple[tuple[Point, ...], ...] = ()  # what can hide the object (logs before: none)
 
     def to_goal(self) -> Goal:
         return Goal(kind=self.kind, label=self.label, x=self.x, y=self.y, radius=self.radius,
-                    object_id=self.object_id, footprints=self.footprints, actions=self.actions)
+                    object_id=self.object_id, footprints=self.footprints, actions=self.actions,
+                    walls=self.walls)
