@@ -61,7 +61,10 @@ def test_blocked_turn_reports_collision(box_room_data: dict) -> None:
         world.teleport(Pose(0.0, 0.0, 0.0))
         result = world.execute(MacroAction.TURN_RIGHT)
         assert result.collided and result.obstacle == "pillar"
-        assert abs(result.angle_turned) < 90
+        # it turns back to where it started, facing along its map's ways (not askew)
+        assert result.angle_turned == pytest.approx(0.0)
+        assert world.true_pose.heading == pytest.approx(0.0)
+        assert result.pose.heading == pytest.approx(0.0) and result.duration > 0
 
 
 def test_views_are_nonblank_and_list_objects(world: SimWorld) -> None:

@@ -40,13 +40,18 @@ from brainnav.types import (
     Decision,
     Direction,
     MacroAction,
+    Pose,
     Subgoal,
     SubgoalKind,
     TargetSpec,
     heading_difference,
+    heading_of,
 )
 
 __all__ = ["RELATIONS", "RuleDecisionCenter", "RuleSettings"]
+
+#: How far from the start the rule brain aims when the words say which side to search (m).
+SEARCH_AIM = 6.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,7 +170,7 @@ class RuleDecisionCenter:
                      "wherever it leads." if rooms else "")
             return self._moves.explore(subgoal, context, f"{prefix} I have not seen the "
                                        f"{' or the '.join(missing)} yet, so I explore.{where}",
-                                       self._search_heading(subgoal, progress))
+                                       self._search_heading(subgoal, progress, context.pose))
         objects = [t for t in targets if t is not None]
         if subgoal.kind is SubgoalKind.BETWEEN:
             return self._go_between(subgoal, objects, context, prefix)
@@ -179,17 +184,24 @@ class RuleDecisionCenter:
                                     f"{prefix} I see the {subgoal.targets[0].describe()} "
                                     f"about {distance:.1f} m away and head for it.", subgoal)
 
-    def _search_heading(self, subgoal: Subgoal, progress: Progress) -> float | None:
-        """Where to look first for a target not yet seen: behind for "the bin behind you",
-        straight on for "the second door" (counted along the way); else the hints decide."""
+    def _search_heading(self, subgoal: Subgoal, progress: Progress, here: Pose) -> float | None:
+        """Where to look first for a target not yet seen: straight on for "the second door"
+        (counted along the way); towards the side the relation names, as seen from where the
+        subgoal began ("the bin behind you", "the chair on the left front side"): the heading
+        from here to a point SEARCH_AIM metres that way from the start, so moves on a
+        four-way lattice zig-zag along a diagonal; else the hints decide (None)."""
         target = subgoal.targets[0] if subgoal.targets else None
         if target is None:
             return None
-        if target.relation == "back" and not target.ordinal:
-            return progress.start.heading + 180.0
         if target.ordinal:
             return progress.start.heading
-        return None
+        if target.relation not in RELATIONS:
+            return None
+        low, high = RELATIONS[target.relation]
+        aim = progress.start.moved(SEARCH_AIM, (low + high) / 2)
+        if math.dist((here.x, here.y), (aim.x, aim.y)) < 1.0:
+            return aim.heading
+        return heading_of(aim.x - here.x, aim.y - here.y)
 
     def _stop_here(self, prefix: str) -> Decision | None:
         if self._index < len(self._subgoals) - 1:

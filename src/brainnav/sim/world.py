@@ -255,11 +255,21 @@ class SimWorld:
                            lambda origin, index: origin.moved(increment * index))
 
     def _turn(self, degrees: float) -> str | None:
+        """Turn in place; a turn the body cannot finish turns back to where it started (the
+        way it came is free), as a blocked move backs out, so the robot keeps facing along
+        the ways of its map rather than stuck askew against what it touched."""
+        start = self._true
         steps = max(1, math.ceil(abs(degrees) / self.config.rotation_substep))
         increment = degrees / steps
-        return self._sweep(steps, abs(increment) / self.config.angular_speed,
-                           lambda origin, index: Pose(origin.x, origin.y,
-                                                      origin.heading + increment * index))
+        hit = self._sweep(steps, abs(increment) / self.config.angular_speed,
+                          lambda origin, index: Pose(origin.x, origin.y,
+                                                     origin.heading + increment * index))
+        if hit is not None and self._true != start:
+            undone = abs(heading_difference(self._true.heading, start.heading))
+            self._advance_time(undone / self.config.angular_speed)
+            self._set_robot(start)
+            self._true = start
+        return hit
 
     def _sweep(self, steps: int, dt: float, pose_at: Callable[[Pose, int], Pose]) -> str | None:
         """Move through ``steps`` sub-poses, checking contacts at each; stop before a contact.
