@@ -4,6 +4,7 @@ drift; on by default in evaluation, off in ``brainnav run``."""
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 
 import numpy as np
@@ -97,6 +98,23 @@ def test_free_space_stays_exact_and_truth_is_still_required() -> None:
     blind = Observation(_observation().views, Pose(0, 0))
     with pytest.raises(PerceptionError):
         sensor.perceive(blind)
+
+
+def test_sight_rays_get_range_noise_and_nothing_seen_stays_so() -> None:
+    rgb = np.zeros((4, 4, 3), dtype=np.uint8)
+    views = tuple(View(d, d.offset, rgb) for d in Direction)
+    rays = ((-30.0, 2.0), (0.0, 5.0), (30.0, math.inf))
+    truth = SimTruth(tuple(ViewTruth(free_distance=3.0, sight=rays) for _ in Direction))
+    observation = Observation(views, Pose(0, 0), truth=truth)
+    exact = GroundTruthPerceiver().perceive(observation).views[0].sight
+    assert exact == ((-30.0, 2.0), (0.0, 5.0), (30.0, 10.0))  # capped at the range
+    sensor = SensorPerceiver(GroundTruthPerceiver(), seed=2)
+    seen = [sensor.perceive(observation).views[0].sight for _ in range(200)]
+    near = np.array([s[0][1] for s in seen])
+    far = np.array([s[1][1] for s in seen])
+    assert all(s[0][0] == -30.0 and s[2] == (30.0, 10.0) for s in seen)
+    assert near.std() == pytest.approx(0.03 + 0.04 * 2.0, rel=0.25)
+    assert far.std() > near.std() and abs(far.mean() - 5.0) < 0.05
 
 
 def test_a_real_scene_s_sensed_objects_are_among_the_true_ones(box_room) -> None:

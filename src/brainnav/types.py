@@ -200,6 +200,9 @@ class ViewTruth:
 
     objects: tuple[ObjectSighting, ...] = ()
     free_distance: float = math.inf  # metres the robot's footprint can travel along the view
+    #: (bearing from the view's centre, degrees clockwise; metres to the first surface at
+    #: camera height, inf for none) across the field of view: what the view can see into
+    sight: tuple[tuple[float, float], ...] = ()
     segmentation: np.ndarray | None = None  # (H, W) int32 instance index, -1 = none
 
 
@@ -312,6 +315,10 @@ class ViewPerception:
     walkable: bool
     free_distance: float  # metres the robot could drive along the view
     description: str = ""
+    #: (bearing from the view's centre, degrees clockwise; metres seen clear) across the
+    #: view: how far it looks into the room (a depth camera's or the simulator's rays);
+    #: empty when the perceiver cannot tell (a vision model's words)
+    sight: tuple[tuple[float, float], ...] = ()
 
 
 @dataclass(frozen=True, slots=True)

@@ -261,7 +261,10 @@ class RuleDecisionCenter:
         if distance <= self.settings.follow_distance:
             self._followed += 1
         progress = f"({self._followed}/{self.settings.follow_steps} steps followed)"
-        if self._followed >= self.settings.follow_steps and distance <= 1.0:
+        # stop beside them only while they are in view: where memory last saw a walking
+        # person is not where they are
+        if self._followed >= self.settings.follow_steps and distance <= 1.0 and \
+                self._in_view(person, context):
             return None
         if distance <= self.settings.reach_distance:
             turn = self._face(person, context)
@@ -272,6 +275,13 @@ class RuleDecisionCenter:
         return self._moves.approach(person.position, person, context,
                                     f"{prefix} The person is {distance:.1f} m away "
                                     f"{progress}; I follow.", subgoal)
+
+    @staticmethod
+    def _in_view(target: RememberedObject, context: DecisionContext) -> bool:
+        """Whether one of the current views shows the remembered thing."""
+        return any((obj.category, obj.colour, obj.name) == (target.category, target.colour,
+                                                            target.name)
+                   for view in context.perception.views for obj in view.objects)
 
     def _face(self, person: RememberedObject, context: DecisionContext) -> MacroAction | None:
         """A turn that brings the person in front, if they are not already."""

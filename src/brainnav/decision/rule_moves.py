@@ -7,6 +7,7 @@ import math
 from collections.abc import Callable, Iterable
 
 from brainnav.decision.base import DecisionContext
+from brainnav.decision.rule_frontier import FrontierSearch
 from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell
 from brainnav.memory import RememberedObject
@@ -39,10 +40,12 @@ class Moves:
         self.between_tolerance = between_tolerance
         self.refused: set[tuple[int, int]] = set()  # (place, quarter heading) a guard refused
         self.last: tuple[int, float] | None = None  # (place, heading) of the last move chosen
+        self.search = FrontierSearch()
 
     def reset(self) -> None:
         self.refused.clear()
         self.last = None
+        self.search.reset()
 
     # ------------------------------------------------------------------ refusals
     def note_refusal(self, context: DecisionContext) -> str:
@@ -128,9 +131,19 @@ class Moves:
 
     def explore(self, subgoal: Subgoal, context: DecisionContext, thought: str,
                 towards: float | None = None) -> Decision:
-        """Go to the nearest unvisited place, preferring the way the instruction hints at (or
-        the heading ``towards``), else backtrack along the map to its frontier."""
+        """Head for the best frontier of what the views have seen (the side ``towards``
+        first); without sight, or where a frontier's first step is not open, go to the nearest
+        unvisited place, preferring the way the instruction hints at (or ``towards``), else
+        backtrack along the map to its frontier."""
         state = context.map
+        step = self.search.step(state, towards)
+        if step is not None and step.path:
+            self.last = None
+            return self.make(f"{thought} {step.note}",
+                             Action(ActionKind.BACKTRACK, step.path[-1], step.path), ())
+        candidate = state.candidate(step.place) if step and step.place is not None else None
+        if step is not None and candidate is not None and self.open(candidate, state):
+            return self.move(candidate, context, f"{thought} {step.note}")
         fresh = [c for c in self.open_ways(state) if not c.visited]
         if fresh:
             if towards is not None:

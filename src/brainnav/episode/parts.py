@@ -54,6 +54,7 @@ class ViewRecord(Record):
     walkable: bool
     free_distance: float
     description: str = ""
+    sight: tuple[tuple[float, float], ...] = ()  # (bearing, metres seen clear) across the view
 
 
 # ------------------------------------------------------------------------------- map

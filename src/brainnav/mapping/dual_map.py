@@ -142,6 +142,8 @@ class DualMap:
         for view in perception.views:
             self.free_space.observe_ray(here, quarter(view.heading), view.free_distance,
                                         self.step_length)
+            self.free_space.observe_sight(pose.x, pose.y, view.heading, view.sight,
+                                          self.step_length)
 
     def record_move(self, origin: int, target: int, arrived: bool) -> None:
         """Tell the map how a move from ``origin`` towards ``target`` went."""

@@ -14,7 +14,8 @@ import heapq
 import math
 from collections.abc import Iterable
 
-from brainnav.mapping.coordinates import QUARTER_STEPS, Cell
+from brainnav.mapping.coordinates import QUARTER_STEPS, Cell, cell_of
+from brainnav.types import heading_vector
 
 _STEPS: tuple[Cell, ...] = ((0, 1), (1, 0), (0, -1), (-1, 0))
 UNKNOWN_COST = 1.4
@@ -22,6 +23,16 @@ UNKNOWN_COST = 1.4
 SEARCH_MARGIN = 8
 #: Cells one view's free distance may free (the rays are trusted no further).
 RAY_CELLS = 8
+#: How far a view's sight marks cells as seen (metres), and the spacing of its samples.
+SIGHT_RANGE = 6.0
+SIGHT_STEP = 0.2
+#: A sight ray ending this close to a cell's centre marks the cell occupied (metres): the body
+#: cannot stand there. Farther, the surface may be at the cell's edge.
+OCCUPIED_GAP = 0.2
+#: A ray clears an occupied cell only this far (metres) short of where it ends.
+CLEAR_SHORT = 0.4
+#: An unknown step into a cell a view saw clear.
+SEEN_COST = 1.2
 
 
 def _edge(a: Cell, b: Cell) -> tuple[Cell, Cell]:
@@ -34,6 +45,35 @@ class FreeSpaceBelief:
     def __init__(self) -> None:
         self.edges: dict[tuple[Cell, Cell], bool] = {}
         self.known: set[Cell] = set()
+        self.seen: set[Cell] = set()  # cells some view's sight reached (or ended in)
+        #: cells whose centre a sight ray ended close to: a wall or hull stands there
+        self.occupied: set[Cell] = set()
+        self.walked: set[Cell] = set()  # cells a move started or ended on
+
+    def observe_sight(self, x: float, y: float, heading: float,
+                      sight: Iterable[tuple[float, float]], step_length: float) -> None:
+        """Mark the cells each ray of a view's sight crossed, and the one it ended in, as
+        seen (no further than SIGHT_RANGE: farther, the views are not trusted to show small
+        things)."""
+        for bearing, distance in sight:
+            reach = min(distance, SIGHT_RANGE)
+            fx, fy = heading_vector(heading + bearing)
+            for k in range(int(reach / SIGHT_STEP) + 1):
+                along = min(k * SIGHT_STEP, reach)
+                point = (x + fx * along, y + fy * along)
+                cell = cell_of(*point, step_length)
+                self.seen.add(cell)
+                # a ray through a cell's middle, well short of its end: nothing stands there
+                # now (a person who walked on, not a wall)
+                if cell in self.occupied and along < distance - CLEAR_SHORT and math.dist(
+                        point, (cell[0] * step_length, cell[1] * step_length)) <= OCCUPIED_GAP:
+                    self.occupied.discard(cell)
+            if distance < SIGHT_RANGE:
+                end = (x + fx * distance, y + fy * distance)
+                cell = cell_of(*end, step_length)
+                centre = (cell[0] * step_length, cell[1] * step_length)
+                if math.dist(end, centre) <= OCCUPIED_GAP and cell not in self.walked:
+                    self.occupied.add(cell)
 
     def set_edge(self, a: Cell, b: Cell, free: bool, *, force: bool = False) -> None:
         key = _edge(a, b)
@@ -41,6 +81,9 @@ class FreeSpaceBelief:
             return  # a way seen or felt blocked stays blocked until a move proves otherwise
         self.edges[key] = free
         self.known.update((a, b))
+        if force and free:  # a move made: both ends are ground the robot stood on
+            self.walked.update((a, b))
+            self.occupied.difference_update((a, b))
 
     def observe_ray(self, origin: Cell, quarter_heading: int, free_distance: float,
                     step_length: float, max_cells: int = RAY_CELLS) -> None:
@@ -62,9 +105,13 @@ class FreeSpaceBelief:
         return self.edges.get(_edge(a, b))
 
     def cost(self, a: Cell, b: Cell) -> float | None:
+        """A known free step costs 1, an unknown one more (less into a cell a view saw
+        clear), a blocked one, or an unknown one into a cell a wall was seen in, is none."""
         state = self.edges.get(_edge(a, b))
         if state is None:
-            return UNKNOWN_COST
+            if b in self.occupied:
+                return None
+            return SEEN_COST if b in self.seen else UNKNOWN_COST
         return 1.0 if state else None
 
     def plan(self, start: Cell, goals: Iterable[Cell], limit: int = 20000) -> list[Cell] | None:

@@ -19,6 +19,7 @@ import networkx as nx
 
 from brainnav.mapping.coordinates import Cell, cell_of, cell_position
 from brainnav.mapping.free_space import FreeSpaceBelief
+from brainnav.mapping.frontier import Frontier, frontiers
 from brainnav.types import Direction, MacroAction, Pose, heading_of
 
 ORIGIN = Pose(0.0, 0.0, 0.0)
@@ -180,6 +181,13 @@ class MapState:
         can go on (a candidate seen walkable but never stood on)."""
         visited = {p.id for p in self.places if p.visited}
         return tuple(p for p in self.paths_from(self.current) if p not in visited)
+
+    def sight_frontiers(self) -> list[Frontier]:
+        """Frontiers of what the views have seen, reachable from here, nearest first (none
+        when the perceiver reports no sight): :mod:`brainnav.mapping.frontier`."""
+        if not self._free_space.seen:
+            return []
+        return frontiers(self._free_space, self.cell_of(self.pose.x, self.pose.y))
 
     def connectivity_text(self) -> str:
         """The paper's map text: "Place 4 is connected with Places 6, 8"."""

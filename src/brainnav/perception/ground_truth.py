@@ -70,9 +70,10 @@ class GroundTruthPerceiver:
             walkable = free >= self.step_length * 0.98
             partial = ViewPerception(direction=view.direction, heading=view.heading,
                                      objects=objects, walkable=walkable, free_distance=free)
+            sight = tuple((b, min(d, self.max_range)) for b, d in known.sight)
             views.append(ViewPerception(direction=view.direction, heading=view.heading,
                                         objects=objects, walkable=walkable, free_distance=free,
-                                        description=describe_view(partial)))
+                                        description=describe_view(partial), sight=sight))
         return Perception(views=tuple(views))
 
     def _truth(self, observation: Observation) -> SimTruth:
@@ -103,7 +104,7 @@ class FreeSpacePerceiver(GroundTruthPerceiver):
             bare = ViewPerception(view.direction, view.heading, (), view.walkable,
                                   view.free_distance)
             views.append(ViewPerception(view.direction, view.heading, (), view.walkable,
-                                        view.free_distance, describe_view(bare)))
+                                        view.free_distance, describe_view(bare), view.sight))
         return Perception(tuple(views))
 
 

@@ -103,7 +103,8 @@ class SensorPerceiver:
         truth = observation.truth
         # one generator per call: reproducible, and cheap enough for every step of an eval
         rng = np.random.default_rng([self.seed, call, 0x5E45])
-        views = tuple(replace(view, objects=self._sensed(view, rng)) for view in truth.views)
+        views = tuple(replace(view, objects=self._sensed(view, rng),
+                              sight=self._sight(view, rng)) for view in truth.views)
         sensed = SimTruth(views=views, instance_names=truth.instance_names)
         return self.inner.perceive(replace(observation, truth=sensed))
 
@@ -120,6 +121,15 @@ class SensorPerceiver:
                                 bearing=round(bearing, 2)))
         kept.sort(key=lambda s: s.distance)
         return tuple(kept)
+
+    def _sight(self, view: ViewTruth, rng: np.random.Generator) -> tuple[tuple[float, float],
+                                                                          ...]:
+        """The view's sight rays with the same range noise as a distance (a depth camera's
+        columns are no more exact than its distances)."""
+        model = self.model
+        return tuple((bearing, distance if not math.isfinite(distance) else round(max(
+            distance + float(rng.normal(0.0, model.distance_std(distance))), 0.0), 3))
+            for bearing, distance in view.sight)
 
 
 __all__ = ["DRIFT_ROTATION", "DRIFT_TRANSLATION", "SensorModel", "SensorPerceiver"]

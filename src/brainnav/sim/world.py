@@ -48,6 +48,8 @@ CAMERA_GROUPS = (1, 1, 0, 0, 1, 1)  # objects, walls, ceiling, floor; not the ro
 # meshes that stand in for them in colour, so depth is that of the exact shapes
 SEGMENT_GROUPS = (1, 1, 1, 0, 1, 1)
 _FREE_SPACE_GROUPS = np.array([0, 1, 0, 1, 0, 0], dtype=np.uint8)  # walls and hulls
+#: Rays across each view's field of view for :meth:`SimWorld.sight`.
+SIGHT_RAYS = 17
 
 
 def _yaw(heading: float) -> float:
@@ -394,8 +396,24 @@ class SimWorld:
         view = View(direction=direction, heading=self._odometry.heading + direction.offset,
                     rgb=rgb, depth=depth)
         truth = ViewTruth(objects=self._sightings.sightings(self._true, heading),
-                          free_distance=self.free_distance(heading), segmentation=segmentation)
+                          free_distance=self.free_distance(heading),
+                          sight=self.sight(heading), segmentation=segmentation)
         return view, truth
+
+    def sight(self, heading: float) -> tuple[tuple[float, float], ...]:
+        """How far the camera sees at its height across its field of view: (bearing from
+        the view's centre, metres to the first wall or hull; inf for none), SIGHT_RAYS of
+        them, as the columns of a depth image would tell."""
+        half = self.config.hfov / 2
+        geomid = np.zeros(1, dtype=np.int32)
+        origin = np.array([self._true.x, self._true.y, self.config.camera_height])
+        rays = []
+        for bearing in np.linspace(-half, half, SIGHT_RAYS):
+            fx, fy = heading_vector(heading + float(bearing))
+            dist = mujoco.mj_ray(self.model, self.data, origin, np.array([fx, fy, 0.0]),
+                                 _FREE_SPACE_GROUPS, 1, self._robot_body, geomid)
+            rays.append((round(float(bearing), 2), round(dist, 3) if dist >= 0 else math.inf))
+        return tuple(rays)
 
     def free_distance(self, heading: float) -> float:
         """How far the body could drive along a world heading before touching anything."""

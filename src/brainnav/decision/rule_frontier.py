@@ -1,0 +1,96 @@
+"""The rule brain's search: to the frontier of what its views have seen.
+
+While the target is not in sight, each step scores every frontier of the map's sight
+(:meth:`MapState.sight_frontiers`) by its gain (unseen cells around it) over the steps to it,
+more for one on the side the words point to, and keeps the frontier it chose last while that
+stays nearly as good (so it does not dither between two). The way there starts with one
+BACKTRACK decision over places already visited when it can (the paper's backtracking: one
+decision, however many places), else one move. Without sight (a vision model's words) or with
+nothing left unseen, the caller explores the old way: unvisited places, then backtracking.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from brainnav.mapping import MapState
+from brainnav.mapping.coordinates import Cell
+from brainnav.mapping.frontier import Frontier
+from brainnav.types import heading_difference, heading_of
+
+#: Added to a frontier's steps in its score: near frontiers are not overrated.
+STEP_OFFSET = 2.0
+#: How much a frontier straight the way the words point gains (nothing at 90 degrees).
+DIRECTION_BONUS = 0.6
+#: The frontier chosen last is kept while it scores at least this share of the best.
+KEEP_SHARE = 0.7
+
+
+@dataclass(frozen=True, slots=True)
+class FrontierStep:
+    """The first decision towards a frontier: a move to a candidate place, or a BACKTRACK
+    along ``path`` (visited places, the current one first)."""
+
+    note: str
+    place: int | None = None
+    path: tuple[int, ...] = ()
+
+
+class FrontierSearch:
+    """Chooses a frontier each step, keeping the last one while it stays nearly as good."""
+
+    def __init__(self) -> None:
+        self.goal: Cell | None = None
+
+    def reset(self) -> None:
+        self.goal = None
+
+    def step(self, state: MapState, towards: float | None) -> FrontierStep | None:
+        """The first decision towards the best frontier; None without sight, or when no
+        frontier is left (or its first step is no candidate of this place)."""
+        if not state.has_coordinates:
+            return None
+        found = state.sight_frontiers()
+        if not found:
+            self.goal = None
+            return None
+        best = self._choose(found, state, towards)
+        self.goal = best.cell
+        note = (f"The nearest unseen space worth a look is {best.steps} steps away "
+                f"({best.gain} unseen cells around it).")
+        places = _places_by_cell(state)
+        walked = 0  # how far along the way one BACKTRACK goes: over visited places
+        while walked + 1 < len(best.path) and best.path[walked + 1] in places:
+            walked += 1
+        if walked >= 2:
+            path = tuple(places[c] for c in best.path[:walked + 1])
+            return FrontierStep(f"{note} I go back over places I have been to place "
+                                f"{path[-1]} ({len(path) - 1} steps) on the way there.",
+                                path=path)
+        candidate = state.candidate_at(best.path[1])
+        return None if candidate is None else FrontierStep(note, place=candidate.place)
+
+    def _choose(self, found: list[Frontier], state: MapState, towards: float | None
+                ) -> Frontier:
+        here = (state.pose.x, state.pose.y)
+
+        def score(frontier: Frontier) -> float:
+            value = frontier.gain / (frontier.steps + STEP_OFFSET)
+            if towards is not None:
+                x, y = state.cell_position(frontier.cell)
+                off = heading_difference(heading_of(x - here[0], y - here[1]), towards)
+                value *= 1.0 + DIRECTION_BONUS * max(0.0, math.cos(math.radians(off)))
+            return value
+
+        best = max(found, key=score)
+        kept = next((f for f in found if f.cell == self.goal), None)
+        if kept is not None and score(kept) >= KEEP_SHARE * score(best):
+            return kept
+        return best
+
+
+def _places_by_cell(state: MapState) -> dict[Cell, int]:
+    """Visited places by their cell (the current one included)."""
+    return {state.cell_of(*p.position): p.id for p in state.places
+            if p.visited and p.position is not None}

@@ -1,0 +1,131 @@
+"""Frontier search over the views' sight: what is marked seen, where the frontiers are, and
+which one the rule brain heads for."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from brainnav.decision.rule_frontier import FrontierSearch
+from brainnav.mapping import DualMap
+from brainnav.mapping.free_space import SIGHT_RANGE, FreeSpaceBelief
+from brainnav.mapping.frontier import MIN_GAIN, frontiers, gain
+from brainnav.types import Direction, Perception, Pose, ViewPerception
+
+
+def _sight(distance: float, rays: int = 17) -> tuple[tuple[float, float], ...]:
+    return tuple((-35.5 + 71.0 * i / (rays - 1), distance) for i in range(rays))
+
+
+def _views(distances: tuple[float, float, float, float], heading: float = 0.0,
+           sight: tuple[float, ...] | None = None) -> Perception:
+    """Four views, front/right/back/left, each free to its distance and seeing as far (or
+    as far as ``sight`` says: inf, nothing in sight)."""
+    seen = sight or distances
+    return Perception(tuple(
+        ViewPerception(Direction(i), heading + 90.0 * i, (), d >= 0.5, d, sight=_sight(s))
+        for i, (d, s) in enumerate(zip(distances, seen, strict=True))))
+
+
+def test_sight_marks_the_cells_its_rays_cross_up_to_the_range() -> None:
+    belief = FreeSpaceBelief()
+    belief.observe_sight(0.0, 0.0, 0.0, ((0.0, 1.2),), 0.5)
+    assert belief.seen == {(0, 0), (0, 1), (0, 2)}  # 0, 0.2 ... 1.2 m along +y
+    far = FreeSpaceBelief()
+    far.observe_sight(0.0, 0.0, 90.0, ((0.0, math.inf),), 0.5)
+    assert max(c[0] for c in far.seen) == round(SIGHT_RANGE / 0.5)  # never beyond the range
+    assert {c[1] for c in far.seen} == {0}
+
+
+def test_the_end_of_what_was_seen_is_a_frontier() -> None:
+    # open ahead as far as the views are trusted, blocked a step away to the sides and behind
+    spatial = DualMap(step_length=0.5)
+    state = spatial.update(Pose(0.0, 0.0, 0.0), _views((3.0, 0.2, 0.2, 0.2),
+                                                       sight=(math.inf, 0.2, 0.2, 0.2)))
+    found = state.sight_frontiers()
+    assert found and all(f.path[0] == (0, 0) for f in found)
+    assert any(f.cell[1] >= 5 for f in found)  # out at the end of the seen cone
+    for frontier in found:
+        assert all(abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1
+                   for a, b in zip(frontier.path, frontier.path[1:]))
+        assert frontier.gain == gain(spatial.free_space, frontier.cell) >= MIN_GAIN
+        # nothing is planned through the ways the views saw blocked
+        assert frontier.path[1] == (0, 1)
+
+
+def test_a_wall_seen_is_not_planned_through() -> None:
+    spatial = DualMap(step_length=0.5)
+    spatial.update(Pose(0.0, 0.0, 0.0), _views((0.2, 0.2, 0.2, 0.2), sight=(1.0, 9, 9, 9)))
+    belief = spatial.free_space
+    assert (0, 2) in belief.occupied and (0, 2) in belief.seen  # the ray ended 1.0 m ahead
+    assert belief.cost((0, 1), (0, 2)) is None  # unknown, but a wall stands there
+    assert (5, 6) not in belief.seen
+    assert belief.cost((5, 5), (5, 6)) == pytest.approx(1.4)  # unseen: the unknown cost
+    # a later look straight through it (someone who stood there walked on) clears it
+    spatial.update(Pose(0.0, 0.0, 0.0), _views((0.2, 0.2, 0.2, 0.2), sight=(3.0, 9, 9, 9)))
+    assert (0, 2) not in belief.occupied and (0, 6) in belief.occupied
+    belief.occupied.add((0, 2))
+    # a move made through the cell proves it free
+    belief.set_edge((0, 1), (0, 2), True, force=True)
+    assert (0, 2) not in belief.occupied and belief.cost((0, 2), (0, 3)) is not None
+
+
+def test_nothing_left_unseen_means_no_frontier() -> None:
+    belief = FreeSpaceBelief()
+    belief.seen = {(i, j) for i in range(-70, 71) for j in range(-70, 71)}
+    assert frontiers(belief, (0, 0)) == []
+    # and without sight the map offers none, whatever it knows
+    spatial = DualMap(step_length=0.5)
+    blind = Perception(tuple(ViewPerception(Direction(i), 90.0 * i, (), True, 2.0)
+                             for i in range(4)))
+    assert spatial.update(Pose(0, 0, 0), blind).sight_frontiers() == []
+
+
+def test_the_search_goes_the_way_the_words_point_and_keeps_its_choice() -> None:
+    spatial = DualMap(step_length=0.5)
+    state = spatial.update(Pose(0.0, 0.0, 0.0), _views((2.0, 2.0, 2.0, 2.0)))
+
+    def side(search: FrontierSearch) -> float:
+        assert search.goal is not None
+        x, y = state.cell_position(search.goal)
+        return math.degrees(math.atan2(x, y)) % 360  # heading: clockwise from +y
+
+    east, west = FrontierSearch(), FrontierSearch()
+    assert east.step(state, towards=90.0) is not None
+    assert west.step(state, towards=270.0) is not None
+    assert abs(side(east) - 90.0) < 60.0 and abs(side(west) - 270.0) < 60.0
+    # asked again from the same place without a side, it keeps the frontier it chose
+    goal = east.goal
+    assert east.step(state, towards=None) is not None and east.goal == goal
+
+
+def test_the_way_back_over_visited_places_is_one_backtrack() -> None:
+    spatial = DualMap(step_length=0.5)
+    poses = [Pose(0.0, 0.0, 0.0), Pose(0.0, 0.5, 0.0), Pose(0.0, 1.0, 0.0)]
+    previous = None
+    for pose in poses:
+        # a dead-end corridor northwards (free ahead until its end), open south of the start
+        if previous is not None:  # the move that arrived here, as the agent tells the map
+            spatial.record_move(previous, ahead, arrived=True)
+        front = 0.2 if pose.y >= 1.0 else 1.0
+        state = spatial.update(pose, _views((front, 0.2, 0.5 + pose.y + 2.0, 0.2)))
+        previous = state.current
+        ahead = state.candidates[0].place
+    step = FrontierSearch().step(state, towards=None)
+    assert step is not None and step.path[0] == state.current and len(step.path) == 3
+    assert step.note.startswith("The nearest unseen space")
+
+
+@pytest.mark.parametrize("rays", [17])
+def test_the_simulator_reports_sight_across_the_field_of_view(box_room, rays: int) -> None:
+    from brainnav.sim.config import SimConfig
+    from brainnav.sim.world import SIGHT_RAYS, SimWorld
+
+    with SimWorld(box_room, SimConfig(width=96, height=72), seed=0) as world:
+        sight = world.sight(world.true_pose.heading)
+    assert len(sight) == SIGHT_RAYS == rays
+    bearings = [b for b, _ in sight]
+    assert bearings[0] == pytest.approx(-35.5) and bearings[-1] == pytest.approx(35.5)
+    # the box room's walls are 2 m away or so: every ray ends on something near
+    assert all(0.5 < d < 4.0 for _, d in sight)
