@@ -3,11 +3,12 @@ which one the rule brain heads for."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import pytest
 
-from brainnav.decision.rule_frontier import FrontierSearch
+from brainnav.decision.rule_frontier import FrontierSearch, _decisions, _places_by_cell
 from brainnav.mapping import DualMap
 from brainnav.mapping.free_space import SIGHT_RANGE, FreeSpaceBelief
 from brainnav.mapping.frontier import MIN_GAIN, frontiers, gain
@@ -48,7 +49,7 @@ def test_the_end_of_what_was_seen_is_a_frontier() -> None:
     assert any(f.cell[1] >= 5 for f in found)  # out at the end of the seen cone
     for frontier in found:
         assert all(abs(a[0] - b[0]) + abs(a[1] - b[1]) == 1
-                   for a, b in zip(frontier.path, frontier.path[1:]))
+                   for a, b in itertools.pairwise(frontier.path))
         assert frontier.gain == gain(spatial.free_space, frontier.cell) >= MIN_GAIN
         # nothing is planned through the ways the views saw blocked
         assert frontier.path[1] == (0, 1)
@@ -103,10 +104,11 @@ def test_the_search_goes_the_way_the_words_point_and_keeps_its_choice() -> None:
 def test_the_way_back_over_visited_places_is_one_backtrack() -> None:
     spatial = DualMap(step_length=0.5)
     poses = [Pose(0.0, 0.0, 0.0), Pose(0.0, 0.5, 0.0), Pose(0.0, 1.0, 0.0)]
-    previous = None
+    previous = ahead = None
     for pose in poses:
         # a dead-end corridor northwards (free ahead until its end), open south of the start
-        if previous is not None:  # the move that arrived here, as the agent tells the map
+        # the move that arrived here, as the agent tells the map
+        if previous is not None and ahead is not None:
             spatial.record_move(previous, ahead, arrived=True)
         front = 0.2 if pose.y >= 1.0 else 1.0
         state = spatial.update(pose, _views((front, 0.2, 0.5 + pose.y + 2.0, 0.2)))
@@ -114,6 +116,14 @@ def test_the_way_back_over_visited_places_is_one_backtrack() -> None:
         ahead = state.candidates[0].place
     step = FrontierSearch().step(state, towards=None)
     assert step is not None and step.path[0] == state.current and len(step.path) == 3
+    # with few steps left, only a frontier reachable in them is chosen (while one is)
+    places = _places_by_cell(state)
+    costs = {f.cell: _decisions(f, places) for f in state.sight_frontiers()}
+    low = min(costs.values())
+    assert low < max(costs.values())
+    search = FrontierSearch()
+    assert search.step(state, towards=None, steps_left=low) is not None
+    assert search.goal is not None and costs[search.goal] == low
     assert step.note.startswith("The nearest unseen space")
 
 

@@ -46,23 +46,25 @@ class FrontierSearch:
     def reset(self) -> None:
         self.goal = None
 
-    def step(self, state: MapState, towards: float | None) -> FrontierStep | None:
-        """The first decision towards the best frontier; None without sight, or when no
-        frontier is left (or its first step is no candidate of this place)."""
+    def step(self, state: MapState, towards: float | None,
+             steps_left: int | None = None) -> FrontierStep | None:
+        """The first decision towards the best frontier (of those reachable in the steps
+        left, while any is); None without sight, or when no frontier is left (or its first
+        step is no candidate of this place)."""
         if not state.has_coordinates:
             return None
         found = state.sight_frontiers()
         if not found:
             self.goal = None
             return None
+        places = _places_by_cell(state)
+        if steps_left is not None:
+            found = [f for f in found if _decisions(f, places) <= steps_left] or found
         best = self._choose(found, state, towards)
         self.goal = best.cell
         note = (f"The nearest unseen space worth a look is {best.steps} steps away "
                 f"({best.gain} unseen cells around it).")
-        places = _places_by_cell(state)
-        walked = 0  # how far along the way one BACKTRACK goes: over visited places
-        while walked + 1 < len(best.path) and best.path[walked + 1] in places:
-            walked += 1
+        walked = _walked(best, places)
         if walked >= 2:
             path = tuple(places[c] for c in best.path[:walked + 1])
             return FrontierStep(f"{note} I go back over places I have been to place "
@@ -88,6 +90,21 @@ class FrontierSearch:
         if kept is not None and score(kept) >= KEEP_SHARE * score(best):
             return kept
         return best
+
+
+def _walked(frontier: Frontier, places: dict[Cell, int]) -> int:
+    """How far along the way one BACKTRACK goes: over visited places from the first."""
+    walked = 0
+    while walked + 1 < len(frontier.path) and frontier.path[walked + 1] in places:
+        walked += 1
+    return walked
+
+
+def _decisions(frontier: Frontier, places: dict[Cell, int]) -> int:
+    """Decision steps to stand on a frontier: one BACKTRACK over visited places, then a
+    move per cell."""
+    walked = _walked(frontier, places)
+    return frontier.steps - walked + 1 if walked >= 2 else frontier.steps
 
 
 def _places_by_cell(state: MapState) -> dict[Cell, int]:

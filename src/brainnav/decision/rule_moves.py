@@ -136,7 +136,7 @@ class Moves:
         unvisited place, preferring the way the instruction hints at (or ``towards``), else
         backtrack along the map to its frontier."""
         state = context.map
-        step = self.search.step(state, towards)
+        step = self.search.step(state, towards, context.steps_left)
         if step is not None and step.path:
             self.last = None
             return self.make(f"{thought} {step.note}",
