@@ -120,6 +120,17 @@ def test_aggregate_btr_bscr() -> None:
     assert again == rows[0]
 
 
+def test_metrics_json_reads_back_missing_figures_as_nan() -> None:
+    # json.dumps writes NaN as NaN but a JSON writer may give null (an episode with no
+    # record has no SPL or nDTW): every float field comes back as a float, so tables work
+    data = _row().to_dict()
+    data.update(spl=None, ndtw=None, sdtw="nan", navigation_error="inf", path_length=None)
+    row = m.EpisodeMetrics.from_dict(data)
+    assert math.isnan(row.spl) and math.isnan(row.ndtw) and math.isnan(row.sdtw)
+    assert row.navigation_error == math.inf and math.isnan(row.path_length)
+    assert m.aggregate([row, _row(success=True, spl=1.0)])["SPL"] == pytest.approx(100.0)
+
+
 def test_ndtw_sdtw_reproduce_the_reference_doctest() -> None:
     # The doctest of Ilharco et al.'s reference implementation (google-research r4r/dtw.py,
     # threshold d_th = 3 m): on a 3 x 4 grid graph, DTW 3.0 and nDTW = SDTW = exp(-0.25).

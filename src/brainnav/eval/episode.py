@@ -182,7 +182,7 @@ class EvalEpisode:
             success=ok, oracle_success=verdict.oracle_success,
             navigation_error=verdict.navigation_error, steps=len(steps), path_length=length,
             shortest_length=shortest,
-            spl=lattice_spl,
+            spl=lattice_spl if ok else 0.0,  # a failure's SPL is 0 (even with no record)
             ndtw=nd, sdtw=nd * ok if math.isfinite(nd) else math.nan,
             backtracked=m.chosen_revisits(self.places(), self.instructed(),
                                           [_is_backtrack(s) for s in steps]),

@@ -309,10 +309,11 @@ class EpisodeMetrics:
     def from_dict(cls, data: dict[str, Any]) -> EpisodeMetrics:
         values = {k: data[k] for k in cls.__dataclass_fields__ if k in data}
         values["reached"] = tuple(values.get("reached", ()))
-        for key in ("navigation_error", "shortest_length", "follow_rate", "ndtw_3m",
-                    "sdtw_3m", "lattice_length", "spl_geodesic"):
-            if values.get(key) is None or values.get(key) in ("inf", "nan"):
-                values[key] = math.inf if values.get(key) == "inf" else math.nan
+        # JSON has no NaN or infinity: they come back as null or as the strings
+        for key, spec in cls.__dataclass_fields__.items():
+            if key in values and spec.type == "float" and (
+                    values[key] is None or values[key] in ("inf", "nan")):
+                values[key] = math.inf if values[key] == "inf" else math.nan
         return cls(**values)
 
 
