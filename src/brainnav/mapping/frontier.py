@@ -18,9 +18,11 @@ from brainnav.mapping.free_space import FreeSpaceBelief
 
 _STEPS: tuple[Cell, ...] = ((0, 1), (1, 0), (0, -1), (-1, 0))
 #: Cells around a frontier counted for its gain (Chebyshev radius, in cells).
-GAIN_RADIUS = 2
+GAIN_RADIUS = 4
 #: A frontier needs this many unseen cells around it (fewer: a gap between two rays).
-MIN_GAIN = 4
+#: Both chosen on val and generated:20@50000 (radius 2 with 4, and 4 with 8: 117 and 124
+#: successes of 240), so a doorway into a big unseen room outscores a corner behind a chair.
+MIN_GAIN = 8
 #: Steps searched from the robot (far beyond any step budget).
 MAX_DEPTH = 60
 
