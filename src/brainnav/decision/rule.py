@@ -57,6 +57,7 @@ SEARCH_AIM = 6.0
 @dataclass(frozen=True, slots=True)
 class RuleSettings:
     reach_distance: float = 0.75  # an object counts as reached this close (success is 1 m)
+    settle_distance: float = 0.9  # ... or this close when no route leads nearer
     between_tolerance: float = 0.4
     follow_steps: int = 6  # steps spent close behind a person before stopping
     follow_distance: float = 1.2
@@ -180,6 +181,9 @@ class RuleDecisionCenter:
             return self._follow(subgoal, target, distance, context, prefix)
         if distance <= self.settings.reach_distance:
             return None
+        if distance <= self.settings.settle_distance and target.position is not None and \
+                not self._moves.can_get_closer(target.position, context):
+            return None  # as close as the map allows, and within the success radius
         return self._moves.approach(target.position, target, context,
                                     f"{prefix} I see the {subgoal.targets[0].describe()} "
                                     f"about {distance:.1f} m away and head for it.", subgoal)

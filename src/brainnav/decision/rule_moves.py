@@ -96,11 +96,13 @@ class Moves:
         path = state.route(here, self.goal_cells(position, state, exact))
         if path is None or len(path) < 2:
             far = math.dist((context.pose.x, context.pose.y), position) > 1.0
-            if not far or any(not c.visited for c in self.open_ways(state)) or state.frontier():
-                return self.explore(subgoal, context, thought + " I know no way there yet; "
-                                    "I explore instead.")
-            # nothing left to explore, yet it is in sight: the open way nearest it, not a stop
             heading = heading_of(position[0] - context.pose.x, position[1] - context.pose.y)
+            if not far or any(not c.visited for c in self.open_ways(state)) or state.frontier():
+                # exploring, but towards it: a frontier on the far side of the map would
+                # only lead away from what is already in sight
+                return self.explore(subgoal, context, thought + " I know no way there yet; "
+                                    "I explore instead, towards it.", heading)
+            # nothing left to explore, yet it is in sight: the open way nearest it, not a stop
             return self.steer(context, heading, thought + " I know no way there and nothing "
                               "is left to explore; I take the open way nearest it.")
         candidate = state.candidate_at(path[1])
@@ -111,6 +113,16 @@ class Moves:
             return self.steer(context, heading, thought + " The planned way was refused; I "
                               "take the open way nearest the target.")
         return self.move(candidate, context, thought + f" Planned {len(path) - 1} steps.")
+
+    def can_get_closer(self, position: tuple[float, float], context: DecisionContext,
+                       exact: bool = False) -> bool:
+        """Whether the map knows a route to a cell near enough to the object."""
+        state = context.map
+        if not state.has_coordinates:
+            return True
+        here = state.cell_of(context.pose.x, context.pose.y)
+        path = state.route(here, self.goal_cells(position, state, exact))
+        return path is not None and len(path) >= 2
 
     def goal_cells(self, position: tuple[float, float], state: MapState,
                    exact: bool) -> set[Cell]:
