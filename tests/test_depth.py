@@ -163,6 +163,35 @@ def test_free_distance_from_depth_matches_the_simulators_truth() -> None:
     assert float(np.mean(gaps <= within)) >= share, np.sort(gaps)
 
 
+def test_the_sight_from_depth_agrees_with_the_simulators_rays() -> None:
+    rng = np.random.default_rng(11)
+    gaps: list[float] = []
+    for scene in ("lab", "random:3"):
+        with SimWorld(scene, SimConfig(width=160, height=120, depth=True), seed=0) as world:
+            for pose in _inside_poses(world, rng, 4):
+                world.teleport(pose)
+                observation = world.capture()
+                assert observation.truth is not None
+                for view, truth in zip(observation.views, observation.truth.views,
+                                       strict=True):
+                    assert view.depth is not None
+                    sight = DepthFreeSpace().sight(view.depth)
+                    assert len(sight) == 17 and all(-35.5 <= b <= 35.5 for b, _ in sight)
+                    bearings = np.array([b for b, _ in truth.sight])
+                    ranges = np.array([d for _, d in truth.sight])
+                    for bearing, distance in sight:
+                        ray = float(ranges[np.argmin(np.abs(bearings - bearing))])
+                        if math.isfinite(distance) and math.isfinite(ray) and ray < 6.0:
+                            gaps.append(abs(distance - ray))
+    # the depth band (floor clearance to the body's top) sees what the camera-height ray
+    # does: within centimetres mostly; the rest where the rays meet an object's convex hull
+    # and the depth its mesh (between a chair's legs), or a band's edge another surface
+    gaps_m = np.array(gaps)
+    assert len(gaps_m) >= 200
+    assert float(np.median(gaps_m)) <= 0.1, np.sort(gaps_m)
+    assert float(np.mean(gaps_m <= 0.3)) >= 0.75, np.sort(gaps_m)
+
+
 def test_walls_and_solid_things_are_measured_within_a_few_centimetres(box_room_data: dict
                                                                        ) -> None:
     from brainnav.sim.schema import SceneSpec

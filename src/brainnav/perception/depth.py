@@ -15,11 +15,14 @@ unknown (``None``), and a veto never acts on unknown depth (:attr:`FreeSpace.obs
 
 The depth perceiver (:class:`DepthPerceiver`) reports walkable ways and free distances from
 this alone, and no objects: perception where no model is available, on a robot with depth.
+It also reports each view's sight (:meth:`DepthFreeSpace.sight`: the nearest surface per
+column band, what the map's frontier search reads).
 """
 
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from dataclasses import dataclass
 from typing import ClassVar
@@ -38,6 +41,8 @@ __all__ = ["DepthCamera", "DepthFreeSpace", "DepthPerceiver", "Footprint", "Free
 LIMO_HFOV = 71.0
 LIMO_CAMERA_HEIGHT = 0.23
 LIMO_WIDTH, LIMO_LENGTH, LIMO_HEIGHT = 0.220, 0.322, 0.251
+#: Column bands a view's sight is measured in (as the simulator's rays).
+SIGHT_RAYS = 17
 
 
 @dataclass(frozen=True, slots=True)
@@ -141,6 +146,37 @@ class DepthFreeSpace:
         return FreeSpace(free, obstacle, seen_from_front, known)
 
 
+    def sight(self, depth: np.ndarray, rays: int = SIGHT_RAYS) -> tuple[tuple[float, float],
+                                                                       ...]:
+        """How far the view sees across its width: (bearing from the centre, degrees
+        clockwise; metres, level, to the nearest surface between the floor clearance and the
+        body's height in that column band), ``rays`` bands; a band with no valid depth there
+        is left out (unknown, not clear), one where nothing stands within range is inf."""
+        z = np.asarray(depth, dtype=np.float32)
+        right, ahead_per_metre, rise = self._rays(*z.shape)
+        with np.errstate(invalid="ignore"):
+            valid = np.isfinite(z) & (z > 1e-3)
+            zs = np.where(valid, z, 0.0)
+            height = self.camera.height + rise * zs
+            ahead = ahead_per_metre * zs
+            across = np.broadcast_to(right * zs, z.shape)
+            level = np.hypot(ahead, across)
+            band = valid & (height >= self.floor_clearance) & (height <= self.top)
+        half = self.camera.hfov / 2
+        edges = np.linspace(0, z.shape[1], rays + 1).astype(int)
+        found = []
+        for index, (start, stop) in enumerate(itertools.pairwise(edges)):
+            columns = band[:, start:stop]
+            bearing = round(-half + self.camera.hfov * (index + 0.5) / rays, 2)
+            if columns.sum() >= self.min_points:
+                near = float(np.partition(level[:, start:stop][columns],
+                                          self.min_points - 1)[self.min_points - 1])
+                found.append((bearing, round(near, 3) if near <= self.max_range else math.inf))
+            elif valid[:, start:stop].any():
+                found.append((bearing, math.inf))  # seen, and nothing stands in the band
+        return tuple(found)
+
+
 class DepthPerceiver:
     """Walkable ways and free distances from depth alone; it reports no objects."""
 
@@ -167,5 +203,5 @@ class DepthPerceiver:
             if space.free_distance is None:
                 text += " (depth shows nothing of the way: unknown)"
             views.append(ViewPerception(view.direction, view.heading, (), bare.walkable, free,
-                                        text))
+                                        text, self.estimator.sight(view.depth)))
         return Perception(tuple(views))
