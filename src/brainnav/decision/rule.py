@@ -193,14 +193,18 @@ class RuleDecisionCenter:
         (counted along the way); towards the side the relation names, as seen from where the
         subgoal began ("the bin behind you", "the chair on the left front side"): the heading
         from here to a point SEARCH_AIM metres that way from the start, so moves on a
-        four-way lattice zig-zag along a diagonal; else the hints decide (None)."""
+        four-way lattice zig-zag along a diagonal; to the side a turn word names ("turn left
+        and find ..."); else None (the frontiers' gain alone)."""
         target = subgoal.targets[0] if subgoal.targets else None
         if target is None:
             return None
         if target.ordinal:
             return progress.start.heading
         if target.relation not in RELATIONS:
-            return None
+            # "turn left and find the chair": to that side of the way the subgoal began
+            turn = -90.0 if "turn_left" in subgoal.hints else 90.0 if "turn_right" in \
+                subgoal.hints else None
+            return None if turn is None else progress.start.heading + turn
         low, high = RELATIONS[target.relation]
         aim = progress.start.moved(SEARCH_AIM, (low + high) / 2)
         if math.dist((here.x, here.y), (aim.x, aim.y)) < 1.0:

@@ -62,8 +62,10 @@ def pursue_pass(subgoal: Subgoal, obj: RememberedObject | None, progress: Progre
     here = (context.pose.x, context.pose.y)
     if progress.passed_at is None:
         if obj is None:
+            # "go past the storage room": search on along the way of travel
             return moves.explore(subgoal, context, f"{prefix} I have not seen the "
-                                 f"{spec.describe()} yet, so I explore.")
+                                 f"{spec.describe()} yet, so I explore along the way.",
+                                 progress.heading)
         gap = distance(obj)
         beside = obj.position is not None and abs(context.pose.bearing_to(*obj.position)) >= 70
         if gap > settings.pass_radius and not (beside and gap <= settings.abreast_radius):
