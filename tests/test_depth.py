@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +39,7 @@ from brainnav.types import (
     Pose,
     View,
     ViewPerception,
+    ViewTruth,
 )
 
 FRONT = LIMO_LENGTH / 2  # the body's front is this far ahead of the simulator's camera
@@ -141,21 +143,29 @@ TOLERANCE = 0.03  # median, metres
 SHARE_WITHIN = (0.15, 0.8)  # at least 80 % of views within 0.15 m (at 160x120 here)
 
 
-def test_free_distance_from_depth_matches_the_simulators_truth() -> None:
-    rng = np.random.default_rng(7)
-    errors = []
-    for scene in ("lab", "corridor", "meeting-room", "open-area", "random:3"):
+def _depth_and_truth(scenes: tuple[str, ...], seed: int, poses: int
+                     ) -> Iterator[tuple[np.ndarray, ViewTruth]]:
+    """Each view's depth image and the simulator's truth, from poses inside the scenes."""
+    rng = np.random.default_rng(seed)
+    for scene in scenes:
         with SimWorld(scene, SimConfig(width=160, height=120, depth=True), seed=0) as world:
-            for pose in _inside_poses(world, rng, 6):
+            for pose in _inside_poses(world, rng, poses):
                 world.teleport(pose)
                 observation = world.capture()
                 assert observation.truth is not None
                 for view, truth in zip(observation.views, observation.truth.views,
                                        strict=True):
                     assert view.depth is not None
-                    measured = DepthFreeSpace().measure(view.depth)
-                    if measured.free_distance is not None and truth.free_distance < 9.5:
-                        errors.append(measured.free_distance - truth.free_distance)
+                    yield view.depth, truth
+
+
+def test_free_distance_from_depth_matches_the_simulators_truth() -> None:
+    errors = []
+    for depth, truth in _depth_and_truth(("lab", "corridor", "meeting-room", "open-area",
+                                          "random:3"), 7, 6):
+        measured = DepthFreeSpace().measure(depth)
+        if measured.free_distance is not None and truth.free_distance < 9.5:
+            errors.append(measured.free_distance - truth.free_distance)
     gaps = np.abs(np.array(errors))
     assert len(gaps) >= 80
     assert float(np.median(gaps)) <= TOLERANCE, np.sort(gaps)
@@ -164,25 +174,16 @@ def test_free_distance_from_depth_matches_the_simulators_truth() -> None:
 
 
 def test_the_sight_from_depth_agrees_with_the_simulators_rays() -> None:
-    rng = np.random.default_rng(11)
     gaps: list[float] = []
-    for scene in ("lab", "random:3"):
-        with SimWorld(scene, SimConfig(width=160, height=120, depth=True), seed=0) as world:
-            for pose in _inside_poses(world, rng, 4):
-                world.teleport(pose)
-                observation = world.capture()
-                assert observation.truth is not None
-                for view, truth in zip(observation.views, observation.truth.views,
-                                       strict=True):
-                    assert view.depth is not None
-                    sight = DepthFreeSpace().sight(view.depth)
-                    assert len(sight) == 17 and all(-35.5 <= b <= 35.5 for b, _ in sight)
-                    bearings = np.array([b for b, _ in truth.sight])
-                    ranges = np.array([d for _, d in truth.sight])
-                    for bearing, distance in sight:
-                        ray = float(ranges[np.argmin(np.abs(bearings - bearing))])
-                        if math.isfinite(distance) and math.isfinite(ray) and ray < 6.0:
-                            gaps.append(abs(distance - ray))
+    for depth, truth in _depth_and_truth(("lab", "random:3"), 11, 4):
+        sight = DepthFreeSpace().sight(depth)
+        assert len(sight) == 17 and all(-35.5 <= b <= 35.5 for b, _ in sight)
+        bearings = np.array([b for b, _ in truth.sight])
+        ranges = np.array([d for _, d in truth.sight])
+        for bearing, distance in sight:
+            ray = float(ranges[np.argmin(np.abs(bearings - bearing))])
+            if math.isfinite(distance) and math.isfinite(ray) and ray < 6.0:
+                gaps.append(abs(distance - ray))
     # the depth band (floor clearance to the body's top) sees what the camera-height ray
     # does: within centimetres mostly; the rest where the rays meet an object's convex hull
     # and the depth its mesh (between a chair's legs), or a band's edge another surface

@@ -120,7 +120,10 @@ class DepthFreeSpace:
         rise = up * math.cos(pitch) - math.sin(pitch)
         return right[None, :], ahead[:, None].astype(np.float32), rise[:, None].astype(np.float32)
 
-    def measure(self, depth: np.ndarray) -> FreeSpace:
+    def _points(self, depth: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                  np.ndarray]:
+        """Per pixel: valid depth, and the point's height above the floor, metres ahead
+        (level) and metres to the right."""
         if depth.ndim != 2 or depth.size == 0:
             raise PerceptionError(f"a depth image is (H, W) metres, not shape {depth.shape}")
         z = np.asarray(depth, dtype=np.float32)
@@ -128,9 +131,12 @@ class DepthFreeSpace:
         with np.errstate(invalid="ignore"):
             valid = np.isfinite(z) & (z > 1e-3)
             zs = np.where(valid, z, 0.0)
-            height = self.camera.height + rise * zs
-            ahead = ahead_per_metre * zs
-            corridor = valid & (np.abs(right * zs) <= self.half_width) & (height <= self.top)
+            return (valid, self.camera.height + rise * zs, ahead_per_metre * zs,
+                    np.broadcast_to(right * zs, z.shape))
+
+    def measure(self, depth: np.ndarray) -> FreeSpace:
+        valid, height, ahead, across = self._points(depth)
+        corridor = valid & (np.abs(across) <= self.half_width) & (height <= self.top)
         known = float(valid.mean())
         if not corridor.any():
             return FreeSpace(None, None, 0.0, known)
@@ -152,18 +158,11 @@ class DepthFreeSpace:
         clockwise; metres, level, to the nearest surface between the floor clearance and the
         body's height in that column band), ``rays`` bands; a band with no valid depth there
         is left out (unknown, not clear), one where nothing stands within range is inf."""
-        z = np.asarray(depth, dtype=np.float32)
-        right, ahead_per_metre, rise = self._rays(*z.shape)
-        with np.errstate(invalid="ignore"):
-            valid = np.isfinite(z) & (z > 1e-3)
-            zs = np.where(valid, z, 0.0)
-            height = self.camera.height + rise * zs
-            ahead = ahead_per_metre * zs
-            across = np.broadcast_to(right * zs, z.shape)
-            level = np.hypot(ahead, across)
-            band = valid & (height >= self.floor_clearance) & (height <= self.top)
+        valid, height, ahead, across = self._points(depth)
+        level = np.hypot(ahead, across)
+        band = valid & (height >= self.floor_clearance) & (height <= self.top)
         half = self.camera.hfov / 2
-        edges = np.linspace(0, z.shape[1], rays + 1).astype(int)
+        edges = np.linspace(0, valid.shape[1], rays + 1).astype(int)
         found = []
         for index, (start, stop) in enumerate(itertools.pairwise(edges)):
             columns = band[:, start:stop]
