@@ -14,7 +14,7 @@ import heapq
 import math
 from collections.abc import Iterable
 
-from brainnav.mapping.coordinates import QUARTER_STEPS, Cell, cell_of
+from brainnav.mapping.coordinates import QUARTER_STEPS, Cell, cell_of, cell_position
 from brainnav.types import heading_vector
 
 _STEPS: tuple[Cell, ...] = ((0, 1), (1, 0), (0, -1), (-1, 0))
@@ -66,13 +66,13 @@ class FreeSpaceBelief:
                 # a ray through a cell's middle, well short of its end: nothing stands there
                 # now (a person who walked on, not a wall)
                 if cell in self.occupied and along < distance - CLEAR_SHORT and math.dist(
-                        point, (cell[0] * step_length, cell[1] * step_length)) <= OCCUPIED_GAP:
+                        point, cell_position(cell, step_length)) <= OCCUPIED_GAP:
                     self.occupied.discard(cell)
             if distance < SIGHT_RANGE:
                 end = (x + fx * distance, y + fy * distance)
                 cell = cell_of(*end, step_length)
-                centre = (cell[0] * step_length, cell[1] * step_length)
-                if math.dist(end, centre) <= OCCUPIED_GAP and cell not in self.walked:
+                if math.dist(end, cell_position(cell, step_length)) <= OCCUPIED_GAP and \
+                        cell not in self.walked:
                     self.occupied.add(cell)
 
     def set_edge(self, a: Cell, b: Cell, free: bool, *, force: bool = False) -> None:

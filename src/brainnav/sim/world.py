@@ -50,6 +50,8 @@ SEGMENT_GROUPS = (1, 1, 1, 0, 1, 1)
 _FREE_SPACE_GROUPS = np.array([0, 1, 0, 1, 0, 0], dtype=np.uint8)  # walls and hulls
 #: Rays across each view's field of view for :meth:`SimWorld.sight`.
 SIGHT_RAYS = 17
+#: Metres beyond which a sight ray reports nothing (far past any trusted range).
+SIGHT_CUTOFF = 50.0
 
 
 def _yaw(heading: float) -> float:
@@ -405,15 +407,16 @@ class SimWorld:
         the view's centre, metres to the first wall or hull; inf for none), SIGHT_RAYS of
         them, as the columns of a depth image would tell."""
         half = self.config.hfov / 2
-        geomid = np.zeros(1, dtype=np.int32)
+        bearings = np.linspace(-half, half, SIGHT_RAYS)
+        vectors = np.array([(*heading_vector(heading + float(b)), 0.0) for b in bearings])
         origin = np.array([self._true.x, self._true.y, self.config.camera_height])
-        rays = []
-        for bearing in np.linspace(-half, half, SIGHT_RAYS):
-            fx, fy = heading_vector(heading + float(bearing))
-            dist = mujoco.mj_ray(self.model, self.data, origin, np.array([fx, fy, 0.0]),
-                                 _FREE_SPACE_GROUPS, 1, self._robot_body, geomid)
-            rays.append((round(float(bearing), 2), round(dist, 3) if dist >= 0 else math.inf))
-        return tuple(rays)
+        geomid = np.zeros(SIGHT_RAYS, dtype=np.int32)
+        hits = np.zeros(SIGHT_RAYS, dtype=np.float64)
+        # one call for all the rays, as the sightings cast theirs
+        mujoco.mj_multiRay(self.model, self.data, origin, vectors.ravel(), _FREE_SPACE_GROUPS, 1,
+                           self._robot_body, geomid, hits, None, SIGHT_RAYS, SIGHT_CUTOFF)
+        return tuple((round(float(b), 2), round(float(d), 3) if d >= 0 else math.inf)
+                     for b, d in zip(bearings, hits, strict=True))
 
     def free_distance(self, heading: float) -> float:
         """How far the body could drive along a world heading before touching anything."""
