@@ -293,8 +293,11 @@ def _wait_for(condition: Any, process: subprocess.Popen[str], timeout: float = 1
 def test_a_second_evaluation_of_a_running_folder_is_refused(tmp_path: Path, spawned: Any
                                                             ) -> None:
     out = tmp_path / "results"
-    first = spawned([*BRAINNAV, "eval", *SMALL[:2], "--limit", "8", "--agents", "random",
-                   "--no-plots", "--width", "64", "--height", "48", "--out", str(out)])
+    # Trials enough that the first evaluation cannot finish while the second starts up
+    # (8 random-walk episodes once took less than a loaded CI machine's start-up of Python).
+    first = spawned([*BRAINNAV, "eval", *SMALL[:2], "--limit", "8", "--trials", "40",
+                     "--agents", "random", "--no-plots", "--width", "64", "--height", "48",
+                     "--out", str(out)])
     try:
         _wait_for(lambda: (out / LOCK_FILE).exists(), first)
         second = subprocess.run([*BRAINNAV, "eval", *SMALL, "--out", str(out)],
@@ -304,6 +307,7 @@ def test_a_second_evaluation_of_a_running_folder_is_refused(tmp_path: Path, spaw
         assert f"another evaluation is running in {out} (pid {first.pid} on " \
                f"{socket.gethostname()}" in second.stderr
         assert "Traceback" not in second.stderr
+        assert first.poll() is None, "the first evaluation ended before it was stopped"
     finally:
         first.send_signal(signal.SIGTERM)
         first.communicate(timeout=60)
