@@ -72,6 +72,22 @@ def test_a_wall_seen_is_not_planned_through() -> None:
     assert (0, 2) not in belief.occupied and belief.cost((0, 2), (0, 3)) is not None
 
 
+def test_what_lies_beyond_a_wall_seen_is_no_frontier() -> None:
+    # walls 2 m away all round: the unseen beyond them is behind a surface
+    spatial = DualMap(step_length=0.5)
+    state = spatial.update(Pose(0.0, 0.0, 0.0), _views((2.0, 2.0, 2.0, 2.0)))
+    belief = spatial.free_space
+    assert {(0, 4), (4, 0), (0, -4), (-4, 0)} <= belief.hits
+    assert state.sight_frontiers() == []
+    # once a surface, always a surface: a look past it from elsewhere does not make a
+    # frontier of it again (it flickered as the robot came and went)
+    state = spatial.update(Pose(0.0, 0.0, 0.0), _views((2.0, 2.0, 2.0, 2.0),
+                                                       sight=(math.inf, 2.0, 2.0, 2.0)))
+    assert (0, 4) in belief.hits
+    found = state.sight_frontiers()
+    assert found and all(f.cell not in belief.hits and f.cell[1] > 2 for f in found)
+
+
 def test_nothing_left_unseen_means_no_frontier() -> None:
     belief = FreeSpaceBelief()
     belief.seen = {(i, j) for i in range(-70, 71) for j in range(-70, 71)}
@@ -85,7 +101,8 @@ def test_nothing_left_unseen_means_no_frontier() -> None:
 
 def test_the_search_goes_the_way_the_words_point_and_keeps_its_choice() -> None:
     spatial = DualMap(step_length=0.5)
-    state = spatial.update(Pose(0.0, 0.0, 0.0), _views((2.0, 2.0, 2.0, 2.0)))
+    state = spatial.update(Pose(0.0, 0.0, 0.0), _views((2.0, 2.0, 2.0, 2.0),
+                                                       sight=(math.inf,) * 4))
 
     def side(search: FrontierSearch) -> float:
         assert search.goal is not None

@@ -48,6 +48,11 @@ class FreeSpaceBelief:
         self.seen: set[Cell] = set()  # cells some view's sight reached (or ended in)
         #: cells whose centre a sight ray ended close to: a wall or hull stands there
         self.occupied: set[Cell] = set()
+        #: cells some sight ray ended in, anywhere: a surface stands in them, so what lies
+        #: unseen beyond one is behind it (no frontier there). Kept for good: cleared by a
+        #: look past the surface from afar, a cell flickered in and out of the frontiers as
+        #: the robot came near and went back (val-targeted-search-019)
+        self.hits: set[Cell] = set()
         self.walked: set[Cell] = set()  # cells a move started or ended on
 
     def observe_sight(self, x: float, y: float, heading: float,
@@ -65,12 +70,13 @@ class FreeSpaceBelief:
                 self.seen.add(cell)
                 # a ray through a cell's middle, well short of its end: nothing stands there
                 # now (a person who walked on, not a wall)
-                if cell in self.occupied and along < distance - CLEAR_SHORT and math.dist(
+                if along < distance - CLEAR_SHORT and math.dist(
                         point, cell_position(cell, step_length)) <= OCCUPIED_GAP:
                     self.occupied.discard(cell)
             if distance < SIGHT_RANGE:
                 end = (x + fx * distance, y + fy * distance)
                 cell = cell_of(*end, step_length)
+                self.hits.add(cell)
                 if math.dist(end, cell_position(cell, step_length)) <= OCCUPIED_GAP and \
                         cell not in self.walked:
                     self.occupied.add(cell)
