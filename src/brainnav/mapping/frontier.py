@@ -46,22 +46,12 @@ def _passable(belief: FreeSpaceBelief, a: Cell, b: Cell) -> bool:
 
 
 def gain(belief: FreeSpaceBelief, cell: Cell, radius: int = GAIN_RADIUS) -> int:
-    """Unseen cells within ``radius`` joined to ``cell`` through unseen cells: what a look
-    from there may show. The unseen behind a wall seen from this side is cut off by the
-    cells the rays ended in, so it does not count."""
-    reached: set[Cell] = set()
-    queue = deque(c for dx, dy in _STEPS if (c := (cell[0] + dx, cell[1] + dy))
-                  not in belief.seen)
-    reached.update(queue)
-    while queue:
-        i, j = queue.popleft()
-        for dx, dy in _STEPS:
-            nxt = (i + dx, j + dy)
-            if nxt not in reached and nxt not in belief.seen and \
-                    abs(nxt[0] - cell[0]) <= radius and abs(nxt[1] - cell[1]) <= radius:
-                reached.add(nxt)
-                queue.append(nxt)
-    return len(reached)
+    """Unseen cells within ``radius`` (a square). Counting only those joined to the cell
+    through unseen ones (not behind a wall) did worse on val and generated:20@50000 (152
+    successes of 240 against 148): a doorway's far side counts either way."""
+    return sum((i, j) not in belief.seen
+               for i in range(cell[0] - radius, cell[0] + radius + 1)
+               for j in range(cell[1] - radius, cell[1] + radius + 1))
 
 
 def frontiers(belief: FreeSpaceBelief, start: Cell, max_depth: int = MAX_DEPTH
