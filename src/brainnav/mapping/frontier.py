@@ -47,8 +47,8 @@ def _passable(belief: FreeSpaceBelief, a: Cell, b: Cell) -> bool:
 
 def gain(belief: FreeSpaceBelief, cell: Cell, radius: int = GAIN_RADIUS) -> int:
     """Unseen cells within ``radius`` (a square). Counting only those joined to the cell
-    through unseen ones (not behind a wall) did worse on val and generated:20@50000 (152
-    successes of 240 against 148): a doorway's far side counts either way."""
+    through unseen ones (not behind a wall) did worse on val and generated:20@50000 (141
+    successes of 240 against 148 for the square): a doorway's far side counts either way."""
     return sum((i, j) not in belief.seen
                for i in range(cell[0] - radius, cell[0] + radius + 1)
                for j in range(cell[1] - radius, cell[1] + radius + 1))
