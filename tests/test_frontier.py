@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from brainnav.decision.rule_frontier import FrontierSearch, _decisions, _places_by_cell
+from brainnav.decision.rule_frontier import FrontierSearch, _decisions, places_by_cell
 from brainnav.mapping import DualMap
 from brainnav.mapping.free_space import SIGHT_RANGE, FreeSpaceBelief
 from brainnav.mapping.frontier import MIN_GAIN, frontiers, gain
@@ -134,7 +134,7 @@ def test_the_way_back_over_visited_places_is_one_backtrack() -> None:
     step = FrontierSearch().step(state, towards=None)
     assert step is not None and step.path[0] == state.current and len(step.path) == 3
     # with few steps left, only a frontier reachable in them is chosen (while one is)
-    places = _places_by_cell(state)
+    places = places_by_cell(state)
     costs = {f.cell: _decisions(f, places) for f in state.sight_frontiers()}
     low = min(costs.values())
     assert low < max(costs.values())

@@ -188,3 +188,30 @@ def test_plan_refuses_a_noun_it_cannot_ground() -> None:
         RuleDecisionCenter().plan("Go to the flux capacitor near the window")
     assert info.value.exit_code == 2
 
+
+
+def test_a_target_seen_back_the_way_it_came_is_one_backtrack_over_the_visited_places(
+        ) -> None:
+    """Heading for what is in sight over places already visited is the paper's
+    backtracking: one decision to the last visited place on the route, not a move each."""
+    episode = Episode("Find a blue trash can.")
+    previous = None
+    for k in range(4):  # up a corridor, open ahead and behind only
+        pose = Pose(0, 0.5 * k, 0)
+        decision, state = episode.decide(pose, perception(pose, walkable=(True, False, True,
+                                                                           False)))
+        if previous is not None:
+            episode.map.record_move(previous, state.current, True)
+        previous = state.current
+    start = state.places[0].id
+    here = Pose(0, 2.0, 0)
+    behind = {2: [PerceivedObject("trash_can", "blue", None, 3.0, 0.0)]}  # at y = -1
+    decision, state = episode.decide(here, perception(here, walkable=(True, False, True, False),
+                                                      objects=behind))
+    episode.map.record_move(previous, state.current, True)
+    assert decision.action.kind is ActionKind.BACKTRACK and "blue trash can" in decision.thought
+    path = decision.action.path
+    assert path[0] == state.current and decision.action.place == path[-1] == start
+    visited = {p.id for p in state.places if p.visited}
+    assert set(path) <= visited and len(path) == 5
+    assert decision.commands == ()  # the motion unit walks it, with absolute headings

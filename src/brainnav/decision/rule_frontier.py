@@ -12,6 +12,7 @@ nothing left unseen, the caller explores the old way: unvisited places, then bac
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from brainnav.mapping import MapState
@@ -57,14 +58,14 @@ class FrontierSearch:
         if not found:
             self.goal = None
             return None
-        places = _places_by_cell(state)
+        places = places_by_cell(state)
         if steps_left is not None:
             found = [f for f in found if _decisions(f, places) <= steps_left] or found
         best = self._choose(found, state, towards)
         self.goal = best.cell
         note = (f"The nearest unseen space worth a look is {best.steps} steps away "
                 f"({best.gain} unseen cells around it).")
-        walked = _walked(best, places)
+        walked = visited_prefix(best.path, places)
         if walked >= 2:
             path = tuple(places[c] for c in best.path[:walked + 1])
             return FrontierStep(f"{note} I go back over places I have been to place "
@@ -92,10 +93,11 @@ class FrontierSearch:
         return best
 
 
-def _walked(frontier: Frontier, places: dict[Cell, int]) -> int:
-    """How far along the way one BACKTRACK goes: over visited places from the first."""
+def visited_prefix(path: Sequence[Cell], places: dict[Cell, int]) -> int:
+    """How far along ``path`` (cells, the robot's first) one BACKTRACK goes: over visited
+    places from the first."""
     walked = 0
-    while walked + 1 < len(frontier.path) and frontier.path[walked + 1] in places:
+    while walked + 1 < len(path) and path[walked + 1] in places:
         walked += 1
     return walked
 
@@ -103,11 +105,11 @@ def _walked(frontier: Frontier, places: dict[Cell, int]) -> int:
 def _decisions(frontier: Frontier, places: dict[Cell, int]) -> int:
     """Decision steps to stand on a frontier: one BACKTRACK over visited places, then a
     move per cell."""
-    walked = _walked(frontier, places)
+    walked = visited_prefix(frontier.path, places)
     return frontier.steps - walked + 1 if walked >= 2 else frontier.steps
 
 
-def _places_by_cell(state: MapState) -> dict[Cell, int]:
+def places_by_cell(state: MapState) -> dict[Cell, int]:
     """Visited places by their cell (the current one included)."""
     return {state.cell_of(*p.position): p.id for p in state.places
             if p.visited and p.position is not None}

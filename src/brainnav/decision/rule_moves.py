@@ -7,7 +7,7 @@ import math
 from collections.abc import Callable, Iterable
 
 from brainnav.decision.base import DecisionContext
-from brainnav.decision.rule_frontier import FrontierSearch
+from brainnav.decision.rule_frontier import FrontierSearch, places_by_cell, visited_prefix
 from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell
 from brainnav.memory import RememberedObject
@@ -112,7 +112,16 @@ class Moves:
             heading = heading_of(position[0] - context.pose.x, position[1] - context.pose.y)
             return self.steer(context, heading, thought + " The planned way was refused; I "
                               "take the open way nearest the target.")
-        return self.move(candidate, context, thought + f" Planned {len(path) - 1} steps.")
+        thought += f" Planned {len(path) - 1} steps."
+        places = places_by_cell(state)
+        walked = visited_prefix(path, places)
+        if walked >= 2:  # the paper's backtracking: one decision over places already visited
+            self.last = None
+            back = tuple(places[c] for c in path[:walked + 1])
+            return self.make(f"{thought} I go back over places I have been to place "
+                             f"{back[-1]} ({walked} steps) on the way.",
+                             Action(ActionKind.BACKTRACK, back[-1], back), ())
+        return self.move(candidate, context, thought)
 
     def can_get_closer(self, position: tuple[float, float], context: DecisionContext,
                        exact: bool = False) -> bool:
