@@ -215,3 +215,20 @@ def test_a_target_seen_back_the_way_it_came_is_one_backtrack_over_the_visited_pl
     visited = {p.id for p in state.places if p.visited}
     assert set(path) <= visited and len(path) == 5
     assert decision.commands == ()  # the motion unit walks it, with absolute headings
+
+
+def test_at_the_last_step_it_stops_within_the_success_radius_rather_than_move_closer(
+        ) -> None:
+    near = {0: [PerceivedObject("trash_can", "blue", None, 0.9, 0.0)]}
+    early = Episode("Find a blue trash can.")
+    decision, _ = early.decide(Pose(0, 0, 0), perception(Pose(0, 0, 0), objects=near))
+    assert decision.action.kind is ActionKind.MOVE  # steps to spare: closer, then stop
+    last = Episode("Find a blue trash can.")
+    last.step = 24  # of 25: a move now would leave no step to stop in
+    decision, _ = last.decide(Pose(0, 0, 0), perception(Pose(0, 0, 0), objects=near))
+    assert decision.action.kind is ActionKind.STOP
+    farther = {0: [PerceivedObject("trash_can", "blue", None, 1.3, 0.0)]}
+    last = Episode("Find a blue trash can.")
+    last.step = 24  # outside the radius a stop fails anyway: it goes on
+    decision, _ = last.decide(Pose(0, 0, 0), perception(Pose(0, 0, 0), objects=farther))
+    assert decision.action.kind is ActionKind.MOVE

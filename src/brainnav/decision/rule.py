@@ -58,6 +58,7 @@ SEARCH_AIM = 6.0
 class RuleSettings:
     reach_distance: float = 0.75  # an object counts as reached this close (success is 1 m)
     settle_distance: float = 0.9  # ... or this close when no route leads nearer
+    last_step_reach: float = 1.0  # ... or this close at the last step of the budget
     between_tolerance: float = 0.4
     follow_steps: int = 6  # steps spent close behind a person before stopping
     follow_distance: float = 1.2
@@ -181,6 +182,9 @@ class RuleDecisionCenter:
             return self._follow(subgoal, target, distance, context, prefix)
         if distance <= self.settings.reach_distance:
             return None
+        if context.steps_left is not None and context.steps_left <= 1 and \
+                distance < self.settings.last_step_reach:
+            return None  # a move now would leave no step to stop in: stop within the radius
         if distance <= self.settings.settle_distance and target.position is not None and \
                 not self._moves.can_get_closer(target.position, context):
             return None  # as close as the map allows, and within the success radius
