@@ -8,7 +8,12 @@ import math
 
 import pytest
 
-from brainnav.decision.rule_frontier import FrontierSearch, _decisions, places_by_cell
+from brainnav.decision.rule_frontier import (
+    FrontierSearch,
+    _decisions,
+    committed,
+    places_by_cell,
+)
 from brainnav.mapping import DualMap
 from brainnav.mapping.free_space import SIGHT_RANGE, FreeSpaceBelief
 from brainnav.mapping.frontier import MIN_GAIN, frontiers, gain
@@ -156,3 +161,31 @@ def test_the_simulator_reports_sight_across_the_field_of_view(box_room, rays: in
     assert bearings[0] == pytest.approx(-35.5) and bearings[-1] == pytest.approx(35.5)
     # the box room's walls are 2 m away or so: every ray ends on something near
     assert all(0.5 < d < 4.0 for _, d in sight)
+
+
+def test_a_way_planned_before_is_followed_on_while_open_and_not_much_longer() -> None:
+    spatial = DualMap(step_length=0.5)
+    state = spatial.update(Pose(0.0, 0.0, 0.0), _views((3.0, 3.0, 3.0, 3.0),
+                                                       sight=(math.inf,) * 4))
+    before = ((-1, 0), (0, 0), (0, 1), (1, 1), (1, 2))  # planned a step ago, from (-1, 0)
+    fresh = ((0, 0), (1, 0), (1, 1), (1, 2))  # as short, another way round
+    assert committed(before, fresh, state) == before[1:]
+    assert committed(((9, 9), (9, 8)), fresh, state) == fresh  # not on it any more
+    longer = ((0, 0), (-1, 0), (-1, 1), (-1, 2), (0, 2), (1, 2), (1, 1))  # 3 steps more
+    assert committed(longer, fresh, state) == fresh
+    spatial.free_space.set_edge((0, 1), (1, 1), False)  # a step of it now blocked
+    assert committed(before, fresh, state) == fresh
+
+
+def test_the_search_does_not_go_straight_back_where_it_started_its_last_step() -> None:
+    # a corridor open both ways as far as the views see: either end is as good
+    spatial = DualMap(step_length=0.5)
+    state = spatial.update(Pose(0.0, 0.0, 0.0), _views((3.0, 0.2, 3.0, 0.2),
+                                                       sight=(math.inf, 0.2, math.inf, 0.2)))
+    ahead = FrontierSearch().step(state, towards=0.0)
+    assert ahead is not None and ahead.place == state.candidates[0].place
+    search = FrontierSearch()
+    search.came_from = (0, 1)  # the last search step started from the cell ahead
+    back = search.step(state, towards=0.0)
+    assert back is not None and back.place == state.candidates[2].place
+    assert search.came_from == (0, 0)

@@ -26,6 +26,16 @@ STEP_OFFSET = 2.0
 DIRECTION_BONUS = 0.6
 #: The frontier chosen last is kept while it scores at least this share of the best.
 KEEP_SHARE = 0.7
+#: The way planned to a frontier (or a target) before is followed on while it is open and at
+#: most this many steps longer than a fresh plan: a belief that changes with the viewpoint
+#: (a surface marked from one place, cleared from the next) made the fresh plans flip
+#: between two ways, and the robot went back and forth between two places
+#: (val-multi-target-002).
+PATH_SLACK = 2
+#: A frontier whose way first goes back to where the last search step started scores this
+#: share: a frontier seen from one place and not the next (a surface marked at its centre
+#: from there) otherwise had the robot go back and forth between the two.
+RETURN_SHARE = 0.5
 
 
 @dataclass(frozen=True, slots=True)
@@ -43,9 +53,13 @@ class FrontierSearch:
 
     def __init__(self) -> None:
         self.goal: Cell | None = None
+        self.path: tuple[Cell, ...] = ()
+        self.came_from: Cell | None = None  # where the last search step started
 
     def reset(self) -> None:
         self.goal = None
+        self.path = ()
+        self.came_from = None
 
     def step(self, state: MapState, towards: float | None,
              steps_left: int | None = None) -> FrontierStep | None:
@@ -56,13 +70,17 @@ class FrontierSearch:
             return None
         found = state.sight_frontiers()
         if not found:
-            self.goal = None
+            self.reset()
             return None
         places = places_by_cell(state)
         if steps_left is not None:
             found = [f for f in found if _decisions(f, places) <= steps_left] or found
-        best = self._choose(found, state, towards)
-        self.goal = best.cell
+        best = self._choose(found, state, towards, places)
+        self.came_from = best.path[0]
+        if best.cell == self.goal:
+            kept = committed(self.path, best.path, state)
+            best = Frontier(best.cell, best.gain, kept) if kept != best.path else best
+        self.goal, self.path = best.cell, best.path
         note = (f"The nearest unseen space worth a look is {best.steps} steps away "
                 f"({best.gain} unseen cells around it).")
         walked = visited_prefix(best.path, places)
@@ -74,12 +92,15 @@ class FrontierSearch:
         candidate = state.candidate_at(best.path[1])
         return None if candidate is None else FrontierStep(note, place=candidate.place)
 
-    def _choose(self, found: list[Frontier], state: MapState, towards: float | None
-                ) -> Frontier:
+    def _choose(self, found: list[Frontier], state: MapState, towards: float | None,
+                places: dict[Cell, int]) -> Frontier:
         here = (state.pose.x, state.pose.y)
 
         def score(frontier: Frontier) -> float:
             value = frontier.gain / (frontier.steps + STEP_OFFSET)
+            if self.came_from is not None and first_stop(frontier.path, places) == \
+                    self.came_from:
+                value *= RETURN_SHARE
             if towards is not None:
                 x, y = state.cell_position(frontier.cell)
                 off = heading_difference(heading_of(x - here[0], y - here[1]), towards)
@@ -91,6 +112,25 @@ class FrontierSearch:
         if kept is not None and score(kept) >= KEEP_SHARE * score(best):
             return kept
         return best
+
+
+def committed(before: Sequence[Cell], fresh: Sequence[Cell], state: MapState
+              ) -> tuple[Cell, ...]:
+    """The rest of the way planned ``before`` from where the robot is (the first cell of
+    ``fresh``), while it is open and at most PATH_SLACK steps longer; else ``fresh``."""
+    here = fresh[0]
+    if here in before:
+        rest = tuple(before[before.index(here):])
+        if len(rest) <= len(fresh) + PATH_SLACK and state.path_open(rest):
+            return rest
+    return tuple(fresh)
+
+
+def first_stop(path: Sequence[Cell], places: dict[Cell, int]) -> Cell:
+    """Where the first decision along ``path`` ends: a BACKTRACK's last visited place, or
+    the next cell."""
+    walked = visited_prefix(path, places)
+    return path[walked] if walked >= 2 else path[min(1, len(path) - 1)]
 
 
 def visited_prefix(path: Sequence[Cell], places: dict[Cell, int]) -> int:

@@ -7,7 +7,12 @@ import math
 from collections.abc import Callable, Iterable
 
 from brainnav.decision.base import DecisionContext
-from brainnav.decision.rule_frontier import FrontierSearch, places_by_cell, visited_prefix
+from brainnav.decision.rule_frontier import (
+    FrontierSearch,
+    committed,
+    places_by_cell,
+    visited_prefix,
+)
 from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell
 from brainnav.memory import RememberedObject
@@ -41,11 +46,13 @@ class Moves:
         self.refused: set[tuple[int, int]] = set()  # (place, quarter heading) a guard refused
         self.last: tuple[int, float] | None = None  # (place, heading) of the last move chosen
         self.search = FrontierSearch()
+        self.route: tuple[Cell, ...] = ()  # the last way planned to a target
 
     def reset(self) -> None:
         self.refused.clear()
         self.last = None
         self.search.reset()
+        self.route = ()
 
     # ------------------------------------------------------------------ refusals
     def note_refusal(self, context: DecisionContext) -> str:
@@ -93,7 +100,11 @@ class Moves:
             return self.steer(context, heading, thought)
         state = context.map
         here = state.cell_of(context.pose.x, context.pose.y)
-        path = state.route(here, self.goal_cells(position, state, exact))
+        goals = self.goal_cells(position, state, exact)
+        path = state.route(here, goals)
+        if path is not None and self.route and self.route[-1] in goals:
+            path = list(committed(self.route, path, state))
+        self.route = tuple(path or ())
         if path is None or len(path) < 2:
             far = math.dist((context.pose.x, context.pose.y), position) > 1.0
             heading = heading_of(position[0] - context.pose.x, position[1] - context.pose.y)

@@ -10,8 +10,9 @@ own, and "blocked" is interpreted here only.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import InitVar, dataclass
 from enum import StrEnum
 
@@ -213,3 +214,9 @@ class MapState:
     def is_free(self, a: Cell, b: Cell) -> bool | None:
         """The belief about one step between neighbouring cells: free, blocked or unknown."""
         return self._free_space.is_free(a, b)
+
+    def path_open(self, path: Sequence[Cell]) -> bool:
+        """Whether a route planned before may still be taken: no step of it is now held
+        blocked, nor leads into a cell a surface was seen in."""
+        return all(self._free_space.cost(a, b) is not None
+                   for a, b in itertools.pairwise(path))
