@@ -78,17 +78,15 @@ class FrontierSearch:
         best = self._choose(found, state, towards, places)
         self.came_from = best.path[0]
         if best.cell == self.goal:
-            kept = committed(self.path, best.path, state)
-            best = Frontier(best.cell, best.gain, kept) if kept != best.path else best
+            best = Frontier(best.cell, best.gain, committed(self.path, best.path, state))
         self.goal, self.path = best.cell, best.path
         note = (f"The nearest unseen space worth a look is {best.steps} steps away "
                 f"({best.gain} unseen cells around it).")
-        walked = visited_prefix(best.path, places)
-        if walked >= 2:
-            path = tuple(places[c] for c in best.path[:walked + 1])
+        back = backtrack_over_visited(best.path, places)
+        if back:
             return FrontierStep(f"{note} I go back over places I have been to place "
-                                f"{path[-1]} ({len(path) - 1} steps) on the way there.",
-                                path=path)
+                                f"{back[-1]} ({len(back) - 1} steps) on the way there.",
+                                path=back)
         candidate = state.candidate_at(best.path[1])
         return None if candidate is None else FrontierStep(note, place=candidate.place)
 
@@ -131,6 +129,14 @@ def first_stop(path: Sequence[Cell], places: dict[Cell, int]) -> Cell:
     the next cell."""
     walked = visited_prefix(path, places)
     return path[walked] if walked >= 2 else path[min(1, len(path) - 1)]
+
+
+def backtrack_over_visited(path: Sequence[Cell], places: dict[Cell, int]
+                           ) -> tuple[int, ...]:
+    """The visited places one BACKTRACK takes along ``path`` (the current one first), or
+    none when the way does not start over at least two of them."""
+    walked = visited_prefix(path, places)
+    return tuple(places[c] for c in path[:walked + 1]) if walked >= 2 else ()
 
 
 def visited_prefix(path: Sequence[Cell], places: dict[Cell, int]) -> int:

@@ -9,9 +9,9 @@ from collections.abc import Callable, Iterable
 from brainnav.decision.base import DecisionContext
 from brainnav.decision.rule_frontier import (
     FrontierSearch,
+    backtrack_over_visited,
     committed,
     places_by_cell,
-    visited_prefix,
 )
 from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell
@@ -124,13 +124,11 @@ class Moves:
             return self.steer(context, heading, thought + " The planned way was refused; I "
                               "take the open way nearest the target.")
         thought += f" Planned {len(path) - 1} steps."
-        places = places_by_cell(state)
-        walked = visited_prefix(path, places)
-        if walked >= 2:  # the paper's backtracking: one decision over places already visited
+        back = backtrack_over_visited(path, places_by_cell(state))
+        if back:  # the paper's backtracking: one decision over places already visited
             self.last = None
-            back = tuple(places[c] for c in path[:walked + 1])
             return self.make(f"{thought} I go back over places I have been to place "
-                             f"{back[-1]} ({walked} steps) on the way.",
+                             f"{back[-1]} ({len(back) - 1} steps) on the way.",
                              Action(ActionKind.BACKTRACK, back[-1], back), ())
         return self.move(candidate, context, thought)
 

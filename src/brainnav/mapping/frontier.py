@@ -64,8 +64,8 @@ def frontiers(belief: FreeSpaceBelief, start: Cell, max_depth: int = MAX_DEPTH
         cell, depth = queue.popleft()
         if cell != start and cell not in belief.hits and any(
                 (cell[0] + dx, cell[1] + dy) not in belief.seen
-                                 and belief.is_free(cell, (cell[0] + dx, cell[1] + dy))
-                                 is not False for dx, dy in _STEPS):
+                and belief.is_free(cell, (cell[0] + dx, cell[1] + dy)) is not False
+                for dx, dy in _STEPS):
             worth = gain(belief, cell)
             if worth >= MIN_GAIN:
                 path = [cell]
