@@ -474,6 +474,9 @@ class Subgoal:
     motions: tuple[MotionCommand, ...] = ()
     hints: tuple[str, ...] = ()  # "turn_left", "turn_right", "avoid_obstacle", "corridor", ...
     distance_m: float | None = None  # how far, where the instruction says ("3 m past the door")
+    #: 0: in the order said; n > 0: one of the n-th set of go-tos said "in any order" (the
+    #: consecutive subgoals of one group are visited in whichever order is shortest)
+    group: int = 0
 
     @classmethod
     def in_words(cls, text: str) -> Subgoal:

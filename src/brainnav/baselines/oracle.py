@@ -40,6 +40,7 @@ from brainnav.tasks.lattice import (
     Lattice,
     LatticePlan,
     in_region,
+    plan_best_order,
 )
 from brainnav.tasks.lattice import Decision as Commands
 from brainnav.types import (
@@ -108,7 +109,12 @@ class OracleDecisionCenter:
         if goal.kind == "motions" and self._literal is not None:
             return self._commanded(goal)
         if self._plan is None:
-            self._plan = self._lattice.plan(self.goals, self._state(pose))
+            if self._reached == 0 and any(g.group for g in self.goals):
+                # an any-order group: the order with the fewest decisions, kept from now on
+                self._plan, self.goals = plan_best_order(self._lattice, self.goals,
+                                                         self._state(pose))
+            else:
+                self._plan = self._lattice.plan(self.goals, self._state(pose))
             self._leg = self._within = 0
         elif not self._on_plan(pose) or self._blocked_ahead():
             self._replan(pose)

@@ -25,6 +25,7 @@ from brainnav.decision.base import DecisionContext
 from brainnav.decision.rule_match import RELATIONS, Matcher, distance_to, view_distance
 from brainnav.decision.rule_moves import Moves
 from brainnav.decision.rule_semantic import Prior, SemanticPrior, queries
+from brainnav.decision.rule_tour import bring_forward, choose, group_members
 from brainnav.decision.rule_ways import (
     Progress,
     WaySettings,
@@ -35,6 +36,7 @@ from brainnav.decision.rule_ways import (
 from brainnav.grounding import Grounder
 from brainnav.interfaces import Capability
 from brainnav.language import parse
+from brainnav.language.any_order import describe_order
 from brainnav.memory import RememberedObject
 from brainnav.types import (
     Action,
@@ -118,7 +120,8 @@ class RuleDecisionCenter:
         self._matcher = Matcher(grounder, self.settings.near_radius)
         self._semantic = SemanticPrior(grounder, self.settings.semantic_weight)
         #: (subgoal index, target) -> the object headed for: kept while it fits
-        self._committed: dict[tuple[int, TargetSpec], RememberedObject] = {}
+        self._committed: dict[tuple[Subgoal | None, TargetSpec], RememberedObject] = {}
+        self._tour_note = ""  # the last order said for an any-order group
         self._moves = Moves(self._decision, self.settings.reach_distance,
                             self.settings.between_tolerance)
         self._ways = WaySettings(pass_radius=self.settings.pass_radius,
@@ -138,6 +141,7 @@ class RuleDecisionCenter:
         self._index = self._motion_cursor = self._followed = 0
         self._progress = self._motion_origin = self._cut = None
         self._home = None
+        self._tour_note = ""
         self._committed.clear()
         self._moves.reset()
         return self._subgoals
@@ -157,6 +161,8 @@ class RuleDecisionCenter:
             subgoal = self._subgoals[self._index]
             if self._progress is None:
                 self._progress = Progress(context.pose, context.pose.heading)
+            if subgoal.group:
+                subgoal = self._order_group(context, notes)
             decision = self._pursue(subgoal, context, notes)
             if decision is not None:
                 return decision
@@ -168,7 +174,42 @@ class RuleDecisionCenter:
 
     def _plan_text(self) -> tuple[str, ...]:
         return tuple(("[done] " if i < self._index else "[now] " if i == self._index else "")
-                     + s.describe() for i, s in enumerate(self._subgoals))
+                     + text for i, text in enumerate(describe_order(self._subgoals)))
+
+    def _order_group(self, context: DecisionContext, notes: list[str]) -> Subgoal:
+        """Bring forward the go-to of an any-order group that starts the shortest tour over
+        the members whose place is known (rule_tour); the subgoal to pursue now."""
+        members = group_members(self._subgoals, self._index)
+        known = {}
+        for m in members:
+            found = self._ground(self._subgoals[m].targets[0], context, self._subgoals[m])
+            if found is not None and found.position is not None:
+                known[m] = found.position
+        here = (context.pose.x, context.pose.y)
+        tour = choose(self._index, known, here, lambda m: self._steps_to(known[m], context),
+                      context.step_length)
+        if tour is not None:
+            self._subgoals = bring_forward(self._subgoals, self._index, tour.member)
+            said = ", then ".join(self._subgoals[self._index + k].targets[0].describe()
+                                  for k in range(len(tour.order)))
+            unseen = len(members) - len(known)
+            order = said + (f" ({unseen} still to find)" if unseen else "")
+            if order != self._tour_note:  # said when the order changes, not every step
+                notes.append(f"In any order, the shortest way is: {order} (about "
+                             f"{tour.steps:.0f} steps).")
+            self._tour_note = order
+        return self._subgoals[self._index]
+
+    def _steps_to(self, position: tuple[float, float], context: DecisionContext) -> float:
+        """Steps over the map to stand by ``position`` (the straight distance, half as long
+        again, when the map knows no way)."""
+        state = context.map
+        straight = math.dist((context.pose.x, context.pose.y), position) / state.step_length
+        if not state.has_coordinates:
+            return straight
+        here = state.cell_of(context.pose.x, context.pose.y)
+        path = state.route(here, self._moves.goal_cells(position, state, False))
+        return float(len(path) - 1) if path is not None else 1.5 * straight
 
     def _decision(self, thought: str, action: Action,
                   commands: tuple[MacroAction, ...]) -> Decision:
@@ -177,18 +218,22 @@ class RuleDecisionCenter:
                                                              len(self._subgoals) - 1))
 
     # -------------------------------------------------------------------- knowledge
-    def _ground(self, target: TargetSpec, context: DecisionContext) -> RememberedObject | None:
-        """The remembered object the words refer to; None if not seen yet. The one headed for
-        before stays the goal while it fits (committed: the way to it is re-planned round
-        what blocked it, rather than another one taken up)."""
+    def _ground(self, target: TargetSpec, context: DecisionContext,
+                subgoal: Subgoal | None = None) -> RememberedObject | None:
+        """The remembered object the words of ``subgoal`` (the current one by default) refer
+        to; None if not seen yet. The one headed for before stays the goal while it fits
+        (committed: the way to it is re-planned round what blocked it, rather than another
+        one taken up)."""
         origin = self._progress.start if self._progress else context.pose
         surfaces = context.map.surface_cells() if target.place else frozenset()
-        key = (self._index, target)
+        if subgoal is None and self._index < len(self._subgoals):
+            subgoal = self._subgoals[self._index]
+        # by the subgoal, not its index: an any-order group's members change places
+        key = (subgoal, target)
         # a person walks on: the one in sight now is the one to follow, not where one was
         # (kept, two noisy memories of the walker ended two val episodes with the sensor
         # model short of them)
-        walking = self._subgoals[self._index].kind is SubgoalKind.FOLLOW \
-            if self._index < len(self._subgoals) else False
+        walking = subgoal is not None and subgoal.kind is SubgoalKind.FOLLOW
         found = self._matcher.ground(target, context.recall.objects, context.pose, origin,
                                      surfaces, context.map.step_length,
                                      keep=None if walking else self._committed.get(key))

@@ -221,8 +221,9 @@ class GoalRecord(Record):
     footprints: tuple[tuple[Point, ...], ...] = ()
     actions: tuple[str, ...] = ()
     walls: tuple[tuple[Point, ...], ...] = ()  # what can hide the object (logs before: none)
+    group: int = 0  # an any-order group's number (0: in the task's order)
 
     def to_goal(self) -> Goal:
         return Goal(kind=self.kind, label=self.label, x=self.x, y=self.y, radius=self.radius,
                     object_id=self.object_id, footprints=self.footprints, actions=self.actions,
-                    walls=self.walls)
+                    walls=self.walls, group=self.group)

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 
-NAMES = {"relation": "Relation", "negation": "Negation", "return": "Return",
-         "path": "Path Nav", "targeted-search": "Targeted Search Nav",
-         "multi-step": "Multi-step", "avoidance": "Avoidance", "multi-target": "Multi-target",
-         "interaction": "Interaction", "all": "All tasks"}
+from brainnav.tasks.task import CATEGORY_NAMES
+
+NAMES = {**CATEGORY_NAMES, "all": "All tasks"}
 
 
 def fmt(value: float | None, digits: int = 2) -> str:

@@ -20,16 +20,14 @@ from brainnav.eval.metrics import EpisodeMetrics
 from brainnav.eval.stats import bootstrap_interval
 from brainnav.eval.table import Intervals, Table
 from brainnav.tasks.goals import Goal
-from brainnav.tasks.task import CATEGORIES
+from brainnav.tasks.task import CATEGORIES, CATEGORY_NAMES
 from brainnav.userfiles import save_atomic
 
 #: Pixels across of the page-wide plots (shown at up to this width, never enlarged).
 PAGE_WIDTH_PX = 1400
 _DPI = 140
-_NAMES = {"relation": "Relation", "negation": "Negation", "return": "Return",
-         "path": "Path", "targeted-search": "Targeted search", "multi-step": "Multi-step",
-          "avoidance": "Avoidance", "multi-target": "Multi-target",
-          "interaction": "Interaction", "all": "All tasks"}
+_NAMES = {**CATEGORY_NAMES, "path": "Path", "targeted-search": "Targeted search",
+          "all": "All tasks"}
 
 
 def _figure(width_px: int, height_px: int) -> Figure:

@@ -22,11 +22,9 @@ from brainnav.eval.metrics import EpisodeMetrics, aggregate
 from brainnav.eval.table import PER_EPISODE, cell_intervals, episodes_text, with_interval
 from brainnav.eval.table import fmt as _fmt
 from brainnav.tasks.paper_protocol import COMPLEX, GROUPS, SIMPLE, is_protocol_task
+from brainnav.tasks.task import CATEGORY_NAMES
 
-NAMES = {"relation": "Relation", "negation": "Negation", "return": "Return",
-         "path": "Path Nav", "targeted-search": "Targeted Search Nav",
-         "multi-step": "Multi-step", "avoidance": "Avoidance", "multi-target": "Multi-target",
-         "interaction": "Interaction", "simple": "Simple (all)", "complex": "Complex (all)"}
+NAMES = {**CATEGORY_NAMES, "simple": "Simple (all)", "complex": "Complex (all)"}
 #: The paper's metric columns, in its order: (aggregate key, header, digits).
 COLUMNS = (("NE", "NE↓", 2), ("TL_steps", "TL↓", 2), ("SR", "SR↑", 1), ("SPL", "SPL↑", 1))
 ABLATION_PREFIX = "abl-"

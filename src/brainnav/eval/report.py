@@ -38,15 +38,12 @@ from brainnav.eval.table import (
     with_interval,
 )
 from brainnav.eval.table import fmt as _fmt
-from brainnav.tasks.task import CATEGORIES, LANGUAGE_CATEGORIES
+from brainnav.tasks.task import CATEGORIES, CATEGORY_NAMES, LANGUAGE_CATEGORIES
 from brainnav.userfiles import write_atomic
 
 SINGLE = ("path", "targeted-search")
 COMPLEX = ("multi-step", "avoidance", "multi-target", "interaction")
-_NAMES = {"relation": "Relation", "negation": "Negation", "return": "Return",
-         "path": "Path Nav", "targeted-search": "Targeted Search Nav",
-          "multi-step": "Multi-step", "avoidance": "Avoidance", "multi-target": "Multi-target",
-          "interaction": "Interaction", "all": "All tasks"}
+_NAMES = {**CATEGORY_NAMES, "all": "All tasks"}
 _CORE = ("NE", "TL_steps", "SR", "SPL")
 #: Figures of other conventions, shown where the aggregate has them (other branches' fields).
 OPTIONAL_COLUMNS = (("SR_3m", "SR 3 m (<)"), ("OSR_3m", "OSR 3 m (<)"),

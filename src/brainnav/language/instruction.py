@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 from brainnav.errors import UsageError
 from brainnav.grounding import Grounder, lexical_grounder, suggestions
+from brainnav.language.any_order import describe_order, free_order, group_any_order
 from brainnav.language.chatter import (
     check_length,
     foreign_language,
@@ -102,7 +103,7 @@ class ParsedInstruction:
     warnings: tuple[str, ...] = ()
 
     def describe(self) -> str:
-        return "; ".join(f"{i + 1}. {g.describe()}" for i, g in enumerate(self.subgoals))
+        return "; ".join(f"{i + 1}. {g}" for i, g in enumerate(describe_order(self.subgoals)))
 
     @property
     def targets(self) -> tuple[TargetSpec, ...]:
@@ -118,7 +119,7 @@ def parse(text: str, grounder: Grounder | None = None) -> ParsedInstruction:
     check_length(text)
     said_text = text
     text, corrected = correct(text)  # "find the blu chiar": read as "blue chair", and said
-    norm = normalise(text)
+    norm, freed = free_order(normalise(text))  # "in any order" is said of the go-tos
     refuse_counting(norm)  # "count the chairs" is no place to go: said, not walked to a chair
     warnings: list[str] = list(corrected)
     clauses, negated = read_clauses(norm, text, split(norm), grounder)
@@ -145,9 +146,12 @@ def parse(text: str, grounder: Grounder | None = None) -> ParsedInstruction:
     warnings += quantity_warnings(norm, text, [(d.start, d.end, d.kind is SubgoalKind.MOTIONS
                                                 or t is not None)
                                                for d, t in zip(drafts, times, strict=True)])
-    subgoals, visits = repeat_visits([_subgoal(text, d) for d in drafts], times)
+    # "visit the sofa and the door, in any order": one group, visited the shortest way round
+    grouped, loose = group_any_order([_subgoal(text, d) for d in drafts],
+                                     freed, [(d.start, d.end) for d in drafts])
+    subgoals, visits = repeat_visits(grouped, times)
     return ParsedInstruction(text=said_text, subgoals=tuple(subgoals),
-                             warnings=tuple(warnings + visits))
+                             warnings=tuple(warnings + loose + visits))
 
 
 def _subgoal(text: str, draft: Draft) -> Subgoal:

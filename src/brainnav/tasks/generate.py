@@ -384,10 +384,35 @@ def _return(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None
                 max_steps=40)
 
 
+_ANY_ORDER_WORDS = ("Visit the {a} and the {b}, in any order.",
+                    "Go to the {a} and the {b}; the order does not matter.",
+                    "Find the {a} and the {b}, whichever is closer first.")
+
+
+def _any_order(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None:
+    """"Visit the sofa and the door, in any order": two things of different kinds, said in a
+    random order, judged in either (one any-order group of goals)."""
+    first = _unique(layout, rng)
+    second = _unique(layout, rng, frozenset({first.id})) if first else None
+    if first is None or second is None or first.category == second.category:
+        return None
+    form = _ANY_ORDER_WORDS[int(rng.integers(len(_ANY_ORDER_WORDS)))]
+    instruction = form.format(a=_words(first), b=_words(second))
+    from brainnav.language.instruction import parse_instruction
+
+    read = parse_instruction(instruction)
+    if len(read) != 2 or read[0].group != read[1].group or not read[0].group:
+        return None
+    return Task("", scene, "any-order", instruction,
+                ({"object": first.id, "group": 1}, {"object": second.id, "group": 1}),
+                max_steps=40)
+
+
 TEMPLATES: dict[str, Template] = {
     "targeted-search": _targeted, "path": _path, "multi-step": _multi_step,
     "avoidance": _avoidance, "multi-target": _multi_target, "interaction": _interaction,
     "relation": _relation, "negation": _negation, "return": _return,
+    "any-order": _any_order,
 }
 assert set(TEMPLATES) == set(CATEGORIES)
 

@@ -9,6 +9,7 @@ Everything here works on logged values, so metrics can be recomputed from episod
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -44,6 +45,9 @@ class Goal:
     actions: tuple[str, ...] = ()  # for motion goals
     #: wall pieces (corners) within SIGHT_RANGE of a footprint: what can hide the object
     walls: tuple[Corners, ...] = ()
+    #: 0: reached in the task's order; n > 0: one of the n-th set of consecutive goals the
+    #: instruction lets come in any order ("visit the sofa and the door, in any order")
+    group: int = 0
 
     def distance(self, x: float, y: float,
                  dynamic: dict[str, Sequence[float]] | None = None) -> float:
@@ -83,7 +87,8 @@ class Goal:
                 "radius": self.radius, "object_id": self.object_id,
                 "footprints": [[list(p) for p in f] for f in self.footprints],
                 "actions": list(self.actions),
-                "walls": [[list(p) for p in w] for w in self.walls]}
+                "walls": [[list(p) for p in w] for w in self.walls],
+                **({"group": self.group} if self.group else {})}
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Goal:
@@ -92,7 +97,8 @@ class Goal:
                    footprints=tuple(tuple(tuple(p) for p in f)
                                     for f in data.get("footprints", ())),
                    actions=tuple(data.get("actions", ())),
-                   walls=tuple(tuple(tuple(p) for p in w) for w in data.get("walls", ())))
+                   walls=tuple(tuple(tuple(p) for p in w) for w in data.get("walls", ())),
+                   group=int(data.get("group", 0)))
 
 
 def start_goal(start: Pose, radius: float = 1.0) -> Goal:
@@ -111,6 +117,28 @@ def return_goals(subgoals: Sequence[Subgoal], start: Pose | None) -> tuple[Goal,
     return ()
 
 
+#: The most orders of a task's goals tried (a group of 6 has 720).
+MAX_ORDERS = 720
+
+
+def goal_orders(goals: Sequence[Goal]) -> list[tuple[int, ...]]:
+    """Every order the goals may be reached in, as indices into ``goals``: the task's order,
+    with each run of consecutive goals of one group (:attr:`Goal.group`) in every order
+    (the order as given first; at most MAX_ORDERS)."""
+    runs: list[list[int]] = []
+    for i, goal in enumerate(goals):
+        if runs and goal.group and goals[runs[-1][0]].group == goal.group:
+            runs[-1].append(i)
+        else:
+            runs.append([i])
+    orders: list[tuple[int, ...]] = []
+    for pick in itertools.product(*(itertools.permutations(run) for run in runs)):
+        orders.append(tuple(i for part in pick for i in part))
+        if len(orders) >= MAX_ORDERS:
+            break
+    return orders
+
+
 def _boundary(corners: np.ndarray) -> np.ndarray:
     """Points along a footprint's four edges, corners included."""
     t = np.linspace(0.0, 1.0, _SIGHT_SAMPLES, endpoint=False)[:, None]
@@ -121,7 +149,7 @@ def _boundary(corners: np.ndarray) -> np.ndarray:
 class Outcome:
     success: bool
     navigation_error: float
-    reached: tuple[bool, ...] = field(default=())  # each goal, in order
+    reached: tuple[bool, ...] = field(default=())  # each goal, in the task's order
 
 
 #: (goal, x, y, moving things' positions) -> metres; (goal, metres) -> arrived
@@ -135,12 +163,35 @@ def judge(goals: Sequence[Goal], positions: Sequence[tuple[float, float]], stopp
           measure: Measure | None = None, within: Within | None = None) -> Outcome:
     """Success: every goal reached in order (within its radius at some point of the path, each
     after the previous one), the robot chose to stop, and it stopped within the last goal's
-    radius. ``dynamic`` gives the positions of moving goals at each path point.
+    radius. ``dynamic`` gives the positions of moving goals at each path point. Goals of an
+    any-order group may be reached in any of their orders: the best order's outcome counts
+    (a success first, then the most goals reached, then the nearest end).
 
     ``measure`` and ``within`` replace :meth:`Goal.distance` and ``d <= goal.radius`` (the
     other conventions of brainnav.episode.verdict.SuccessRule: 3 m, strict, to the centre)."""
     if not goals or not positions:
         return Outcome(False, math.inf)
+    if not any(g.group for g in goals):
+        return _judge_in_order(goals, positions, stopped, actions, dynamic, measure, within)
+    best: Outcome | None = None
+    for order in goal_orders(goals):
+        said = _judge_in_order([goals[i] for i in order], positions, stopped, actions,
+                               dynamic, measure, within)
+        reached = [False] * len(goals)
+        for i, hit in zip(order, said.reached, strict=True):
+            reached[i] = hit
+        outcome = Outcome(said.success, said.navigation_error, tuple(reached))
+        if best is None or (outcome.success, sum(outcome.reached), -outcome.navigation_error) \
+                > (best.success, sum(best.reached), -best.navigation_error):
+            best = outcome
+    assert best is not None
+    return best
+
+
+def _judge_in_order(goals: Sequence[Goal], positions: Sequence[tuple[float, float]],
+                    stopped: bool, actions: Sequence[str],
+                    dynamic: Sequence[dict[str, Sequence[float]]] | None,
+                    measure: Measure | None, within: Within | None) -> Outcome:
     moving = dynamic or [{}] * len(positions)
     distance: Measure = measure or (lambda g, x, y, d: g.distance(x, y, d))
     arrived: Within = within or (lambda g, d: d <= g.radius)

@@ -47,7 +47,7 @@ from brainnav.tasks.contact import (
     turn_clear,
     turn_sweep,
 )
-from brainnav.tasks.goals import PERSON_RADIUS, Goal
+from brainnav.tasks.goals import PERSON_RADIUS, Goal, goal_orders
 from brainnav.types import MacroAction, Pose
 
 #: A search bound: far more states than any scene's lattice holds.
@@ -353,6 +353,20 @@ class Lattice:
 
 _QUARTER_STEPS: dict[int, Cell] = {0: (0, 1), 1: (1, 0), 2: (0, -1), 3: (-1, 0)}
 _TURN_ACTIONS = {1: MacroAction.TURN_RIGHT, 2: MacroAction.TURN_AROUND, 3: MacroAction.TURN_LEFT}
+def plan_best_order(lattice: Lattice, goals: Sequence[Goal], start: State | None = None,
+                    max_decisions: int | None = None
+                    ) -> tuple[LatticePlan | None, tuple[Goal, ...]]:
+    """The fewest-decision plan over every order the goals may be reached in (an any-order
+    group's orders; the task's order alone when it has none), and the goals in that order."""
+    best: tuple[LatticePlan | None, tuple[Goal, ...]] = (None, tuple(goals))
+    for order in goal_orders(goals):
+        ordered = tuple(goals[i] for i in order)
+        plan = lattice.plan(ordered, start, max_decisions)
+        if plan is not None and (best[0] is None or plan.decisions < best[0].decisions):
+            best = (plan, ordered)
+    return best
+
+
 def in_region(goal: Goal, x: float, y: float, dynamic: dict[str, Sequence[float]] | None = None
               ) -> bool:
     """Whether a point is inside a goal's success region (a person's where they start, unless
@@ -384,5 +398,5 @@ def oracle_can_finish(task: object, layout: Layout, step_length: float = 0.5) ->
     start = layout.spec.start
     lattice = Lattice(layout, Pose(start.x, start.y, start.heading), step_length)
     follow = FOLLOW_STEPS if goals and goals[-1].kind == "person" else 0
-    plan = lattice.plan(goals, max_decisions=task.max_steps - 1 - follow)
+    plan, goals = plan_best_order(lattice, goals, max_decisions=task.max_steps - 1 - follow)
     return plan is not None and decisions_needed(plan, goals) <= task.max_steps

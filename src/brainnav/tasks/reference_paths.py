@@ -19,15 +19,15 @@ import functools
 import itertools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import cast
 
 import numpy as np
 
 from brainnav.scene.layout import Layout, PlacedObject
 from brainnav.scene.occupancy import GeodesicResult, Geometry, geodesic_to_object
-from brainnav.tasks.goals import PERSON_RADIUS, Goal
-from brainnav.tasks.lattice import Lattice, LatticePlan
+from brainnav.tasks.goals import PERSON_RADIUS, Goal, goal_orders
+from brainnav.tasks.lattice import Lattice, LatticePlan, plan_best_order
 from brainnav.tasks.task import motions_end
 from brainnav.types import MacroAction, Pose
 
@@ -99,7 +99,12 @@ def _chain(geometry: Geometry, start: Pose, goals: Sequence[Goal], choice: Seque
 
 def reference_path(layout: Layout, start: Pose, goals: Sequence[Goal],
                    step_length: float = 0.5) -> GeodesicResult:
-    """Shortest length through every goal in order, and the path; ``inf`` if unreachable."""
+    """Shortest length through every goal in order (the best of an any-order group's
+    orders), and the path; ``inf`` if unreachable."""
+    if any(g.group for g in goals):
+        results = [reference_path(layout, start, [replace(goals[i], group=0) for i in order],
+                                  step_length) for order in goal_orders(goals)]
+        return min(results, key=lambda r: r.length)
     geometry = Geometry.for_layout(layout)
     counts = [len(_options(g)) if g.kind != "motions" else 1 for g in goals]
     cache: dict[tuple[float, float, int, int], GeodesicResult] = {}
@@ -118,7 +123,7 @@ def reference_path(layout: Layout, start: Pose, goals: Sequence[Goal],
 @functools.lru_cache(maxsize=64)
 def _lattice_plan(layout: Layout, start: tuple[float, float, float], goals: tuple[Goal, ...],
                   step_length: float) -> LatticePlan | None:
-    return Lattice(layout, Pose(*start), step_length).plan(goals)
+    return plan_best_order(Lattice(layout, Pose(*start), step_length), goals)[0]
 
 
 def lattice_reference(layout: Layout, start: Pose, goals: Sequence[Goal],

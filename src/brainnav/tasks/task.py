@@ -9,6 +9,7 @@ and suites live in :mod:`brainnav.tasks.task_file` and :mod:`brainnav.tasks.suit
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import unicodedata
 from dataclasses import dataclass
@@ -42,9 +43,16 @@ PAPER_CATEGORIES = ("targeted-search", "path", "multi-step", "avoidance", "multi
                     "interaction")
 #: Language as people say it (issue 23): a target told by a landmark ("the chair next to the
 #: table"), by what it is not ("the chair that is not red"), and going back to the start.
-#: Only the ``language`` suite generates them, so the paper's suites keep their tasks.
-LANGUAGE_CATEGORIES = ("relation", "negation", "return")
+#: Two places to visit in any order (issue 24: the shortest tour). Only the ``language``
+#: suite generates them, so the paper's suites keep their tasks.
+LANGUAGE_CATEGORIES = ("relation", "negation", "return", "any-order")
 CATEGORIES = PAPER_CATEGORIES + LANGUAGE_CATEGORIES
+#: Each category as the tables and the page name it (the paper's words for its six).
+CATEGORY_NAMES = {"path": "Path Nav", "targeted-search": "Targeted Search Nav",
+                  "multi-step": "Multi-step", "avoidance": "Avoidance",
+                  "multi-target": "Multi-target", "interaction": "Interaction",
+                  "relation": "Relation", "negation": "Negation", "return": "Return",
+                  "any-order": "Any order"}
 
 
 @dataclass(frozen=True, slots=True)
@@ -202,7 +210,9 @@ def motions_end(start: Pose, motions: list[str] | tuple[str, ...], step_length: 
 def resolve_goals(task: Task, layout: Layout) -> tuple[Goal, ...]:
     start = layout.spec.start
     pose = (start.x, start.y, start.heading)
-    return tuple(resolve_goal(spec, layout, task.id, pose) for spec in task.goals)
+    # "group": n marks the goals an instruction lets come in any order (Goal.group)
+    return tuple(dataclasses.replace(resolve_goal(spec, layout, task.id, pose),
+                                     group=int(spec.get("group", 0))) for spec in task.goals)
 
 
 def scene_for_task(task: Task, spec: SceneSpec) -> SceneSpec:

@@ -15,7 +15,9 @@ A task (see ``docs/metrics.md`` for how each goal kind is judged)::
       instruction: Find a blue trash can.
       start: {x: 0.0, y: 0.2, heading: 0}    # optional, scene frame
       goals:                         # ordered; each one of object, category, point,
-        - {object: trash-can, radius: 1.0}   #   between, person, motions
+        - {object: trash-can, radius: 1.0}   #   between, person, motions; goals one after
+        #                                      another with the same `group: N` may come in
+        #                                      any order ("visit A and B, in any order")
       events:                        # optional: an obstacle on the way, a walking person
         - obstacle: {id: box-1, ahead: 1.0, trigger: {step: 2}}
         - person: {id: walker, waypoints: [[0, 3], [2, 3]], speed: 0.3}
@@ -46,7 +48,7 @@ from brainnav.types import MacroAction
 from brainnav.userfiles import read_text_file, write_atomic
 
 Category = Literal["targeted-search", "path", "multi-step", "avoidance", "multi-target",
-                   "interaction", "relation", "negation", "return"]
+                   "interaction", "relation", "negation", "return", "any-order"]
 assert set(get_args(Category)) == set(CATEGORIES)
 
 _GOAL_KINDS = ("object", "category", "point", "between", "person", "motions")
@@ -72,6 +74,8 @@ class GoalSpec(_Strict):
     person: str | None = None
     motions: tuple[str, ...] | None = None
     radius: Annotated[float, Field(gt=0, le=10)] = 1.0
+    #: goals with the same group number, one after another, may be reached in any order
+    group: Annotated[int, Field(ge=1)] | None = None
 
     @model_validator(mode="after")
     def _one_kind(self) -> GoalSpec:
