@@ -136,3 +136,19 @@ def test_a_route_is_planned_round_an_obstacle_from_the_moment_it_is_seen() -> No
     assert fresh is not None and (0, 2) not in fresh  # ... and the new one goes round
     assert path_to_follow(route, fresh, state) == tuple(fresh)
 
+
+
+def test_a_thing_of_a_known_kind_is_not_read_as_another_by_its_words() -> None:
+    """A red wall sign labelled "Fire exit" is no red door (val-path-013 stopped by one); a
+    thing whose kind the perceiver could not name is still read by its words."""
+    from dataclasses import replace
+
+    from brainnav.grounding import lexical_grounder
+
+    matcher = Matcher(lexical_grounder(), 1.2)
+    door = parse("Walk to the red door.").subgoals[0].targets[0]
+    here = Pose(0.0, 0.0, 0.0)
+    sign = replace(_seen("wall_sign", 1.0, 1.0, "red"), label="Fire exit")
+    assert matcher.ground(door, (sign,), here, here) is None
+    unnamed = replace(_seen("fire_exit", 1.0, 1.0, "red"), label="red fire exit")
+    assert matcher.ground(door, (unnamed,), here, here) == unnamed

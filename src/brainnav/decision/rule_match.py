@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from brainnav.decision.base import DecisionContext
 from brainnav.grounding import Grounder, ground_kind
 from brainnav.memory import RememberedObject
-from brainnav.ontology import answers_to, category_of, colour_of, matches_category
+from brainnav.ontology import KINDS, answers_to, category_of, colour_of, matches_category
 from brainnav.types import Pose, TargetSpec, heading_difference, heading_of, heading_vector
 
 #: Bearing windows (degrees from the heading the subgoal began with) of the relation words.
@@ -88,6 +88,10 @@ class Matcher:
             return [labelled[best.index]] if best else []
         found = []
         for obj in labelled:
+            if obj.category in KINDS:
+                # its kind is known (the perceiver said it): a red "Fire exit" sign is no
+                # red door, whatever its words (val-path-013 stopped by the sign)
+                continue
             kind = self.kind_of_label(obj.label)
             colour = obj.colour or colour_of(obj.label)
             if (kind is not None and answers_to(kind, target.category)
