@@ -190,3 +190,22 @@ def test_the_search_does_not_go_straight_back_where_it_started_its_last_step() -
     back = search.step(state, towards=0.0)
     assert back is not None and back.place == state.candidates[2].place
     assert search.came_from == (0, 0)
+
+
+def test_the_view_gain_counts_what_a_look_would_show_not_what_lies_behind_a_wall() -> None:
+    from brainnav.mapping.frontier import VIEW_CELLS, view_gain
+
+    belief = FreeSpaceBelief()
+    # a wide room of seen floor, walled at y = 4 (hits) but for a doorway at x = 0
+    belief.seen.update((x, y) for x in range(-20, 21) for y in range(-8, 4))
+    wall = {(x, 4) for x in range(-VIEW_CELLS - 4, VIEW_CELLS + 5) if x != 0}
+    belief.seen.update(wall)
+    belief.hits.update(wall)
+    by_the_door, by_the_wall = (0, 3), (3, 3)
+    # the square gain counts the unseen cells beyond the wall the same from either cell
+    assert abs(gain(belief, by_the_door) - gain(belief, by_the_wall)) <= 1
+    # a look from the doorway crosses into the room beyond; beside the wall it sees less
+    assert view_gain(belief, by_the_door) > 3 * view_gain(belief, by_the_wall)
+    # all seen around: nothing to gain
+    belief.seen.update((x, y) for x in range(-20, 21) for y in range(-20, 21))
+    assert view_gain(belief, by_the_door) == 0

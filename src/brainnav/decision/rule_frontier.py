@@ -1,7 +1,8 @@
 """The rule brain's search: to the frontier of what its views have seen.
 
 While the target is not in sight, each step scores every frontier of the map's sight
-(:meth:`MapState.sight_frontiers`) by its gain (unseen cells around it) over the steps to it,
+(:meth:`MapState.sight_frontiers`) by its view gain (the unseen cells a look from it would
+cross; :func:`brainnav.mapping.frontier.view_gain`) over the steps to it,
 more for one on the side the words point to and for one beside things close in meaning to
 the target (:mod:`brainnav.decision.rule_semantic`'s prior), and keeps the frontier it chose
 last while that stays nearly as good (so it does not dither between two). The way there starts
@@ -94,7 +95,7 @@ class FrontierSearch:
             best = Frontier(best.cell, best.gain, path_to_follow(self.path, best.path, state))
         self.goal, self.path = best.cell, best.path
         note = (f"The nearest unseen space worth a look is {best.steps} steps away "
-                f"({best.gain} unseen cells around it).")
+                f"(a look from there would cross {best.view or best.gain} unseen cells).")
         back = backtrack_over_visited(best.path, places)
         if back:
             return FrontierStep(f"{note} I go back over places I have been to place "
@@ -108,7 +109,7 @@ class FrontierSearch:
         here = (state.pose.x, state.pose.y)
 
         def score(frontier: Frontier) -> float:
-            value = frontier.gain / (frontier.steps + STEP_OFFSET)
+            value = (frontier.view or frontier.gain) / (frontier.steps + STEP_OFFSET)
             if self.came_from is not None and first_stop(frontier.path, places) == \
                     self.came_from:
                 value *= RETURN_SHARE
