@@ -13,6 +13,7 @@ from brainnav import RunOptions, ontology
 from brainnav.language.instruction import parse_instruction
 from brainnav.run.runner import run_episode
 from brainnav.scene.layout import object_rooms
+from brainnav.tasks import landmarks
 from brainnav.tasks.generate import (
     LANGUAGE,
     NEXT_TO,
@@ -49,20 +50,54 @@ def test_the_suite_has_two_of_each_and_plain_search_as_generated(suite: list[Tas
 
 def test_a_relation_task_names_the_one_with_the_landmark_or_room(suite: list[Task]) -> None:
     for task in (t for t in suite if t.category == "relation"):
-        layout = _layout(task.scene)
-        goal = layout.object(task.goals[0]["object"])
-        target = parse_instruction(task.instruction)[0].targets[0]
-        assert ontology.answers_to(goal.category, target.category)
-        others = _of_kind(layout, goal.category, goal.id)
-        assert others  # the words must choose
-        if target.place:  # "the box in the storage room": the only one in such a room
-            rooms = object_rooms(layout)
-            assert target.place == f"room:{rooms[goal.id]}"
-            assert all(rooms.get(o.id) != rooms[goal.id] for o in others)
-            continue
-        assert target.near is not None
-        marks = _of_kind(layout, target.near, goal.id)
-        assert any(math.dist((m.x, m.y), (goal.x, goal.y)) <= NEXT_TO for m in marks)
+        _check_relation(task)
+
+
+@pytest.mark.parametrize("seed", [10_000, 47_000])
+def test_every_kind_of_relation_names_its_goal_alone(seed: int) -> None:
+    """Over language:20's relation tasks every kind of relation turns up (sides, between,
+    closest, farthest, next to, in a room), each naming its goal and no other instance."""
+    tasks = [t for t in language_suite(20, seed) if t.category == "relation"]
+    hows = {_check_relation(task) for task in tasks}
+    assert {"between", "closest", "farthest", "room"} <= hows, hows
+    assert hows & {"in_front_of", "behind", "left_of", "right_of"}, hows
+
+
+def _check_relation(task: Task) -> str:
+    """Check one relation task on the true geometry; return how it tells the goal apart."""
+    layout = _layout(task.scene)
+    goal = layout.object(task.goals[0]["object"])
+    target = parse_instruction(task.instruction)[0].targets[0]
+    assert ontology.answers_to(goal.category, target.category)
+    others = _of_kind(layout, goal.category, goal.id)
+    assert others  # the words must choose
+    if target.place:  # "the box in the storage room": the only one in such a room
+        rooms = object_rooms(layout)
+        assert target.place == f"room:{rooms[goal.id]}"
+        assert all(rooms.get(o.id) != rooms[goal.id] for o in others)
+        return "room"
+    assert target.near is not None and target.near_how is not None, task.instruction
+    marks = [m.footprint_centre() for m in _of_kind(layout, target.near, goal.id)]
+    here, rest = goal.footprint_centre(), [o.footprint_centre() for o in others]
+    start = (layout.spec.start.x, layout.spec.start.y)
+    how = target.near_how
+    if how in ("in_front_of", "behind", "left_of", "right_of"):  # as seen from the start
+        assert any(landmarks.on_side(here, m, start, how, strict=True) for m in marks)
+        assert not any(landmarks.on_side(o, m, start, how, strict=False)
+                       for o in rest for m in marks), task.instruction
+    elif how == "between":
+        pairs = [(a, b.footprint_centre()) for a in marks
+                 for b in _of_kind(layout, target.near_also or "", goal.id)]
+        assert any(landmarks.between(here, a, b, strict=True) for a, b in pairs)
+        assert not any(landmarks.between(o, a, b, strict=False) for o in rest
+                       for a, b in pairs), task.instruction
+    elif how in ("closest", "farthest"):
+        assert landmarks.clearly_extreme(here, rest, marks, how), task.instruction
+    else:  # next to, on
+        assert how in ("next_to", "on"), how
+        assert any(math.dist((m.x, m.y), (goal.x, goal.y)) <= NEXT_TO
+                   for m in _of_kind(layout, target.near, goal.id))
+    return how
 
 
 def test_a_negation_task_names_the_other_colour(suite: list[Task]) -> None:

@@ -37,6 +37,7 @@ from brainnav.scene.building_sight import hidden_from_start
 from brainnav.scene.layout import Layout, PlacedObject, find_objects, object_rooms, resolve
 from brainnav.scene.loader import load_scene
 from brainnav.scene.occupancy import Geometry
+from brainnav.tasks import landmarks
 from brainnav.tasks.lattice import oracle_can_finish
 from brainnav.tasks.task import (
     CATEGORIES,
@@ -281,61 +282,144 @@ def _stands_on(layout: Layout, obj: PlacedObject, kind: str) -> bool:
                                       for m in _of_kind(layout, kind, obj.id))
 
 
-def _relation_options(layout: Layout) -> dict[str, list[tuple[PlacedObject, str]]]:
-    """What a relation task may say, by how: ("next", landmark kind), ("on", what it stands
-    on) and ("in", room type: the only one of its kind in a room of that type)."""
+@dataclass(frozen=True, slots=True)
+class _Told:
+    """How a relation task tells its goal apart: ``how`` (one of :data:`_RELATION_WORDS_OF`'s
+    keys, or "in" a room), the landmark kind or room type, a second landmark for "between"."""
+
+    obj: PlacedObject
+    how: str
+    what: str
+    also: str = ""
+
+
+#: The words of each relation (one drawn per task) and the ``near_how`` they read back as.
+_RELATION_WORDS_OF: dict[str, tuple[tuple[str, ...], str]] = {
+    "next": (_NEXT_TO_WORDS, "next_to"),
+    "on": (("on",), "on"),
+    "in_front_of": (("in front of",), "in_front_of"),
+    "behind": (("behind",), "behind"),
+    "left_of": (("on the left of", "to the left of"), "left_of"),
+    "right_of": (("on the right of", "to the right of"), "right_of"),
+    "between": (("between",), "between"),
+    "closest": (("closest to", "nearest to"), "closest"),
+    "farthest": (("farthest from", "furthest from"), "farthest"),
+}
+_SIDES = ("in_front_of", "behind", "left_of", "right_of")
+#: Relations drawn alike, each where the scene has one: sides count as one.
+_RELATION_GROUPS = ("next", "on", "in", "side", "between", "closest", "farthest")
+
+
+def _sided(layout: Layout, obj: PlacedObject, others: list[PlacedObject],
+           kind: str) -> list[_Told]:
+    """"The chair behind the sofa", as seen from the start: a landmark of ``kind`` has the
+    goal clearly on that side of it, and no other thing of the goal's kind is near any such
+    landmark on that side at all."""
+    start = (layout.spec.start.x, layout.spec.start.y)
+    marks = [m.footprint_centre() for m in _of_kind(layout, kind, obj.id)]
+    goal = obj.footprint_centre()
+    return [_Told(obj, side, kind) for side in _SIDES
+            if any(landmarks.on_side(goal, m, start, side, strict=True) for m in marks)
+            and not any(landmarks.on_side(o.footprint_centre(), m, start, side, strict=False)
+                        for o in others for m in marks)]
+
+
+def _between(layout: Layout, obj: PlacedObject, others: list[PlacedObject],
+             kind: str, also: str) -> list[_Told]:
+    """"The chair between the sofa and the table": the goal in the middle of a landmark of
+    each kind, no other thing of its kind anywhere near between any such two."""
+    pairs = [(a.footprint_centre(), b.footprint_centre())
+             for a in _of_kind(layout, kind, obj.id) for b in _of_kind(layout, also, obj.id)
+             if a.id != b.id]
+    goal = obj.footprint_centre()
+    if not any(landmarks.between(goal, a, b, strict=True) for a, b in pairs) or any(
+            landmarks.between(o.footprint_centre(), a, b, strict=False)
+            for o in others for a, b in pairs):
+        return []
+    return [_Told(obj, "between", kind, also)]
+
+
+def _extreme(layout: Layout, obj: PlacedObject, others: list[PlacedObject],
+             kind: str) -> list[_Told]:
+    """"The chair closest to the window" / "farthest from the window", by a clear margin
+    over every other thing of its kind."""
+    marks = [m.footprint_centre() for m in _of_kind(layout, kind, obj.id)]
+    rest = [o.footprint_centre() for o in others]
+    return [_Told(obj, how, kind) for how in ("closest", "farthest")
+            if landmarks.clearly_extreme(obj.footprint_centre(), rest, marks, how)]
+
+
+def _relation_options(layout: Layout) -> dict[str, list[_Told]]:
+    """What a relation task may say, by :data:`_RELATION_GROUPS`: "next" to a landmark
+    kind, "on" what it stands on, "in" a room type (the only one of its kind in a room of
+    that type), on a "side" of a landmark, "between" two, "closest" to or "farthest" from
+    one."""
     geometry = Geometry.for_layout(layout)
     start = (layout.spec.start.x, layout.spec.start.y)
     rooms = object_rooms(layout)
-    options: dict[str, list[tuple[PlacedObject, str]]] = {"next": [], "on": [], "in": []}
+    options: dict[str, list[_Told]] = {group: [] for group in _RELATION_GROUPS}
     for obj in layout.objects:
         others = _of_kind(layout, obj.category, obj.id) if obj.category in NAMEABLE else []
         if not others or not geometry.object_reachable(start, obj, 0.9):
             continue
-        for kind in NAMEABLE:
-            if kind != obj.category and _told_by_landmark(layout, obj, kind):
-                options["on" if _stands_on(layout, obj, kind) else "next"].append((obj, kind))
+        kinds = [k for k in NAMEABLE if k != obj.category]
+        for kind in kinds:
+            if _told_by_landmark(layout, obj, kind):
+                how = "on" if _stands_on(layout, obj, kind) else "next"
+                options[how].append(_Told(obj, how, kind))
+            options["side"] += _sided(layout, obj, others, kind)
+            for told in _extreme(layout, obj, others, kind):
+                options[told.how].append(told)
+        for i, kind in enumerate(kinds):
+            for also in kinds[i + 1:]:
+                options["between"] += _between(layout, obj, others, kind, also)
         room = rooms.get(obj.id)
         if room and not any(rooms.get(o.id) == room for o in others):
-            options["in"].append((obj, room))
-    return {how: found for how, found in options.items() if found}
+            options["in"].append(_Told(obj, "in", room))
+    return {group: found for group, found in options.items() if found}
 
 
-def _relation_words(obj: PlacedObject, how: str, what: str, rng: np.random.Generator) -> str:
-    noun = obj.category.replace("_", " ")
-    if how == "in":
+def _relation_words(told: _Told, rng: np.random.Generator) -> str:
+    noun = told.obj.category.replace("_", " ")
+    what = told.what.replace("_", " ")
+    if told.how == "in":
         return f"Go to the {noun} in the {what}."
-    words = "on" if how == "on" else _NEXT_TO_WORDS[int(rng.integers(len(_NEXT_TO_WORDS)))]
-    return f"Go to the {noun} {words} the {what.replace('_', ' ')}."
+    said, _ = _RELATION_WORDS_OF[told.how]
+    words = said[int(rng.integers(len(said)))]
+    if told.how == "between":
+        return f"Go to the {noun} between the {what} and the {told.also.replace('_', ' ')}."
+    return f"Go to the {noun} {words} the {what}."
 
 
 def _relation(scene: str, layout: Layout, rng: np.random.Generator) -> Task | None:
     """"Go to the chair next to the table", "the plant on the table", "the box in the storage
-    room": one of several things of a kind, told apart by the landmark beside it (the others
-    have none of that kind near them) or what it stands on, where the scene has such a one;
-    else by the room it is in (the only one of its kind in a room of that type, which the
-    ground-truth perceiver tells)."""
+    room", "the chair behind the sofa", "the bin between the door and the window", "the chair
+    closest to the window": one of several things of a kind, told apart by how it stands to
+    landmarks (no other thing of its kind comes near to standing so) or by the room it is in
+    (the only one of its kind in a room of that type, which the ground-truth perceiver tells).
+    The kind of relation is drawn alike among those the scene allows; the goal one out of
+    sight from the start where there is one."""
     options = _relation_options(layout)
     if not options:
         return None
-    # a landmark where one tells the thing apart (the rarer: a scene seldom has one), else
-    # the room; "on" and "next to" as they come
-    landmarks = options.get("next", []) + options.get("on", [])
-    how, found = ("landmark", landmarks) if landmarks else ("in", options["in"])
-    hidden = set(map(id, hidden_from_start(layout, [o for o, _ in found])))
-    found = [(o, w) for o, w in found if id(o) in hidden] or found
-    obj, what = found[int(rng.integers(len(found)))]
-    if how == "landmark":
-        how = "on" if _stands_on(layout, obj, what) else "next"
-    instruction = _relation_words(obj, how, what, rng)
+    groups = [g for g in _RELATION_GROUPS if g in options]
+    found = options[groups[int(rng.integers(len(groups)))]]
+    hidden = set(map(id, hidden_from_start(layout, [t.obj for t in found])))
+    found = [t for t in found if id(t.obj) in hidden] or found
+    told = found[int(rng.integers(len(found)))]
+    instruction = _relation_words(told, rng)
 
     def fits(target: Any) -> bool:
-        told = (target.place == f"room:{what}" if how == "in" else target.near == what)
-        return told and ontology.answers_to(obj.category, target.category)
+        if told.how == "in":
+            said = target.place == f"room:{told.what}"
+        else:
+            said = (target.near == told.what and (target.near_also or "") == told.also
+                    and target.near_how == _RELATION_WORDS_OF[told.how][1])
+        return said and ontology.answers_to(told.obj.category, target.category)
 
     if not _reads_as(instruction, fits):
         return None
-    return Task("", scene, "relation", instruction, ({"object": obj.id},))
+    return Task("", scene, "relation", instruction, ({"object": told.obj.id},))
 
 
 _NOT_WORDS = ("Go to the {kind} that is not {colour}.", "Find the {kind}, not the {colour} one.",
