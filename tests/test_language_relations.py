@@ -125,6 +125,11 @@ def test_closest_and_farthest_from_a_landmark() -> None:
     a, b = _obj("chair", 4.0, 0.0), _obj("chair", 0.0, 1.0)
     assert _ground(_target("go to the chair closest to the window"), a, b, window) is a
     assert _ground(_target("go to the chair farthest from the window"), a, b, window) is b
+    # one chair seen is the closest and the farthest of one: not yet a goal, unless it stands
+    # right by a window (the words place it there)
+    assert _ground(_target("go to the chair farthest from the window"), b, window) is None
+    assert _ground(_target("go to the chair closest to the window"), b, window) is None
+    assert _ground(_target("go to the chair closest to the window"), a, window) is a
 
 
 def test_between_two_landmarks() -> None:

@@ -144,8 +144,9 @@ class Matcher:
             found = [o for o in found if o.position is not None and landmark_fits(
                 o.position, target.near_how, _others(near, o.position), also, origin,
                 self.near_radius)]
-            if target.near_how in ("closest", "farthest") and found:
-                return _by_landmark(found, near, target.near_how)
+            if target.near_how in ("closest", "farthest"):
+                return _by_landmark(found, near, target.near_how,
+                                    self.near_radius * SIDED_REACH)
         if target.ordinal:
             return _in_order(found, target, origin)
         if not found:
@@ -202,13 +203,21 @@ def _others(points: list[Point], own: Point) -> list[Point]:
     return [p for p in points if math.dist(p, own) > 0.05]
 
 
-def _by_landmark(found: list[RememberedObject], near: list[Point],
-                 how: str) -> RememberedObject:
-    """ "The chair closest to the window": the candidate nearest (or farthest from) one."""
+def _by_landmark(found: list[RememberedObject], near: list[Point], how: str,
+                 reach: float) -> RememberedObject | None:
+    """ "The chair closest to the window": the candidate nearest one, once one stands within
+    ``reach`` of it; "farthest from the window": the one farthest from every one, once two
+    are seen to compare. Else None, and the search goes on: the first chair seen is the
+    closest and the farthest of one (issue 23, language:20@10000: "Go to the table farthest
+    from the window" stopped at the one table in sight, "the door nearest to the plant" at a
+    door 3 m from it while the one beside it was not yet seen)."""
     def gap(obj: RememberedObject) -> float:
         assert obj.position is not None
         return min(math.dist(obj.position, p) for p in near)
-    return min(found, key=gap) if how == "closest" else max(found, key=gap)
+    if how == "closest":
+        best = min(found, key=gap, default=None)
+        return best if best is not None and gap(best) <= reach else None
+    return max(found, key=gap) if len(found) >= 2 else None
 
 
 def landmark_fits(position: Point, how: str | None, near: Sequence[Point],
