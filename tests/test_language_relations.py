@@ -168,6 +168,44 @@ def test_a_room_after_a_thing_is_where_it_stands() -> None:
     assert _target("walk past the storage room to the window").place is None
 
 
+@pytest.mark.parametrize(("text", "place"), [
+    ("go to the kitchen and find the plant", "room:kitchen"),
+    ("in the kitchen, find the plant", "room:kitchen"),
+    ("In the kitchen find the plant.", "room:kitchen"),
+    ("go to the kitchen. Find the plant.", "room:kitchen"),
+    ("head into the meeting room and stand next to the plant", "room:meeting room"),
+    ("enter the lab and go to the plant", "room:lab"),
+    ("go down the hall into the lab and stop by the plant", "room:lab"),
+    ("go to the kitchen, turn left and find the plant", "room:kitchen"),
+    ("find the lab plant", "room:lab"),  # the room names the thing's own
+    # its own words place it elsewhere, or the way leads out of the room: not in it
+    ("go to the kitchen, then find a plant in the hallway", None),
+    ("go into the lab, then down the hallway to the plant", None),
+    ("go to the kitchen and find the plant in the corner", "corner"),
+    ("go to the kitchen and find the plant in the office", "room:office"),
+    # a room passed, left or come from is no place of the target
+    ("walk past the storage room to the plant", None),
+    ("leave the break room and go to the plant", None),
+    ("get out of the bathroom and go to the plant", None),
+    ("from the kitchen, go to the plant", None),
+])
+def test_a_room_said_before_a_thing_is_where_it_stands(text: str, place: str | None) -> None:
+    """Issue 23: "go to the kitchen and find the plant" is the plant in the kitchen, as "the
+    plant in the kitchen" is; unless the words mean two places."""
+    assert _target(text).place == place
+
+
+def test_each_room_places_the_things_after_it() -> None:
+    goals = parse("go to the kitchen and find the plant and the chair, then go to the office "
+                  "and find the box, then find the door").subgoals
+    assert [(g.targets[0].category, g.targets[0].place) for g in goals] == [
+        ("plant", "room:kitchen"), ("chair", "room:kitchen"), ("box", "room:office"),
+        ("door", None)]
+    # a person walks about: the room is where to look first, not where they must be
+    (follow,) = parse("go to the kitchen and follow the person").subgoals
+    assert follow.targets[0].place is None and "room:kitchen" in follow.hints
+
+
 def _in(category: str, x: float, room: str) -> RememberedObject:
     return RememberedObject(category, None, None, (x, 1.0), 0, 0.0, None, 0, room=room)
 
@@ -182,11 +220,15 @@ def test_the_room_the_perceiver_tells_chooses_the_thing() -> None:
 
 
 @pytest.mark.slow  # an episode in the simulator
-def test_the_table_in_reception_not_the_nearer_one_in_the_lab(tmp_path: Path) -> None:
+@pytest.mark.parametrize("text", ["Go to the table in the reception.",
+                                  "Go to reception and find the table."])
+def test_the_table_in_reception_not_the_nearer_one_in_the_lab(tmp_path: Path,
+                                                               text: str) -> None:
     """random:1003 has two tables: one 2 m from the start in a laboratory, the other 5.6 m off
-    in reception; the ground-truth perceiver tells each one's room, so the nearer is passed."""
-    task = Task("room-table", "random:1003", "targeted-search",
-                "Go to the table in the reception.", ({"object": "table-2"},), max_steps=40)
+    in reception; the ground-truth perceiver tells each one's room, so the nearer is passed,
+    whether the room is said after the table or before it."""
+    task = Task("room-table", "random:1003", "targeted-search", text,
+                ({"object": "table-2"},), max_steps=40)
     rooms = object_rooms(_layout(task.scene))
     assert (rooms["table-1"], rooms["table-2"]) == ("laboratory", "reception")
     options = RunOptions(agent="brainnav", width=160, height=120, out=tmp_path, seed=0,

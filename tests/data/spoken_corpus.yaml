@@ -370,3 +370,8 @@
 - {text: "get to the chair just behind the door", plan: [go to chair behind the door]}
 - {text: "walk to the trash can next to the cabinet, thanks", plan: [go to trash can next to the cabinet]}
 - {text: "go to whichever chair is closest to the door", plan: [go to chair closest to the door]}
+- {text: "go to the kitchen and find the plant", plan: [go to plant in the kitchen]}
+- {text: "in the kitchen, find me the red box", plan: [go to red box in the kitchen]}
+- {text: "head into the meeting room and wait by the window", plan: [go to window in the meeting room]}
+- {text: "go to the storage room, then find a box in the hallway", plan: [go to box]}
+- {text: "walk past the kitchen and stop at the fridge", plan: [go to fridge]}

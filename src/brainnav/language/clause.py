@@ -8,6 +8,7 @@ avoiding), following, "between", relations ("on the left"), and motions last.
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 
@@ -25,6 +26,7 @@ from brainnav.language.nouns import (
 from brainnav.language.patterns import (
     AT_LANDMARK,
     BETWEEN,
+    ENTER_ROOM,
     EXTREME,
     FIND_IT,
     FOLLOW,
@@ -68,6 +70,7 @@ class _Read:
     preamble: bool
     distance_m: float | None
     rooms: list[tuple[int, str]]  # (where, "room:kitchen")
+    entered: list[tuple[int, str]]  # rooms gone into ("into the lab"): (where, "room:lab")
 
 
 def _room(m: re.Match[str]) -> str:
@@ -81,6 +84,15 @@ _TO_ROOM = frozenset(["to", "towards", "toward", "reach", "reached", "find", "vi
                       "till"])
 
 
+#: Words before a room that put the robot in it ("go to the kitchen", "in the kitchen, ...",
+#: "into the kitchen"), so that a target named after it is in that room; "past", "through",
+#: "out of", "from" do not
+_IN_ROOM = (_TO_ROOM - {"until", "till"}) | {"into", "in", "inside", "within", "enter",
+                                             "enters", "entering", "at"}
+#: The one-word rooms "enter the lab" names (ENTER_ROOM); "enter the room" names no type
+_TYPED = frozenset(["lab", "laboratory", "office", "classroom"])
+
+
 def _room_goal(read: _Read) -> str | None:
     for at, hint in read.rooms:
         before = read.work.text[:at].split()
@@ -88,6 +100,37 @@ def _room_goal(read: _Read) -> str | None:
                                                   and at >= read.along.until.start())):
             return hint.removeprefix("room:")
     return None
+
+
+#: Route hints that take the robot out of a room it went into: "go into the lab, then down the
+#: hallway to the bin" names no bin in the lab
+LEAVING = frozenset(["corridor", "exit_room"])
+
+
+def _leaves_room(read: _Read, room: str) -> bool:
+    """Whether a way out of the room is said after it in the clause."""
+    at = max(a for a, h in [*read.rooms, *read.entered] if h == room)
+    return any(a > at and h in LEAVING for a, h in read.hints)
+
+
+def _rooms_in(read: _Read, before: int) -> list[str]:
+    """Rooms said before ``before`` that the words put the robot in ("go to the kitchen",
+    "in the kitchen", "go into the lab"), in order, as "room:<type>"; not one it leaves
+    after."""
+    def put_in(at: int) -> bool:
+        words = read.work.text[:at].split()
+        return bool(words) and words[-1] in _IN_ROOM
+    said = [(at, hint) for at, hint in read.rooms if at < before and put_in(at)]
+    return [hint for _, hint in sorted(said + [e for e in read.entered if e[0] < before])
+            if not _leaves_room(read, hint)]
+
+
+def _own_room(read: _Read, head: int) -> list[str]:
+    """ "The lab sink", "the meeting room table": a room right before the noun names the
+    thing's own room, whatever the verb."""
+    return [hint for at, hint in read.rooms
+            if any(p.fullmatch(read.work.text[at:head].rstrip()) for p in (ROOM_WORD,
+                                                                             ROOM_COMPOUND))]
 
 
 def _extreme_of(m: re.Match[str]) -> str:
@@ -168,6 +211,8 @@ def _read(norm: str, start: int, end: int, grounded: list[vocab.Mention],
             along.way_end = True
             add_way_hint(along.hints, way.start(), way.group("of"))
         qualifiers = []
+    entered = [(m.start(), f"room:{m.group('room')}") for m in ENTER_ROOM.finditer(work.masked)
+               if m.group("room") in _TYPED]
     hints, passes, used = route_hints(work, mentions)
     room_words = work.take(ROOM_WORD)
     room_said += room_words
@@ -195,7 +240,7 @@ def _read(norm: str, start: int, end: int, grounded: list[vocab.Mention],
     if passing is not None and passing.metres is not None:
         distance = passing.metres
     return _Read(work, mentions, along, qualifiers, hints, passing, follow, between, motions,
-                 preamble, distance, rooms)
+                 preamble, distance, rooms, entered)
 
 
 def analyse(norm: str, original: str, start: int, end: int,
@@ -243,6 +288,12 @@ def _target_clause(clause: Clause, read: _Read, original: str) -> None:
     targets = clause_targets(read.work, read.mentions, read.qualifiers, read.between, original,
                              clause.start, clause.end, spans)
     clause.kind = "target"
+    # "in the kitchen find the plant", "go into the lab to the bin": the room said before the
+    # first target is where it stands, unless its own words place it ("... in the hallway")
+    first = min(m.start for m in read.mentions)
+    room = _rooms_in(read, first)[-1:] or _own_room(read, first)
+    if room and targets and not targets[0].place:
+        targets[0] = dataclasses.replace(targets[0], place=room[0])
     clause.targets = targets
     # "the kitchen near the window": a noun left over is refused, never dropped
     clause.nouns += ungrounded_nouns(read.work, [(s - clause.start, e - clause.start)
@@ -274,6 +325,8 @@ def _other_clause(clause: Clause, read: _Read, original: str,
     clause.nouns += ungrounded_nouns(read.work, [])
     goal = _room_goal(read)
     clause.room_goal = goal  # refused unless a target follows ("go to the kitchen and ...")
+    entered = _rooms_in(read, len(read.work.text))
+    clause.room_in = entered[-1] if entered else None
     if goal and along.until is not None:
         clause.nouns.append(goal)  # a room to reach is not an object the robot can see
     if along.until is not None or along.way_end:

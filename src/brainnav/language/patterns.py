@@ -19,7 +19,7 @@ CORRIDOR = rx(r"""\b(?:(?:down|along|through|across|up|into|in|follow(?:s|ing)?)
     (?:hallway|corridor|hall|aisle|passageway|passage|walkway)s?\b""")
 BEND = rx(r"\b(?:round|around)\s+(?:the\s+|a\s+)?(?:corner|bend)s?\b")
 ENTER_ROOM = rx(r"""\b(?:enter(?:s|ing)?|go\s+into|walk\s+into|get\s+into|step\s+into|into)
-    \s+(?:the\s+|a\s+|this\s+)?(?:room|lab|laboratory|office|classroom)\b(?!')""")
+    \s+(?:the\s+|a\s+|this\s+)?(?P<room>room|lab|laboratory|office|classroom)\b(?!')""")
 EXIT_ROOM = rx(r"""\b(?:leave|leaving|get\s+out\s+of|go\s+out\s+of|walk\s+out\s+of|out\s+of)
     \s+(?:the\s+|this\s+)?(?:room|lab|laboratory|office|classroom)\b(?!')""")
 PASS = rx(rf"""\b(?:

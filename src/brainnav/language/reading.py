@@ -30,6 +30,9 @@ class Clause:
     along: AlongKind = ""
     distance_m: float | None = None  # "walk 3 metres past the door", "for 5 metres"
     room_goal: str | None = None  # "go to the kitchen": a room as the place to go
+    #: "go to the kitchen", "in the kitchen", "go into the lab": the room ("room:kitchen")
+    #: the clause takes the robot to or places it in, where the next target then stands
+    room_in: str | None = None
 
 
 class Work:

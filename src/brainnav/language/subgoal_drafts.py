@@ -9,9 +9,10 @@ it is the last motion, and anywhere else it is a STOP of its own.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
-from brainnav.language.clause import PERSON
+from brainnav.language.clause import LEAVING, PERSON
 from brainnav.language.motions import TURNS
 from brainnav.language.reading import Clause
 from brainnav.types import MacroAction, MotionCommand, SubgoalKind, TargetSpec
@@ -170,8 +171,20 @@ class Builder:
         self._take_pending(draft)
         self.drafts.append(draft)
 
+    def _in_room(self, clause: Clause) -> None:
+        """ "Go to the kitchen and find the plant", "in the kitchen, find the plant": the room
+        a pending clause put the robot in is where the targets stand, as in "the plant in the
+        kitchen"; not where their own words place them, nor where the clause leads out of it
+        ("..., then find a plant in the hallway"), nor for a person (people walk about)."""
+        room = next((p.room_in for p in reversed(self.pending) if p.room_in), None)
+        if room is None or any(h in LEAVING for h in clause.hints):
+            return
+        clause.targets = [t if t.place or t.category == PERSON
+                          else dataclasses.replace(t, place=room) for t in clause.targets]
+
     def _target(self, i: int, clause: Clause) -> None:
         kind = clause.subgoal_kind or SubgoalKind.REACH
+        self._in_room(clause)
         prev = self._follows_person(i) if kind is SubgoalKind.FOLLOW else None
         if prev:  # "find the man in red, then follow the man"
             prev.targets = [_merge_person(prev.targets[0], clause.targets[0])]
