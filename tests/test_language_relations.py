@@ -98,6 +98,17 @@ def test_the_chair_next_to_the_table_is_chosen_not_the_nearer_one() -> None:
                    table) is by_table
 
 
+def test_right_by_a_landmark_first_then_a_little_farther() -> None:
+    """A chair within the near radius (1.2 m) of a table is preferred; with none, one within
+    1.8 m will do (a big table's position is estimated at the face it was seen by)."""
+    table = _obj("table", 3.0, 4.0)
+    near_me, right_by = _obj("chair", 1.5, 3.6), _obj("chair", 4.0, 4.5)
+    target = _target("go to the chair next to the table")
+    assert _ground(target, near_me, right_by, table) is right_by
+    assert _ground(target, near_me, table) is near_me
+    assert _ground(target, _obj("chair", 0.0, 1.0), table) is None
+
+
 def test_a_landmark_not_yet_seen_grounds_nothing() -> None:
     assert _ground(_target("go to the chair next to the table"), _obj("chair", 0, 1)) is None
 

@@ -144,6 +144,8 @@ class Matcher:
             found = [o for o in found if o.position is not None and landmark_fits(
                 o.position, target.near_how, _others(near, o.position), also, origin,
                 self.near_radius)]
+            if target.near_how in (None, "next_to"):  # right by one first, if one is
+                found = _right_by(found, near, self.near_radius) or found
             if target.near_how in ("closest", "farthest"):
                 return _by_landmark(found, near, target.near_how,
                                     self.near_radius * SIDED_REACH)
@@ -203,6 +205,13 @@ def _others(points: list[Point], own: Point) -> list[Point]:
     return [p for p in points if math.dist(p, own) > 0.05]
 
 
+def _right_by(found: list[RememberedObject], near: list[Point],
+              radius: float) -> list[RememberedObject]:
+    """The candidates within ``radius`` of a landmark (not counting themselves)."""
+    return [o for o in found if o.position is not None
+            and any(math.dist(o.position, p) <= radius for p in _others(near, o.position))]
+
+
 def _by_landmark(found: list[RememberedObject], near: list[Point], how: str,
                  reach: float) -> RememberedObject | None:
     """ "The chair closest to the window": the candidate nearest one, once one stands within
@@ -233,7 +242,10 @@ def landmark_fits(position: Point, how: str | None, near: Sequence[Point],
     if how in ("in_front_of", "behind", "left_of", "right_of"):
         return any(math.dist(position, n) <= radius * SIDED_REACH
                    and _side_of(position, n, origin) == how for n in near)
-    return any(math.dist(position, n) <= radius for n in near)
+    # "next to", "by": within the near radius of the remembered landmark, or a little more (a
+    # big one's position is estimated at the face it was seen by: the lab's plant by the desk
+    # is 1.7 m from the desk's centre, 1.8 m from where it was remembered)
+    return any(math.dist(position, n) <= radius * SIDED_REACH for n in near)
 
 
 def _side_of(position: Point, landmark: Point, origin: Pose) -> str:
