@@ -120,7 +120,8 @@ PARAPHRASES = [
     ("SEARCH FOR THE BLUE DUSTBIN", [reach("trash_can", "blue")]),
     ("look for the rubbish bin that is blue", [reach("trash_can", "blue")]),
     # 2 table with the flowerpot
-    ("Walk over to the desk that has a flower pot on it", [reach("table", near="flowerpot")]),
+    # a desk, which the rule brain's matcher takes to be a table where no desk has one on it
+    ("Walk over to the desk that has a flower pot on it", [reach("desk", near="flowerpot")]),
     ("go to the table with the flowerpot on it", [reach("table", near="flowerpot")]),
     ("Approach the table that has a vase", [reach("table", near="flowerpot")]),
     # 3 cabinet on the left front
@@ -347,7 +348,7 @@ def test_vocabulary_covers_exactly_the_simulator_categories() -> None:
     ("waste basket", "trash_can"), ("dustbin", "trash_can"), ("blue plastic bin", "trash_can"),
     ("row of chairs", "chair_row"), ("chairs in a row", "chair_row"), ("chairs", "chair"),
     ("line of chairs", "chair_row"), ("office chair", "chair"), ("stool", "chair"),
-    ("desks", "table"), ("flower pot", "flowerpot"), ("vase", "flowerpot"),
+    ("desks", "desk"), ("flower pot", "flowerpot"), ("vase", "flowerpot"),
     ("potted flowers", "flowerpot"), ("pot of green plants", "plant"), ("greenery", "plant"),
     ("potted plant", "plant"), ("cupboard", "cabinet"), ("filing cabinet", "cabinet"),
     ("boxes", "box"), ("carton", "box"), ("cardboard box", "box"), ("doorway", "door"),

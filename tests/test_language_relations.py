@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from brainnav import RunOptions
+from brainnav import RunOptions, ontology
 from brainnav.decision.rule_match import Matcher, landmark_fits, place_fits
 from brainnav.language import parse
 from brainnav.memory import RememberedObject
@@ -29,7 +29,7 @@ def _target(text: str) -> TargetSpec:
 @pytest.mark.parametrize(("text", "category", "near", "how"), [
     ("go to the chair next to the table", "chair", "table", "next_to"),
     ("find the plant near the door", "plant", "door", "next_to"),
-    ("the plant over by the desk", "plant", "table", "next_to"),
+    ("the plant over by the desk", "plant", "desk", "next_to"),
     ("go to the lamp beside the sofa", "lamp", "sofa", "next_to"),
     ("go to the chair in front of the table", "chair", "table", "in_front_of"),
     ("find the chair behind the sofa", "chair", "sofa", "behind"),
@@ -107,6 +107,42 @@ def test_right_by_a_landmark_first_then_a_little_farther() -> None:
     assert _ground(target, near_me, right_by, table) is right_by
     assert _ground(target, near_me, table) is near_me
     assert _ground(target, _obj("chair", 0.0, 1.0), table) is None
+
+
+def test_a_desk_is_a_table_but_not_every_table_is_the_desk() -> None:
+    """Issue 23: "the plant over by the desk" went to the flowerpot on another table, the
+    ontology reading desk as table. A desk answers to "table"; "the desk" is a desk that fits
+    the words, else a table that does ("the desk that has a flower pot on it"; a building with
+    no desks: its office tables are them); a desk landmark is a table while no desk is seen."""
+    assert ontology.category_of("desk") == "desk" and ontology.category_of("table") == "table"
+    assert ontology.answers_to("desk", "table") and not ontology.answers_to("table", "desk")
+    desk, table = _obj("desk", 4.0, 0.0), _obj("table", 0.0, 2.0)
+    assert _ground(_target("go to the desk"), table, desk) is desk
+    assert _ground(_target("go to the desk"), table) is table  # no desk seen
+    assert _ground(_target("go to the table"), desk) is desk
+    plant, flowerpot = _obj("plant", 4.8, 0.6), _obj("flowerpot", 0.1, 2.1)
+    target = _target("the plant over by the desk")
+    assert _ground(target, flowerpot, plant, table, desk) is plant
+    assert _ground(target, flowerpot, table) is flowerpot  # no desk seen: the table will do
+    assert _ground(_target("the plant by the table"), flowerpot, plant, table, desk) \
+        is flowerpot  # nearer, and a desk is a table too
+    on_it = _target("walk over to the desk that has a flower pot on it")
+    assert _ground(on_it, flowerpot, table, desk) is table  # no desk has one
+
+
+@pytest.mark.slow  # an episode in the simulator
+def test_the_plant_by_the_desk_in_the_lab(tmp_path: Path) -> None:
+    """The lab has a table with a flowerpot on it (north-west) and two desks, a plant by the
+    one in the south-east: "the plant over by the desk" is that plant, never the flowerpot."""
+    layout = _layout("lab")
+    assert [o.id for o in layout.objects if o.category == "desk"] == ["desk-long", "desk"]
+    assert layout.object("table").category == "table"
+    task = Task("lab-desk-plant", "lab", "targeted-search", "the plant over by the desk",
+                ({"object": "plant"},), max_steps=50)
+    options = RunOptions(agent="brainnav", width=160, height=120, out=tmp_path, seed=0,
+                         experience=False, reports=False)
+    summary = run_episode(None, options, task=task)
+    assert summary.success, summary.failure
 
 
 def test_a_landmark_not_yet_seen_grounds_nothing() -> None:

@@ -77,7 +77,7 @@ def test_synonyms_resolve(words: str, kind: str) -> None:
 @pytest.mark.parametrize(("kind", "broader"), [
     ("cactus", "plant"), ("tall_plant", "plant"), ("potted_tree", "plant"),
     ("copier", "printer"), ("desk_lamp", "lamp"), ("wall_sign", "sign"),
-    ("wet_floor_sign", "sign"),
+    ("wet_floor_sign", "sign"), ("desk", "table"),
 ])
 def test_new_kinds_answer_to_their_broader_kinds(kind: str, broader: str) -> None:
     assert ontology.answers_to(kind, broader)

@@ -72,6 +72,8 @@ KINDS: dict[str, ObjectKind] = {k.name: k for k in (
     ObjectKind("toilet", description="a toilet"),
     ObjectKind("bed", description="a bed"),
     ObjectKind("piano", description="a piano"),
+    # a desk is a table (say "the table" and a desk will do), but "the desk" is not any table
+    ObjectKind("desk", ("table",), "a desk"),
 )}
 
 #: Colour keys objects are described with (the simulator gives each an RGBA value).
@@ -86,7 +88,7 @@ CATEGORY_SYNONYMS: dict[str, tuple[str, ...]] = {
     "chair": ("chair", "seat", "stool", "office chair", "armchair"),
     "chair_row": ("chair row", "row of chairs", "chairs in a row", "line of chairs",
                   "row of seats", "seats in a row", "line of seats", "chairs lined up"),
-    "table": ("table", "desk", "work table", "workbench"),
+    "table": ("table", "work table", "workbench"),
     "trash_can": ("trash can", "trash bin", "trashcan", "bin", "garbage can", "garbage bin",
                   "rubbish bin", "waste basket", "wastebasket", "waste bin", "dustbin",
                   "recycling bin", "litter bin", "trash"),
@@ -156,7 +158,14 @@ CATEGORY_SYNONYMS: dict[str, tuple[str, ...]] = {
     "toilet": ("toilet", "wc", "loo", "lavatory", "toilet bowl"),
     "bed": ("bed", "single bed", "double bed"),
     "piano": ("piano", "upright piano"),
+    "desk": ("desk", "office desk", "writing desk", "computer desk", "work desk", "study desk"),
 }
+
+#: A kind whose word people also say for things of a broader kind: "the desk that has a
+#: flower pot on it" for a table, and in a building with tables and no desks "the desk" is the
+#: office's table. The rule brain's matcher takes the broader kind for such a word where none
+#: of the kind itself fits: a target no desk fits, a landmark while no desk is remembered.
+SAID_FOR_BROADER: dict[str, str] = {"desk": "table"}
 
 #: Irregular plurals (regular ones get "s"/"es" automatically).
 _IRREGULAR_PLURALS: dict[str, str] = {
@@ -389,6 +398,7 @@ __all__ = [
     "KINDS",
     "NAMES",
     "PHRASES",
+    "SAID_FOR_BROADER",
     "Mention",
     "ObjectKind",
     "answers_to",

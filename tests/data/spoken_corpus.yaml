@@ -280,7 +280,7 @@
 - {text: "go to the front door", starts: [go to]}
 - {text: "go to the trash can in the corner", plan: [go to trash can in the corner]}
 - {text: "find the bookshelf against the wall", plan: [go to bookshelf against the wall]}
-- {text: "the plant over by the desk", plan: [go to plant next to the table]}
+- {text: "the plant over by the desk", plan: [go to plant next to the desk]}
 - {text: "go to the chair in front of the table", plan: [go to chair in front of the table]}
 - {text: "go to the box under the table", plan: [go to box under the table]}
 - {text: "find the chair behind the sofa", plan: [go to chair behind the sofa]}
@@ -328,7 +328,7 @@
 - {text: "can you go to the bin that's in the corner?", plan: [go to trash can in the corner]}
 - {text: "there's a plant in the far corner, go to it", plan: [go to plant in the corner]}
 - {text: "go to the chair right next to the door", plan: [go to chair next to the door]}
-- {text: "find the box sitting under the desk", plan: [go to box under the table]}
+- {text: "find the box sitting under the desk", plan: [go to box under the desk]}
 - {text: "the cabinet up against the back wall", plan: [go to cabinet against the wall]}
 - {text: "go over to the sofa by the window please", plan: [go to sofa next to the window]}
 - {text: "find me the chair that's closest to the window", plan: [go to chair closest to the window]}

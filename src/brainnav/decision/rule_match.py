@@ -21,11 +21,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 from brainnav.decision.base import DecisionContext
 from brainnav.grounding import Grounder, ground_kind
 from brainnav.memory import RememberedObject
-from brainnav.ontology import answers_to, category_of, colour_of, matches_category
+from brainnav.ontology import SAID_FOR_BROADER, answers_to, category_of, colour_of, matches_category
 from brainnav.types import Pose, TargetSpec, heading_difference, heading_of, heading_vector
 
 #: Bearing windows (degrees from the heading the subgoal began with) of the relation words.
@@ -101,12 +102,15 @@ class Matcher:
         return [o for o in objects if exact_match(o, target)] or self._by_words(objects, target)
 
     def landmarks(self, kind: str | None, objects: tuple[RememberedObject, ...]) -> list[Point]:
-        """Where the remembered objects of a landmark's kind are."""
-        if kind is None:
-            return []
-        return [o.position for o in objects if o.position is not None
-                and (matches_category(o.category, kind)
-                     or (o.label and self.kind_of_label(o.label) == kind))]
+        """Where the remembered objects of a landmark's kind are (of the broader kind while
+        none of it is remembered, as for candidates)."""
+        for said in _said(kind):
+            found = [o.position for o in objects if o.position is not None
+                     and (matches_category(o.category, said)
+                          or (o.label and self.kind_of_label(o.label) == said))]
+            if found:
+                return found
+        return []
 
     def ground(self, target: TargetSpec, objects: tuple[RememberedObject, ...], here: Pose,
                origin: Pose, surfaces: frozenset[Cell] = frozenset(),
@@ -116,7 +120,18 @@ class Matcher:
         the second door needs two doors on that side). ``surfaces`` are the free-space
         belief's surface cells (of ``cell_size`` metres), for walls and corners. Of several
         that fit, ``keep`` (the one headed for so far) while it still fits and is not much
-        farther than the nearest."""
+        farther than the nearest. "The desk with the flowerpot on it": a desk that fits the
+        words, else a table that does (ontology.SAID_FOR_BROADER: people call a table so)."""
+        found = self._ground(target, objects, here, origin, surfaces, cell_size, keep)
+        broader = SAID_FOR_BROADER.get(target.category or "")
+        if found is None and broader:
+            found = self._ground(replace(target, category=broader), objects, here, origin,
+                                 surfaces, cell_size, keep)
+        return found
+
+    def _ground(self, target: TargetSpec, objects: tuple[RememberedObject, ...], here: Pose,
+                origin: Pose, surfaces: frozenset[Cell], cell_size: float,
+                keep: RememberedObject | None) -> RememberedObject | None:
         found = [o for o in self.candidates(target, objects) if o.position is not None
                  or not (target.ordinal or target.extreme)]
         # "the chair that is not red": an excluded one is never the goal, so never stopped at
@@ -164,6 +179,14 @@ class Matcher:
         if kept is not None and gap(kept) <= gap(nearest) + KEEP_SLACK:
             return kept
         return nearest
+
+
+def _said(kind: str | None) -> tuple[str, ...]:
+    """The kinds a word names, the broader one last: "desk" -> desk, then table."""
+    if kind is None:
+        return ()
+    broader = SAID_FOR_BROADER.get(kind)
+    return (kind, broader) if broader else (kind,)
 
 
 def same_thing(obj: RememberedObject, other: RememberedObject) -> bool:

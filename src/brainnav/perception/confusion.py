@@ -57,6 +57,7 @@ SIMILAR_KINDS: dict[str, tuple[str, ...]] = {
     "toilet": ("sink",),
     "bed": ("sofa",),
     "piano": ("table", "cabinet"),
+    "desk": ("bench", "piano", "cabinet"),  # as a table is
 }
 
 #: colour -> colours it is misread as (brainnav.ontology.COLOURS keys)

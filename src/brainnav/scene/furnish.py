@@ -82,8 +82,10 @@ MOUNTING: dict[str, Mounting] = {
     "backpack": "floor", "chair_row": "floor", "suitcase": "floor", "wet_floor_sign": "floor",
 }
 #: Never furnished: people walk (events), a staircase needs a stairwell, floor markings
-#: belong where corridors meet.
-NOT_FURNITURE = frozenset({"person", "staircase", "intersection", "door", "window"})
+#: belong where corridors meet; a desk only in hand-written scenes (an office's desks are
+#: its tables, and a new kind among the random picks would refurnish every building, val's
+#: and test's with their tasks).
+NOT_FURNITURE = frozenset({"person", "staircase", "intersection", "door", "window", "desk"})
 PALETTE: dict[str, tuple[str, ...]] = {
     "chair": ("blue", "red", "grey", "black", "green", "orange", "yellow"),
     "table": ("wood", "white", "brown", "grey"),

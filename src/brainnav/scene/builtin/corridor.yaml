@@ -57,7 +57,7 @@ objects:
 
   # --- the office, seen through its doorway
   - {id: office-bookshelf, category: bookshelf, x: -3.97, y: -0.4, heading: 90}
-  - {id: office-desk, category: table, colour: wood, x: -2.8, y: 1.6, size: [1.4, 0.7, 0.75]}
+  - {id: office-desk, category: desk, colour: wood, x: -2.8, y: 1.6, size: [1.4, 0.7, 0.75]}
   - {id: office-chair, category: chair, colour: blue, x: -2.8, y: 0.85, heading: 0}
   - {id: office-sofa, category: sofa, colour: dark_grey, x: -2.6, y: -1.02, heading: 0,
      size: [1.6, 0.8, 0.85]}

@@ -29,7 +29,7 @@ objects:
   - {id: cabinet-right, category: cabinet, colour: grey, x: 3.72, y: 3.9, heading: 270}
 
   # north-east quarter: a long desk with a row of chairs in front of it, right of the centre
-  - {id: desk-long, category: table, colour: white, x: 2.1, y: 4.15, size: [2.2, 0.7, 0.75]}
+  - {id: desk-long, category: desk, colour: white, x: 2.1, y: 4.15, size: [2.2, 0.7, 0.75]}
   - {id: chair-row, category: chair_row, colour: dark_grey, name: row of chairs, x: 2.1,
      y: 3.15, heading: 0, count: 4}
   # the laboratory's main door, at the east end of the cross aisle
@@ -42,7 +42,7 @@ objects:
   - {id: bookshelf, category: bookshelf, x: -3.77, y: 0.2, heading: 90}
 
   # south-east quarter: a desk and chair, a backpack, a grey trash can and a plant
-  - {id: desk, category: table, colour: wood, x: 2.4, y: -0.4, size: [1.4, 0.7, 0.75]}
+  - {id: desk, category: desk, colour: wood, x: 2.4, y: -0.4, size: [1.4, 0.7, 0.75]}
   - {id: chair-desk, category: chair, colour: blue, x: 2.4, y: 0.4, heading: 180}
   - {id: backpack, category: backpack, colour: black, x: 1.45, y: 0.5, heading: 20}
   - {id: trash-can-grey, category: trash_can, colour: grey, x: 3.6, y: -0.6}

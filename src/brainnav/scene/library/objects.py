@@ -558,6 +558,8 @@ CATEGORIES: dict[str, Category] = {
         Category("toilet", (0.4, 0.7, 0.8), "white", home.toilet, against_wall=True),
         Category("bed", (1.4, 2.0, 1.1), "blue", home.bed),
         Category("piano", (1.5, 0.6, 1.25), "black", home.piano),
+        # drawn as a table is: the paper's lab drew its desks so before they were desks
+        Category("desk", (1.4, 0.7, 0.75), "wood", table),
     )
 }
 
