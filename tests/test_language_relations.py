@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from brainnav import RunOptions
+from brainnav import RunOptions, ontology
 from brainnav.decision.rule_match import Matcher, landmark_fits, place_fits
 from brainnav.language import parse
 from brainnav.memory import RememberedObject
@@ -29,7 +29,7 @@ def _target(text: str) -> TargetSpec:
 @pytest.mark.parametrize(("text", "category", "near", "how"), [
     ("go to the chair next to the table", "chair", "table", "next_to"),
     ("find the plant near the door", "plant", "door", "next_to"),
-    ("the plant over by the desk", "plant", "table", "next_to"),
+    ("the plant over by the desk", "plant", "desk", "next_to"),
     ("go to the lamp beside the sofa", "lamp", "sofa", "next_to"),
     ("go to the chair in front of the table", "chair", "table", "in_front_of"),
     ("find the chair behind the sofa", "chair", "sofa", "behind"),
@@ -98,6 +98,53 @@ def test_the_chair_next_to_the_table_is_chosen_not_the_nearer_one() -> None:
                    table) is by_table
 
 
+def test_right_by_a_landmark_first_then_a_little_farther() -> None:
+    """A chair within the near radius (1.2 m) of a table is preferred; with none, one within
+    1.8 m will do (a big table's position is estimated at the face it was seen by)."""
+    table = _obj("table", 3.0, 4.0)
+    near_me, right_by = _obj("chair", 1.5, 3.6), _obj("chair", 4.0, 4.5)
+    target = _target("go to the chair next to the table")
+    assert _ground(target, near_me, right_by, table) is right_by
+    assert _ground(target, near_me, table) is near_me
+    assert _ground(target, _obj("chair", 0.0, 1.0), table) is None
+
+
+def test_a_desk_is_a_table_but_not_every_table_is_the_desk() -> None:
+    """Issue 23: "the plant over by the desk" went to the flowerpot on another table, the
+    ontology reading desk as table. A desk answers to "table"; "the desk" is a desk that fits
+    the words, else a table that does ("the desk that has a flower pot on it"; a building with
+    no desks: its office tables are them); a desk landmark is a table while no desk is seen."""
+    assert ontology.category_of("desk") == "desk" and ontology.category_of("table") == "table"
+    assert ontology.answers_to("desk", "table") and not ontology.answers_to("table", "desk")
+    desk, table = _obj("desk", 4.0, 0.0), _obj("table", 0.0, 2.0)
+    assert _ground(_target("go to the desk"), table, desk) is desk
+    assert _ground(_target("go to the desk"), table) is table  # no desk seen
+    assert _ground(_target("go to the table"), desk) is desk
+    plant, flowerpot = _obj("plant", 4.8, 0.6), _obj("flowerpot", 0.1, 2.1)
+    target = _target("the plant over by the desk")
+    assert _ground(target, flowerpot, plant, table, desk) is plant
+    assert _ground(target, flowerpot, table) is flowerpot  # no desk seen: the table will do
+    assert _ground(_target("the plant by the table"), flowerpot, plant, table, desk) \
+        is flowerpot  # nearer, and a desk is a table too
+    on_it = _target("walk over to the desk that has a flower pot on it")
+    assert _ground(on_it, flowerpot, table, desk) is table  # no desk has one
+
+
+@pytest.mark.slow  # an episode in the simulator
+def test_the_plant_by_the_desk_in_the_lab(tmp_path: Path) -> None:
+    """The lab has a table with a flowerpot on it (north-west) and two desks, a plant by the
+    one in the south-east: "the plant over by the desk" is that plant, never the flowerpot."""
+    layout = _layout("lab")
+    assert [o.id for o in layout.objects if o.category == "desk"] == ["desk-long", "desk"]
+    assert layout.object("table").category == "table"
+    task = Task("lab-desk-plant", "lab", "targeted-search", "the plant over by the desk",
+                ({"object": "plant"},), max_steps=50)
+    options = RunOptions(agent="brainnav", width=160, height=120, out=tmp_path, seed=0,
+                         experience=False, reports=False)
+    summary = run_episode(None, options, task=task)
+    assert summary.success, summary.failure
+
+
 def test_a_landmark_not_yet_seen_grounds_nothing() -> None:
     assert _ground(_target("go to the chair next to the table"), _obj("chair", 0, 1)) is None
 
@@ -125,6 +172,11 @@ def test_closest_and_farthest_from_a_landmark() -> None:
     a, b = _obj("chair", 4.0, 0.0), _obj("chair", 0.0, 1.0)
     assert _ground(_target("go to the chair closest to the window"), a, b, window) is a
     assert _ground(_target("go to the chair farthest from the window"), a, b, window) is b
+    # one chair seen is the closest and the farthest of one: not yet a goal, unless it stands
+    # right by a window (the words place it there)
+    assert _ground(_target("go to the chair farthest from the window"), b, window) is None
+    assert _ground(_target("go to the chair closest to the window"), b, window) is None
+    assert _ground(_target("go to the chair closest to the window"), a, window) is a
 
 
 def test_between_two_landmarks() -> None:
@@ -163,6 +215,44 @@ def test_a_room_after_a_thing_is_where_it_stands() -> None:
     assert _target("walk past the storage room to the window").place is None
 
 
+@pytest.mark.parametrize(("text", "place"), [
+    ("go to the kitchen and find the plant", "room:kitchen"),
+    ("in the kitchen, find the plant", "room:kitchen"),
+    ("In the kitchen find the plant.", "room:kitchen"),
+    ("go to the kitchen. Find the plant.", "room:kitchen"),
+    ("head into the meeting room and stand next to the plant", "room:meeting room"),
+    ("enter the lab and go to the plant", "room:lab"),
+    ("go down the hall into the lab and stop by the plant", "room:lab"),
+    ("go to the kitchen, turn left and find the plant", "room:kitchen"),
+    ("find the lab plant", "room:lab"),  # the room names the thing's own
+    # its own words place it elsewhere, or the way leads out of the room: not in it
+    ("go to the kitchen, then find a plant in the hallway", None),
+    ("go into the lab, then down the hallway to the plant", None),
+    ("go to the kitchen and find the plant in the corner", "corner"),
+    ("go to the kitchen and find the plant in the office", "room:office"),
+    # a room passed, left or come from is no place of the target
+    ("walk past the storage room to the plant", None),
+    ("leave the break room and go to the plant", None),
+    ("get out of the bathroom and go to the plant", None),
+    ("from the kitchen, go to the plant", None),
+])
+def test_a_room_said_before_a_thing_is_where_it_stands(text: str, place: str | None) -> None:
+    """Issue 23: "go to the kitchen and find the plant" is the plant in the kitchen, as "the
+    plant in the kitchen" is; unless the words mean two places."""
+    assert _target(text).place == place
+
+
+def test_each_room_places_the_things_after_it() -> None:
+    goals = parse("go to the kitchen and find the plant and the chair, then go to the office "
+                  "and find the box, then find the door").subgoals
+    assert [(g.targets[0].category, g.targets[0].place) for g in goals] == [
+        ("plant", "room:kitchen"), ("chair", "room:kitchen"), ("box", "room:office"),
+        ("door", None)]
+    # a person walks about: the room is where to look first, not where they must be
+    (follow,) = parse("go to the kitchen and follow the person").subgoals
+    assert follow.targets[0].place is None and "room:kitchen" in follow.hints
+
+
 def _in(category: str, x: float, room: str) -> RememberedObject:
     return RememberedObject(category, None, None, (x, 1.0), 0, 0.0, None, 0, room=room)
 
@@ -177,11 +267,15 @@ def test_the_room_the_perceiver_tells_chooses_the_thing() -> None:
 
 
 @pytest.mark.slow  # an episode in the simulator
-def test_the_table_in_reception_not_the_nearer_one_in_the_lab(tmp_path: Path) -> None:
+@pytest.mark.parametrize("text", ["Go to the table in the reception.",
+                                  "Go to reception and find the table."])
+def test_the_table_in_reception_not_the_nearer_one_in_the_lab(tmp_path: Path,
+                                                               text: str) -> None:
     """random:1003 has two tables: one 2 m from the start in a laboratory, the other 5.6 m off
-    in reception; the ground-truth perceiver tells each one's room, so the nearer is passed."""
-    task = Task("room-table", "random:1003", "targeted-search",
-                "Go to the table in the reception.", ({"object": "table-2"},), max_steps=40)
+    in reception; the ground-truth perceiver tells each one's room, so the nearer is passed,
+    whether the room is said after the table or before it."""
+    task = Task("room-table", "random:1003", "targeted-search", text,
+                ({"object": "table-2"},), max_steps=40)
     rooms = object_rooms(_layout(task.scene))
     assert (rooms["table-1"], rooms["table-2"]) == ("laboratory", "reception")
     options = RunOptions(agent="brainnav", width=160, height=120, out=tmp_path, seed=0,

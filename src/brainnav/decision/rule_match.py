@@ -21,11 +21,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 
 from brainnav.decision.base import DecisionContext
 from brainnav.grounding import Grounder, ground_kind
 from brainnav.memory import RememberedObject
-from brainnav.ontology import KINDS, answers_to, category_of, colour_of, matches_category
+from brainnav.ontology import (
+    KINDS,
+    SAID_FOR_BROADER,
+    answers_to,
+    category_of,
+    colour_of,
+    matches_category,
+)
 from brainnav.types import Pose, TargetSpec, heading_difference, heading_of, heading_vector
 
 #: Bearing windows (degrees from the heading the subgoal began with) of the relation words.
@@ -105,12 +113,15 @@ class Matcher:
         return [o for o in objects if exact_match(o, target)] or self._by_words(objects, target)
 
     def landmarks(self, kind: str | None, objects: tuple[RememberedObject, ...]) -> list[Point]:
-        """Where the remembered objects of a landmark's kind are."""
-        if kind is None:
-            return []
-        return [o.position for o in objects if o.position is not None
-                and (matches_category(o.category, kind)
-                     or (o.label and self.kind_of_label(o.label) == kind))]
+        """Where the remembered objects of a landmark's kind are (of the broader kind while
+        none of it is remembered, as for candidates)."""
+        for said in _said(kind):
+            found = [o.position for o in objects if o.position is not None
+                     and (matches_category(o.category, said)
+                          or (o.label and self.kind_of_label(o.label) == said))]
+            if found:
+                return found
+        return []
 
     def ground(self, target: TargetSpec, objects: tuple[RememberedObject, ...], here: Pose,
                origin: Pose, surfaces: frozenset[Cell] = frozenset(),
@@ -120,7 +131,18 @@ class Matcher:
         the second door needs two doors on that side). ``surfaces`` are the free-space
         belief's surface cells (of ``cell_size`` metres), for walls and corners. Of several
         that fit, ``keep`` (the one headed for so far) while it still fits and is not much
-        farther than the nearest."""
+        farther than the nearest. "The desk with the flowerpot on it": a desk that fits the
+        words, else a table that does (ontology.SAID_FOR_BROADER: people call a table so)."""
+        found = self._ground(target, objects, here, origin, surfaces, cell_size, keep)
+        broader = SAID_FOR_BROADER.get(target.category or "")
+        if found is None and broader:
+            found = self._ground(replace(target, category=broader), objects, here, origin,
+                                 surfaces, cell_size, keep)
+        return found
+
+    def _ground(self, target: TargetSpec, objects: tuple[RememberedObject, ...], here: Pose,
+                origin: Pose, surfaces: frozenset[Cell], cell_size: float,
+                keep: RememberedObject | None) -> RememberedObject | None:
         found = [o for o in self.candidates(target, objects) if o.position is not None
                  or not (target.ordinal or target.extreme)]
         # "the chair that is not red": an excluded one is never the goal, so never stopped at
@@ -148,8 +170,11 @@ class Matcher:
             found = [o for o in found if o.position is not None and landmark_fits(
                 o.position, target.near_how, _others(near, o.position), also, origin,
                 self.near_radius)]
-            if target.near_how in ("closest", "farthest") and found:
-                return _by_landmark(found, near, target.near_how)
+            if target.near_how in (None, "next_to"):  # right by one first, if one is
+                found = _right_by(found, near, self.near_radius) or found
+            if target.near_how in ("closest", "farthest"):
+                return _by_landmark(found, near, target.near_how,
+                                    self.near_radius * SIDED_REACH)
         if target.ordinal:
             return _in_order(found, target, origin)
         if not found:
@@ -165,6 +190,14 @@ class Matcher:
         if kept is not None and gap(kept) <= gap(nearest) + KEEP_SLACK:
             return kept
         return nearest
+
+
+def _said(kind: str | None) -> tuple[str, ...]:
+    """The kinds a word names, the broader one last: "desk" -> desk, then table."""
+    if kind is None:
+        return ()
+    broader = SAID_FOR_BROADER.get(kind)
+    return (kind, broader) if broader else (kind,)
 
 
 def same_thing(obj: RememberedObject, other: RememberedObject) -> bool:
@@ -206,13 +239,28 @@ def _others(points: list[Point], own: Point) -> list[Point]:
     return [p for p in points if math.dist(p, own) > 0.05]
 
 
-def _by_landmark(found: list[RememberedObject], near: list[Point],
-                 how: str) -> RememberedObject:
-    """ "The chair closest to the window": the candidate nearest (or farthest from) one."""
+def _right_by(found: list[RememberedObject], near: list[Point],
+              radius: float) -> list[RememberedObject]:
+    """The candidates within ``radius`` of a landmark (not counting themselves)."""
+    return [o for o in found if o.position is not None
+            and any(math.dist(o.position, p) <= radius for p in _others(near, o.position))]
+
+
+def _by_landmark(found: list[RememberedObject], near: list[Point], how: str,
+                 reach: float) -> RememberedObject | None:
+    """ "The chair closest to the window": the candidate nearest one, once one stands within
+    ``reach`` of it; "farthest from the window": the one farthest from every one, once two
+    are seen to compare. Else None, and the search goes on: the first chair seen is the
+    closest and the farthest of one (issue 23, language:20@10000: "Go to the table farthest
+    from the window" stopped at the one table in sight, "the door nearest to the plant" at a
+    door 3 m from it while the one beside it was not yet seen)."""
     def gap(obj: RememberedObject) -> float:
         assert obj.position is not None
         return min(math.dist(obj.position, p) for p in near)
-    return min(found, key=gap) if how == "closest" else max(found, key=gap)
+    if how == "closest":
+        best = min(found, key=gap, default=None)
+        return best if best is not None and gap(best) <= reach else None
+    return max(found, key=gap) if len(found) >= 2 else None
 
 
 def landmark_fits(position: Point, how: str | None, near: Sequence[Point],
@@ -228,7 +276,10 @@ def landmark_fits(position: Point, how: str | None, near: Sequence[Point],
     if how in ("in_front_of", "behind", "left_of", "right_of"):
         return any(math.dist(position, n) <= radius * SIDED_REACH
                    and _side_of(position, n, origin) == how for n in near)
-    return any(math.dist(position, n) <= radius for n in near)
+    # "next to", "by": within the near radius of the remembered landmark, or a little more (a
+    # big one's position is estimated at the face it was seen by: the lab's plant by the desk
+    # is 1.7 m from the desk's centre, 1.8 m from where it was remembered)
+    return any(math.dist(position, n) <= radius * SIDED_REACH for n in near)
 
 
 def _side_of(position: Point, landmark: Point, origin: Pose) -> str:
