@@ -4,6 +4,7 @@ meaning; one target kept once headed for; "reached" by the views' footprint dist
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
@@ -152,3 +153,22 @@ def test_a_thing_of_a_known_kind_is_not_read_as_another_by_its_words() -> None:
     assert matcher.ground(door, (sign,), here, here) is None
     unnamed = replace(_seen("fire_exit", 1.0, 1.0, "red"), label="red fire exit")
     assert matcher.ground(door, (unnamed,), here, here) == unnamed
+
+
+@pytest.mark.slow  # an episode in the simulator
+def test_near_enough_with_only_a_long_way_nearer_it_stops(tmp_path: Path) -> None:
+    """The lab's grey can stands in a nook: 0.9 m from its remembered face, the one way
+    nearer goes round the desk (11 steps). Within the success radius and no short way
+    nearer, the rule brain stops there, instead of walking round the room and out of its
+    budget (the issue's "go to the trash can")."""
+    from brainnav import RunOptions
+    from brainnav.run.runner import run_episode
+    from brainnav.tasks.task import Task
+
+    task = Task("grey-can", "lab", "targeted-search", "Go to the grey trash can.",
+                ({"object": "trash-can-grey"},))
+    options = RunOptions(agent="brainnav", width=160, height=120, out=tmp_path / "run",
+                         seed=0, experience=False, reports=False)
+    summary = run_episode(None, options, task=task)
+    assert summary.success and summary.stopped
+    assert summary.steps <= 15

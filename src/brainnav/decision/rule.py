@@ -72,7 +72,8 @@ class RuleSettings:
     #: (within 0.9 of it, judged from 1.0 by the view, the robot stepped off and on a cell
     #: for good: val-path-000)
     footprint_reach: float = 0.75
-    settle_distance: float = 0.9  # ... or this close when no route leads nearer
+    settle_distance: float = 1.0  # ... or this close (the success radius) when no route leads nearer
+    settle_detour: int = 3  # ... in at most this many steps
     last_step_reach: float = 1.0  # ... or this close at the last step of the budget
     between_tolerance: float = 0.4
     follow_steps: int = 6  # steps spent close behind a person before stopping
@@ -295,8 +296,12 @@ class RuleDecisionCenter:
                 distance < self.settings.last_step_reach:
             return None  # a move now would leave no step to stop in: stop within the radius
         if distance <= self.settings.settle_distance and target.position is not None and \
-                not self._moves.can_get_closer(target.position, context):
-            return None  # as close as the map allows, and within the success radius
+                not self._moves.can_get_closer(target.position, context,
+                                               within=self.settings.settle_detour):
+            # as close as a short way allows, and within the success radius: a detour of
+            # many steps for the last few centimetres ran the lab's "go to the trash can"
+            # round the room and out of its budget, 0.9 m from the can
+            return None
         return self._moves.approach(target.position, target, context,
                                     f"{prefix} I see the {subgoal.targets[0].describe()} "
                                     f"about {distance:.1f} m away and head for it.", subgoal)

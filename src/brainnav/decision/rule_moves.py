@@ -137,14 +137,16 @@ class Moves:
         return self.move(candidate, context, thought)
 
     def can_get_closer(self, position: tuple[float, float], context: DecisionContext,
-                       exact: bool = False) -> bool:
-        """Whether the map knows a route to a cell near enough to the object."""
+                       exact: bool = False, within: int | None = None) -> bool:
+        """Whether the map knows a route to a cell near enough to the object (of at most
+        ``within`` steps, when given)."""
         state = context.map
         if not state.has_coordinates:
             return True
         here = state.cell_of(context.pose.x, context.pose.y)
         path = state.route(here, self.goal_cells(position, state, exact))
-        return path is not None and len(path) >= 2
+        return path is not None and len(path) >= 2 and (within is None
+                                                          or len(path) - 1 <= within)
 
     def goal_cells(self, position: tuple[float, float], state: MapState,
                    exact: bool) -> set[Cell]:
