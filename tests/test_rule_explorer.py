@@ -116,7 +116,7 @@ def test_reached_by_the_views_footprint_distance(seen: float, where: float,
     here = Pose(where, 3.0 - seen, 0)
     ahead = {0: [PerceivedObject("trash_can", "blue", None, seen, 0.0)]}
     decision, _ = episode.decide(here, perception(here, objects=ahead))
-    assert (decision.action.kind is ActionKind.STOP) is stops
+    assert (decision.action.kind is ActionKind.STOP) is stops, decision.thought
 
 
 def test_a_route_is_planned_round_an_obstacle_from_the_moment_it_is_seen() -> None:

@@ -72,7 +72,7 @@ class RuleSettings:
     #: (within 0.9 of it, judged from 1.0 by the view, the robot stepped off and on a cell
     #: for good: val-path-000)
     footprint_reach: float = 0.75
-    settle_distance: float = 1.0  # ... or this close (the success radius) when no route leads nearer
+    settle_distance: float = 1.0  # ... or this close (the success radius) when no way leads nearer
     settle_detour: int = 3  # ... in at most this many steps
     last_step_reach: float = 1.0  # ... or this close at the last step of the budget
     between_tolerance: float = 0.4
@@ -295,7 +295,8 @@ class RuleDecisionCenter:
         if context.steps_left is not None and context.steps_left <= 1 and \
                 distance < self.settings.last_step_reach:
             return None  # a move now would leave no step to stop in: stop within the radius
-        if distance <= self.settings.settle_distance and target.position is not None and \
+        if target.position is not None and \
+                self._own_distance(target, context) <= self.settings.settle_distance and \
                 not self._moves.can_get_closer(target.position, context,
                                                within=self.settings.settle_detour):
             # as close as a short way allows, and within the success radius: a detour of
@@ -381,6 +382,15 @@ class RuleDecisionCenter:
 
     def _distance_to(self, target: RememberedObject, context: DecisionContext) -> float:
         return distance_to(target, context)
+
+    @staticmethod
+    def _own_distance(target: RememberedObject, context: DecisionContext) -> float:
+        """Metres to this very thing: a view's figure only for the sighting matched to it by
+        position (a look-alike in view elsewhere is not it), else its remembered place."""
+        seen = view_distance(target, context, strict=True)
+        if seen is not None or target.position is None:
+            return seen if seen is not None else math.inf
+        return math.dist((context.pose.x, context.pose.y), target.position)
 
     def _next_motion(self, subgoal: Subgoal, context: DecisionContext) -> Decision | None:
         # distances said in metres become steps of this robot's step length; a literal
