@@ -58,6 +58,8 @@ def test_map_goals_apply_the_move_to_the_map_pose() -> None:
 # --------------------------------------------------------------- against the server
 pytest.importorskip("rclpy")
 
+from test_ros2 import FAST  # noqa: E402  (the robot's own turns quick: its views' capture)
+
 
 def _nav2_env(base: dict[str, str]) -> dict[str, str] | None:
     """An environment in which nav2_msgs imports: as it is, or with a cached build."""
@@ -112,9 +114,13 @@ def nav2_server(nav2_env: dict[str, str]) -> Iterator[subprocess.Popen[str]]:
             process.kill()
 
 
-def _run(instruction: str, out: Path) -> list[str]:
+def _run(instruction: str, out: Path, no_reports: list[str]) -> list[str]:
+    """The run: the goals are Nav2's (at the server's own speeds); the turns that capture the
+    views are the robot's, quick (FAST), and the reports are left out (the tests read the
+    episode log)."""
     return [sys.executable, "-m", "brainnav", "run", instruction, "--robot", "ros2",
-            "--sim-topics", "--motion", "nav2", "--out", str(out), "--no-experience"]
+            "--sim-topics", "--motion", "nav2", "--out", str(out), "--no-experience", *FAST,
+            *no_reports]
 
 
 def _server_log(server: subprocess.Popen[str]) -> str:
@@ -126,9 +132,10 @@ def _server_log(server: subprocess.Popen[str]) -> str:
 @pytest.mark.parametrize("frame", ["odom", "map"])
 def test_each_macro_move_is_a_goal_that_reaches_the_next_place(
         nav2_server: subprocess.Popen[str], nav2_env: dict[str, str], tmp_path: Path,
-        frame: str) -> None:
+        frame: str, no_reports: list[str]) -> None:
     out = tmp_path / "run"
-    done = subprocess.run([*_run("move forward, turn left, move forward and stop", out),
+    done = subprocess.run([*_run("move forward, turn left, move forward and stop", out,
+                                 no_reports),
                            "--nav2-frame", frame, "--json"], env=nav2_env,
                           capture_output=True, text=True, timeout=240, check=False)
     assert done.returncode == 0, done.stderr
@@ -152,10 +159,11 @@ def test_each_macro_move_is_a_goal_that_reaches_the_next_place(
 
 
 def test_ctrl_c_cancels_the_goal_in_flight(nav2_server: subprocess.Popen[str],
-                                           nav2_env: dict[str, str], tmp_path: Path) -> None:
+                                           nav2_env: dict[str, str], tmp_path: Path,
+                                           no_reports: list[str]) -> None:
     out = tmp_path / "run"
     bag = tmp_path / "bag"
-    run = subprocess.Popen([*_run("go forward 3 metres", out), "--bag", str(bag)],
+    run = subprocess.Popen([*_run("go forward 3 metres", out, no_reports), "--bag", str(bag)],
                            env=nav2_env, text=True, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT)
     assert nav2_server.stdout is not None and run.stdout is not None
