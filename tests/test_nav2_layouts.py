@@ -93,6 +93,8 @@ def test_the_robot_config_takes_the_distro_and_refuses_others() -> None:
 # ------------------------------------------------------------------ with builds
 pytest.importorskip("rclpy")
 
+from test_ros2 import FAST  # noqa: E402  (the robot's own turns quick: its views' capture)
+
 
 def _layout_env(distro: str) -> dict[str, str]:
     from brainnav.ros2.nav2_build import cached_build, environment_for
@@ -188,16 +190,19 @@ def nav2_server(layouts: dict[str, dict[str, str]]) -> Iterator[subprocess.Popen
             process.kill()
 
 
-def _run(out: Path, *flags: str) -> list[str]:
+def _run(out: Path, no_reports: list[str], *flags: str) -> list[str]:
+    """The run: its views captured with quick turns of the robot's own (FAST), no reports
+    (the tests read its log and its error)."""
     return [sys.executable, "-m", "brainnav", "run", "move forward and stop", "--robot", "ros2",
-            "--sim-topics", "--motion", "nav2", "--out", str(out), "--no-experience", *flags]
+            "--sim-topics", "--motion", "nav2", "--out", str(out), "--no-experience", *FAST,
+            *no_reports, *flags]
 
 
 def test_a_humble_layout_server_completes_a_goal(nav2_server: subprocess.Popen[str],
                                                  layouts: dict[str, dict[str, str]],
-                                                 tmp_path: Path) -> None:
+                                                 tmp_path: Path, no_reports: list[str]) -> None:
     out = tmp_path / "run"
-    done = subprocess.run([*_run(out, "--nav2-distro", "humble"), "--json"],
+    done = subprocess.run([*_run(out, no_reports, "--nav2-distro", "humble"), "--json"],
                           env=layouts["humble"], capture_output=True, text=True, timeout=240,
                           check=False)
     assert done.returncode == 0, done.stderr[-3000:]
@@ -213,9 +218,10 @@ def test_a_humble_layout_server_completes_a_goal(nav2_server: subprocess.Popen[s
 
 def test_a_client_of_the_other_layout_is_told_the_servers(nav2_server: subprocess.Popen[str],
                                                           layouts: dict[str, dict[str, str]],
-                                                          tmp_path: Path) -> None:
-    done = subprocess.run(_run(tmp_path / "run"), env=layouts["jazzy"], capture_output=True,
-                          text=True, timeout=240, check=False)
+                                                          tmp_path: Path,
+                                                          no_reports: list[str]) -> None:
+    done = subprocess.run(_run(tmp_path / "run", no_reports), env=layouts["jazzy"],
+                          capture_output=True, text=True, timeout=240, check=False)
     assert done.returncode != 0
     message = " ".join(done.stderr.split())
     assert "a NavigateToPose server is on 'navigate_to_pose' but speaks another layout: node " \
