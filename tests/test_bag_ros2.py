@@ -22,14 +22,15 @@ pytestmark = pytest.mark.slow  # ROS 2 nodes
 
 
 def test_a_ros2_run_records_the_robots_topics_and_the_decisions(
-        server: subprocess.Popen[str], tmp_path: Path) -> None:  # noqa: F811
+        server: subprocess.Popen[str], tmp_path: Path,  # noqa: F811
+        no_reports: list[str]) -> None:
     from nav_msgs.msg import Odometry
     from rclpy.serialization import deserialize_message
 
     out, bag = tmp_path / "run", tmp_path / "bag"
     done = subprocess.run([sys.executable, "-m", "brainnav", "run", "turn left and stop",
                            "--robot", "ros2", "--sim-topics", *FAST, "--out", str(out),
-                           "--bag", str(bag), "--no-experience", "--json"],
+                           "--bag", str(bag), "--no-experience", "--json", *no_reports],
                           capture_output=True, text=True, timeout=240, check=False)
     assert done.returncode == 0, done.stderr
     steps = [json.loads(line) for line in (out / "episode.jsonl").read_text().splitlines()
