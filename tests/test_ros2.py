@@ -151,8 +151,14 @@ def test_sim_world_drive_integrates_velocity_with_collisions(box_room) -> None: 
 
 
 # --------------------------------------------------------------------------- end to end
+#: A lab task of 4 steps (paper-1, the blue trash can, takes 9: each step a turn through the
+#: four views in real time): found by the sightings the server sends, judged by both.
+LAB_TASK = "paper-4"
+
+
 def test_run_a_lab_task_over_ros2_reaches_the_goal(server: subprocess.Popen[str],
-                                                   domain: int, tmp_path: Path) -> None:
+                                                   domain: int, tmp_path: Path,
+                                                   no_reports: list[str]) -> None:
     from brainnav.ros2.ros2_robot import Ros2Robot  # noqa: F401  (rclpy importable)
     from brainnav.scene.layout import resolve
     from brainnav.scene.loader import load_scene
@@ -162,8 +168,8 @@ def test_run_a_lab_task_over_ros2_reaches_the_goal(server: subprocess.Popen[str]
     out = tmp_path / "run"
     done = subprocess.run(
         [sys.executable, "-m", "brainnav", "run", "--robot", "ros2", "--sim-topics",
-         "--task", "paper-1", "--no-experience",
-         "--memory", str(tmp_path / "memory.db"), "--out", str(out), "--json", *FAST],
+         "--task", LAB_TASK, "--no-experience", "--memory", str(tmp_path / "memory.db"),
+         "--out", str(out), "--json", *FAST, *no_reports],
         env=_ros_env(domain), capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr[-3000:]
     summary = json.loads(done.stdout.strip().splitlines()[-1])
@@ -177,7 +183,7 @@ def test_run_a_lab_task_over_ros2_reaches_the_goal(server: subprocess.Popen[str]
                 continue
             positions.append((motion["true_pose"]["x"], motion["true_pose"]["y"]))
             actions.append(motion["action"])
-    goals = resolve_goals(builtin_task("paper-1"), resolve(load_scene("lab")))
+    goals = resolve_goals(builtin_task(LAB_TASK), resolve(load_scene("lab")))
     outcome = judge(goals, positions, stopped=True, actions=actions)
     assert outcome.success, f"stopped {outcome.navigation_error:.2f} m from the goal"
     assert summary["success"], summary  # the runner judged it too, from the robot's layout
@@ -186,7 +192,8 @@ def test_run_a_lab_task_over_ros2_reaches_the_goal(server: subprocess.Popen[str]
 def test_silent_odometry_stops_and_raises(server: subprocess.Popen[str], domain: int) -> None:
     from brainnav.ros2.ros2_robot import Ros2Config, Ros2Robot
 
-    with Ros2Robot(Ros2Config(sim=True, domain_id=domain, topic_timeout=0.5)) as robot:
+    with Ros2Robot(Ros2Config(sim=True, domain_id=domain, topic_timeout=0.5,
+                              **FAST_CONFIG)) as robot:
         assert robot.scene_name == "lab"
         assert robot.layout is not None and robot.layout.spec.name == "lab"
         truth = robot.ground_truth()
