@@ -314,12 +314,11 @@ def pytest_runtest_teardown(item: pytest.Item, nextitem: pytest.Item | None) -> 
 
 @pytest.fixture(scope="session")
 def no_reports(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
-    """``brainnav run`` options that leave the reports out (map.png, the step maps,
-    report.html, episode.rrd): seconds at the end of every run, for a test of a run in
-    another process that reads only its episode.jsonl or its summary."""
-    config = tmp_path_factory.mktemp("no-reports") / "run.toml"
-    config.write_text("[run]\nreports = false\n", encoding="utf-8")
-    return ["--config", str(config)]
+    """``brainnav run`` options that leave the reports out (quick_runs.no_reports), for a
+    test that reads only what the run did."""
+    from quick_runs import no_reports
+
+    return no_reports(tmp_path_factory.mktemp("no-reports"))
 
 
 BOX_ROOM = {

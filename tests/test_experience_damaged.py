@@ -21,6 +21,7 @@ from brainnav.grounding import Grounder
 from brainnav.memory import ExperienceStore
 from brainnav.memory.experience import DamagedRow, Experience
 from brainnav.types import Pose
+from quick_runs import no_reports
 
 START = Pose(1.0, 2.0, 90.0)
 
@@ -139,7 +140,8 @@ def test_a_run_walks_anew_past_its_damaged_row_and_mends_it(
 
     def run(name: str) -> dict[str, object]:
         code = main(["run", "Find a chair", "--memory", str(memory), "--width", "64",
-                     "--height", "48", "--out", str(tmp_path / name), "--json"])
+                     "--height", "48", "--out", str(tmp_path / name), "--json",
+                     *no_reports(tmp_path)])
         assert code == 0
         summary: dict[str, object] = json.loads(capsys.readouterr().out.splitlines()[-1])
         return summary

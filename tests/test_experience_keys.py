@@ -17,6 +17,7 @@ from brainnav.eval.run import EvalSettings, experience_path, plan_jobs, run_job
 from brainnav.memory import ExperienceStore
 from brainnav.memory.experience import DEFAULT_KEY, LEGACY_KEY
 from brainnav.tasks.task import builtin_task
+from quick_runs import no_reports
 
 DEAD_URL = "http://127.0.0.1:9/v1"  # nothing listens there
 SMALL = ["--width", "64", "--height", "48"]
@@ -36,7 +37,7 @@ def composer(**options: object) -> Composer:
 
 def run(tmp_path: Path, name: str, memory: Path, *extra: str) -> tuple[int, dict]:
     code = main(["run", "--task", "paper-1", *SMALL, "--memory", str(memory), "--json",
-                 "--out", str(tmp_path / name), *extra])
+                 "--out", str(tmp_path / name), *no_reports(tmp_path), *extra])
     summary = read_episode(tmp_path / name).summary
     return code, summary.model_dump() if summary else {}
 

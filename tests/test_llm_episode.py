@@ -20,6 +20,7 @@ from brainnav.models.demo import (
     plan_reply,
 )
 from brainnav.models.scripted import ScriptedServer
+from quick_runs import no_reports
 
 pytestmark = pytest.mark.slow  # episodes in the simulator against the scripted model server
 
@@ -36,8 +37,10 @@ def _offline(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def episode(out: Path, base_url: str, *extra: str) -> int:
+    """paper-1 with the llm brain; no reports (no test here reads them)."""
     return main(["run", "--task", "paper-1", "--brain", "llm", *SMALL, "--no-experience",
-                 "--out", str(out), "--base-url", base_url, "--model-backoff", "0.01", *extra])
+                 "--out", str(out), "--base-url", base_url, "--model-backoff", "0.01",
+                 *no_reports(out.parent), *extra])
 
 
 def run(tmp_path: Path, script: dict[str, Any], *extra: str,

@@ -32,6 +32,7 @@ from brainnav.models.demo import (
 )
 from brainnav.models.scripted import ScriptedServer
 from brainnav.types import Pose, SubgoalKind
+from quick_runs import no_reports
 
 SMALL = ["--width", "64", "--height", "48"]
 
@@ -181,7 +182,7 @@ def episode(tmp_path: Path, instruction: str, plan: dict[str, Any],
     with ScriptedServer(script(plan, decisions)) as server:
         code = main(["run", instruction, "--brain", "llm", *SMALL, "--no-experience",
                      "--out", str(tmp_path / "run"), "--base-url", server.base_url,
-                     "--model-backoff", "0.01", *extra])
+                     "--model-backoff", "0.01", *no_reports(tmp_path), *extra])
     return code, read_episode(tmp_path / "run")
 
 

@@ -12,6 +12,7 @@ from brainnav.cli.main import main
 from brainnav.episode import Episode, read_episode
 from brainnav.models.demo import MAPGPT_STOP, mapgpt_script
 from brainnav.models.scripted import ScriptedServer
+from quick_runs import no_reports
 
 pytestmark = pytest.mark.slow  # episodes in the simulator
 
@@ -28,7 +29,8 @@ def run(tmp_path: Path, script: dict[str, Any], *extra: str) -> tuple[int, Episo
     with ScriptedServer(script) as server:
         code = main(["run", "--task", "paper-1", "--agent", "mapgpt", "--width", "64",
                      "--height", "48", "--no-experience", "--out", str(tmp_path / "run"),
-                     "--base-url", server.base_url, "--model-backoff", "0.01", *extra])
+                     "--base-url", server.base_url, "--model-backoff", "0.01",
+                     *no_reports(tmp_path), *extra])
     return code, read_episode(tmp_path / "run"), [r["body"] for r in server.requests]
 
 
@@ -91,7 +93,7 @@ def test_mapgpt_reads_any_instruction_itself(tmp_path: Path) -> None:
     with ScriptedServer(mapgpt_script()) as server:
         code = main(["run", "Find the fire extinguisher", "--agent", "mapgpt", "--width", "64",
                      "--height", "48", "--no-experience", "--out", str(tmp_path / "run"),
-                     "--base-url", server.base_url, "--max-steps", "1"])
+                     "--base-url", server.base_url, "--max-steps", "1", *no_reports(tmp_path)])
         bodies = [r["body"] for r in server.requests]
     assert code == 0 and len(bodies) == 1
     assert "Instruction: Find the fire extinguisher" in bodies[0]["messages"][1]["content"][0][

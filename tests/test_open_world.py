@@ -34,6 +34,7 @@ from brainnav.robots.sim import SimRobot
 from brainnav.run.runner import run_episode
 from brainnav.tasks.task import Task
 from brainnav.types import MacroAction, Observation, SubgoalKind
+from quick_runs import no_reports
 
 SMALL = ["--width", "64", "--height", "48"]
 EXTINGUISHER = "extinguisher"  # its object id in the scene
@@ -224,9 +225,10 @@ def task_for(path: Path, instruction: str = "Find the red fire extinguisher.") -
 
 
 def options(server: ScriptedServer, out: Path) -> RunOptions:
-    return RunOptions(brain="llm", out=out, experience=False, width=64, height=48,
-                      extras={"model": {"base_url": server.base_url, "backoff": 0.01,
-                                        "retries": 1}})
+    """No reports: the tests read the episode log."""
+    return RunOptions(brain="llm", out=out, experience=False, reports=False, width=64,
+                      height=48, extras={"model": {"base_url": server.base_url,
+                                                   "backoff": 0.01, "retries": 1}})
 
 
 def calls(records: Episode, purpose: str) -> list[ModelCall]:
@@ -288,7 +290,7 @@ def test_a_target_in_no_vocabulary_is_planned_and_asked_about(
     with ScriptedServer(script) as server:
         code = main(["run", "Find the theremin by the piano", "--brain", "llm", *SMALL,
                      "--no-experience", "--out", str(tmp_path / "run"), "--base-url",
-                     server.base_url, "--max-steps", "1"])
+                     server.base_url, "--max-steps", "1", *no_reports(tmp_path)])
     assert code == 0 and no_rule_parser == []
     names = [r["body"]["response_format"]["json_schema"]["name"] for r in server.requests]
     assert names == ["PlanReply", "PerceptionReply", "DecisionReply"]
@@ -306,7 +308,7 @@ def test_find_the_fire_extinguisher_no_longer_exits_2_before_the_model_is_asked(
     with ScriptedServer(script) as server:
         code = main(["run", "Find the fire extinguisher", "--brain", "llm", *SMALL,
                      "--no-experience", "--out", str(tmp_path / "run"), "--base-url",
-                     server.base_url, "--max-steps", "1"])
+                     server.base_url, "--max-steps", "1", *no_reports(tmp_path)])
     assert code == 0 and no_rule_parser == []
     assert 'Instruction: "Find the fire extinguisher"' in request_text(server.requests[0]["body"])
 
@@ -343,7 +345,7 @@ def test_the_model_revises_the_plan_when_the_scene_contradicts_it(tmp_path: Path
     with ScriptedServer(script) as server:
         code = main(["run", "--task", "paper-1", "--brain", "llm", *SMALL, "--no-experience",
                      "--out", str(tmp_path / "run"), "--base-url", server.base_url,
-                     "--max-steps", "3", "--model-backoff", "0.01"])
+                     "--max-steps", "3", "--model-backoff", "0.01", *no_reports(tmp_path)])
     records = read_episode(tmp_path / "run")
     assert code == 0
     first, second = (s.decision for s in records.steps[:2])
