@@ -30,7 +30,7 @@ from brainnav.eval.metrics import aggregate
 from brainnav.eval.run import METRICS_FILE, EvalSettings, evaluate, finished, plan_jobs
 from brainnav.tasks.suites import paper_suite
 
-from .conftest import BRAINNAV, spawn
+from .conftest import BRAINNAV, Cli, spawn
 
 pytestmark = pytest.mark.slow  # evaluations, most in subprocesses
 
@@ -232,16 +232,17 @@ def test_a_held_lock_refuses_naming_its_holder_and_a_stale_one_is_taken_over(
     assert "pid 1 on another-host" in capsys.readouterr().err
 
 
-def test_corrupt_and_partial_results_are_rerun_without_a_traceback(tmp_path: Path) -> None:
+def test_corrupt_and_partial_results_are_rerun_without_a_traceback(cli: Cli,
+                                                                   tmp_path: Path) -> None:
     out = tmp_path / "results"
     assert _eval(out) == 0
     first, second = _metrics_files(out)
     first.write_text('{"run_dir": "x", "task"', encoding="utf-8")  # torn mid-write
     second.write_text("", encoding="utf-8")
     (first.parent / "episode.jsonl").write_text("{oops\n", encoding="utf-8")
-    process = spawn([*BRAINNAV, "eval", *SMALL, "--out", str(out)])
-    _, stderr = process.communicate(timeout=300)
-    assert process.returncode == 0, stderr
+    rerun = cli([*BRAINNAV, "eval", *SMALL, "--out", str(out)], tmp_path)
+    stderr = rerun.stderr
+    assert rerun.returncode == 0, stderr
     assert "ran 2 episodes (0 already done)" in stderr and "Traceback" not in stderr
     for path in (first, second):
         assert json.loads(path.read_text())["error"] is None
@@ -318,8 +319,8 @@ def test_a_second_evaluation_of_a_running_folder_is_refused(tmp_path: Path, spaw
     assert not (out / LOCK_FILE).exists()
 
 
-def test_sigterm_stops_the_workers_and_keeps_what_finished(tmp_path: Path, spawned: Any
-                                                          ) -> None:
+def test_sigterm_stops_the_workers_and_keeps_what_finished(cli: Cli, tmp_path: Path,
+                                                          spawned: Any) -> None:
     out = tmp_path / "results"
     command = [*BRAINNAV, "eval", "--suite", "paper", "--limit", "8", "--agents",
                "brainnav,random", "--workers", "2", "--no-plots", "--width", "64",
@@ -345,13 +346,12 @@ def test_sigterm_stops_the_workers_and_keeps_what_finished(tmp_path: Path, spawn
     assert 1 <= len(kept) < 16 and not (out / LOCK_FILE).exists()
     for path in kept:  # whole results, and they are what the resume keeps
         assert json.loads(path.read_text())["error"] is None
-    resumed = subprocess.run(command, capture_output=True, text=True, timeout=600,
-                             env={**os.environ, "MUJOCO_GL": "egl"})
+    resumed = cli(command, tmp_path)  # (in this process: the stopped one is what was signalled)
     assert resumed.returncode == 0, resumed.stderr
     assert f"ran {16 - len(kept)} episodes ({len(kept)} already done)" in resumed.stderr
 
 
-def test_sigkill_leaves_no_worker_writing_and_the_resume_takes_over(tmp_path: Path,
+def test_sigkill_leaves_no_worker_writing_and_the_resume_takes_over(cli: Cli, tmp_path: Path,
                                                                     spawned: Any) -> None:
     out = tmp_path / "results"
     command = [*BRAINNAV, "eval", "--suite", "paper", "--limit", "6", "--agents", "random",
@@ -367,7 +367,6 @@ def test_sigkill_leaves_no_worker_writing_and_the_resume_takes_over(tmp_path: Pa
         time.sleep(0.05)
     assert all(_gone(pid) for pid in workers), "an orphaned worker kept running"
     assert (out / LOCK_FILE).exists()  # left behind, naming a dead process
-    resumed = subprocess.run(command, capture_output=True, text=True, timeout=600,
-                             env={**os.environ, "MUJOCO_GL": "egl"})
+    resumed = cli(command, tmp_path)  # (in this process: the killed one is what was tested)
     assert resumed.returncode == 0, resumed.stderr
     assert len(_metrics_files(out)) == 6 and not (out / LOCK_FILE).exists()
