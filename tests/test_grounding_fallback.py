@@ -183,8 +183,8 @@ def _brainnav(args: list[str], tmp_path: Path, pythonpath: Path | None
 
 @pytest.mark.slow
 @pytest.mark.parametrize("embedder", ["working", "broken"])
-def test_the_cli_refuses_unknown_nouns_and_runs_known_ones(embedder: str,
-                                                           tmp_path: Path) -> None:
+def test_the_cli_refuses_unknown_nouns_and_runs_known_ones(embedder: str, tmp_path: Path,
+                                                           no_reports: list[str]) -> None:
     _needs_extra()
     fake = None
     if embedder == "broken":  # a tokenizers with neither API ahead of the real one
@@ -195,7 +195,7 @@ def test_the_cli_refuses_unknown_nouns_and_runs_known_ones(embedder: str,
     assert refused.returncode == 2, refused.stderr
     assert "cannot ground 'unicorn'" in refused.stderr and "Traceback" not in refused.stderr
     assert refused.stderr.count("embedder cannot load") == (1 if fake else 0)
-    ran = _brainnav(["run", "Find a chair", "--no-experience", "--out", str(tmp_path / "run")],
-                    tmp_path, fake)
+    ran = _brainnav(["run", "Find a chair", "--no-experience", "--out", str(tmp_path / "run"),
+                     *no_reports], tmp_path, fake)
     assert ran.returncode == 0, ran.stderr
     assert "Traceback" not in ran.stderr and (tmp_path / "run" / "episode.jsonl").exists()
