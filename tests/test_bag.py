@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from brainnav.cli.main import main
+from quick_runs import no_reports
 
 pytest.importorskip("mcap")
 pytest.importorskip("mcap_ros2")
@@ -40,7 +41,7 @@ def sim_bag(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     root = tmp_path_factory.mktemp("bag")
     code = main(["run", "move forward, turn left, move forward and stop", "--out",
                  str(root / "run"), "--bag", str(root / "episode"), "--no-experience",
-                 "--width", "80", "--height", "60"])
+                 "--width", "80", "--height", "60", *no_reports(root)])
     assert code == 0
     return root / "run", root / "episode"
 

@@ -41,6 +41,7 @@ from brainnav.types import (
     ViewPerception,
     ViewTruth,
 )
+from quick_runs import no_reports
 
 FRONT = LIMO_LENGTH / 2  # the body's front is this far ahead of the simulator's camera
 
@@ -242,7 +243,7 @@ def test_the_depth_perceiver_reports_free_ways_and_no_objects() -> None:
 def test_a_depth_perceiver_episode_in_the_simulator(tmp_path: Path) -> None:
     code = main(["run", "Go forward two steps then stop", "--perception", "depth",
                  "--width", "96", "--height", "72", "--no-experience", "--out",
-                 str(tmp_path / "run"), "--max-steps", "4"])
+                 str(tmp_path / "run"), "--max-steps", "4", *no_reports(tmp_path)])
     assert code == 0
     episode = read_episode(tmp_path / "run")
     assert episode.header.perception == "depth"

@@ -27,6 +27,7 @@ from brainnav.run.runner import build_agent
 from brainnav.scene.schema import SceneSpec
 from brainnav.scene.settings import ROBOT_LENGTH, SimConfig
 from brainnav.types import Direction, Observation, Perception, ViewPerception
+from quick_runs import no_reports
 
 pytestmark = pytest.mark.slow  # episodes in the simulator
 
@@ -80,7 +81,8 @@ def _llm_episode(tmp_path: Path, scene: Path, *extra: str) -> tuple[int, Episode
     with ScriptedServer(script) as server:
         code = main(["run", "Find the blue trash can", "--scene", str(scene), "--brain", "llm",
                      *SMALL, "--no-experience", "--max-steps", "2", "--out", str(out),
-                     "--base-url", server.base_url, "--model-backoff", "0.01", *extra])
+                     "--base-url", server.base_url, "--model-backoff", "0.01",
+                     *no_reports(tmp_path), *extra])
     return code, read_episode(out)
 
 

@@ -126,7 +126,7 @@ def test_an_instruction_with_a_new_kind_reaches_the_model(tmp_path: Path) -> Non
     with ScriptedServer(script) as server:
         code = main(["run", "Find the fire extinguisher", "--brain", "llm", *SMALL,
                      "--no-experience", "--out", str(tmp_path / "run"), "--base-url",
-                     server.base_url, "--max-steps", "1"])
+                     server.base_url, "--max-steps", "1", *no_reports(tmp_path)])
     assert code == 0
     names = [r["body"]["response_format"]["json_schema"]["name"] for r in server.requests]
     assert names == ["PlanReply", "PerceptionReply", "DecisionReply"]

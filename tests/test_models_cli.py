@@ -15,6 +15,7 @@ import pytest
 from brainnav.cli.main import main
 from brainnav.models.scripted import ScriptedServer
 from brainnav.perception.vlm import SeenObject, _ground_object
+from quick_runs import no_reports
 
 
 @pytest.fixture(autouse=True)
@@ -118,9 +119,10 @@ def test_models_check_passes_against_a_demo_script(capsys: pytest.CaptureFixture
 
 
 def _episode(out: Path, base_url: str, *extra: str) -> int:
+    """paper-1 with the llm brain; no reports (the tests read the summaries)."""
     return main(["run", "--task", "paper-1", "--brain", "llm", "--width", "64", "--height",
                  "48", "--no-experience", "--out", str(out), "--base-url", base_url,
-                 "--model-backoff", "0.01", *extra])
+                 "--model-backoff", "0.01", *no_reports(out.parent), *extra])
 
 
 @pytest.mark.slow  # a server

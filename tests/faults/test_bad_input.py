@@ -22,6 +22,7 @@ from brainnav.tasks.suites import check_tasks
 from brainnav.tasks.task import clean_instruction
 from brainnav.tasks.task_file import load_tasks
 from brainnav.types import Pose
+from quick_runs import no_reports
 
 from .conftest import BRAINNAV, Cli, spawn
 
@@ -315,7 +316,8 @@ def test_a_locked_memory_is_retried_then_warned_and_the_success_stands(cli: Cli,
     holder.execute("BEGIN IMMEDIATE")  # another writer holds the lock all episode long
     try:
         result = cli([*BRAINNAV, "run", "--task", "paper-1", "--memory", str(path), "--width",
-                      "64", "--height", "48", "--out", str(tmp_path / "out"), "--json"], tmp_path)
+                      "64", "--height", "48", "--out", str(tmp_path / "out"), "--json",
+                      *no_reports(tmp_path)], tmp_path)
     finally:
         holder.rollback()
         holder.close()
