@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +24,7 @@ from brainnav.run.runner import build_agent, run_episode
 from brainnav.scene.settings import SimConfig
 from brainnav.tasks.task import BUILTIN_TASKS
 from brainnav.types import Observation
+from quick_runs import in_process
 
 pytestmark = pytest.mark.slow  # episodes in the simulator
 
@@ -158,9 +160,14 @@ def test_a_killed_run_keeps_its_log(tmp_path: Path) -> None:
             assert (out / image).stat().st_size > 0
 
 
-def _run_cli(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "brainnav", *args], capture_output=True,
-                          text=True, check=False)
+Cli = Callable[..., subprocess.CompletedProcess[str]]
+
+
+@pytest.fixture
+def cli(capsys: pytest.CaptureFixture[str]) -> Cli:
+    """``cli(*args)``: ``brainnav ARGS`` in this process (quick_runs.in_process): what these
+    tests check, the exit code and the output, is the same as a process of its own gives."""
+    return lambda *args: in_process(list(args), capsys)
 
 
 @pytest.mark.parametrize(("args", "message"), [
@@ -171,17 +178,17 @@ def _run_cli(*args: str) -> subprocess.CompletedProcess[str]:
     (["run", "Go to the moon"], "moon"),
     (["run", "Find a chair", "--max-steps", "0"], "--max-steps"),
 ])
-def test_bad_input_exits_2_with_a_clear_message(tmp_path: Path, args: list[str],
+def test_bad_input_exits_2_with_a_clear_message(cli: Cli, tmp_path: Path, args: list[str],
                                                  message: str) -> None:
-    done = _run_cli(*args, "--out", str(tmp_path / "run"), "--no-experience")
+    done = cli(*args, "--out", str(tmp_path / "run"), "--no-experience")
     assert done.returncode == 2, done.stderr
     assert message in done.stderr
     assert not (tmp_path / "run").exists()  # refused before anything was opened
 
 
-def test_run_json_summary_and_text_matching_a_task(tmp_path: Path) -> None:
-    done = _run_cli("run", "walk to the cabinet on the left front side", "--json", "--out",
-                    str(tmp_path / "run"), "--no-experience", "--width", "64", "--height", "48")
+def test_run_json_summary_and_text_matching_a_task(cli: Cli, tmp_path: Path) -> None:
+    done = cli("run", "walk to the cabinet on the left front side", "--json", "--out",
+               str(tmp_path / "run"), "--no-experience", "--width", "64", "--height", "48")
     assert done.returncode == 0, done.stderr
     summary = json.loads(done.stdout)
     for key in ("success", "navigation_error", "steps", "path_length", "reused_experience",
@@ -192,16 +199,16 @@ def test_run_json_summary_and_text_matching_a_task(tmp_path: Path) -> None:
     assert (tmp_path / "run" / "map.png").exists()
 
 
-def test_tasks_and_memory_commands(tmp_path: Path) -> None:
-    listed = _run_cli("tasks")
+def test_tasks_and_memory_commands(cli: Cli, tmp_path: Path) -> None:
+    listed = cli("tasks")
     assert listed.returncode == 0 and len(listed.stdout.splitlines()) == len(BUILTIN_TASKS)
     memory = str(tmp_path / "m.sqlite")
     ExperienceStore(memory).store("x", "env", None, 0.5, [(0, 0), (0, 1)], 0.0)
-    shown = _run_cli("memory", "list", "--memory", memory)
+    shown = cli("memory", "list", "--memory", memory)
     assert "1 stored experiences" in shown.stdout and " x" in shown.stdout
-    cleared = _run_cli("memory", "clear", "--memory", memory)
+    cleared = cli("memory", "clear", "--memory", memory)
     assert "removed 1" in cleared.stdout
-    assert "0 stored" in _run_cli("memory", "list", "--memory", memory).stdout
+    assert "0 stored" in cli("memory", "list", "--memory", memory).stdout
 
 
 @pytest.mark.parametrize(("task", "paraphrase"), [

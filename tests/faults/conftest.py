@@ -4,7 +4,6 @@ this process, and what the chassis received."""
 from __future__ import annotations
 
 import json
-import logging
 import os
 import subprocess
 import sys
@@ -17,8 +16,8 @@ import pytest
 
 pytest.importorskip("serial")
 
-from brainnav.cli.main import main
 from brainnav.robots.limo_protocol import FakeChassis
+from quick_runs import in_process
 
 BRAINNAV = [sys.executable, "-m", "brainnav"]
 #: A Limo that turns quickly, with a synthetic camera (the options of `robot check` too).
@@ -58,28 +57,13 @@ def cli(capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch) -> 
     """Runs ``command`` (``[*BRAINNAV, ...]``) through ``brainnav.cli.main.main`` in ``cwd`` and
     returns what a subprocess would: the exit code, stdout and stderr. Use it wherever the
     process itself (a signal, a closed descriptor, isolation) is not what the test is about:
-    it saves the interpreter's start-up, seconds a command.
-
-    Logging goes to this stderr as in a process of its own: the command's
-    ``logging.basicConfig`` finds the root logger without pytest's handlers and adds its
-    stream handler, which is taken away again afterwards."""
+    it saves the interpreter's start-up, seconds a command (quick_runs.in_process)."""
 
     def run(command: list[str], cwd: Path) -> subprocess.CompletedProcess[str]:
         assert command[:len(BRAINNAV)] == BRAINNAV, command
         monkeypatch.chdir(cwd)
-        capsys.readouterr()
-        root = logging.getLogger()
-        handlers, level = root.handlers[:], root.level
-        root.handlers = []
-        try:
-            code = main(command[len(BRAINNAV):])
-        except SystemExit as exit:  # argparse's usage errors
-            code = exit.code if isinstance(exit.code, int) else 1
-        finally:
-            root.handlers = handlers
-            root.setLevel(level)
-        out, err = capsys.readouterr()
-        return subprocess.CompletedProcess(command, code, out, err)
+        done = in_process(command[len(BRAINNAV):], capsys)
+        return subprocess.CompletedProcess(command, done.returncode, done.stdout, done.stderr)
 
     return run
 
