@@ -28,7 +28,7 @@ from brainnav.types import Direction, MacroAction, Observation, View, ViewPercep
 
 pytest.importorskip("serial")
 
-FAST = {"camera": "synthetic", "width": 64, "height": 48, "angular_speed": 1.5,
+FAST = {"camera": "synthetic", "width": 64, "height": 48, "angular_speed": 2.0,
         "linear_speed": 0.5}
 BIN = {"name": "blue trash can", "category": "trash can", "colour": "blue",
        "position": "slightly left", "distance_m": 3.0}
