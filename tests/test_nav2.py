@@ -11,10 +11,12 @@ from __future__ import annotations
 import json
 import math
 import os
+import select
 import shutil
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -92,20 +94,54 @@ def nav2_env() -> dict[str, str]:
     return env
 
 
-@pytest.fixture
-def nav2_server(nav2_env: dict[str, str]) -> Iterator[subprocess.Popen[str]]:
+class Served:
+    """The module's ``brainnav sim serve --ros2 --nav2`` and what it has said so far.
+
+    One server for the module's runs (each run's own start-up is the point, not the
+    server's): each test reads the log from where it began. Its output is read without a
+    thread: a goal's lines are written before its result goes out, so what a run made the
+    server say is in the pipe by the time the run has ended, and :meth:`log` takes all there
+    is without waiting."""
+
+    def __init__(self, process: subprocess.Popen[bytes]) -> None:
+        self.process = process
+        self.said = ""
+
+    def log(self) -> str:
+        assert self.process.stdout is not None
+        fd = self.process.stdout.fileno()
+        while select.select([fd], [], [], 0)[0]:
+            chunk = os.read(fd, 65536)
+            if not chunk:
+                break
+            self.said += chunk.decode(errors="replace")
+        return self.said
+
+    def wait_for(self, text: str, since: int, timeout: float = 60.0) -> str:
+        """The log from ``since`` once it holds ``text``."""
+        deadline = time.monotonic() + timeout
+        while text not in (said := self.log()[since:]):
+            assert self.process.poll() is None, f"the server ended: {said}"
+            assert time.monotonic() < deadline, f"no {text!r} from the server: {said}"
+            time.sleep(0.02)
+        return said
+
+
+@pytest.fixture(scope="module")
+def nav2_server(nav2_env: dict[str, str]) -> Iterator[Served]:
     command = [sys.executable, "-m", "brainnav", "-v", "sim", "serve", "--ros2", "--nav2",
                "--scene", "lab", "--width", "160", "--height", "120", "--camera-rate", "20"]
     from ros2_fakes import die_with_parent
 
-    process = subprocess.Popen(command, env=nav2_env, text=True, stdout=subprocess.PIPE,
+    # unbuffered: the start-up lines are read one by one, the rest by Served.log
+    process = subprocess.Popen(command, env=nav2_env, bufsize=0, stdout=subprocess.PIPE,
                                stderr=subprocess.STDOUT, preexec_fn=die_with_parent)
     assert process.stdout is not None
-    line = process.stdout.readline()
+    line = process.stdout.readline().decode()
     while line.startswith(("INFO ", "DEBUG ")):  # -v: the Nav2 server names its layout first
-        line = process.stdout.readline()
+        line = process.stdout.readline().decode()
     assert "serving scene" in line, line
-    yield process
+    yield Served(process)
     if process.poll() is None:
         process.send_signal(signal.SIGINT)
         try:
@@ -123,17 +159,12 @@ def _run(instruction: str, out: Path, no_reports: list[str]) -> list[str]:
             *no_reports]
 
 
-def _server_log(server: subprocess.Popen[str]) -> str:
-    server.send_signal(signal.SIGINT)
-    output, _ = server.communicate(timeout=20)
-    return output
-
-
 @pytest.mark.parametrize("frame", ["odom", "map"])
 def test_each_macro_move_is_a_goal_that_reaches_the_next_place(
-        nav2_server: subprocess.Popen[str], nav2_env: dict[str, str], tmp_path: Path,
-        frame: str, no_reports: list[str]) -> None:
+        nav2_server: Served, nav2_env: dict[str, str], tmp_path: Path, frame: str,
+        no_reports: list[str]) -> None:
     out = tmp_path / "run"
+    since = len(nav2_server.log())
     done = subprocess.run([*_run("move forward, turn left, move forward and stop", out,
                                  no_reports),
                            "--nav2-frame", frame, "--json"], env=nav2_env,
@@ -154,29 +185,28 @@ def test_each_macro_move_is_a_goal_that_reaches_the_next_place(
     assert (first["x"], first["y"]) == pytest.approx((0.0, 0.5), abs=0.03)
     assert (last["x"], last["y"]) == pytest.approx((-0.5, 0.5), abs=0.03)
     assert abs(((last["heading"] - 270.0 + 180.0) % 360.0) - 180.0) < 3.0
-    log = _server_log(nav2_server)
+    log = nav2_server.log()[since:]  # (the run has ended: all it caused is in the pipe)
     assert log.count("NavigateToPose goal succeeded") == 3, log
 
 
-def test_ctrl_c_cancels_the_goal_in_flight(nav2_server: subprocess.Popen[str],
-                                           nav2_env: dict[str, str], tmp_path: Path,
-                                           no_reports: list[str]) -> None:
+def test_ctrl_c_cancels_the_goal_in_flight(nav2_server: Served, nav2_env: dict[str, str],
+                                           tmp_path: Path, no_reports: list[str]) -> None:
     out = tmp_path / "run"
     bag = tmp_path / "bag"
+    since = len(nav2_server.log())
     run = subprocess.Popen([*_run("go forward 3 metres", out, no_reports), "--bag", str(bag)],
                            env=nav2_env, text=True, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT)
-    assert nav2_server.stdout is not None and run.stdout is not None
     # wait until the server has a goal being driven, then press Ctrl-C in the run
-    for line in nav2_server.stdout:
-        if "NavigateToPose goal in odom" in line:
-            break
-    run.send_signal(signal.SIGINT)
-    output, _ = run.communicate(timeout=60)
+    try:
+        nav2_server.wait_for("NavigateToPose goal in odom", since, timeout=120)
+    finally:
+        run.send_signal(signal.SIGINT)
+        output, _ = run.communicate(timeout=60)
     assert run.returncode == 130, output
     assert "cancelled the Nav2 goal (interrupted)" in output, output
-    log = _server_log(nav2_server)
-    assert "NavigateToPose goal canceled" in log, log
+    # the server ends the goal at its next control tick after the cancel request
+    log = nav2_server.wait_for("NavigateToPose goal canceled", since, timeout=20)
     assert "NavigateToPose goal succeeded" not in log.split("goal canceled")[-1]
     # the interrupted run's bag was closed: readable, with its summary index and metadata
     pytest.importorskip("mcap_ros2")
