@@ -19,6 +19,7 @@ from brainnav.tasks.generate import (
     NEXT_TO,
     _layout,
     _of_kind,
+    _one,
     generated_suite,
     language_suite,
 )
@@ -53,11 +54,18 @@ def test_a_relation_task_names_the_one_with_the_landmark_or_room(suite: list[Tas
         _check_relation(task)
 
 
+def _relation_tasks(count: int, seed: int) -> list[Task]:
+    """language:COUNT@SEED's relation tasks, built as the suite builds them (the same scenes,
+    seeds and ids) without its other categories' tasks: a quarter of the time."""
+    return [_one("relation", index, count, seed, f"lang{seed}") for index in range(count)]
+
+
 @pytest.mark.parametrize("seed", [10_000, 47_000])
-def test_every_kind_of_relation_names_its_goal_alone(seed: int) -> None:
+def test_every_kind_of_relation_names_its_goal_alone(seed: int, suite: list[Task]) -> None:
     """Over language:20's relation tasks every kind of relation turns up (sides, between,
     closest, farthest, next to, in a room), each naming its goal and no other instance."""
-    tasks = [t for t in language_suite(20, seed) if t.category == "relation"]
+    assert _relation_tasks(2, SEED) == [t for t in suite if t.category == "relation"]
+    tasks = _relation_tasks(20, seed)
     hows = {_check_relation(task) for task in tasks}
     assert {"between", "closest", "farthest", "room"} <= hows, hows
     assert hows & {"in_front_of", "behind", "left_of", "right_of"}, hows
