@@ -312,6 +312,15 @@ def pytest_runtest_teardown(item: pytest.Item, nextitem: pytest.Item | None) -> 
                 pytest.fail(message, pytrace=False)
 
 
+@pytest.fixture(scope="session")
+def no_reports(tmp_path_factory: pytest.TempPathFactory) -> list[str]:
+    """``brainnav run`` options that leave the reports out (quick_runs.no_reports), for a
+    test that reads only what the run did."""
+    from quick_runs import no_reports
+
+    return no_reports(tmp_path_factory.mktemp("no-reports"))
+
+
 BOX_ROOM = {
     "name": "box-room",
     "description": "a 4 x 4 m room with a box and a blue trash can",

@@ -20,6 +20,7 @@ from brainnav.models.demo import (
     plan_reply,
 )
 from brainnav.models.scripted import ScriptedServer
+from quick_runs import no_reports
 
 pytestmark = pytest.mark.slow  # episodes in the simulator against the scripted model server
 
@@ -36,8 +37,10 @@ def _offline(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def episode(out: Path, base_url: str, *extra: str) -> int:
+    """paper-1 with the llm brain; no reports (no test here reads them)."""
     return main(["run", "--task", "paper-1", "--brain", "llm", *SMALL, "--no-experience",
-                 "--out", str(out), "--base-url", base_url, "--model-backoff", "0.01", *extra])
+                 "--out", str(out), "--base-url", base_url, "--model-backoff", "0.01",
+                 *no_reports(out.parent), *extra])
 
 
 def run(tmp_path: Path, script: dict[str, Any], *extra: str,
@@ -123,7 +126,7 @@ def test_an_instruction_with_a_new_kind_reaches_the_model(tmp_path: Path) -> Non
     with ScriptedServer(script) as server:
         code = main(["run", "Find the fire extinguisher", "--brain", "llm", *SMALL,
                      "--no-experience", "--out", str(tmp_path / "run"), "--base-url",
-                     server.base_url, "--max-steps", "1"])
+                     server.base_url, "--max-steps", "1", *no_reports(tmp_path)])
     assert code == 0
     names = [r["body"]["response_format"]["json_schema"]["name"] for r in server.requests]
     assert names == ["PlanReply", "PerceptionReply", "DecisionReply"]
