@@ -14,6 +14,7 @@ import math
 import random
 import signal
 import socket
+import subprocess
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -83,6 +84,17 @@ def fake_robots(domain: int) -> Iterator[Callable[..., FakeRobot]]:
     finally:
         for robot in robots:
             robot.close()
+
+
+def stop_server(process: subprocess.Popen[Any]) -> None:
+    """Stop a test's ``sim serve`` as Ctrl-C does (it shuts its node down), killing it if it
+    has not ended within 10 s."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            process.kill()
 
 
 def die_with_parent() -> None:

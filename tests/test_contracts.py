@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 import os
 import random
-import signal
 import subprocess
 import sys
 import time
@@ -180,6 +179,8 @@ def ros_server() -> Iterator[RosServer]:
     """``brainnav sim serve --ros2`` on its own domain, limited to this machine (as in
     tests/test_ros2.py), shared by the ROS 2 robot's rigs."""
     pytest.importorskip("rclpy")
+    from ros2_fakes import stop_server
+
     domain = random.randint(20, 99)
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain),
            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
@@ -197,12 +198,7 @@ def ros_server() -> Iterator[RosServer]:
             assert "serving scene" in line, line
             yield RosServer(domain, process)
         finally:
-            if process.poll() is None:
-                process.send_signal(signal.SIGINT)
-                try:
-                    process.wait(timeout=10)
-                except subprocess.TimeoutExpired:
-                    process.kill()
+            stop_server(process)
 
 
 def ros2_rig(sim_topics: bool) -> RigFactory:

@@ -131,7 +131,7 @@ class Served:
 def nav2_server(nav2_env: dict[str, str]) -> Iterator[Served]:
     command = [sys.executable, "-m", "brainnav", "-v", "sim", "serve", "--ros2", "--nav2",
                "--scene", "lab", "--width", "160", "--height", "120", "--camera-rate", "20"]
-    from ros2_fakes import die_with_parent
+    from ros2_fakes import die_with_parent, stop_server
 
     # unbuffered: the start-up lines are read one by one, the rest by Served.log
     process = subprocess.Popen(command, env=nav2_env, bufsize=0, stdout=subprocess.PIPE,
@@ -142,12 +142,7 @@ def nav2_server(nav2_env: dict[str, str]) -> Iterator[Served]:
         line = process.stdout.readline().decode()
     assert "serving scene" in line, line
     yield Served(process)
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            process.kill()
+    stop_server(process)
 
 
 def _run(instruction: str, out: Path, no_reports: list[str]) -> list[str]:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import threading
@@ -167,7 +166,7 @@ def nav2_server(layouts: dict[str, dict[str, str]]) -> Iterator[subprocess.Popen
     """``brainnav sim serve --ros2 --nav2`` importing the Humble-layout build."""
     command = [sys.executable, "-m", "brainnav", "-v", "sim", "serve", "--ros2", "--nav2",
                "--scene", "lab", "--width", "160", "--height", "120", "--camera-rate", "20"]
-    from ros2_fakes import die_with_parent
+    from ros2_fakes import die_with_parent, stop_server
 
     # killed with this process: a killed pytest never tears a module's fixture down, and a
     # server left behind would answer the goals of every later run on its domain
@@ -182,12 +181,7 @@ def nav2_server(layouts: dict[str, dict[str, str]]) -> Iterator[subprocess.Popen
     # it serves the whole module: read its log as it comes, or a full pipe stalls it
     threading.Thread(target=process.stdout.read, daemon=True).start()
     yield process
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            process.kill()
+    stop_server(process)
 
 
 def _run(out: Path, no_reports: list[str], *flags: str) -> list[str]:

@@ -35,6 +35,7 @@ from brainnav.ros2.messages import (
     yaw_of,
 )
 from brainnav.types import MacroAction, ObjectSighting, Pose, ViewTruth
+from ros2_fakes import stop_server
 
 pytest.importorskip("rclpy")
 
@@ -69,12 +70,7 @@ def server(domain: int) -> Iterator[subprocess.Popen[str]]:
     line = process.stdout.readline()  # "serving scene ..." once the node is up
     assert "serving scene" in line, line
     yield process
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-        try:
-            process.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            process.kill()
+    stop_server(process)
 
 
 # ------------------------------------------------------------------------- conversions

@@ -11,7 +11,6 @@ import json
 import math
 import os
 import random
-import signal
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -32,6 +31,7 @@ from brainnav.ros2.messages import (
     rotate,
     yaw_of,
 )
+from ros2_fakes import stop_server
 
 pytest.importorskip("rclpy")
 pytest.importorskip("tf2_msgs.msg", reason="tf2_msgs: run tools/ros2/build_tf2_msgs.sh .venv")
@@ -66,12 +66,7 @@ def _serve(domain: int, *flags: str) -> Iterator[subprocess.Popen[str]]:
     try:
         yield process
     finally:
-        if process.poll() is None:
-            process.send_signal(signal.SIGINT)
-            try:
-                process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                process.kill()
+        stop_server(process)
 
 
 def _probe(domain: int) -> dict[str, Any]:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from brainnav.decision.rule_semantic import Prior
 from brainnav.mapping import MapState
@@ -92,7 +92,7 @@ class FrontierSearch:
             best = self.choose(found, next((f for f in found if f.cell == self.goal), None))
         self.came_from = best.path[0]
         if best.cell == self.goal:
-            best = Frontier(best.cell, best.gain, path_to_follow(self.path, best.path, state))
+            best = replace(best, path=path_to_follow(self.path, best.path, state))
         self.goal, self.path = best.cell, best.path
         note = (f"The nearest unseen space worth a look is {best.steps} steps away "
                 f"(a look from there would cross {best.view or best.gain} unseen cells).")
@@ -109,6 +109,7 @@ class FrontierSearch:
         here = (state.pose.x, state.pose.y)
 
         def score(frontier: Frontier) -> float:
+            # frontiers made without a view gain (a caller's own) score by the square's
             value = (frontier.view or frontier.gain) / (frontier.steps + STEP_OFFSET)
             if self.came_from is not None and first_stop(frontier.path, places) == \
                     self.came_from:
