@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from brainnav.scene.landing import ObstacleLanding
 from brainnav.scene.layout import PlacedObject
 from brainnav.scene.schema import DynamicObstacle, Person
 from brainnav.types import Pose, heading_of
@@ -69,6 +70,8 @@ class Appearing:
 
     spec: DynamicObstacle
     body: PlacedObject
+    #: where an ``ahead`` obstacle may land in the scene (never sealing a room); None: as asked
+    landing: ObstacleLanding | None = None
     placed: Pose | None = None
 
     def due(self, steps: int, robot: Pose) -> bool:
@@ -82,6 +85,8 @@ class Appearing:
 
     def place_for(self, robot: Pose) -> Pose:
         if self.spec.ahead is not None:
+            if self.landing is not None:
+                return self.landing.pose(self.body, self.spec.ahead, robot)
             ahead = robot.moved(self.spec.ahead)
             return Pose(ahead.x, ahead.y, robot.heading + 180.0)  # facing the robot
         assert self.spec.x is not None and self.spec.y is not None

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from brainnav.errors import SimulatorError
+from brainnav.scene.landing import ObstacleLanding
 from brainnav.scene.layout import Layout, PlacedObject, object_rooms, place_object, resolve
 from brainnav.scene.loader import load_scene
 from brainnav.scene.movers import Appearing, Walker
@@ -79,10 +80,11 @@ class SimWorld:
                             y=person.waypoints[0][1]), 0, dynamic=True))
             for person in self.spec.persons
         ]
+        landing = ObstacleLanding(self.layout)
         self.appearing = [
             Appearing(obstacle, place_object(
                 SceneObject(id=obstacle.id, category=obstacle.category, colour=obstacle.colour,
-                            size=obstacle.size, x=0.0, y=0.0), 0, dynamic=True))
+                            size=obstacle.size, x=0.0, y=0.0), 0, dynamic=True), landing)
             for obstacle in self.spec.dynamic_obstacles
         ]
         dynamic: list[tuple[PlacedObject, str | None]] = [(w.body, w.spec.trousers)

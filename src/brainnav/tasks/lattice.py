@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from brainnav.scene.landing import ObstacleLanding
 from brainnav.scene.layout import Layout, PlacedObject
 from brainnav.scene.schema import DynamicObstacle
 from brainnav.tasks.contact import (
@@ -65,24 +66,20 @@ State = tuple[int, int, int, int, Events]
 
 
 # --------------------------------------------------------------------------- events
-def _event_obstacle(spec: DynamicObstacle, at: tuple[float, float, float]) -> np.ndarray:
-    """The footprint (4, 2) of an event's obstacle landed at (x, y, heading)."""
+def _event_body(spec: DynamicObstacle, at: tuple[float, float, float] = (0.0, 0.0, 0.0)
+                ) -> PlacedObject:
+    """An event's obstacle as a placed object at (x, y, heading), as the simulator makes it."""
     from brainnav.scene.layout import place_object
     from brainnav.scene.schema import SceneObject
 
-    body = place_object(SceneObject(id=spec.id, category=spec.category, colour=spec.colour,
-                                    size=spec.size, x=at[0], y=at[1], heading=at[2]), 0)
-    return body.footprint()
+    return place_object(SceneObject(id=spec.id, category=spec.category, colour=spec.colour,
+                                    size=spec.size, x=at[0], y=at[1], heading=at[2]), 0,
+                        dynamic=True)
 
 
-def _landing(spec: DynamicObstacle, pose: Pose) -> tuple[float, float, float]:
-    """Where the simulator places an event's obstacle when it fires with the robot at pose
-    (:meth:`brainnav.scene.movers.Appearing.place_for`)."""
-    if spec.ahead is not None:
-        ahead = pose.moved(spec.ahead)
-        return (round(ahead.x, 6), round(ahead.y, 6), round(pose.heading + 180.0, 6))
-    assert spec.x is not None and spec.y is not None
-    return (spec.x, spec.y, spec.heading)
+def _event_obstacle(spec: DynamicObstacle, at: tuple[float, float, float]) -> np.ndarray:
+    """The footprint (4, 2) of an event's obstacle landed at (x, y, heading)."""
+    return _event_body(spec, at).footprint()
 
 
 def _due(spec: DynamicObstacle, macros: int, pose: Pose) -> bool:
@@ -131,6 +128,9 @@ class Lattice:
         self.layout, self.start, self.step_length = layout, start, step_length
         self.obstacles = Obstacles.of(layout, extra)
         self.events = tuple(layout.spec.dynamic_obstacles if events is None else events)
+        self._landing = ObstacleLanding(layout)
+        self._landings: dict[tuple[int, tuple[float, float, float]], tuple[float, float,
+                                                                            float]] = {}
         xmin, ymin, xmax, ymax = layout.bounds
         self._bounds = (xmin - 1.0, ymin - 1.0, xmax + 1.0, ymax + 1.0)
         self._moves: dict[tuple[int, int, int], bool] = {}
@@ -204,14 +204,29 @@ class Lattice:
         if all(at is not None for at in landed):
             return landed, 0  # everything fired: the count no longer matters
         fired = tuple(at if at is not None or not _due(spec, macros, pose)
-                      else _landing(spec, pose) for spec, at in zip(self.events, landed,
-                                                                     strict=True))
+                      else self.landing(index, pose)
+                      for index, (spec, at) in enumerate(zip(self.events, landed,
+                                                             strict=True)))
         return fired, macros
+
+    def landing(self, index: int, pose: Pose) -> tuple[float, float, float]:
+        """Where event ``index``'s obstacle lands when it fires with the robot at ``pose``:
+        where the simulator puts it (:class:`brainnav.scene.movers.Appearing`)."""
+        spec = self.events[index]
+        if spec.ahead is None:
+            assert spec.x is not None and spec.y is not None
+            return (spec.x, spec.y, spec.heading)
+        key = (index, (round(pose.x, 6), round(pose.y, 6), round(pose.heading, 6)))
+        if key not in self._landings:
+            landed = self._landing.pose(_event_body(spec), spec.ahead, pose)
+            self._landings[key] = (round(landed.x, 6), round(landed.y, 6),
+                                   round(landed.heading, 6))
+        return self._landings[key]
 
     def initial_events(self) -> Events:
         """Events at the start: those due at step 0 fired (the simulator's reset checks)."""
-        fired = tuple(_landing(spec, self.start) if _due(spec, 0, self.start) else None
-                      for spec in self.events)
+        fired = tuple(self.landing(index, self.start) if _due(spec, 0, self.start) else None
+                      for index, spec in enumerate(self.events))
         return fired, 0
 
     # ----------------------------------------------------------------------- search
