@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from brainnav import RunOptions, ontology
-from brainnav.decision.rule_match import Matcher, landmark_fits, place_fits
+from brainnav.decision.rule_match import Matcher, landmark_fits
 from brainnav.language import parse
 from brainnav.memory import RememberedObject
 from brainnav.run.runner import run_episode
@@ -86,8 +86,8 @@ def _obj(category: str, x: float, y: float, colour: str | None = None) -> Rememb
 
 
 def _ground(target: TargetSpec, *objects: RememberedObject,
-            surfaces: frozenset[tuple[int, int]] = frozenset()) -> RememberedObject | None:
-    return Matcher(None, 1.2).ground(target, objects, ORIGIN, ORIGIN, surfaces, 0.5)
+            surfaces: tuple[tuple[float, float], ...] = ()) -> RememberedObject | None:
+    return Matcher(None, 1.2).ground(target, objects, ORIGIN, ORIGIN, surfaces)
 
 
 def test_the_chair_next_to_the_table_is_chosen_not_the_nearer_one() -> None:
@@ -188,23 +188,25 @@ def test_between_two_landmarks() -> None:
         is False
 
 
-def _wall_cells(y: int, xs: range) -> frozenset[tuple[int, int]]:
-    return frozenset((x, y) for x in xs)
+def _wall_points(y: float, xs: tuple[float, float]) -> tuple[tuple[float, float], ...]:
+    return tuple((xs[0] + 0.1 * i, y) for i in range(round((xs[1] - xs[0]) / 0.1) + 1))
 
 
-def test_walls_and_corners_from_the_belief_surfaces() -> None:
-    wall = _wall_cells(10, range(-2, 8))  # a wall along y = 5 m
-    side = frozenset((8, y) for y in range(0, 11))  # and one along x = 4 m
-    surfaces = wall | side
-    assert place_fits((0.0, 4.4), "wall", surfaces, 0.5)
-    assert not place_fits((0.0, 1.0), "wall", surfaces, 0.5)
-    assert place_fits((3.5, 4.5), "corner", surfaces, 0.5)
-    assert not place_fits((0.0, 4.4), "corner", surfaces, 0.5)
-    assert place_fits((0.0, 1.0), "middle", surfaces, 0.5)
-    in_corner, open_floor = _obj("trash_can", 3.5, 4.5), _obj("trash_can", 0.0, 1.0)
+def test_walls_and_corners_from_the_surfaces_without_footprints() -> None:
+    """A perceiver that tells no footprints (a vision model): every surface counts, a
+    candidate is a small square at its position, those that fit are preferred, any else, and
+    the matcher says so (rule_places; with footprints: tests/test_relation_places.py)."""
+    wall = _wall_points(5.0, (-1.0, 4.0))  # a wall along y = 5 m
+    side = tuple((4.0, y) for y, _ in _wall_points(0.0, (0.0, 5.0)))  # and one along x = 4 m
+    surfaces = wall + side
+    in_corner, open_floor = _obj("trash_can", 3.7, 4.7), _obj("trash_can", 0.0, 1.0)
     target = _target("go to the trash can in the corner")
-    assert _ground(target, open_floor, in_corner, surfaces=surfaces) is in_corner
-    # no surface seen that fits: any one will do rather than none
+    matcher = Matcher(None, 1.2)
+    assert matcher.ground(target, (open_floor, in_corner), ORIGIN, ORIGIN, surfaces) \
+        is in_corner
+    assert any("no footprints" in n for n in matcher.take_notes())
+    assert _ground(target, open_floor, surfaces=surfaces) is open_floor  # none fits: any
+    # no surface seen at all: any one will do rather than none (said)
     assert _ground(target, open_floor) is open_floor
 
 

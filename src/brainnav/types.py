@@ -170,6 +170,25 @@ ACTIONS: tuple[MacroAction, ...] = tuple(MacroAction)
 
 
 @dataclass(frozen=True, slots=True)
+class Footprint:
+    """The floor a thing covers and how high it stands: a ``width`` x ``depth`` rectangle
+    (metres) whose depth axis points along ``facing`` (degrees clockwise, as headings: from the
+    view's centre in a perception, absolute, odometry frame, in memory), from ``base`` to
+    ``base + height`` above the floor. What tells a wall from the things standing by it (what
+    no thing's footprint covers is structure), and "under" from "on"."""
+
+    width: float
+    depth: float
+    facing: float = 0.0
+    base: float = 0.0
+    height: float = 0.0
+
+    @property
+    def top(self) -> float:
+        return self.base + self.height
+
+
+@dataclass(frozen=True, slots=True)
 class ObjectSighting:
     """Ground truth about one object seen in a view (the simulator's, never a camera's)."""
 
@@ -183,6 +202,7 @@ class ObjectSighting:
     label: str | None = None  # the scene's own free-text label ("red fire extinguisher")
     attributes: tuple[str, ...] = ()  # the scene's free-text attributes ("metal", "small")
     room: str = ""  # the type of the room it stands in ("kitchen"), "" outside rooms
+    footprint: Footprint | None = None  # facing from the view's centre
 
 
 @dataclass(frozen=True, eq=False)
@@ -288,6 +308,9 @@ class PerceivedObject:
     #: the type of room it stands in ("kitchen"), where the perceiver can tell (the ground
     #: truth perceiver, from the building's rooms); "" when it cannot
     room: str = ""
+    #: the floor it covers (facing from the view's centre) and its heights, where the
+    #: perceiver can tell (the ground truth can; a vision model's words do not): None else
+    footprint: Footprint | None = None
 
     @property
     def in_ontology(self) -> bool:

@@ -123,6 +123,8 @@ class RuleDecisionCenter:
         #: (subgoal index, target) -> the object headed for: kept while it fits
         self._committed: dict[tuple[Subgoal | None, TargetSpec], RememberedObject] = {}
         self._tour_note = ""  # the last order said for an any-order group
+        #: approximations the matcher made, said in the next decision's thought
+        self._approximations: list[str] = []
         self._moves = Moves(self._decision, self.settings.reach_distance,
                             self.settings.between_tolerance)
         self._ways = WaySettings(pass_radius=self.settings.pass_radius,
@@ -143,6 +145,8 @@ class RuleDecisionCenter:
         self._progress = self._motion_origin = self._cut = None
         self._home = None
         self._tour_note = ""
+        self._approximations = []
+        self._matcher.reset()
         self._committed.clear()
         self._moves.reset()
         return self._subgoals
@@ -214,7 +218,9 @@ class RuleDecisionCenter:
 
     def _decision(self, thought: str, action: Action,
                   commands: tuple[MacroAction, ...]) -> Decision:
-        return Decision(thought=thought.strip(), plan=self._plan_text(), action=action,
+        said, self._approximations = " ".join(self._approximations), []
+        return Decision(thought=f"{said} {thought.strip()}".strip(), plan=self._plan_text(),
+                        action=action,
                         commands=commands, subgoal_index=min(self._index,
                                                              len(self._subgoals) - 1))
 
@@ -226,7 +232,7 @@ class RuleDecisionCenter:
         (committed: the way to it is re-planned round what blocked it, rather than another
         one taken up)."""
         origin = self._progress.start if self._progress else context.pose
-        surfaces = context.map.surface_cells() if target.place else frozenset()
+        surfaces = context.map.surface_points() if target.place else ()
         if subgoal is None and self._index < len(self._subgoals):
             subgoal = self._subgoals[self._index]
         # by the subgoal, not its index: an any-order group's members change places
@@ -236,8 +242,10 @@ class RuleDecisionCenter:
         # model short of them)
         walking = subgoal is not None and subgoal.kind is SubgoalKind.FOLLOW
         found = self._matcher.ground(target, context.recall.objects, context.pose, origin,
-                                     surfaces, context.map.step_length,
-                                     keep=None if walking else self._committed.get(key))
+                                     surfaces, keep=None if walking else self._committed.get(key))
+        for note in self._matcher.take_notes():  # an approximation: warned, and thought
+            log.warning("grounding: %s", note)
+            self._approximations.append(f"Note: {note}.")
         if found is not None:
             self._committed[key] = found
         return found

@@ -12,9 +12,13 @@ end": the farthest from where the subgoal began). Otherwise the nearest.
 A landmark relation (``near_how``: "next to", "under", "behind the sofa", "between the sofa
 and the table", "the chair closest to the window") is judged on the remembered positions, as
 seen from where the subgoal began; a candidate with no landmark of the kind near it is no goal
-until one is seen. A place ("against the wall", "in the corner") is judged on the surfaces the
-free-space belief holds around the candidate: straight runs of surface cells beside it (a
-wall), or two at right angles (a corner); the candidates that fit are preferred.
+until one is seen. A place ("against the wall", "in the corner") is judged on the structure
+around the candidate's footprint: the surfaces sight rays ended on that no perceived thing's
+footprint explains, a straight run of them beside it (a wall) or two at right angles (a corner)
+(:mod:`brainnav.decision.rule_places`); only the candidates that fit are goals, where the
+perceiver tells footprints, and the ones that fit are preferred where it does not (then walls
+and furniture look alike, and the matcher says so). "Under" and "on" are judged on footprints
+and heights where the perceiver tells them, else on centres (said).
 """
 
 from __future__ import annotations
@@ -23,6 +27,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import replace
 
+import numpy as np
+
+from brainnav.decision import rule_places
 from brainnav.decision.base import DecisionContext
 from brainnav.grounding import Grounder, ground_kind
 from brainnav.memory import RememberedObject
@@ -46,12 +53,8 @@ STACKED = 0.8
 #: "behind", "in front of", "left of", "between": the landmark within this many near radii
 #: (such a thing stands a little farther off than one "next to" it).
 SIDED_REACH = 1.5
-#: A wall beside a thing: a straight run of this many surface cells within WALL_REACH metres.
-WALL_RUN = 3
-WALL_REACH = 1.1
 
 Point = tuple[float, float]
-Cell = tuple[int, int]
 #: The one headed for stays the goal while it is at most this much farther than the nearest
 #: that fits (metres): a robot blocked on the way to one grey can switched to the other and
 #: back, and ran out of steps between them (issue 24).
@@ -75,6 +78,24 @@ class Matcher:
         self.grounder = grounder
         self.near_radius = near_radius
         self._kinds: dict[str, str | None] = {}
+        #: approximations made in grounding, each said once (take_notes)
+        self._notes: list[str] = []
+        self._said: set[str] = set()
+
+    def note(self, text: str) -> None:
+        """Say an approximation once an episode: the rule brain warns of it and puts it in
+        the step's thought."""
+        if text not in self._said:
+            self._said.add(text)
+            self._notes.append(text)
+
+    def take_notes(self) -> list[str]:
+        """The approximations noted since the last call."""
+        notes, self._notes = self._notes, []
+        return notes
+
+    def reset(self) -> None:
+        self._notes, self._said = [], set()
 
     def kind_of_label(self, label: str) -> str | None:
         if label not in self._kinds:
@@ -124,24 +145,23 @@ class Matcher:
         return []
 
     def ground(self, target: TargetSpec, objects: tuple[RememberedObject, ...], here: Pose,
-               origin: Pose, surfaces: frozenset[Cell] = frozenset(),
-               cell_size: float = 0.5, keep: RememberedObject | None = None
-               ) -> RememberedObject | None:
+               origin: Pose, surfaces: Sequence[Point] = (),
+               keep: RememberedObject | None = None) -> RememberedObject | None:
         """The remembered object the words refer to; None if not seen (or not enough seen:
-        the second door needs two doors on that side). ``surfaces`` are the free-space
-        belief's surface cells (of ``cell_size`` metres), for walls and corners. Of several
+        the second door needs two doors on that side). ``surfaces`` are where the map's sight
+        rays ended (MapState.surface_points), for walls and corners. Of several
         that fit, ``keep`` (the one headed for so far) while it still fits and is not much
         farther than the nearest. "The desk with the flowerpot on it": a desk that fits the
         words, else a table that does (ontology.SAID_FOR_BROADER: people call a table so)."""
-        found = self._ground(target, objects, here, origin, surfaces, cell_size, keep)
+        found = self._ground(target, objects, here, origin, surfaces, keep)
         broader = SAID_FOR_BROADER.get(target.category or "")
         if found is None and broader:
             found = self._ground(replace(target, category=broader), objects, here, origin,
-                                 surfaces, cell_size, keep)
+                                 surfaces, keep)
         return found
 
     def _ground(self, target: TargetSpec, objects: tuple[RememberedObject, ...], here: Pose,
-                origin: Pose, surfaces: frozenset[Cell], cell_size: float,
+                origin: Pose, surfaces: Sequence[Point],
                 keep: RememberedObject | None) -> RememberedObject | None:
         found = [o for o in self.candidates(target, objects) if o.position is not None
                  or not (target.ordinal or target.extreme)]
@@ -160,16 +180,18 @@ class Matcher:
                 origin.heading) <= high] or found
         if target.place and target.place.startswith("room:"):
             found = in_room(found, target.place.removeprefix("room:"), objects)
-        elif target.place:  # "the bin in the corner": those that fit, if any do
-            found = [o for o in found if o.position is not None and place_fits(
-                o.position, target.place, surfaces, cell_size)] or found
+        elif target.place:  # "the bin in the corner"
+            found = self._placed(found, target, objects, surfaces)
         if target.near:
             near = self.landmarks(target.near, objects)
             also = self.landmarks(target.near_also, objects)
             # "the table where the flowerpot is": another table will not do; keep looking
-            found = [o for o in found if o.position is not None and landmark_fits(
-                o.position, target.near_how, _others(near, o.position), also, origin,
-                self.near_radius)]
+            if target.near_how in ("on", "under"):
+                found = self._stacked(found, target, objects)
+            else:
+                found = [o for o in found if o.position is not None and landmark_fits(
+                    o.position, target.near_how, _others(near, o.position),
+                    _others(also, o.position), origin, self.near_radius)]
             if target.near_how in (None, "next_to"):  # right by one first, if one is
                 found = _right_by(found, near, self.near_radius) or found
             if target.near_how in ("closest", "farthest"):
@@ -190,6 +212,70 @@ class Matcher:
         if kept is not None and gap(kept) <= gap(nearest) + KEEP_SLACK:
             return kept
         return nearest
+
+
+    def _placed(self, found: list[RememberedObject], target: TargetSpec,
+                objects: tuple[RememberedObject, ...],
+                surfaces: Sequence[Point]) -> list[RememberedObject]:
+        """ "The bin in the corner": the candidates whose footprints stand so to the walls
+        (rule_places). Where the perceiver tells footprints, only those (another bin will
+        not do: the search goes on); where it tells none, walls and furniture look alike and
+        a candidate is a point, so those that fit are preferred, any else (said); with no
+        sight at all, any (said)."""
+        assert target.place is not None
+        what = target.describe()
+        if not surfaces:
+            if found:
+                self.note(f"'{what}': the perceiver reports no sight, so I cannot see walls "
+                          "or corners and take any that fits the rest of the words")
+            return found
+        placed = [o for o in found if o.position is not None]
+        if not placed:
+            return found
+        told = any(o.footprint is not None for o in objects)
+        walls = rule_places.structure(surfaces, objects) if told else np.asarray(surfaces)
+        fits = []
+        for obj in placed:
+            rect = rule_places.Rect.of(obj)
+            if rect is None:
+                assert obj.position is not None
+                rect = rule_places.Rect.around(obj.position)
+            if rule_places.place_fits(rect, target.place, walls):
+                fits.append(obj)
+        if told:
+            return fits
+        self.note(f"'{what}': the perceiver tells no footprints, so walls and furniture look "
+                  "alike to me and I prefer one that fits, else any")
+        return fits or found
+
+    def _stacked(self, found: list[RememberedObject], target: TargetSpec,
+                 objects: tuple[RememberedObject, ...]) -> list[RememberedObject]:
+        """ "The box under the table", "the plant on the table": by footprints and heights
+        where both have them, else centres within STACKED (said: then on and under are
+        alike)."""
+        assert target.near_how is not None
+        marks = [m for said in _said(target.near)
+                 for m in objects if m.position is not None
+                 and (matches_category(m.category, said)
+                      or (m.label and self.kind_of_label(m.label) == said))]
+        out = []
+        for obj in found:
+            if obj.position is None:
+                continue
+            for mark in marks:
+                if mark is obj:
+                    continue
+                fits = rule_places.stacked(obj, mark, target.near_how)
+                if fits is None:
+                    assert mark.position is not None
+                    fits = math.dist(obj.position, mark.position) <= STACKED
+                    self.note(f"'{target.describe()}': no footprint or height is told, so "
+                              f"'{target.near_how.replace('_', ' ')}' is judged by centres "
+                              f"within {STACKED} m (on and under look alike)")
+                if fits:
+                    out.append(obj)
+                    break
+        return out
 
 
 def _said(kind: str | None) -> tuple[str, ...]:
@@ -271,7 +357,7 @@ def landmark_fits(position: Point, how: str | None, near: Sequence[Point],
         return bool(near)  # which one is decided among them all (_by_landmark)
     if how == "between":
         return any(_between(position, a, b) for a in near for b in also)
-    if how in ("on", "under"):
+    if how in ("on", "under"):  # by centres here: Matcher._stacked uses footprints
         return any(math.dist(position, n) <= STACKED for n in near)
     if how in ("in_front_of", "behind", "left_of", "right_of"):
         return any(math.dist(position, n) <= radius * SIDED_REACH
@@ -307,29 +393,6 @@ def _between(position: Point, a: Point, b: Point) -> bool:
         return False
     closest = (a[0] + t * ax, a[1] + t * ay)
     return math.dist(position, closest) <= max(0.8, 0.3 * math.sqrt(length2))
-
-
-def place_fits(position: Point, place: str, surfaces: frozenset[Cell],
-               cell_size: float) -> bool:
-    """Whether the belief's surface cells show a wall (a straight run of WALL_RUN cells
-    within WALL_REACH) beside the position, or, for "corner", runs both ways at right angles
-    (for "middle", none).
-    Cells within a cell of the position are its own hull, not a wall."""
-    rows: dict[int, int] = {}
-    columns: dict[int, int] = {}
-    for cx, cy in surfaces:
-        centre = (cx * cell_size, cy * cell_size)
-        gap = math.dist(centre, position)
-        if cell_size * 0.75 < gap <= WALL_REACH:
-            rows[cy] = rows.get(cy, 0) + 1
-            columns[cx] = columns.get(cx, 0) + 1
-    along_x = any(n >= WALL_RUN for n in rows.values())
-    along_y = any(n >= WALL_RUN for n in columns.values())
-    if place == "corner":
-        return along_x and along_y
-    if place == "middle":  # "the table in the middle of the room": no wall beside it
-        return not (along_x or along_y)
-    return along_x or along_y
 
 
 def _is_excluded(obj: RememberedObject, excluded: TargetSpec, target: TargetSpec,

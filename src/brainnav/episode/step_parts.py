@@ -34,6 +34,16 @@ class PoseRecord(Record):
 
 
 # ----------------------------------------------------------------------- perception
+class FootprintRecord(Record):
+    """The floor a perceived object covers (facing from the view's centre) and its heights."""
+
+    width: float
+    depth: float
+    facing: float = 0.0
+    base: float = 0.0
+    height: float = 0.0
+
+
 class ObjectRecord(Record):
     """One object a perceiver reported in a view."""
 
@@ -43,6 +53,7 @@ class ObjectRecord(Record):
     distance: float | None = None  # None when the perceiver cannot tell
     bearing: float = 0.0  # degrees from the view's centre, clockwise positive
     label: str = ""
+    footprint: FootprintRecord | None = None  # where the perceiver tells it
 
 
 class ViewRecord(Record):

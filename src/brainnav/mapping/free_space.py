@@ -33,10 +33,17 @@ OCCUPIED_GAP = 0.2
 CLEAR_SHORT = 0.4
 #: An unknown step into a cell a view saw clear.
 SEEN_COST = 1.2
+#: Where sight rays ended, kept on a finer grid than the cells (metres): the surfaces walls
+#: and corners are told by (a wall is a line of them that no thing's footprint explains).
+SURFACE_GRAIN = 0.1
 
 
 def _edge(a: Cell, b: Cell) -> tuple[Cell, Cell]:
     return (a, b) if a <= b else (b, a)
+
+
+def _grain(point: tuple[float, float]) -> Cell:
+    return round(point[0] / SURFACE_GRAIN), round(point[1] / SURFACE_GRAIN)
 
 
 class FreeSpaceBelief:
@@ -54,6 +61,9 @@ class FreeSpaceBelief:
         #: the robot came near and went back (val-targeted-search-019)
         self.hits: set[Cell] = set()
         self.walked: set[Cell] = set()  # cells a move started or ended on
+        #: where sight rays ended, to SURFACE_GRAIN (keys: position / grain, rounded); a ray
+        #: that later passes well short of its end through one clears it (a walker went on)
+        self.surfaces: set[Cell] = set()
 
     def observe_sight(self, x: float, y: float, heading: float,
                       sight: Iterable[tuple[float, float]], step_length: float) -> None:
@@ -70,13 +80,19 @@ class FreeSpaceBelief:
                 self.seen.add(cell)
                 # a ray through a cell's middle, well short of its end: nothing stands there
                 # now (a person who walked on, not a wall)
-                if along < distance - CLEAR_SHORT and math.dist(
-                        point, cell_position(cell, step_length)) <= OCCUPIED_GAP:
-                    self.occupied.discard(cell)
+                if along < distance - CLEAR_SHORT:
+                    grain = _grain(point)
+                    # only through its middle: a ray grazing a wall leaves the wall alone
+                    if math.dist(point, (grain[0] * SURFACE_GRAIN,
+                                         grain[1] * SURFACE_GRAIN)) <= SURFACE_GRAIN / 3:
+                        self.surfaces.discard(grain)
+                    if math.dist(point, cell_position(cell, step_length)) <= OCCUPIED_GAP:
+                        self.occupied.discard(cell)
             if distance < SIGHT_RANGE:
                 end = (x + fx * distance, y + fy * distance)
                 cell = cell_of(*end, step_length)
                 self.hits.add(cell)
+                self.surfaces.add(_grain(end))
                 if math.dist(end, cell_position(cell, step_length)) <= OCCUPIED_GAP and \
                         cell not in self.walked:
                     self.occupied.add(cell)

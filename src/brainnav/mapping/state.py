@@ -19,7 +19,7 @@ from enum import StrEnum
 import networkx as nx
 
 from brainnav.mapping.coordinates import Cell, cell_of, cell_position
-from brainnav.mapping.free_space import FreeSpaceBelief
+from brainnav.mapping.free_space import SURFACE_GRAIN, FreeSpaceBelief
 from brainnav.mapping.frontier import Frontier, frontiers
 from brainnav.types import Direction, MacroAction, Pose, heading_of
 
@@ -210,6 +210,13 @@ class MapState:
         """Cells a sight ray ended in (walls, furniture at camera height): where "against the
         wall" and "in the corner" are told (rule_match.place_fits)."""
         return frozenset(self._free_space.hits | self._free_space.occupied)
+
+    def surface_points(self) -> tuple[tuple[float, float], ...]:
+        """Where sight rays ended (walls, and things at camera height), to the belief's
+        SURFACE_GRAIN, in a fixed order: which of them are walls is told by what no thing's
+        footprint explains (rule_match.structure)."""
+        grain = SURFACE_GRAIN
+        return tuple((gx * grain, gy * grain) for gx, gy in sorted(self._free_space.surfaces))
 
     def route(self, start: Cell, goals: Iterable[Cell]) -> list[Cell] | None:
         """The cheapest way over the free-space belief from ``start`` to any goal cell (A*;

@@ -7,11 +7,12 @@ decision center names a place, the map gives the fewest-steps way there.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from brainnav import ontology
 from brainnav.grounding import Grounder
 from brainnav.types import (
+    Footprint,
     MacroAction,
     PerceivedObject,
     Perception,
@@ -36,6 +37,33 @@ MOVING_CATEGORIES = frozenset({"person"})
 #: recall_like() lists objects scoring at most this far below the best one: a clear match
 #: does not come with a tail of weak ones, a close call shows every candidate.
 RECALL_BAND = 0.2
+
+
+def footprint_centre(camera: tuple[float, float], heading: float, distance: float,
+                     footprint: Footprint) -> tuple[float, float]:
+    """Where the centre of a footprint (facing absolute) stands that was seen from
+    ``camera`` along ``heading`` (the bearing to its centre, as perceivers report it) with
+    its nearest point ``distance`` metres off: the point on that bearing from which the
+    rectangle's nearest point is that far (bisection; the gap grows with the range)."""
+    ux, uy = heading_vector(heading)
+    fx, fy = heading_vector(footprint.facing)
+    along_right = abs(ux * fy - uy * fx)  # |u . right|, the right being (fy, -fx)
+    along_front = abs(ux * fx + uy * fy)
+    half_w, half_d = footprint.width / 2, footprint.depth / 2
+
+    def gap(reach: float) -> float:
+        return math.hypot(max(reach * along_right - half_w, 0.0),
+                          max(reach * along_front - half_d, 0.0))
+
+    low, high = distance, distance + half_w + half_d
+    for _ in range(30):
+        middle = (low + high) / 2
+        if gap(middle) < distance:
+            low = middle
+        else:
+            high = middle
+    reach = (low + high) / 2
+    return camera[0] + ux * reach, camera[1] + uy * reach
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,6 +92,11 @@ class RememberedObject:
     label: str = ""  # the perceiver's own words for it, newest sighting's ("blue plastic bin")
     attributes: tuple[str, ...] = ()  # free words: colour, material, size
     room: str = ""  # the type of room the perceiver said it stands in ("kitchen"), if any
+    #: the floor it covers, facing absolute (odometry frame), where the perceiver tells it
+    footprint: Footprint | None = None
+    #: where that footprint's centre is (odometry frame): ``position`` is where the thing
+    #: was seen, at its face; this is behind the face by the depth the footprint says
+    centre: tuple[float, float] | None = None
 
     @property
     def words(self) -> str:
@@ -129,6 +162,11 @@ class Memory:
         if self.use_positions and obj.distance is not None:
             dx, dy = heading_vector(heading)
             position = (pose.x + dx * obj.distance, pose.y + dy * obj.distance)
+        footprint = centre = None
+        if obj.footprint is not None:
+            footprint = replace(obj.footprint, facing=heading - obj.bearing + obj.footprint.facing)
+            if position is not None and obj.distance is not None:
+                centre = footprint_centre((pose.x, pose.y), heading, obj.distance, footprint)
         weight = 1.0 / max(obj.distance or 1.0, 0.5) ** 2  # near sightings measure better
         radius = max(SAME_OBJECT_RADIUS, 0.25 * (obj.distance or 0.0))
         for known in self.objects:
@@ -143,6 +181,10 @@ class Memory:
                 (kx, ky), (px, py) = known.position, position
                 position = ((kx * known.weight + px * weight) / total,
                             (ky * known.weight + py * weight) / total)
+                if centre is not None and known.centre is not None:
+                    (kx, ky), (px, py) = known.centre, centre
+                    centre = ((kx * known.weight + px * weight) / total,
+                              (ky * known.weight + py * weight) / total)
                 known.weight = total
             else:
                 known.weight = weight
@@ -155,11 +197,14 @@ class Memory:
                 known.attributes = obj.attributes
             if obj.room:
                 known.room = obj.room
+            if footprint is not None:
+                known.footprint = footprint
+                known.centre = centre or known.centre
             return known
         remembered = RememberedObject(obj.category, obj.colour, obj.name, position, place,
                                       heading, obj.distance, step, weight=weight,
                                       label=obj.label, attributes=obj.attributes,
-                                      room=obj.room)
+                                      room=obj.room, footprint=footprint, centre=centre)
         self.objects.append(remembered)
         return remembered
 

@@ -61,7 +61,8 @@ class GroundTruthPerceiver:
             objects = tuple(
                 PerceivedObject(category=s.category, colour=s.colour, name=s.name,
                                 distance=s.distance, bearing=s.bearing, label=label_of(s),
-                                attributes=s.attributes, room=s.room)
+                                attributes=s.attributes, room=s.room,
+                                footprint=s.footprint)
                 for s in known.objects
                 if s.visible_fraction >= self.min_visible and s.distance <= self.max_range
             )

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from brainnav.errors import RobotConnectionError
-from brainnav.types import ObjectSighting, Pose, ViewTruth
+from brainnav.types import Footprint, ObjectSighting, Pose, ViewTruth
 
 #: Side topics of ``brainnav sim serve --ros2`` that a real robot does not have.
 SIM_GROUND_TRUTH = "/brainnav_sim/ground_truth"
@@ -95,7 +95,9 @@ def truth_to_json(stamp: Stamp, truth: ViewTruth) -> str:
 def truth_from_json(text: str) -> tuple[Stamp, ViewTruth]:
     """Inverse of :func:`truth_to_json`: (stamp, the truth about that image)."""
     data = json.loads(text)
-    objects = tuple(ObjectSighting(**{**o, "attributes": tuple(o.get("attributes", ()))})
+    objects = tuple(ObjectSighting(**{**o, "attributes": tuple(o.get("attributes", ())),
+                                      "footprint": Footprint(**o["footprint"])
+                                      if o.get("footprint") else None})
                     for o in data["objects"])
     stamp = (int(data["stamp"][0]), int(data["stamp"][1]))
     return stamp, ViewTruth(objects=objects, free_distance=float(data["free_distance"]))

@@ -20,7 +20,14 @@ from brainnav.geometry import rectangle_distance
 from brainnav.scene.layout import PlacedObject
 from brainnav.scene.settings import SimConfig
 from brainnav.sim._mujoco import mujoco
-from brainnav.types import ObjectSighting, Pose, heading_difference, heading_of, heading_vector
+from brainnav.types import (
+    Footprint,
+    ObjectSighting,
+    Pose,
+    heading_difference,
+    heading_of,
+    heading_vector,
+)
 
 # object visuals, walls, and the exact primitives of furniture drawn as merged meshes (the
 # meshes lie inside them, so the primitives answer every ray that meets an object)
@@ -163,6 +170,9 @@ class SightingModel:
                                                  heading), 2),
                 visible_fraction=round(int(visible[index]) / _POINTS_PER_OBJECT, 3),
                 label=label, attributes=attributes, room=self._rooms.get(obj.id, ""),
+                footprint=Footprint(obj.size[0], obj.size[1],
+                                    round(heading_difference(obj.heading, heading), 2),
+                                    obj.z, obj.size[2]),
             ))
         sightings.sort(key=lambda s: s.distance)
         return tuple(sightings)
