@@ -69,6 +69,10 @@ def test_every_kind_of_relation_names_its_goal_alone(seed: int, suite: list[Task
     hows = {_check_relation(task) for task in tasks}
     assert {"between", "closest", "farthest", "room"} <= hows, hows
     assert hows & {"in_front_of", "behind", "left_of", "right_of"}, hows
+    # walls and corners (issue 23): where a building has a thing so placed, alone of its kind;
+    # between two of one kind ("the table between the two trash cans") at the val scenes
+    assert hows & {"corner", "wall"}, hows
+    assert "two" in hows or seed != 10_000, hows
 
 
 def _check_relation(task: Task) -> str:
@@ -79,6 +83,17 @@ def _check_relation(task: Task) -> str:
     assert ontology.answers_to(goal.category, target.category)
     others = _of_kind(layout, goal.category, goal.id)
     assert others  # the words must choose
+    walls = [(w.corners(), w.yaw) for w in layout.walls]
+    if target.place == "corner":  # right in one, no other of its kind even near one
+        assert landmarks.in_a_corner(goal.footprint(), walls, strict=True)
+        assert not any(landmarks.in_a_corner(o.footprint(), walls, strict=False)
+                       for o in others), task.instruction
+        return "corner"
+    if target.place == "wall":
+        assert landmarks.by_a_wall(goal.footprint(), walls, strict=True)
+        assert not any(landmarks.by_a_wall(o.footprint(), walls, strict=False)
+                       for o in others), task.instruction
+        return "wall"
     if target.place:  # "the box in the storage room": the only one in such a room
         rooms = object_rooms(layout)
         assert target.place == f"room:{rooms[goal.id]}"
@@ -93,12 +108,15 @@ def _check_relation(task: Task) -> str:
         assert any(landmarks.on_side(here, m, start, how, strict=True) for m in marks)
         assert not any(landmarks.on_side(o, m, start, how, strict=False)
                        for o in rest for m in marks), task.instruction
-    elif how == "between":
+    elif how == "between":  # of two kinds, or of one ("between the two chairs")
         pairs = [(a, b.footprint_centre()) for a in marks
-                 for b in _of_kind(layout, target.near_also or "", goal.id)]
+                 for b in _of_kind(layout, target.near_also or "", goal.id)
+                 if math.dist(a, b.footprint_centre()) > 0.05]
         assert any(landmarks.between(here, a, b, strict=True) for a, b in pairs)
         assert not any(landmarks.between(o, a, b, strict=False) for o in rest
                        for a, b in pairs), task.instruction
+        if target.near == target.near_also:
+            return "two"
     elif how in ("closest", "farthest"):
         assert landmarks.clearly_extreme(here, rest, marks, how), task.instruction
     else:  # next to, on

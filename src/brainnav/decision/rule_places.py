@@ -48,18 +48,22 @@ MIDDLE_CLEAR = 1.0
 #: A wall's points: within this band of a line, at least MIN_POINTS of them over MIN_SPAN
 #: metres along it, and at least BEYOND_POINTS of them BEYOND metres past an end of the thing.
 LINE_WIDTH = 0.12
-MIN_POINTS = 4
-MIN_SPAN = 0.6
+MIN_POINTS = 7
+MIN_SPAN = 0.9
 BEYOND = 0.15
-BEYOND_POINTS = 2
+BEYOND_POINTS = 3
 #: How far along a side, past the thing's ends, its wall is looked for (metres).
-ALONG = 1.5
+ALONG = 2.5
 #: The outward directions tried (degrees apart), and how far apart two walls' directions must
 #: be to count as two (else the weaker is the stronger one seen askew).
 ANGLE_STEP = 5
 DISTINCT = 35.0
+#: A building's walls meet at right angles: past the strongest wall by a thing, another
+#: counts only within this many degrees of a right angle (or a straight one) to it (a band
+#: askew across one wall's points, or a stray run of unexplained surface, is none).
+SQUARE = 15.0
 #: Corner: the two walls' directions this far apart (degrees).
-CORNER_ANGLES = (60.0, 120.0)
+CORNER_ANGLES = (70.0, 110.0)
 #: A candidate with no footprint: a square this wide at its remembered position.
 POINT_SIZE = 0.3
 #: "Under" / "on": the thing's footprint centre within the landmark's footprint grown by this.
@@ -154,7 +158,9 @@ def walls_beside(rect: Rect, points: np.ndarray, reach: float) -> list[Wall]:
     found.sort(key=lambda w: (-w.points, w.gap))
     kept: list[Wall] = []
     for wall in found:
-        if all(_apart(wall.normal, k.normal) >= DISTINCT for k in kept):
+        square = not kept or _apart(wall.normal % 90.0, kept[0].normal % 90.0) <= SQUARE \
+            or _apart(wall.normal % 90.0, kept[0].normal % 90.0) >= 90.0 - SQUARE
+        if square and all(_apart(wall.normal, k.normal) >= DISTINCT for k in kept):
             kept.append(wall)
     return kept
 

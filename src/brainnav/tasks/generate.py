@@ -306,8 +306,15 @@ _RELATION_WORDS_OF: dict[str, tuple[tuple[str, ...], str]] = {
     "farthest": (("farthest from", "furthest from"), "farthest"),
 }
 _SIDES = ("in_front_of", "behind", "left_of", "right_of")
-#: Relations drawn alike, each where the scene has one: sides count as one.
-_RELATION_GROUPS = ("next", "on", "in", "side", "between", "closest", "farthest")
+#: Where in the building ("in the corner", "against the wall": TargetSpec.place).
+_PLACE_WORDS: dict[str, tuple[str, ...]] = {
+    "corner": ("in the corner",), "wall": ("against the wall", "by the wall")}
+#: Relations drawn alike, each where the scene has one: sides count as one; "two" is
+#: between two of one kind ("the chair between the two tables").
+_RELATION_GROUPS = ("next", "on", "in", "side", "between", "closest", "farthest", "two",
+                    "corner", "wall")
+#: The plural of a kind's words, for "between the two ...".
+_PLURAL = {"box": "boxes", "bookshelf": "bookshelves"}
 
 
 def _sided(layout: Layout, obj: PlacedObject, others: list[PlacedObject],
@@ -337,6 +344,37 @@ def _between(layout: Layout, obj: PlacedObject, others: list[PlacedObject],
             for o in others for a, b in pairs):
         return []
     return [_Told(obj, "between", kind, also)]
+
+
+def _between_two(layout: Layout, obj: PlacedObject, others: list[PlacedObject],
+                 kind: str) -> list[_Told]:
+    """"The chair between the two tables": the goal in the middle of two landmarks of one
+    kind, no other thing of its kind anywhere near between any two of them."""
+    told = _between(layout, obj, others, kind, kind)
+    return [_Told(obj, "two", kind, kind)] if told else []
+
+
+def _walls(layout: Layout) -> list[tuple[np.ndarray, float]]:
+    return [(w.corners(), w.yaw) for w in layout.walls]
+
+
+def _placed(layout: Layout, obj: PlacedObject, others: list[PlacedObject]) -> list[_Told]:
+    """"The plant in the corner", "the trash can against the wall": the goal's footprint
+    right by two walls at right angles (by one), no other thing of its kind even near two
+    (one). Not of a thing as flat as a door or a window: it is part of its wall."""
+    if obj.size[1] <= 0.15:
+        return []
+    walls = _walls(layout)
+    goal = obj.footprint()
+    rest = [o.footprint() for o in others]
+    out = []
+    if landmarks.in_a_corner(goal, walls, strict=True) and not any(
+            landmarks.in_a_corner(o, walls, strict=False) for o in rest):
+        out.append(_Told(obj, "corner", ""))
+    if landmarks.by_a_wall(goal, walls, strict=True) and not any(
+            landmarks.by_a_wall(o, walls, strict=False) for o in rest):
+        out.append(_Told(obj, "wall", ""))
+    return out
 
 
 def _extreme(layout: Layout, obj: PlacedObject, others: list[PlacedObject],
@@ -371,8 +409,11 @@ def _relation_options(layout: Layout) -> dict[str, list[_Told]]:
             for told in _extreme(layout, obj, others, kind):
                 options[told.how].append(told)
         for i, kind in enumerate(kinds):
+            options["two"] += _between_two(layout, obj, others, kind)
             for also in kinds[i + 1:]:
                 options["between"] += _between(layout, obj, others, kind, also)
+        for told in _placed(layout, obj, others):
+            options[told.how].append(told)
         room = rooms.get(obj.id)
         if room and not any(rooms.get(o.id) == room for o in others):
             options["in"].append(_Told(obj, "in", room))
@@ -384,6 +425,11 @@ def _relation_words(told: _Told, rng: np.random.Generator) -> str:
     what = told.what.replace("_", " ")
     if told.how == "in":
         return f"Go to the {noun} in the {what}."
+    if told.how in _PLACE_WORDS:
+        said = _PLACE_WORDS[told.how]
+        return f"Go to the {noun} {said[int(rng.integers(len(said)))]}."
+    if told.how == "two":
+        return f"Go to the {noun} between the two {_PLURAL.get(told.what, what + 's')}."
     said, _ = _RELATION_WORDS_OF[told.how]
     words = said[int(rng.integers(len(said)))]
     if told.how == "between":
@@ -412,6 +458,11 @@ def _relation(scene: str, layout: Layout, rng: np.random.Generator) -> Task | No
     def fits(target: Any) -> bool:
         if told.how == "in":
             said = target.place == f"room:{told.what}"
+        elif told.how in _PLACE_WORDS:
+            said = target.place == told.how and target.near is None
+        elif told.how == "two":
+            said = (target.near == target.near_also == told.what
+                    and target.near_how == "between")
         else:
             said = (target.near == told.what and (target.near_also or "") == told.also
                     and target.near_how == _RELATION_WORDS_OF[told.how][1])

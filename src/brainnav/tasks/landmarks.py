@@ -12,6 +12,11 @@ Points are footprint centres ``(x, y)``; headings as everywhere, clockwise from 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from brainnav.geometry import rectangle_distance
 
 Point = tuple[float, float]
 
@@ -107,3 +112,43 @@ def clearly_extreme(goal: Point, others: list[Point], landmarks: list[Point],
     if how == "closest":
         return mine <= CLOSEST_REACH and all(g >= mine + CLOSER for g in theirs)
     return all(g <= mine - FARTHER for g in theirs)
+
+
+#: "against the wall": the goal's footprint this close to a wall (metres; the matcher allows
+#: 0.35 m from the line it sees), every other instance of its kind at least LOOSE_WALL from
+#: every wall. "In the corner": within CORNER_NEAR of two walls at right angles (the matcher:
+#: 0.5 m), every other instance not within LOOSE_CORNER of two such.
+WALL_NEAR = 0.2
+LOOSE_WALL = 0.8
+CORNER_NEAR = 0.3
+LOOSE_CORNER = 1.0
+#: Two walls this far apart in direction (degrees, 0-90) make a corner.
+RIGHT_ANGLE = 60.0
+
+
+def rectangles_gap(a: np.ndarray, b: np.ndarray) -> float:
+    """Metres between two filled rectangles (4 corners each, in order round): 0 when they
+    touch or overlap (the nearest points of two convex shapes include a corner of one)."""
+    return float(min(rectangle_distance(a, b).min(), rectangle_distance(b, a).min()))
+
+
+def _near_walls(footprint: np.ndarray, walls: Sequence[tuple[np.ndarray, float]],
+                reach: float) -> list[float]:
+    """The directions (degrees, mod 180) of the walls within ``reach`` of a footprint;
+    ``walls`` are (corners, yaw) of each wall piece."""
+    return [yaw % 180.0 for corners, yaw in walls if rectangles_gap(footprint, corners) <= reach]
+
+
+def by_a_wall(footprint: np.ndarray, walls: Sequence[tuple[np.ndarray, float]],
+              strict: bool) -> bool:
+    """Whether a footprint stands against a wall: strictly (within WALL_NEAR) or loosely
+    (within LOOSE_WALL)."""
+    return bool(_near_walls(footprint, walls, WALL_NEAR if strict else LOOSE_WALL))
+
+
+def in_a_corner(footprint: np.ndarray, walls: Sequence[tuple[np.ndarray, float]],
+                strict: bool) -> bool:
+    """Whether a footprint stands in a corner: two walls at right angles within CORNER_NEAR
+    (strictly) or LOOSE_CORNER (loosely)."""
+    found = _near_walls(footprint, walls, CORNER_NEAR if strict else LOOSE_CORNER)
+    return any(abs((a - b + 90.0) % 180.0 - 90.0) >= RIGHT_ANGLE for a in found for b in found)
