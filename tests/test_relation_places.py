@@ -134,6 +134,17 @@ def test_a_wall_is_longer_than_the_thing_beside_it() -> None:
     assert rule_places.place_fits(chair, "wall", np.array(_line((-1.0, 2.3), (1.0, 2.3))))
 
 
+def test_bits_of_two_far_walls_a_band_crosses_are_no_wall() -> None:
+    """A band askew through the room meets the south wall near one end and the east wall
+    near the other (language sensor-model run, "the trash can in the middle of the room"):
+    only a run of points that reaches the thing, no gap over RUN_GAP, is its wall."""
+    can = rule_places.Rect((1.0, 1.6), 0.36, 0.36)
+    far = ((-0.3, -1.0), (-0.3, -0.9), (-0.2, -1.0), (-0.2, -0.9), (-0.1, -0.9), (3.3, 2.0),
+           (3.6, 2.2), (3.6, 2.3))
+    assert not rule_places.walls_beside(can, np.array(far), 1.0)
+    assert rule_places.place_fits(can, "middle", np.array(far))
+
+
 def test_the_trash_can_in_the_corner_not_the_nearer_one() -> None:
     corner, open_floor = _thing("trash_can", 3.7, 4.7), _thing("trash_can", 0.5, 1.5)
     target = _target("go to the trash can in the corner")

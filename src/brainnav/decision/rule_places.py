@@ -8,7 +8,8 @@ when a straight run of structure (a line of :data:`MIN_POINTS` points, :data:`LI
 thick, at least :data:`MIN_SPAN` long, that goes on past the candidate's ends: a wall is longer
 than the thing by it, its own face is not) lies within :data:`WALL_GAP` of its footprint on one
 side; in a corner when two such runs lie within :data:`CORNER_GAP` on sides roughly at right
-angles (60-120 degrees apart); in the middle when none lies within :data:`MIDDLE_CLEAR`.
+angles (:data:`CORNER_ANGLES` apart, the walls by one thing square to each other: :data:`SQUARE`);
+in the middle when none lies within :data:`MIDDLE_CLEAR`.
 
 The wall behind a thing is hidden by it; the run beside it, on the same line, is what the views
 show, so the lines are looked for in bands along each side, out past the ends. A thing as shallow
@@ -52,8 +53,11 @@ MIN_POINTS = 7
 MIN_SPAN = 0.9
 BEYOND = 0.15
 BEYOND_POINTS = 3
-#: How far along a side, past the thing's ends, its wall is looked for (metres).
+#: How far along a side, past the thing's ends, its wall is looked for (metres), and the
+#: gap along it that ends a run (a wall hidden behind a thing against it, or a doorway, may
+#: leave one as long; two walls apart that a band crosses leave a longer one).
 ALONG = 2.5
+RUN_GAP = 1.0
 #: The outward directions tried (degrees apart), and how far apart two walls' directions must
 #: be to count as two (else the weaker is the stronger one seen askew).
 ANGLE_STEP = 5
@@ -168,7 +172,8 @@ def walls_beside(rect: Rect, points: np.ndarray, reach: float) -> list[Wall]:
 def _line(out: np.ndarray, along: np.ndarray, low: float,
           high: float) -> tuple[float, int] | None:
     """The densest LINE_WIDTH band of points across ``out`` that makes a wall: (its gap,
-    its points), or None."""
+    its points), or None. Only the run of the band's points that reaches the thing counts
+    (:func:`_run_by`): bits of two far walls that a band askew happens to cross are none."""
     order = np.argsort(out)
     out, along = out[order], along[order]
     best: tuple[float, int] | None = None
@@ -176,7 +181,9 @@ def _line(out: np.ndarray, along: np.ndarray, low: float,
     for i in range(len(out)):
         while out[j] < out[i] - LINE_WIDTH:
             j += 1
-        members = along[j:i + 1]
+        if i + 1 - j < MIN_POINTS or (best is not None and i + 1 - j <= best[1]):
+            continue
+        members = _run_by(along[j:i + 1], low, high)
         count = len(members)
         if count < MIN_POINTS or (best is not None and count <= best[1]):
             continue
@@ -184,6 +191,24 @@ def _line(out: np.ndarray, along: np.ndarray, low: float,
         if members.max() - members.min() >= MIN_SPAN and beyond >= BEYOND_POINTS:
             best = (max(float(np.median(out[j:i + 1])), 0.0), count)
     return best
+
+
+def _run_by(along: np.ndarray, low: float, high: float) -> np.ndarray:
+    """The points of a line that run on, no gap over RUN_GAP, from the thing's own stretch
+    of it (``low`` to ``high``, which the thing hides): a wall by the thing, not one
+    farther along."""
+    points = np.sort(along)
+    start, end = low, high
+    grew = True
+    while grew:
+        grew = False
+        before = points[(points < start) & (points >= start - RUN_GAP)]
+        after = points[(points > end) & (points <= end + RUN_GAP)]
+        if len(before):
+            start, grew = float(before.min()), True
+        if len(after):
+            end, grew = float(after.max()), True
+    return points[(points >= start) & (points <= end)]
 
 
 def _apart(a: float, b: float) -> float:
