@@ -258,3 +258,40 @@ def test_flat_kinds_are_part_of_their_wall() -> None:
 
     for kind in ("door", "window"):
         assert CATEGORIES[kind].size[1] <= rule_places.FLAT
+
+
+def test_the_rule_brain_warns_of_an_approximation_and_thinks_it(
+        caplog: pytest.LogCaptureFixture) -> None:
+    """A perceiver that tells no footprints (as a vision model's words): the rule brain says
+    once, on the terminal (a warning) and in the step's thought, that walls and furniture
+    look alike to it; with footprints it says nothing of the kind."""
+    from brainnav.decision.base import DecisionContext
+    from brainnav.decision.rule import RuleDecisionCenter
+    from brainnav.mapping import DualMap
+
+    def thoughts(footprint: Footprint | None) -> list[str]:
+        center, state_map, memory = RuleDecisionCenter(), DualMap(0.5), Memory()
+        instruction = "go to the trash can against the wall"
+        center.plan(instruction)
+        out = []
+        for step in range(2):
+            can = PerceivedObject("trash_can", "grey", None, 2.0, 0.0, footprint=footprint)
+            sight = tuple((b, 3.0) for b in range(-35, 36, 5))
+            views = tuple(ViewPerception(Direction(i), 90.0 * i, (can,) if i == 0 else (),
+                                         True, 2.5, sight=sight) for i in range(4))
+            seen = Perception(views)
+            state = state_map.update(ORIGIN, seen)
+            memory.observe(step, state.current, ORIGIN, seen)
+            context = DecisionContext(step, instruction, ORIGIN, seen, state,
+                                      memory.recall(state.current), 25 - step, 0.5)
+            out.append(center.decide(context).thought)
+        return out
+
+    with caplog.at_level("WARNING", logger="brainnav.decision.rule"):
+        first, second = thoughts(None)
+    assert first.startswith("Note: 'trash can against the wall': the perceiver tells no "
+                            "footprints"), first
+    assert "Note:" not in second  # said once
+    assert any("no footprints" in r.getMessage() for r in caplog.records)
+    told = thoughts(Footprint(0.36, 0.36, 0.0, 0.0, 0.6))
+    assert not any("Note:" in t for t in told), told

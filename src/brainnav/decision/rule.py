@@ -220,9 +220,8 @@ class RuleDecisionCenter:
                   commands: tuple[MacroAction, ...]) -> Decision:
         said, self._approximations = " ".join(self._approximations), []
         return Decision(thought=f"{said} {thought.strip()}".strip(), plan=self._plan_text(),
-                        action=action,
-                        commands=commands, subgoal_index=min(self._index,
-                                                             len(self._subgoals) - 1))
+                        action=action, commands=commands,
+                        subgoal_index=min(self._index, len(self._subgoals) - 1))
 
     # -------------------------------------------------------------------- knowledge
     def _ground(self, target: TargetSpec, context: DecisionContext,
@@ -320,8 +319,13 @@ class RuleDecisionCenter:
         target is only known once both are)."""
         kinds = {k for t in subgoal.targets for k in (t.near, t.near_also)
                  if k and not self._matcher.landmarks(k, context.recall.objects)}
-        return f" Nor any {' or '.join(sorted(k.replace('_', ' ') for k in kinds))}: I look " \
-            "for both." if kinds else ""
+        # "between the two chairs": one chair seen is not yet two
+        pairs = {t.near for t in subgoal.targets if t.near and t.near == t.near_also
+                 and len(self._matcher.landmarks(t.near, context.recall.objects)) == 1}
+        return (f" Nor any {' or '.join(sorted(k.replace('_', ' ') for k in kinds))}: I look "
+                "for both." if kinds else "") + "".join(
+            f" I have seen one {k.replace('_', ' ')} of the two: I look for the other."
+            for k in sorted(pairs))
 
     def _prior(self, subgoal: Subgoal, context: DecisionContext) -> Prior | None:
         """How much more a frontier is worth for what was seen near it, by meaning: the
