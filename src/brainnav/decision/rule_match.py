@@ -213,7 +213,6 @@ class Matcher:
             return kept
         return nearest
 
-
     def _placed(self, found: list[RememberedObject], target: TargetSpec,
                 objects: tuple[RememberedObject, ...],
                 surfaces: Sequence[Point]) -> list[RememberedObject]:
