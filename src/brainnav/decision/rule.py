@@ -123,6 +123,8 @@ class RuleDecisionCenter:
         #: (subgoal index, target) -> the object headed for: kept while it fits
         self._committed: dict[tuple[Subgoal | None, TargetSpec], RememberedObject] = {}
         self._tour_note = ""  # the last order said for an any-order group
+        #: approximations the matcher made, said in the next decision's thought
+        self._approximations: list[str] = []
         self._moves = Moves(self._decision, self.settings.reach_distance,
                             self.settings.between_tolerance)
         self._ways = WaySettings(pass_radius=self.settings.pass_radius,
@@ -143,6 +145,8 @@ class RuleDecisionCenter:
         self._progress = self._motion_origin = self._cut = None
         self._home = None
         self._tour_note = ""
+        self._approximations = []
+        self._matcher.reset()
         self._committed.clear()
         self._moves.reset()
         return self._subgoals
@@ -214,9 +218,10 @@ class RuleDecisionCenter:
 
     def _decision(self, thought: str, action: Action,
                   commands: tuple[MacroAction, ...]) -> Decision:
-        return Decision(thought=thought.strip(), plan=self._plan_text(), action=action,
-                        commands=commands, subgoal_index=min(self._index,
-                                                             len(self._subgoals) - 1))
+        said, self._approximations = " ".join(self._approximations), []
+        return Decision(thought=f"{said} {thought.strip()}".strip(), plan=self._plan_text(),
+                        action=action, commands=commands,
+                        subgoal_index=min(self._index, len(self._subgoals) - 1))
 
     # -------------------------------------------------------------------- knowledge
     def _ground(self, target: TargetSpec, context: DecisionContext,
@@ -226,7 +231,7 @@ class RuleDecisionCenter:
         (committed: the way to it is re-planned round what blocked it, rather than another
         one taken up)."""
         origin = self._progress.start if self._progress else context.pose
-        surfaces = context.map.surface_cells() if target.place else frozenset()
+        surfaces = context.map.surface_points() if target.place else ()
         if subgoal is None and self._index < len(self._subgoals):
             subgoal = self._subgoals[self._index]
         # by the subgoal, not its index: an any-order group's members change places
@@ -236,8 +241,10 @@ class RuleDecisionCenter:
         # model short of them)
         walking = subgoal is not None and subgoal.kind is SubgoalKind.FOLLOW
         found = self._matcher.ground(target, context.recall.objects, context.pose, origin,
-                                     surfaces, context.map.step_length,
-                                     keep=None if walking else self._committed.get(key))
+                                     surfaces, keep=None if walking else self._committed.get(key))
+        for note in self._matcher.take_notes():  # an approximation: warned, and thought
+            log.warning("grounding: %s", note)
+            self._approximations.append(f"Note: {note}.")
         if found is not None:
             self._committed[key] = found
         return found
@@ -312,8 +319,13 @@ class RuleDecisionCenter:
         target is only known once both are)."""
         kinds = {k for t in subgoal.targets for k in (t.near, t.near_also)
                  if k and not self._matcher.landmarks(k, context.recall.objects)}
-        return f" Nor any {' or '.join(sorted(k.replace('_', ' ') for k in kinds))}: I look " \
-            "for both." if kinds else ""
+        # "between the two chairs": one chair seen is not yet two
+        pairs = {t.near for t in subgoal.targets if t.near and t.near == t.near_also
+                 and len(self._matcher.landmarks(t.near, context.recall.objects)) == 1}
+        return (f" Nor any {' or '.join(sorted(k.replace('_', ' ') for k in kinds))}: I look "
+                "for both." if kinds else "") + "".join(
+            f" I have seen one {k.replace('_', ' ')} of the two: I look for the other."
+            for k in sorted(pairs))
 
     def _prior(self, subgoal: Subgoal, context: DecisionContext) -> Prior | None:
         """How much more a frontier is worth for what was seen near it, by meaning: the
