@@ -22,6 +22,26 @@ def _views(objects_front: tuple[PerceivedObject, ...] = ()) -> Perception:
                             for i in range(4)))
 
 
+def test_a_thing_hidden_off_the_views_centre_is_no_phantom() -> None:
+    """The view's centre sees 3 m clear, but its sight ray towards the door, 15 degrees right,
+    ends 0.8 m out at a pillar: the door is hidden there, not missing, so it stays credible
+    (the door forgotten from one place and seen from the next had the robot go back and forth
+    for 20 steps: gen50000-multi-target-004). Without sight rays the centre's free distance
+    is all memory has, and the door counts as missed."""
+    door = PerceivedObject("door", "wood", None, 2.5, 15.0)
+    rays = tuple((float(b), 0.8 if 10 <= b <= 20 else 3.0) for b in range(-35, 36, 5))
+
+    def looks(sight: tuple[tuple[float, float], ...]) -> Perception:
+        return Perception(tuple(ViewPerception(Direction(i), 90.0 * i, (), True, 3.0,
+                                               sight=sight) for i in range(4)))
+
+    for sight, kept in ((rays, True), ((), False)):
+        memory = Memory()
+        memory.observe(0, 0, Pose(0, 0, 0), _views((door,)))
+        memory.observe(1, 0, Pose(0, 0, 0), looks(sight))
+        assert bool(_recalled(memory, "door")) is kept
+
+
 def test_recall_knows_what_was_seen_where_and_the_path() -> None:
     memory = Memory()
     bin_ = PerceivedObject("trash_can", "blue", None, 2.0, 0.0)

@@ -17,6 +17,7 @@ from brainnav.types import (
     PerceivedObject,
     Perception,
     Pose,
+    ViewPerception,
     heading_difference,
     heading_of,
     heading_vector,
@@ -64,6 +65,18 @@ def footprint_centre(camera: tuple[float, float], heading: float, distance: floa
             high = middle
     reach = (low + high) / 2
     return camera[0] + ux * reach, camera[1] + uy * reach
+
+
+def clear_along(view: ViewPerception, bearing: float) -> float:
+    """Metres a view saw clear towards an absolute bearing: its sight ray nearest that bearing,
+    else (a perceiver that tells no sight) its free distance straight ahead. The view's centre
+    alone took a door hidden off the centre for a phantom: missed from one place, seen from
+    the next, the robot went back and forth between the two for 20 steps
+    (gen50000-multi-target-004)."""
+    if not view.sight:
+        return view.free_distance
+    offset = heading_difference(bearing, view.heading)
+    return min(view.sight, key=lambda ray: abs(ray[0] - offset))[1]
 
 
 @dataclass(frozen=True, slots=True)
@@ -218,7 +231,7 @@ class Memory:
                 continue
             distance, bearing = math.hypot(dx, dy), heading_of(dx, dy)
             if any(abs(heading_difference(bearing, view.heading)) <= EXPECT_HALF_ANGLE
-                   and view.free_distance >= distance - EXPECT_CLEARANCE
+                   and clear_along(view, bearing) >= distance - EXPECT_CLEARANCE
                    for view in perception.views):
                 known.misses += 1
 
