@@ -2,7 +2,7 @@
 
 While the target is not in sight, each step scores every frontier of the map's sight
 (:meth:`MapState.sight_frontiers`) by its view gain (the unseen cells a look from it would
-cross; :func:`brainnav.mapping.frontier.view_gain`) over the steps to it,
+cross; :func:`brainnav.mapping.frontier.view_gain`) over the steps to it (to STEP_EXPONENT),
 more for one on the side the words point to and for one beside things close in meaning to
 the target (:mod:`brainnav.decision.rule_semantic`'s prior), and keeps the frontier it chose
 last while that stays nearly as good (so it does not dither between two). The way there starts
@@ -25,6 +25,11 @@ from brainnav.types import heading_difference, heading_of
 
 #: Added to a frontier's steps in its score: near frontiers are not overrated.
 STEP_OFFSET = 2.0
+#: A frontier's score is its gain over (steps + STEP_OFFSET) to this power: under 1, a big
+#: unseen room a few steps farther beats a corner nearby. 0.7 against 1.0 (gain per step):
+#: val 73.3 -> 75.8, generated:20@50000 69.2 -> 69.2, generated:20@3330000 67.5 -> 71.7 (17
+#: episodes won, 9 lost of 360); 1.5 lost 4 points on val, 0.5 was no better than 0.7
+STEP_EXPONENT = 0.7
 #: How much a frontier straight the way the words point gains (nothing at 90 degrees).
 DIRECTION_BONUS = 0.6
 #: The frontier chosen last is kept while it scores at least this share of the best.
@@ -110,7 +115,8 @@ class FrontierSearch:
 
         def score(frontier: Frontier) -> float:
             # frontiers made without a view gain (a caller's own) score by the square's
-            value = (frontier.view or frontier.gain) / (frontier.steps + STEP_OFFSET)
+            value = (frontier.view or frontier.gain) / \
+                (frontier.steps + STEP_OFFSET) ** STEP_EXPONENT
             if self.came_from is not None and first_stop(frontier.path, places) == \
                     self.came_from:
                 value *= RETURN_SHARE
