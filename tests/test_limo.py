@@ -22,8 +22,8 @@ from brainnav.types import Direction, MacroAction
 
 pytest.importorskip("serial")
 
-FAST = {"camera": "synthetic", "width": 64, "height": 48, "angular_speed": 1.5,
-        "linear_speed": 0.5}
+FAST = {"camera": "synthetic", "width": 64, "height": 48, "angular_speed": 2.5,
+        "max_angular": 2.5, "linear_speed": 1.0, "max_linear": 1.0}
 
 
 @pytest.fixture
@@ -169,8 +169,8 @@ def test_watchdog_zeroes_the_motors_when_commands_stop(chassis: FakeChassis) -> 
 
 
 def test_speeds_are_clamped(chassis: FakeChassis) -> None:
-    with LimoRobot(LimoConfig(port=chassis.port, max_linear=0.3, max_angular=1.0,
-                              **FAST)) as robot:
+    with LimoRobot(LimoConfig(port=chassis.port, **{**FAST, "max_linear": 0.3,
+                                                    "max_angular": 1.0})) as robot:
         robot.command(5.0, -9.0)
         time.sleep(0.05)
         assert chassis.last_command is not None

@@ -22,9 +22,9 @@ from brainnav.types import MacroAction
 
 pytest.importorskip("serial")
 
-FAST = {"camera": "synthetic", "width": 64, "height": 48, "angular_speed": 1.5,
-        "linear_speed": 0.5, "connect_timeout": 0.6}
-QUICK = ["--camera", "synthetic", "--angular-speed", "2", "--max-angular", "2.5"]
+FAST = {"camera": "synthetic", "width": 64, "height": 48, "angular_speed": 2.5,
+        "max_angular": 2.5, "linear_speed": 1.0, "max_linear": 1.0, "connect_timeout": 0.6}
+QUICK = ["--camera", "synthetic", "--angular-speed", "2.5", "--max-angular", "2.5"]
 
 
 def _estop(chassis: FakeChassis) -> None:
@@ -106,9 +106,14 @@ def test_robot_check_and_run_refuse_it_by_name(chassis: FakeChassis, tmp_path: P
     error = capsys.readouterr().err
     assert code == 1 and error.startswith("brainnav: error: ") and named in error, error
     out = tmp_path / "run"
+    # a refused chassis is refused once the connect timeout is out: the run config's (robot
+    # check has no setting for it, and waits its 2 s)
+    config = tmp_path / "run.toml"
+    config.write_text(f"[robot]\nconnect_timeout = {FAST['connect_timeout']}\n",
+                      encoding="utf-8")
     code = main(["run", "--robot", "limo", "--port", chassis.port, *QUICK, "--width", "64",
                  "--height", "48", "--perception", "blind", "--no-experience", "--out",
-                 str(out), "Find a blue trash can"])
+                 str(out), "--config", str(config), "Find a blue trash can"])
     error = capsys.readouterr().err
     assert code == 1 and named in error and advice in error, error
     assert not (out / "episode.jsonl").exists()  # refused before the episode began

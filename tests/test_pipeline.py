@@ -28,8 +28,8 @@ from brainnav.types import Direction, MacroAction, Observation, View, ViewPercep
 
 pytest.importorskip("serial")
 
-FAST = {"camera": "synthetic", "width": 64, "height": 48, "angular_speed": 2.0,
-        "linear_speed": 0.5}
+FAST = {"camera": "synthetic", "width": 64, "height": 48, "angular_speed": 2.5,
+        "max_angular": 2.5, "linear_speed": 1.0, "max_linear": 1.0}
 BIN = {"name": "blue trash can", "category": "trash can", "colour": "blue",
        "position": "slightly left", "distance_m": 3.0}
 CHAIR = {"name": "red chair", "category": "chair", "colour": "red", "position": "right",
