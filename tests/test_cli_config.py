@@ -121,8 +121,9 @@ def chassis() -> Iterator[Any]:
         yield fake
 
 
-LIMO_FAST = ["--camera", "synthetic", "--angular-speed", "1.5", "--linear-speed", "0.5",
-             *SMALL]
+#: the Limo's top speeds
+LIMO_FAST = ["--camera", "synthetic", "--angular-speed", "2.5", "--max-angular", "2.5",
+             "--linear-speed", "1", "--max-linear", "1", *SMALL]
 
 
 def test_the_limo_with_the_simulators_perceiver_exits_2_before_the_motors_are_enabled(
@@ -138,13 +139,14 @@ def test_the_limo_with_the_simulators_perceiver_exits_2_before_the_motors_are_en
     assert not out.exists()
 
 
-def test_the_limo_with_a_vision_model_proceeds(chassis: Any, tmp_path: Path) -> None:
+def test_the_limo_with_a_vision_model_proceeds(chassis: Any, tmp_path: Path,
+                                               no_reports: list[str]) -> None:
     out = tmp_path / "run"
     with ScriptedServer(brainnav_script()) as server:
         code = main(["run", "Find a chair", "--robot", "limo", "--port", chassis.port,
                      *LIMO_FAST, "--perception", "vlm", "--base-url", server.base_url,
                      "--model-backoff", "0.01", "--max-steps", "1", "--no-experience",
-                     "--out", str(out), "--json"])
+                     "--out", str(out), "--json", *no_reports])
         requests = len(server.requests)
     assert code == 0
     assert chassis.command_mode and chassis.commands  # it drove

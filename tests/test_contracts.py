@@ -64,7 +64,8 @@ from brainnav.types import (
 WIDTH, HEIGHT = 64, 48
 SMALL = {"width": WIDTH, "height": HEIGHT}
 #: Short steps and quick turns for the robots that move in real time (fake chassis, ROS 2).
-QUICK = {"step_length": 0.25, "linear_speed": 0.5, "angular_speed": 2.0}
+QUICK = {"step_length": 0.25, "linear_speed": 1.0, "max_linear": 1.0, "angular_speed": 2.5,
+         "max_angular": 2.5}  # (the Limo's top speeds)
 ROS_QUICK = {"step_length": 0.25, "angular_speed": 2.5, "max_angular": 3.0,
              "linear_speed": 0.8, "max_linear": 1.0}
 

@@ -212,10 +212,15 @@ def test_a_humble_layout_server_completes_a_goal(nav2_server: subprocess.Popen[s
 
 def test_a_client_of_the_other_layout_is_told_the_servers(nav2_server: subprocess.Popen[str],
                                                           layouts: dict[str, dict[str, str]],
-                                                          tmp_path: Path,
-                                                          no_reports: list[str]) -> None:
-    done = subprocess.run(_run(tmp_path / "run", no_reports), env=layouts["jazzy"],
-                          capture_output=True, text=True, timeout=240, check=False)
+                                                          tmp_path: Path) -> None:
+    # no server of its layout answers: it is told so once nav2_server_timeout is out (5 s by
+    # default; the server is long discovered by then, the run's first views taken)
+    config = tmp_path / "run.toml"
+    config.write_text("[run]\nreports = false\n[robot]\nnav2_server_timeout = 1.5\n",
+                      encoding="utf-8")
+    done = subprocess.run(_run(tmp_path / "run", ["--config", str(config)]),
+                          env=layouts["jazzy"], capture_output=True, text=True, timeout=240,
+                          check=False)
     assert done.returncode != 0
     message = " ".join(done.stderr.split())
     assert "a NavigateToPose server is on 'navigate_to_pose' but speaks another layout: node " \

@@ -257,7 +257,8 @@ def test_a_limo_run_records_the_same_way(tmp_path: Path) -> None:
                              experience=False,
                              extras={"robot": {"port": chassis.port, "camera": "synthetic",
                                                "width": 64, "height": 48,
-                                               "angular_speed": 1.5, "linear_speed": 0.5}})
+                                               "angular_speed": 2.5, "max_angular": 2.5,
+                                               "linear_speed": 1.0, "max_linear": 1.0}})
         summary = run_episode("Find a blue trash can", options)
     contents = _contents(out / RECORDING_NAME)
     assert contents.steps == tuple(range(summary.steps)) and summary.steps >= 1

@@ -322,7 +322,8 @@ def test_a_second_evaluation_of_a_running_folder_is_refused(tmp_path: Path, spaw
 def test_sigterm_stops_the_workers_and_keeps_what_finished(cli: Cli, tmp_path: Path,
                                                           spawned: Any) -> None:
     out = tmp_path / "results"
-    command = [*BRAINNAV, "eval", "--suite", "paper", "--limit", "8", "--agents",
+    # 4 tasks by 2 agents: 8 episodes, 7 still to run when the first is written
+    command = [*BRAINNAV, "eval", "--suite", "paper", "--limit", "4", "--agents",
                "brainnav,random", "--workers", "2", "--no-plots", "--width", "64",
                "--height", "48", "--out", str(out)]
     process = spawned(command)
@@ -343,12 +344,12 @@ def test_sigterm_stops_the_workers_and_keeps_what_finished(cli: Cli, tmp_path: P
     kept = _metrics_files(out)
     time.sleep(2.0)
     assert _metrics_files(out) == kept, "episodes were still written after the exit"
-    assert 1 <= len(kept) < 16 and not (out / LOCK_FILE).exists()
+    assert 1 <= len(kept) < 8 and not (out / LOCK_FILE).exists()
     for path in kept:  # whole results, and they are what the resume keeps
         assert json.loads(path.read_text())["error"] is None
     resumed = cli(command, tmp_path)  # (in this process: the stopped one is what was signalled)
     assert resumed.returncode == 0, resumed.stderr
-    assert f"ran {16 - len(kept)} episodes ({len(kept)} already done)" in resumed.stderr
+    assert f"ran {8 - len(kept)} episodes ({len(kept)} already done)" in resumed.stderr
 
 
 def test_sigkill_leaves_no_worker_writing_and_the_resume_takes_over(cli: Cli, tmp_path: Path,
