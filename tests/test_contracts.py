@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 import os
-import random
 import subprocess
 import sys
 import time
@@ -180,9 +179,9 @@ def ros_server() -> Iterator[RosServer]:
     """``brainnav sim serve --ros2`` on its own domain, limited to this machine (as in
     tests/test_ros2.py), shared by the ROS 2 robot's rigs."""
     pytest.importorskip("rclpy")
-    from ros2_fakes import stop_server
+    from ros2_fakes import free_domain, stop_server
 
-    domain = random.randint(20, 99)
+    domain = free_domain(20, 99)
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain),
            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
            "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}

@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-import random
 import subprocess
 import sys
 import threading
@@ -122,7 +121,9 @@ FAST = {"angular_speed": 2.5, "max_angular": 3.0, "linear_speed": 0.8, "max_line
 @pytest.fixture
 def ros_server(monkeypatch: pytest.MonkeyPatch) -> Iterator[tuple[int, Any]]:
     pytest.importorskip("rclpy")
-    domain = random.randint(20, 99)
+    from ros2_fakes import free_domain
+
+    domain = free_domain(20, 99)
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",

@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import random
 import signal
 import subprocess
 import sys
@@ -56,7 +55,9 @@ def _ros_env(domain: int) -> dict[str, str]:
 
 @pytest.fixture
 def domain(monkeypatch: pytest.MonkeyPatch) -> int:
-    number = random.randint(20, 99)
+    from ros2_fakes import free_domain
+
+    number = free_domain(20, 99)  # one no participant here uses (another run's server)
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     monkeypatch.setenv("ROS_DOMAIN_ID", str(number))
     return number

@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import random
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -110,7 +109,9 @@ def _chain(transforms: dict[str, Any], root: str, leaf: str) -> Transform:
 def served(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch
            ) -> Iterator[tuple[str, bool, dict[str, Any]]]:
     encoding, sim_time = request.param
-    domain = random.randint(20, 99)
+    from ros2_fakes import free_domain
+
+    domain = free_domain(20, 99)
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     flags = ["--depth-encoding", encoding, *(["--use-sim-time"] if sim_time else [])]
     for _ in _serve(domain, *flags):

@@ -4,7 +4,6 @@ what to check; never a traceback. A --port that cannot be opened is a usage erro
 from __future__ import annotations
 
 import os
-import random
 import signal
 import threading
 import time
@@ -93,8 +92,9 @@ def test_a_ros2_robot_whose_driver_dies_says_the_zero_went_out(
     robot's next motion ends in one LinkLostError, the zero velocity published."""
     pytest.importorskip("rclpy")
     from brainnav.ros2.ros2_robot import Ros2Config, Ros2Robot
+    from ros2_fakes import free_domain
 
-    domain = random.randint(161, 230)
+    domain = free_domain(161, 230)
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
     server = spawn([*BRAINNAV, "sim", "serve", "--ros2", "--width", "64", "--height", "48"])

@@ -356,7 +356,9 @@ def test_sim_serve_stops_on_a_signal(monkeypatch: pytest.MonkeyPatch, signum: in
                                      code: int) -> None:
     pytest.importorskip("rclpy")
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    monkeypatch.setenv("ROS_DOMAIN_ID", str(random.randint(100, 160)))
+    from ros2_fakes import free_domain
+
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(free_domain(100, 160)))
     process = spawn([*BRAINNAV, "sim", "serve", "--ros2", "--width", "64", "--height", "48"],
                     stderr=subprocess.STDOUT)
     assert process.stdout is not None
