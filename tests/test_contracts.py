@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 import os
-import random
 import subprocess
 import sys
 import time
@@ -64,7 +63,8 @@ from brainnav.types import (
 WIDTH, HEIGHT = 64, 48
 SMALL = {"width": WIDTH, "height": HEIGHT}
 #: Short steps and quick turns for the robots that move in real time (fake chassis, ROS 2).
-QUICK = {"step_length": 0.25, "linear_speed": 0.5, "angular_speed": 2.0}
+QUICK = {"step_length": 0.25, "linear_speed": 1.0, "max_linear": 1.0, "angular_speed": 2.5,
+         "max_angular": 2.5}  # (the Limo's top speeds)
 ROS_QUICK = {"step_length": 0.25, "angular_speed": 2.5, "max_angular": 3.0,
              "linear_speed": 0.8, "max_linear": 1.0}
 
@@ -179,9 +179,9 @@ def ros_server() -> Iterator[RosServer]:
     """``brainnav sim serve --ros2`` on its own domain, limited to this machine (as in
     tests/test_ros2.py), shared by the ROS 2 robot's rigs."""
     pytest.importorskip("rclpy")
-    from ros2_fakes import stop_server
+    from ros2_fakes import free_domain, stop_server
 
-    domain = random.randint(20, 99)
+    domain = free_domain(20, 99)
     env = {**os.environ, "ROS_DOMAIN_ID": str(domain),
            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
            "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
