@@ -30,6 +30,7 @@ from brainnav.models.demo import (
     perception_reply,
     single_view_reply,
 )
+from brainnav.models.prompts import render
 from brainnav.models.scripted import ScriptedServer
 from brainnav.types import Pose, SubgoalKind
 from quick_runs import no_reports
@@ -71,6 +72,28 @@ def test_a_landmark_alone_and_a_return_to_a_thing_are_said() -> None:
     go, back = to_subgoals(planned.subgoals)
     assert go.describe() == "go to plant, by the desk"
     assert back.kind is SubgoalKind.RETURN and back.describe() == "return to door"
+
+
+def test_corners_walls_under_and_between_two_reach_the_subgoals() -> None:
+    """The places and relations the rule brain judges on the map (in the corner, against the
+    wall, under, between the two) are asked for by the plan prompt, and a plan that gives them
+    carries them into the subgoals the decision prompts show."""
+    system = render("plan_system", max_subgoals=12)
+    for words in ("in the corner", "against the wall", "under the table",
+                  "between the two chairs", "a corner or a wall is a place"):
+        assert words in " ".join(system.split())
+    planned = reply({"subgoals": [
+        {"kind": "go_to", "target": {"description": "trash can", "relation": "in the corner"}},
+        {"kind": "go_to", "target": {"description": "box", "relation": "under the table",
+                                     "near": "table"}},
+        {"kind": "go_to", "target": {"description": "table",
+                                     "relation": "between the two chairs", "near": "chair"}}]})
+    check_subgoals(planned.subgoals, 12)
+    corner, under, between = to_subgoals(planned.subgoals)
+    assert corner.describe() == "go to trash can, in the corner"
+    assert under.targets[0].near == "table" and under.targets[0].category == "box"
+    assert under.describe() == "go to box, under the table"
+    assert between.describe() == "go to table, between the two chairs"
 
 
 def test_an_exclusion_of_another_kind_keeps_its_kind() -> None:
