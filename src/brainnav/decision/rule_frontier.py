@@ -116,7 +116,7 @@ class FrontierSearch:
         def score(frontier: Frontier) -> float:
             # frontiers made without a view gain (a caller's own) score by the square's
             value = (frontier.view or frontier.gain) / \
-                (frontier.steps + STEP_OFFSET) ** STEP_EXPONENT
+                float((frontier.steps + STEP_OFFSET) ** STEP_EXPONENT)
             if self.came_from is not None and first_stop(frontier.path, places) == \
                     self.came_from:
                 value *= RETURN_SHARE
