@@ -206,11 +206,6 @@ class MapState:
         """The centre of a coordinate-map cell, in metres."""
         return cell_position(cell, self.step_length)
 
-    def surface_cells(self) -> frozenset[Cell]:
-        """Cells a sight ray ended in (walls, furniture at camera height): where "against the
-        wall" and "in the corner" are told (rule_match.place_fits)."""
-        return frozenset(self._free_space.hits | self._free_space.occupied)
-
     def surface_points(self) -> tuple[tuple[float, float], ...]:
         """Where sight rays ended (walls, and things at camera height), to the belief's
         SURFACE_GRAIN, in a fixed order: which of them are walls is told by what no thing's

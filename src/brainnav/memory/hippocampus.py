@@ -67,6 +67,14 @@ def footprint_centre(camera: tuple[float, float], heading: float, distance: floa
     return camera[0] + ux * reach, camera[1] + uy * reach
 
 
+def _blend(old: tuple[float, float], old_weight: float, new: tuple[float, float],
+           new_weight: float) -> tuple[float, float]:
+    """The weighted mean of two estimates of one point."""
+    total = old_weight + new_weight
+    return ((old[0] * old_weight + new[0] * new_weight) / total,
+            (old[1] * old_weight + new[1] * new_weight) / total)
+
+
 def clear_along(view: ViewPerception, bearing: float) -> float:
     """Metres a view saw clear towards an absolute bearing: its sight ray nearest that bearing,
     else (a perceiver that tells no sight) its free distance straight ahead. The view's centre
@@ -190,15 +198,10 @@ class Memory:
                 continue
             if position is not None and known.position is not None \
                     and known.category not in MOVING_CATEGORIES:
-                total = known.weight + weight
-                (kx, ky), (px, py) = known.position, position
-                position = ((kx * known.weight + px * weight) / total,
-                            (ky * known.weight + py * weight) / total)
+                position = _blend(known.position, known.weight, position, weight)
                 if centre is not None and known.centre is not None:
-                    (kx, ky), (px, py) = known.centre, centre
-                    centre = ((kx * known.weight + px * weight) / total,
-                              (ky * known.weight + py * weight) / total)
-                known.weight = total
+                    centre = _blend(known.centre, known.weight, centre, weight)
+                known.weight += weight
             else:
                 known.weight = weight
             known.position, known.place, known.heading = position, place, heading

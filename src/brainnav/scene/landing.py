@@ -47,6 +47,8 @@ class ObstacleLanding:
         self.layout = layout
         self._free: OccupancyGrid | None = None  # where the robot can stand and turn
         self._solid: OccupancyGrid | None = None  # walls and furniture themselves
+        self._centres: np.ndarray | None = None  # the grids' cell centres, (rows * cols, 2)
+        self._regions: np.ndarray | None = None  # the free grid's connected regions
 
     def pose(self, body: PlacedObject, ahead: float, robot: Pose) -> Pose:
         """Where ``body`` lands for a robot at ``robot`` asked to drop it ``ahead`` metres in
@@ -63,16 +65,18 @@ class ObstacleLanding:
         """Whether ``body`` at ``landed`` overlaps nothing and seals nothing off from
         ``robot``."""
         free, solid = self._grids()
+        assert self._centres is not None and self._regions is not None
         footprint = body.footprint(landed.x, landed.y, landed.heading)
-        gap = rectangle_distance(_centres(free), footprint).reshape(free.shape)
+        gap = rectangle_distance(self._centres, footprint).reshape(free.shape)
         if (solid.blocked & (gap <= 0.0)).any():
             return False  # on a wall or a piece of furniture
         covered = gap <= free.inflation
         start = free.nearest_free_cell(robot.x, robot.y)
         if start is None:
             return True
-        before = _reachable(free.free, start)
-        after = _reachable(free.free & ~covered, start)
+        before = self._regions == self._regions[start]
+        regions = _regions(free.free & ~covered)
+        after = regions == regions[start] if regions[start] else np.zeros_like(before)
         lost = (before & ~after & ~covered).sum() * free.resolution ** 2
         return float(lost) <= SEALED_AREA
 
@@ -81,6 +85,8 @@ class ObstacleLanding:
             self._free = occupancy_grid(self.layout, RESOLUTION)
             self._solid = occupancy_grid(self.layout, RESOLUTION, inflation=0.0,
                                          margin=self._free_margin())
+            self._centres = _centres(self._free)
+            self._regions = _regions(self._free.free)
         return self._free, self._solid
 
     def _free_margin(self) -> float:
@@ -97,8 +103,8 @@ def _centres(grid: OccupancyGrid) -> np.ndarray:
     return np.stack([gx.ravel(), gy.ravel()], axis=1)
 
 
-def _reachable(free: np.ndarray, start: tuple[int, int]) -> np.ndarray:
-    """The free cells connected to ``start`` (8-connected, as the occupancy paths are)."""
+def _regions(free: np.ndarray) -> np.ndarray:
+    """The connected regions of free cells (8-connected, as the occupancy paths are): a label
+    per cell, 0 where blocked."""
     labels, _ = ndimage.label(free, structure=np.ones((3, 3), dtype=bool))
-    label = labels[start]
-    return labels == label if label else np.zeros_like(free)
+    return labels

@@ -70,8 +70,8 @@ class Appearing:
 
     spec: DynamicObstacle
     body: PlacedObject
-    #: where an ``ahead`` obstacle may land in the scene (never sealing a room); None: as asked
-    landing: ObstacleLanding | None = None
+    #: where an ``ahead`` obstacle lands in the scene (in the robot's way, never sealing a room)
+    landing: ObstacleLanding
     placed: Pose | None = None
 
     def due(self, steps: int, robot: Pose) -> bool:
@@ -85,9 +85,6 @@ class Appearing:
 
     def place_for(self, robot: Pose) -> Pose:
         if self.spec.ahead is not None:
-            if self.landing is not None:
-                return self.landing.pose(self.body, self.spec.ahead, robot)
-            ahead = robot.moved(self.spec.ahead)
-            return Pose(ahead.x, ahead.y, robot.heading + 180.0)  # facing the robot
+            return self.landing.pose(self.body, self.spec.ahead, robot)  # facing the robot
         assert self.spec.x is not None and self.spec.y is not None
         return Pose(self.spec.x, self.spec.y, self.spec.heading)
