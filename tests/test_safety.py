@@ -13,13 +13,14 @@ import pytest
 
 from brainnav.errors import RobotConnectionError, RobotError, UsageError
 from brainnav.robots.safety import (
+    SILENCE_GRACE,
     MotionTuning,
     MotorGuard,
+    SilenceCheck,
     SpeedLimits,
     Watchdog,
     execute_macro,
     move_by,
-    require_fresh,
     turn_by,
 )
 from brainnav.types import MacroAction, Pose
@@ -170,9 +171,34 @@ def test_a_lost_link_in_the_loop_still_tries_to_stop(chassis: KinematicChassis) 
     assert chassis.sent[-1] == (0.0, 0.0)
 
 
-def test_require_fresh() -> None:
-    require_fresh(time.monotonic(), 1.0, "odometry")
+def test_a_silence_check_names_what_never_came_and_what_went_silent() -> None:
+    check = SilenceCheck()
+    check(time.monotonic, 1.0, "odometry")
     with pytest.raises(RobotConnectionError, match="no odometry received"):
-        require_fresh(None, 1.0, "odometry")
+        check(lambda: None, 1.0, "odometry")
     with pytest.raises(RobotConnectionError, match="odometry went silent"):
-        require_fresh(time.monotonic() - 5.0, 1.0, "odometry")
+        check(lambda: time.monotonic() - 5.0, 1.0, "odometry")
+
+
+def test_a_loop_that_paused_gives_the_reader_a_moment_to_catch_up() -> None:
+    """Right after this process was descheduled the latest arrival is old, though the robot
+    kept talking: the reader thread takes it in within the grace, and that is no silence."""
+    check = SilenceCheck()
+    arrivals = [time.monotonic() - 0.3]
+    threading.Timer(0.01, lambda: arrivals.append(time.monotonic())).start()
+    check(lambda: arrivals[-1], 0.1, "odometry")
+    assert len(arrivals) == 2
+
+
+def test_a_loop_that_kept_looking_learns_of_a_silence_at_once() -> None:
+    check = SilenceCheck()
+    last = time.monotonic()
+    check(lambda: last, 0.1, "odometry")
+    while time.monotonic() - last < 0.08:  # looking every millisecond, as a control loop does
+        check(lambda: last, 0.1, "odometry")
+        time.sleep(0.001)
+    time.sleep(0.025)  # the silence passes its limit between two looks, well within the grace
+    begin = time.monotonic()
+    with pytest.raises(RobotConnectionError, match="odometry went silent"):
+        check(lambda: last, 0.1, "odometry")
+    assert time.monotonic() - begin < SILENCE_GRACE / 2

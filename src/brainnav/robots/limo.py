@@ -37,10 +37,10 @@ from brainnav.robots.safety import (
     LinkMonitor,
     MotorGuard,
     RobotSettings,
+    SilenceCheck,
     SpeedLimits,
     capture_turning,
     execute_macro,
-    require_fresh,
 )
 from brainnav.robots.views import StepFront, capture_pipelined
 from brainnav.signals import wait
@@ -173,6 +173,7 @@ class LimoDriver:
         self.system_time: float | None = None  # monotonic time of the last state frame
         self.motion: proto.MotionState | None = None
         self.last_feedback: float | None = None
+        self._silence = SilenceCheck()
         self.counts: dict[str, int] = {"odometry": 0, "imu": 0, "system": 0, "motion": 0}
         self._warned: tuple[str, ...] = ()  # the warning bits last logged
 
@@ -291,7 +292,7 @@ class LimoDriver:
         if self.error:
             raise RobotConnectionError(self.error)
         timeout = self.config.feedback_timeout if moving else self.config.idle_feedback_timeout
-        require_fresh(self.last_feedback, timeout, "Limo chassis feedback")
+        self._silence(lambda: self.last_feedback, timeout, "Limo chassis feedback")
 
     def state_problem(self) -> str | None:
         """Why the chassis' latest state forbids driving (an E-stop, ...), or None."""

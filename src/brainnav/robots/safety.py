@@ -543,14 +543,40 @@ def _settle(chassis: Chassis, tuning: MotionTuning) -> Pose:
     return chassis.pose()
 
 
-def require_fresh(last: float | None, timeout: float, what: str) -> None:
-    """Raise RobotConnectionError when ``what`` last arrived (monotonic) too long ago."""
-    if last is None:
-        raise RobotConnectionError(f"no {what} received yet")
-    age = time.monotonic() - last
-    if age > timeout:
-        raise RobotConnectionError(f"{what} went silent: nothing for {age:.1f} s "
-                                   f"(limit {timeout:.1f} s)")
+#: A stale reading found after the loop itself paused this long (this process descheduled
+#: on a loaded computer, a long garbage collection) is read again once after as long: the
+#: loop may look before the reader thread has taken in what arrived meanwhile.
+SILENCE_GRACE = 0.05
+
+
+class SilenceCheck:
+    """Raises RobotConnectionError when a stream (odometry, chassis feedback) last arrived
+    more than a timeout ago. A loop that looks every few milliseconds learns of a silence at
+    once; one that had paused itself first gives the reader :data:`SILENCE_GRACE`, so that
+    its own lateness is not taken for the robot's silence."""
+
+    def __init__(self) -> None:
+        self._looked: float | None = None
+
+    def __call__(self, latest: Callable[[], float | None], timeout: float, what: str) -> None:
+        now = time.monotonic()
+        paused = self._looked is None or now - self._looked > SILENCE_GRACE
+        self._looked = now
+        last = latest()
+        if _age(last) > timeout and paused:
+            wait(SILENCE_GRACE)  # sleeps: the reader threads run meanwhile
+            last = latest()
+            self._looked = time.monotonic()
+        if last is None:
+            raise RobotConnectionError(f"no {what} received yet")
+        age = _age(last)
+        if age > timeout:
+            raise RobotConnectionError(f"{what} went silent: nothing for {age:.1f} s "
+                                       f"(limit {timeout:.1f} s)")
+
+
+def _age(last: float | None) -> float:
+    return math.inf if last is None else time.monotonic() - last
 
 
 # ------------------------------------------------------------------ macro actions, views

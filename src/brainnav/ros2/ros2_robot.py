@@ -37,10 +37,10 @@ from brainnav.robots.guard_process import READY_TIMEOUT, GuardProcess, GuardSpec
 from brainnav.robots.safety import (
     LinkMonitor,
     MotorGuard,
+    SilenceCheck,
     SpeedLimits,
     capture_turning,
     execute_macro,
-    require_fresh,
 )
 from brainnav.robots.views import StepFront, capture_pipelined
 from brainnav.ros2.depth_image import depth_to_metres
@@ -133,6 +133,7 @@ class Ros2Robot(Robot):
         self._layout: Layout | None = None
         #: where the pose comes from: "odom" (odometry) or "tf" (/tf without odometry)
         self.pose_source = "odom"
+        self._silence = SilenceCheck()
         self._origin = Pose(0.0, 0.0, 0.0)
         self._begin = time.monotonic()
 
@@ -264,13 +265,14 @@ class Ros2Robot(Robot):
         guard.command(linear, angular)
 
     def pose(self) -> Pose:
-        odom = self.link.latest(self.pose_source)
         self.monitor.raise_if_lost()
         try:
-            require_fresh(odom.time, self.config.topic_timeout, self.pose_topic)
+            self._silence(lambda: self.link.latest(self.pose_source).time,
+                          self.config.topic_timeout, self.pose_topic)
         except RobotConnectionError as error:
             raise self.monitor.lost(f"{error}{self._errors_on(self.pose_source)}",
                                     self._guard) from error
+        odom = self.link.latest(self.pose_source)
         return self._ros_pose(odom.message).relative_to(self._origin)
 
     def _errors_on(self, key: str) -> str:
