@@ -22,7 +22,13 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from brainnav.decision.base import DecisionContext
-from brainnav.decision.rule_match import RELATIONS, Matcher, distance_to, view_distance
+from brainnav.decision.rule_match import (
+    RELATIONS,
+    Matcher,
+    distance_to,
+    remembered_distance,
+    view_distance,
+)
 from brainnav.decision.rule_moves import Moves
 from brainnav.decision.rule_semantic import Prior, SemanticPrior, queries
 from brainnav.decision.rule_tour import bring_forward, choose, group_members
@@ -305,7 +311,8 @@ class RuleDecisionCenter:
         if target.position is not None and \
                 self._own_distance(target, context) <= self.settings.settle_distance and \
                 not self._moves.can_get_closer(target.position, context,
-                                               within=self.settings.settle_detour):
+                                               within=self.settings.settle_detour,
+                                               target=target):
             # as close as a short way allows, and within the success radius: a detour of
             # many steps for the last few centimetres ran the lab's "go to the trash can"
             # round the room and out of its budget, 0.9 m from the can
@@ -402,7 +409,7 @@ class RuleDecisionCenter:
         seen = view_distance(target, context, strict=True)
         if seen is not None or target.position is None:
             return seen if seen is not None else math.inf
-        return math.dist((context.pose.x, context.pose.y), target.position)
+        return remembered_distance(target, (context.pose.x, context.pose.y), context.map)
 
     def _next_motion(self, subgoal: Subgoal, context: DecisionContext) -> Decision | None:
         # distances said in metres become steps of this robot's step length; a literal

@@ -32,6 +32,7 @@ import numpy as np
 from brainnav.decision import rule_places
 from brainnav.decision.base import DecisionContext
 from brainnav.grounding import Grounder, ground_kind
+from brainnav.mapping import MapState
 from brainnav.memory import RememberedObject
 from brainnav.ontology import (
     KINDS,
@@ -490,4 +491,31 @@ def distance_to(target: RememberedObject, context: DecisionContext) -> float:
         return seen
     if target.position is None:
         return target.distance or math.inf
-    return math.dist((context.pose.x, context.pose.y), target.position)
+    return remembered_distance(target, (context.pose.x, context.pose.y), context.map)
+
+
+def remembered_distance(target: RememberedObject, point: tuple[float, float],
+                        state: MapState) -> float:
+    """Metres from ``point`` to a remembered object, as the success test judges: to the
+    nearest point of its footprint (footprint_distance), else to where it was seen; never
+    near from behind a thin thing's wall (inf)."""
+    if target.behind(point):
+        return math.inf
+    gap = footprint_distance(target, point, state)
+    assert target.position is not None
+    return gap if gap is not None else math.dist(point, target.position)
+
+
+def footprint_distance(target: RememberedObject, point: tuple[float, float],
+                       state: MapState) -> float | None:
+    """Metres from ``point`` to the nearest point of the floor ``target`` covers, as the
+    success test measures; None where memory knows no footprint, or a wall the views saw
+    stands in between (0.7 m from a sofa, but on the far side of the corridor's wall: 3 m
+    round by the door, val-avoidance-003), or it is the far face of what
+    was seen from the other side (a door on the corridor's side of the wall, from the room:
+    val-multi-target-008)."""
+    near = target.nearest_point(point)
+    if near is None or not state.has_coordinates or not target.faces_seen_side(near) or \
+            not state.sight_clear(point, near):
+        return None
+    return math.dist(point, near)

@@ -13,6 +13,7 @@ from brainnav.decision.rule_frontier import (
     path_to_follow,
     places_by_cell,
 )
+from brainnav.decision.rule_match import footprint_distance
 from brainnav.decision.rule_semantic import Prior
 from brainnav.mapping import Candidate, MapState
 from brainnav.mapping.coordinates import Cell
@@ -101,7 +102,7 @@ class Moves:
             return self.steer(context, heading, thought)
         state = context.map
         here = state.cell_of(context.pose.x, context.pose.y)
-        goals = self.goal_cells(position, state, exact)
+        goals = self.goal_cells(position, state, exact, target)
         path = state.route(here, goals)
         if path is not None and len(path) < 2 and goals - {here}:
             # on a cell near the point remembered, yet not there by the views: another one
@@ -137,32 +138,53 @@ class Moves:
         return self.move(candidate, context, thought)
 
     def can_get_closer(self, position: tuple[float, float], context: DecisionContext,
-                       exact: bool = False, within: int | None = None) -> bool:
+                       exact: bool = False, within: int | None = None,
+                       target: RememberedObject | None = None) -> bool:
         """Whether the map knows a route to a cell near enough to the object (of at most
         ``within`` steps, when given)."""
         state = context.map
         if not state.has_coordinates:
             return True
         here = state.cell_of(context.pose.x, context.pose.y)
-        path = state.route(here, self.goal_cells(position, state, exact))
+        path = state.route(here, self.goal_cells(position, state, exact, target))
         return path is not None and len(path) >= 2 and (within is None
                                                           or len(path) - 1 <= within)
 
-    def goal_cells(self, position: tuple[float, float], state: MapState,
-                   exact: bool) -> set[Cell]:
-        """Cells to stand on: near enough to the object, not on it."""
-        step = state.step_length
-        cx, cy = position[0] / step, position[1] / step
+    def goal_cells(self, position: tuple[float, float], state: MapState, exact: bool,
+                   target: RememberedObject | None = None) -> set[Cell]:
+        """Cells to stand on: near enough to the object, not on it. Near enough to the point
+        it was seen at, or, where memory knows the floor it covers, to any of that with no
+        wall the views saw in between (anywhere along a 1.6 m window, as the success test
+        judges)."""
         reach = self.between_tolerance if exact else self.reach_distance
-        cells = set()
-        span = math.ceil(reach / step) + 1
-        for i in range(math.floor(cx) - span, math.ceil(cx) + span + 1):
-            for j in range(math.floor(cy) - span, math.ceil(cy) + span + 1):
-                gap = math.dist(state.cell_position((i, j)), position)
-                if gap <= max(reach, step * 0.75) and (exact or gap >= 0.25):
-                    cells.add((i, j))
+        if exact or target is None:
+            cells = self._cells_within(position, 0.0, state, reach,
+                                       lambda p: math.dist(p, position), exact)
+        else:  # not behind a door's wall, however near the point it was seen at
+            cells = self._cells_within(position, 0.0, state, reach, lambda p: math.inf
+                                       if target.behind(p) else math.dist(p, position), exact)
+        if not exact and target is not None and target.centre and target.footprint:
+            extent = math.hypot(target.footprint.width, target.footprint.depth) / 2
+            cells |= self._cells_within(
+                target.centre, extent, state, reach,
+                lambda p: footprint_distance(target, p, state) or math.inf, exact)
         if not cells:
             cells.add(state.cell_of(*position))
+        return cells
+
+    @staticmethod
+    def _cells_within(middle: tuple[float, float], extent: float, state: MapState,
+                      reach: float, gap: Callable[[tuple[float, float]], float],
+                      exact: bool) -> set[Cell]:
+        step = state.step_length
+        cx, cy = middle[0] / step, middle[1] / step
+        span = math.ceil((reach + extent) / step) + 1
+        cells = set()
+        for i in range(math.floor(cx) - span, math.ceil(cx) + span + 1):
+            for j in range(math.floor(cy) - span, math.ceil(cy) + span + 1):
+                apart = gap(state.cell_position((i, j)))
+                if apart <= max(reach, step * 0.75) and (exact or apart >= 0.25):
+                    cells.add((i, j))
         return cells
 
     def explore(self, subgoal: Subgoal, context: DecisionContext, thought: str,

@@ -97,6 +97,24 @@ class FreeSpaceBelief:
                         cell not in self.walked:
                     self.occupied.add(cell)
 
+    def sight_clear(self, a: tuple[float, float], b: tuple[float, float],
+                    spare: float) -> bool:
+        """Whether no surface a sight ray ended at stands on the straight line from ``a`` to
+        ``b``, but for its last ``spare`` metres (the face of what stands at ``b``). A grain
+        beside a sample counts too, so that a wall of diagonal grains lets no line through
+        its corners."""
+        length = math.dist(a, b)
+        if length <= spare:
+            return True
+        samples = max(1, math.ceil((length - spare) / (SURFACE_GRAIN / 2)))
+        for k in range(samples + 1):
+            t = k * (length - spare) / samples / length
+            gx, gy = _grain((a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t))
+            if any((gx + dx, gy + dy) in self.surfaces
+                   for dx, dy in ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1))):
+                return False
+        return True
+
     def set_edge(self, a: Cell, b: Cell, free: bool, *, force: bool = False) -> None:
         key = _edge(a, b)
         if not force and self.edges.get(key) is False and free:

@@ -213,6 +213,13 @@ class MapState:
         grain = SURFACE_GRAIN
         return tuple((gx * grain, gy * grain) for gx, gy in sorted(self._free_space.surfaces))
 
+    def sight_clear(self, a: tuple[float, float], b: tuple[float, float],
+                    spare: float = 0.2) -> bool:
+        """Whether the views saw no surface (a wall) on the straight line from ``a`` to
+        ``b``, but for its last ``spare`` metres: from ``a``, a thing at ``b`` is at hand,
+        not behind a wall."""
+        return self._free_space.sight_clear(a, b, spare)
+
     def route(self, start: Cell, goals: Iterable[Cell]) -> list[Cell] | None:
         """The cheapest way over the free-space belief from ``start`` to any goal cell (A*;
         unknown ways cost more than known free ones, blocked ones are never taken)."""

@@ -40,6 +40,29 @@ MOVING_CATEGORIES = frozenset({"person"})
 RECALL_BAND = 0.2
 
 
+#: Things at most this deep (metres) stand on a wall or in it: doors, windows, boards.
+THIN = 0.2
+
+
+def _local(point: tuple[float, float], centre: tuple[float, float],
+           footprint: Footprint) -> tuple[float, float]:
+    """``point`` along a footprint's facing (front) and across it (right), from its centre."""
+    fx, fy = heading_vector(footprint.facing)
+    dx, dy = point[0] - centre[0], point[1] - centre[1]
+    return dx * fx + dy * fy, dx * fy - dy * fx
+
+
+def footprint_nearest(point: tuple[float, float], centre: tuple[float, float],
+                      footprint: Footprint) -> tuple[float, float]:
+    """The point of a footprint (facing absolute) standing at ``centre`` nearest ``point``
+    (``point`` itself inside it)."""
+    fx, fy = heading_vector(footprint.facing)
+    front, right = _local(point, centre, footprint)
+    half_w, half_d = footprint.width / 2, footprint.depth / 2
+    front, right = min(max(front, -half_d), half_d), min(max(right, -half_w), half_w)
+    return centre[0] + front * fx + right * fy, centre[1] + front * fy - right * fx
+
+
 def footprint_centre(camera: tuple[float, float], heading: float, distance: float,
                      footprint: Footprint) -> tuple[float, float]:
     """Where the centre of a footprint (facing absolute) stands that was seen from
@@ -129,6 +152,36 @@ class RememberedObject:
         """Seen more often than missed: a hallucinated phantom, seen once and then not where it
         should be, stops counting, while a real object keeps being seen."""
         return self.times_seen > self.misses
+
+    def nearest_point(self, point: tuple[float, float]) -> tuple[float, float] | None:
+        """The point of the floor it covers nearest ``point``, as the success test measures
+        to; None where the perceiver told no footprint."""
+        if self.footprint is None or self.centre is None:
+            return None
+        return footprint_nearest(point, self.centre, self.footprint)
+
+    def behind(self, point: tuple[float, float]) -> bool:
+        """Whether ``point`` is on the far side of a thin thing (a door, a window, a board:
+        under THIN metres deep) from the side it was seen from: behind its wall, however
+        near."""
+        near = self.nearest_point(point)
+        return (near is not None and self.footprint is not None
+                and min(self.footprint.width, self.footprint.depth) <= THIN
+                and not self.faces_seen_side(near))
+
+    def faces_seen_side(self, point: tuple[float, float]) -> bool:
+        """Whether a point of its footprint is not on the face opposite the one it was seen
+        by (``position``): a door seen from the corridor may hang on the corridor's side of
+        its wall, so its far face, a wall's thickness away, says nothing of the room
+        behind."""
+        if self.footprint is None or self.centre is None or self.position is None:
+            return True
+        seen = _local(self.position, self.centre, self.footprint)
+        there = _local(point, self.centre, self.footprint)
+        half = (self.footprint.depth / 2, self.footprint.width / 2)
+        axis = 0 if abs(seen[0]) * half[1] >= abs(seen[1]) * half[0] else 1
+        opposite = -math.copysign(half[axis], seen[axis])
+        return abs(there[axis] - opposite) > 0.02 or half[axis] < 0.02
 
     def describe(self) -> str:
         words = self.words
