@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import numpy.typing as npt
@@ -16,6 +17,8 @@ from brainnav.decision.rule_match import KEEP_SLACK, Matcher
 from brainnav.decision.rule_semantic import (
     NEXT_SHARE,
     SemanticPrior,
+    combined,
+    evidence_prior,
     queries,
     target_words,
 )
@@ -84,6 +87,30 @@ def test_the_search_heads_for_the_frontier_the_prior_favours() -> None:
     assert search._choose([east, west], state, None, {}, prior) is west
     search.reset()
     assert search._choose([east, west], state, None, {}, None) is east  # gain alone: first
+
+
+def test_a_landmark_or_a_room_the_words_name_draws_the_search_to_what_was_seen() -> None:
+    brain = RuleDecisionCenter()
+    plant, chair = _seen("plant", 4.0, 0.0), _seen("chair", -4.0, 0.0)
+    copier = RememberedObject("copier", None, None, (0.0, 6.0), 0, 0.0, 1.0, 0,
+                              room="copy room")
+    seen = SimpleNamespace(recall=SimpleNamespace(objects=(plant, chair, copier)))
+
+    def anchors(text: str) -> list[tuple[tuple[float, float], float]]:
+        return brain._anchors(parse(text).subgoals[0], seen)  # type: ignore[arg-type]
+
+    assert anchors("Go to the chair in front of the plant.") == [((4.0, 0.0), 1.0)]
+    assert anchors("Find the chair in the print room.") == [((0.0, 6.0), 1.0)]
+    # "farthest from" says nothing of where to look; a landmark not seen yet: the chairs
+    # seen may stand by it, at half share
+    assert anchors("Go to the chair farthest from the plant.") == []
+    assert anchors("Go to the chair next to the sofa.") == [((-4.0, 0.0), 0.5)]
+    prior = evidence_prior([((4.0, 0.0), 1.0)], weight=1.0)
+    assert prior is not None
+    assert prior((4.5, 0.0)) > prior((5.5, 0.0)) > prior((-4.0, 0.0)) == 1.0
+    assert evidence_prior([]) is None and combined(None, None) is None
+    both = combined(prior, lambda at: 2.0)
+    assert both is not None and both((4.0, 0.0)) == pytest.approx(4.0)
 
 
 def test_the_one_headed_for_is_kept_while_not_much_farther() -> None:

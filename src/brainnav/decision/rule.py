@@ -27,10 +27,17 @@ from brainnav.decision.rule_match import (
     Matcher,
     distance_to,
     remembered_distance,
+    same_room,
     view_distance,
 )
 from brainnav.decision.rule_moves import Moves
-from brainnav.decision.rule_semantic import Prior, SemanticPrior, queries
+from brainnav.decision.rule_semantic import (
+    Prior,
+    SemanticPrior,
+    combined,
+    evidence_prior,
+    queries,
+)
 from brainnav.decision.rule_tour import bring_forward, choose, group_members
 from brainnav.decision.rule_ways import (
     Progress,
@@ -93,6 +100,9 @@ class RuleSettings:
     #: episodes on a fresh suite (language:20@33000: 41 against 46 successes, all of the loss
     #: in searches that never saw the target), so it is off until it earns its place
     semantic_weight: float = 0.0
+    #: how much a frontier gains by a seen thing the words place the target by: its
+    #: landmark, a thing in the room named (rule_semantic.evidence_prior)
+    evidence_weight: float = 1.0
 
 
 def motion_steps(subgoal: Subgoal, step_length: float) -> list[tuple[int, MacroAction]]:
@@ -338,7 +348,31 @@ class RuleDecisionCenter:
         """How much more a frontier is worth for what was seen near it, by meaning: the
         subgoal's targets and room, and the next subgoal's targets (looked for on the way)."""
         following = self._subgoals[self._index + 1:]
-        return self._semantic.prior(queries(subgoal, following), context.recall.objects)
+        meaning = self._semantic.prior(queries(subgoal, following), context.recall.objects)
+        return combined(meaning, evidence_prior(self._anchors(subgoal, context),
+                                                self.settings.evidence_weight))
+
+    def _anchors(self, subgoal: Subgoal, context: DecisionContext
+                 ) -> list[tuple[tuple[float, float], float]]:
+        """Seen things the words place a target not yet found by, with their share: the
+        landmarks of "in front of the plant" or "between the cabinet and the door" (not of
+        "farthest from"), things the perceiver said stand in the room named, and, at half
+        share, things of the target's kind whose landmark is not seen yet."""
+        objects = context.recall.objects
+        anchors: list[tuple[tuple[float, float], float]] = []
+        for target in subgoal.targets:
+            if target.near and target.near_how != "farthest":
+                marks = [*self._matcher.landmarks(target.near, objects),
+                         *self._matcher.landmarks(target.near_also, objects)]
+                anchors += [(p, 1.0) for p in marks]
+                if not marks:
+                    anchors += [(o.position, 0.5) for o in objects if o.position is not None
+                                and o.credible and o.category == target.category]
+            if target.place and target.place.startswith("room:"):
+                room = target.place.removeprefix("room:")
+                anchors += [(o.position, 1.0) for o in objects if o.position is not None
+                            and o.credible and same_room(o.room, room)]
+        return anchors
 
     def _search_heading(self, subgoal: Subgoal, progress: Progress, here: Pose) -> float | None:
         """Where to look first for a target not yet seen: straight on for "the second door"

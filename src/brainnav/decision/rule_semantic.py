@@ -100,3 +100,35 @@ class SemanticPrior:
                         if math.dist(at, position) < NEAR_RADIUS), default=0.0)
             return 1.0 + best
         return multiplier
+
+
+#: A frontier beside a thing the words place the target by (the landmark of "the chair in
+#: front of the plant", a thing the perceiver said stands in the room named) scores up to
+#: this much more: the evidence is of this episode's views, not of meaning.
+EVIDENCE_WEIGHT = 1.0
+
+
+def evidence_prior(anchors: Sequence[tuple[tuple[float, float], float]],
+                   weight: float = EVIDENCE_WEIGHT) -> Prior | None:
+    """The multiplier of a frontier by the seen things (position, share) the target is told
+    by, less the farther they stand (none beyond NEAR_RADIUS); None without any."""
+    if not anchors or weight <= 0:
+        return None
+
+    def multiplier(at: tuple[float, float]) -> float:
+        best = max((share * (1.0 - math.dist(at, position) / NEAR_RADIUS)
+                    for position, share in anchors
+                    if math.dist(at, position) < NEAR_RADIUS), default=0.0)
+        return 1.0 + weight * best
+    return multiplier
+
+
+def combined(*priors: Prior | None) -> Prior | None:
+    """The product of the priors there are (None when there are none)."""
+    present = [p for p in priors if p is not None]
+    if len(present) <= 1:
+        return present[0] if present else None
+
+    def multiplier(at: tuple[float, float]) -> float:
+        return math.prod(p(at) for p in present)
+    return multiplier
