@@ -7,6 +7,7 @@ import pytest
 
 from brainnav.mapping import DualMap, EdgeKind, MapState
 from brainnav.mapping.coordinates import candidate_headings, quarter
+from brainnav.mapping.free_space import SIGHT_CLEARS, FreeSpaceBelief
 from brainnav.types import Direction, MacroAction, Perception, Pose, ViewPerception
 
 
@@ -213,6 +214,22 @@ def test_the_free_space_belief_folds_views_and_moves() -> None:
     spatial.record_move(state.current, state.candidates[1].place, arrived=True)
     state = spatial.update(Pose(0.5, 0, 90), views(True, True, True, True))
     assert state.is_free((0, 0), (1, 0)) and state.edge_kind(0, 2) is EdgeKind.MOTION
+
+
+def test_a_cell_the_views_keep_disagreeing_about_stays_occupied_until_walked_on() -> None:
+    belief = FreeSpaceBelief()
+    ends_in = [(0.0, 1.0)]  # heading 0 looks along +y: a ray ending at cell (0, 2)'s centre
+    passes = [(0.0, 3.0)]  # ... and one looking past it
+    belief.observe_sight(0.0, 0.0, 0.0, ends_in, 0.5)
+    assert (0, 2) in belief.occupied
+    for _ in range(SIGHT_CLEARS):  # a person stood there and walked on: cleared
+        belief.observe_sight(0.0, 0.0, 0.0, passes, 0.5)
+        assert (0, 2) not in belief.occupied
+        belief.observe_sight(0.0, 0.0, 0.0, ends_in, 0.5)
+    belief.observe_sight(0.0, 0.0, 0.0, passes, 0.5)
+    assert (0, 2) in belief.occupied  # flipping: it stays, so routes stop flipping too
+    belief.set_edge((0, 1), (0, 2), True, force=True)  # a move onto it proves it free
+    assert (0, 2) not in belief.occupied
 
 
 def test_a_snapshot_logs_only_its_fields() -> None:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections import Counter
 from collections.abc import Iterable
 
 from brainnav.mapping.coordinates import QUARTER_STEPS, Cell, cell_of, cell_position
@@ -33,6 +34,9 @@ OCCUPIED_GAP = 0.2
 CLEAR_SHORT = 0.4
 #: An unknown step into a cell a view saw clear.
 SEEN_COST = 1.2
+#: How often sight may clear a cell of being occupied (a person walked on), before a cell it
+#: keeps flipping stays occupied until walked on.
+SIGHT_CLEARS = 2
 #: Where sight rays ended, kept on a finer grid than the cells (metres): the surfaces walls
 #: and corners are told by (a wall is a line of them that no thing's footprint explains).
 SURFACE_GRAIN = 0.1
@@ -64,6 +68,8 @@ class FreeSpaceBelief:
         #: where sight rays ended, to SURFACE_GRAIN (keys: position / grain, rounded); a ray
         #: that later passes well short of its end through one clears it (a walker went on)
         self.surfaces: set[Cell] = set()
+        #: how often sight cleared each cell of being occupied (see _clear)
+        self.clears: Counter[Cell] = Counter()
 
     def observe_sight(self, x: float, y: float, heading: float,
                       sight: Iterable[tuple[float, float]], step_length: float) -> None:
@@ -87,7 +93,7 @@ class FreeSpaceBelief:
                                          grain[1] * SURFACE_GRAIN)) <= SURFACE_GRAIN / 3:
                         self.surfaces.discard(grain)
                     if math.dist(point, cell_position(cell, step_length)) <= OCCUPIED_GAP:
-                        self.occupied.discard(cell)
+                        self._clear(cell)
             if distance < SIGHT_RANGE:
                 end = (x + fx * distance, y + fy * distance)
                 cell = cell_of(*end, step_length)
@@ -96,6 +102,15 @@ class FreeSpaceBelief:
                 if math.dist(end, cell_position(cell, step_length)) <= OCCUPIED_GAP and \
                         cell not in self.walked:
                     self.occupied.add(cell)
+
+    def _clear(self, cell: Cell) -> None:
+        """A look through an occupied cell clears it, up to SIGHT_CLEARS times: a surface
+        that one place's views see in a cell and another's see past (an obstacle by the
+        cell's edge) flipped the route at each and sent the robot back and forth between
+        the two for good (val-avoidance-007); then it stays occupied until walked on."""
+        if cell in self.occupied and self.clears[cell] < SIGHT_CLEARS:
+            self.occupied.discard(cell)
+            self.clears[cell] += 1
 
     def sight_clear(self, a: tuple[float, float], b: tuple[float, float],
                     spare: float) -> bool:
