@@ -232,3 +232,13 @@ def test_at_the_last_step_it_stops_within_the_success_radius_rather_than_move_cl
     last.step = 24  # outside the radius a stop fails anyway: it goes on
     decision, _ = last.decide(Pose(0, 0, 0), perception(Pose(0, 0, 0), objects=farther))
     assert decision.action.kind is ActionKind.MOVE
+
+
+def test_on_the_budgets_last_step_the_robot_stops_beside_the_person_it_follows() -> None:
+    episode = Episode("Find a person and follow them.")
+    person = {0: [PerceivedObject("person", None, None, 0.8, 0.0)]}
+    decision, _ = episode.decide(Pose(0, 0, 0), perception(Pose(0, 0, 0), objects=person))
+    assert decision.action.kind is not ActionKind.STOP  # not followed long enough yet
+    episode.step = 24  # one step of the 25 left: a move would leave none to stop in
+    decision, _ = episode.decide(Pose(0, 0, 0), perception(Pose(0, 0, 0), objects=person))
+    assert decision.action.kind is ActionKind.STOP

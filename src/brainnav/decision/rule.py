@@ -516,6 +516,9 @@ class RuleDecisionCenter:
         if self._followed >= self.settings.follow_steps and distance <= 1.0 and \
                 self._in_view(person, context):
             return None
+        if context.steps_left is not None and context.steps_left <= 1 and \
+                distance <= self.settings.last_step_reach and self._in_view(person, context):
+            return None  # the budget's last step: stop beside them, followed or not
         if distance <= self.settings.reach_distance:
             turn = self._face(person, context)
             return self._decision(
