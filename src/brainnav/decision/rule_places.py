@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from brainnav.memory import RememberedObject
+from brainnav.memory.hippocampus import FLAT
 from brainnav.types import Footprint, heading_vector
 
 Point = tuple[float, float]
@@ -38,8 +39,6 @@ Point = tuple[float, float]
 #: A surface point this close to a perceived thing's footprint is that thing (metres): the
 #: footprint centre is an estimate, the surface is sampled at the grain of the map.
 EXPLAIN_MARGIN = 0.2
-#: A footprint at most this deep is a panel on a wall (a door, a window, a board): part of it.
-FLAT = 0.15
 #: "against the wall": a wall's line this close to the footprint (metres).
 WALL_GAP = 0.35
 #: "in the corner": two walls at right angles, each this close.

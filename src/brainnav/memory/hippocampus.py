@@ -40,8 +40,9 @@ MOVING_CATEGORIES = frozenset({"person"})
 RECALL_BAND = 0.2
 
 
-#: Things at most this deep (metres) stand on a wall or in it: doors, windows, boards.
-THIN = 0.2
+#: A footprint at most this deep (metres) is a panel on a wall or in it: a door, a window, a
+#: board (part of its wall's line for rule_places; reached only from the side it was seen).
+FLAT = 0.15
 
 
 def _local(point: tuple[float, float], centre: tuple[float, float],
@@ -162,11 +163,11 @@ class RememberedObject:
 
     def behind(self, point: tuple[float, float]) -> bool:
         """Whether ``point`` is on the far side of a thin thing (a door, a window, a board:
-        under THIN metres deep) from the side it was seen from: behind its wall, however
+        at most FLAT metres deep) from the side it was seen from: behind its wall, however
         near."""
         near = self.nearest_point(point)
         return (near is not None and self.footprint is not None
-                and min(self.footprint.width, self.footprint.depth) <= THIN
+                and min(self.footprint.width, self.footprint.depth) <= FLAT
                 and not self.faces_seen_side(near))
 
     def faces_seen_side(self, point: tuple[float, float]) -> bool:
