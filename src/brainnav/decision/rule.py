@@ -103,6 +103,14 @@ class RuleSettings:
     #: how much a frontier gains by a seen thing the words place the target by: its
     #: landmark, a thing in the room named (rule_semantic.evidence_prior)
     evidence_weight: float = 1.0
+    #: the best guess for a target whose relation cannot be confirmed yet is headed for once
+    #: the steps left are no more than the steps to it and this many to spare (a stop, and
+    #: one for a detour): searching on would end the budget with nothing reached
+    guess_margin: int = 2
+    #: ... and only in this last share of the budget: with more left, the search has time to
+    #: find the one meant (a guess 17 steps off with 19 left, taken, lost the door the next
+    #: step would have shown: lang10000-relation-000)
+    guess_share: float = 0.5
 
 
 def motion_steps(subgoal: Subgoal, step_length: float) -> list[tuple[int, MacroAction]]:
@@ -139,6 +147,8 @@ class RuleDecisionCenter:
         #: (subgoal index, target) -> the object headed for: kept while it fits
         self._committed: dict[tuple[Subgoal | None, TargetSpec], RememberedObject] = {}
         self._tour_note = ""  # the last order said for an any-order group
+        #: subgoals whose target is the best guess, the budget running out (rule_match)
+        self._guessing: set[Subgoal] = set()
         #: approximations the matcher made, said in the next decision's thought
         self._approximations: list[str] = []
         self._moves = Moves(self._decision, self.settings.reach_distance,
@@ -164,6 +174,7 @@ class RuleDecisionCenter:
         self._approximations = []
         self._matcher.reset()
         self._committed.clear()
+        self._guessing.clear()
         self._moves.reset()
         return self._subgoals
 
@@ -187,7 +198,9 @@ class RuleDecisionCenter:
             decision = self._pursue(subgoal, context, notes)
             if decision is not None:
                 return decision
-            notes.append(self._cut or f"done: {subgoal.describe()}")
+            notes.append(self._cut or (f"done, by my best guess: {subgoal.describe()}"
+                                       if subgoal in self._guessing
+                                       else f"done: {subgoal.describe()}"))
             self._index += 1
             self._motion_cursor = self._followed = 0
             self._progress = self._motion_origin = self._cut = None
@@ -294,6 +307,8 @@ class RuleDecisionCenter:
             progress.surveyed = True
             targets = [self._ground(t, context) for t in subgoal.targets]
         if any(t is None for t in targets):
+            targets = self._guess_at_deadline(subgoal, targets, context)
+        if any(t is None for t in targets):
             missing = [s.describe() for s, t in zip(subgoal.targets, targets, strict=True)
                        if t is None]
             rooms = [h.removeprefix("room:") for h in subgoal.hints if h.startswith("room:")]
@@ -330,6 +345,36 @@ class RuleDecisionCenter:
         return self._moves.approach(target.position, target, context,
                                     f"{prefix} I see the {subgoal.targets[0].describe()} "
                                     f"about {distance:.1f} m away and head for it.", subgoal)
+
+    def _guess_at_deadline(self, subgoal: Subgoal, targets: list[RememberedObject | None],
+                           context: DecisionContext) -> list[RememberedObject | None]:
+        """The last subgoal's target as the best guess (Matcher.best_guess) once the steps
+        left come down to those to it and guess_margin: "the plant in the corner" with no
+        wall by the one plant seen, the budget ending. Said when it starts, and at the stop;
+        ``targets`` unchanged otherwise."""
+        later = self._subgoals[self._index + 1:]
+        if subgoal.kind is not SubgoalKind.REACH or len(subgoal.targets) != 1 or \
+                context.steps_left is None or any(s.kind is not SubgoalKind.STOP
+                                                  for s in later):
+            return targets
+        assert self._progress is not None
+        spec = subgoal.targets[0]
+        guess = self._matcher.best_guess(spec, context.recall.objects, context.pose,
+                                         self._progress.start)
+        if guess is None or guess.position is None:
+            return targets
+        if subgoal not in self._guessing:
+            steps = self._steps_to(guess.position, context)
+            budget = context.step + context.steps_left
+            if context.steps_left > steps + self.settings.guess_margin or \
+                    context.steps_left > math.ceil(self.settings.guess_share * budget):
+                return targets
+            self._guessing.add(subgoal)
+            note = (f"{context.steps_left} steps are left and I cannot yet confirm the "
+                    f"{spec.describe()}, so I head for my best guess: the {guess.words}")
+            log.warning("grounding: %s", note)
+            self._approximations.append(f"Note: {note}.")
+        return [guess]
 
     def _landmarks_unseen(self, subgoal: Subgoal, context: DecisionContext) -> str:
         """ "Nor any sofa": landmarks not seen yet, which the search looks for as well (the

@@ -161,6 +161,51 @@ class Matcher:
                                  surfaces, keep)
         return found
 
+    def best_guess(self, target: TargetSpec, objects: tuple[RememberedObject, ...],
+                   here: Pose, origin: Pose) -> RememberedObject | None:
+        """The seen thing most likely meant when what places the target cannot be confirmed
+        yet (its landmark unseen, the walls by it unseen, one window of "the farthest"):
+        of the target's kind, colour and words, never one the words exclude nor one seen in
+        another room than the one named; the nearest to the landmarks seen ("farthest":
+        the farthest from them), else to the robot. None for a target no relation places,
+        or ordered along the way ("the second door"), and where every landmark named is
+        seen and no candidate fitted (but "the farthest", of which one seen is the farthest
+        so far): there the words are unmet, not unconfirmed."""
+        if target.ordinal or target.extreme or not (target.near or target.place):
+            return None
+        if target.near and target.near_how != "farthest" and \
+                self._landmarks_all_seen(target, objects):
+            return None  # judged against every landmark it names: unmet, not unconfirmed
+        found = [o for o in self.candidates(target, objects)
+                 if o.position is not None and o.credible
+                 and not any(_is_excluded(o, x, target, origin) for x in target.excluded)]
+        if target.attributes:
+            found = [o for o in found if _has_words(o, target.attributes)] or found
+        if target.place and target.place.startswith("room:"):
+            room = target.place.removeprefix("room:")
+            found = [o for o in found if not o.room or same_room(o.room, room)]
+        if not found:
+            return None
+        marks = [*self.landmarks(target.near, objects),
+                 *self.landmarks(target.near_also, objects)] if target.near else []
+
+        def fit(obj: RememberedObject) -> float:
+            assert obj.position is not None
+            apart = [math.dist(obj.position, m) for m in _others(marks, obj.position)]
+            if not apart:
+                return math.dist((here.x, here.y), obj.position)
+            return -min(apart) if target.near_how == "farthest" else min(apart)
+        return min(found, key=fit)
+
+    def _landmarks_all_seen(self, target: TargetSpec,
+                            objects: tuple[RememberedObject, ...]) -> bool:
+        """Whether every landmark the words name is remembered (both of "the two chairs")."""
+        near = self.landmarks(target.near, objects)
+        if target.near_also == target.near:
+            return len(near) >= 2
+        return bool(near) and (not target.near_also
+                               or bool(self.landmarks(target.near_also, objects)))
+
     def _ground(self, target: TargetSpec, objects: tuple[RememberedObject, ...], here: Pose,
                 origin: Pose, surfaces: Sequence[Point],
                 keep: RememberedObject | None) -> RememberedObject | None:
