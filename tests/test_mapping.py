@@ -238,3 +238,31 @@ def test_a_snapshot_logs_only_its_fields() -> None:
     assert names == ["current", "heading", "candidates", "places", "edges", "has_coordinates",
                      "has_topology", "pose", "step_length", "ways"]
     assert state == dataclasses.replace(state)  # the belief is not compared
+
+
+def test_a_cell_that_leaves_the_nose_at_a_wall_is_planned_round_unless_it_is_the_goal() -> None:
+    # a view along +x (heading 90) free for 0.55 m: the next cell frees with 0.05 m to spare,
+    # so a turn there would sweep the body's corners into the wall (tight)
+    belief = FreeSpaceBelief()
+    belief.observe_ray((0, 0), 90, 0.55, 0.5)
+    belief.observe_ray((0, 0), 0, 2.3, 0.5)  # and along +y: 4 cells, 0.3 m to spare
+    assert belief.tight == {(1, 0)}
+    # to (1, 1): two ways of two steps; the one that does not turn in the tight cell
+    assert belief.plan((0, 0), [(1, 1)]) == [(0, 0), (0, 1), (1, 1)]
+    # the tight cell as the goal: straight in, no turn there is needed
+    assert belief.plan((0, 0), [(1, 0)]) == [(0, 0), (1, 0)]
+    # room to spare: not tight
+    roomy = FreeSpaceBelief()
+    roomy.observe_ray((0, 0), 90, 0.7, 0.5)
+    assert not roomy.tight
+
+
+def test_a_way_that_turns_in_a_tight_cell_is_told() -> None:
+    belief = FreeSpaceBelief()
+    belief.observe_ray((0, 0), 90, 0.55, 0.5)  # (1, 0) leaves the nose at a wall
+    state = MapState(current=0, heading=0.0, candidates=(), places=(), edges=(),
+                     has_coordinates=True, has_topology=True, free_space=belief)
+    assert state.turns_tight([(0, 0), (1, 0), (1, 1)])  # turns in it
+    assert not state.turns_tight([(0, 0), (0, 1), (1, 1)])  # round it
+    assert not state.turns_tight([(0, 0), (1, 0)])  # ends in it: no turn there
+    assert not state.turns_tight([(1, 0), (1, 1), (1, 2)])  # begins in it: already there

@@ -42,12 +42,12 @@ class Episode:
         self.memory = Memory()
         self.step = 0
 
-    def decide(self, pose: Pose, seen: Perception):
+    def decide(self, pose: Pose, seen: Perception, collided: bool = False):
         state = self.map.update(pose, seen)
         self.memory.observe(self.step, state.current, pose, seen)
         context = DecisionContext(self.step, self.instruction, pose, seen, state,
                                   self.memory.recall(state.current), 25 - self.step,
-                                  self.step_length)
+                                  self.step_length, last_collided=collided)
         self.step += 1
         return self.center.decide(context), state
 
@@ -242,3 +242,15 @@ def test_on_the_budgets_last_step_the_robot_stops_beside_the_person_it_follows()
     episode.step = 24  # one step of the 25 left: a move would leave none to stop in
     decision, _ = episode.decide(Pose(0, 0, 0), perception(Pose(0, 0, 0), objects=person))
     assert decision.action.kind is ActionKind.STOP
+
+
+def test_holding_still_by_a_person_a_turn_to_face_them_that_collided_is_not_tried_again(
+        ) -> None:
+    episode = Episode("Find a person and follow them.")
+    beside = {1: [PerceivedObject("person", None, None, 0.5, 0.0)]}  # close, on the right
+    decision, _ = episode.decide(Pose(0, 0, 0), perception(Pose(0, 0, 0), objects=beside))
+    assert decision.commands == (MacroAction.TURN_RIGHT,)  # turns to face them
+    decision, _ = episode.decide(Pose(0, 0, 0), perception(Pose(0, 0, 0), objects=beside),
+                                 collided=True)
+    assert decision.commands == (MacroAction.STOP,)  # the turn hit something: holds still
+    assert "hold still" in decision.thought

@@ -12,7 +12,7 @@ import numpy.typing as npt
 import pytest
 
 from brainnav.decision.rule import RuleDecisionCenter, RuleSettings
-from brainnav.decision.rule_frontier import FrontierSearch, path_to_follow
+from brainnav.decision.rule_frontier import FrontierSearch, _planned, path_to_follow
 from brainnav.decision.rule_match import KEEP_SLACK, Matcher
 from brainnav.decision.rule_semantic import (
     NEXT_SHARE,
@@ -199,3 +199,16 @@ def test_near_enough_with_only_a_long_way_nearer_it_stops(tmp_path: Path) -> Non
     summary = run_episode(None, options, task=task)
     assert summary.success and summary.stopped
     assert summary.steps <= 15
+
+
+def test_the_way_to_a_frontier_keeps_out_of_a_tight_cell_it_would_turn_in() -> None:
+    belief = FreeSpaceBelief()
+    belief.observe_ray((0, 0), 90, 0.55, 0.5)  # (1, 0): the nose at a wall, a turn collides
+    belief.observe_ray((0, 0), 0, 2.3, 0.5)
+    state = MapState(current=0, heading=0.0, candidates=(), places=(), edges=(),
+                     has_coordinates=True, has_topology=True, free_space=belief)
+    found = Frontier((1, 1), 12, ((0, 0), (1, 0), (1, 1)), view=40)
+    assert _planned(found, state).path == ((0, 0), (0, 1), (1, 1))
+    # a way that does not turn in one is kept as the search found it
+    straight = Frontier((0, 2), 12, ((0, 0), (0, 1), (0, 2)), view=40)
+    assert _planned(straight, state) is straight

@@ -565,7 +565,9 @@ class RuleDecisionCenter:
                 distance <= self.settings.last_step_reach and self._in_view(person, context):
             return None  # the budget's last step: stop beside them, followed or not
         if distance <= self.settings.reach_distance:
-            turn = self._face(person, context)
+            # a turn to face them that collided is not tried again from here: the robot
+            # stood by a wall turning into it for four steps (gen50000-interaction-000)
+            turn = None if context.last_collided else self._face(person, context)
             return self._decision(
                 f"{prefix} I am {distance:.1f} m from the person {progress}; I hold still and "
                 "let them lead.", Action(ActionKind.MACRO), (turn,) if turn else

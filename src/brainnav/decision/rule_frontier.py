@@ -96,6 +96,7 @@ class FrontierSearch:
         else:
             best = self.choose(found, next((f for f in found if f.cell == self.goal), None))
         self.came_from = best.path[0]
+        best = _planned(best, state)
         if best.cell == self.goal:
             best = replace(best, path=path_to_follow(self.path, best.path, state))
         self.goal, self.path = best.cell, best.path
@@ -133,6 +134,18 @@ class FrontierSearch:
         if kept is not None and score(kept) >= KEEP_SHARE * score(best):
             return kept
         return best
+
+
+def _planned(frontier: Frontier, state: MapState) -> Frontier:
+    """The frontier with the map's planned way to it (A*: it keeps out of tight cells, where
+    a turn sweeps into a wall) in place of the search's first-found one, when that one turns
+    in a tight cell and the planned one is no longer."""
+    if not state.turns_tight(frontier.path):
+        return frontier
+    planned = state.route(frontier.path[0], [frontier.cell])
+    if planned is None or len(planned) > len(frontier.path):
+        return frontier
+    return replace(frontier, path=tuple(planned))
 
 
 def path_to_follow(before: Sequence[Cell], fresh: Sequence[Cell], state: MapState

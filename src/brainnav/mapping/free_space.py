@@ -40,6 +40,12 @@ SIGHT_CLEARS = 2
 #: Where sight rays ended, kept on a finer grid than the cells (metres): the surfaces walls
 #: and corners are told by (a wall is a line of them that no thing's footprint explains).
 SURFACE_GRAIN = 0.1
+#: A cell whose views (or a ray through it) leave less than this free on some side (metres,
+#: from the body's front turned that way) is tight: a turn in place there sweeps the body's
+#: corners into what stands by (on val 33 of 40 collisions were quarter turns begun 0.0-0.08 m
+#: from a wall ahead or beside). A plan enters one only at TIGHT_COST more, or as its goal.
+TIGHT_MARGIN = 0.1
+TIGHT_COST = 0.5
 
 
 def _edge(a: Cell, b: Cell) -> tuple[Cell, Cell]:
@@ -70,6 +76,8 @@ class FreeSpaceBelief:
         self.surfaces: set[Cell] = set()
         #: how often sight cleared each cell of being occupied (see _clear)
         self.clears: Counter[Cell] = Counter()
+        #: cells with under TIGHT_MARGIN free on some side (see TIGHT_MARGIN)
+        self.tight: set[Cell] = set()
 
     def observe_sight(self, x: float, y: float, heading: float,
                       sight: Iterable[tuple[float, float]], step_length: float) -> None:
@@ -152,6 +160,8 @@ class FreeSpaceBelief:
                 self.set_edge(cell, nxt, True)
             else:
                 self.set_edge(cell, nxt, False)
+                if free_distance - k * step_length < TIGHT_MARGIN:
+                    self.tight.add(cell)  # arrived there, the nose is at what stands ahead
                 return
             cell = nxt
 
@@ -206,6 +216,8 @@ class FreeSpaceBelief:
                 step_cost = self.cost(cell, nxt)
                 if step_cost is None:
                     continue
+                if nxt in self.tight and nxt not in goal_set:
+                    step_cost += TIGHT_COST
                 total = spent + step_cost
                 if total < best.get(nxt, math.inf):
                     best[nxt] = total

@@ -225,6 +225,13 @@ class MapState:
         unknown ways cost more than known free ones, blocked ones are never taken)."""
         return self._free_space.plan(start, goals)
 
+    def turns_tight(self, path: Sequence[Cell]) -> bool:
+        """Whether a way turns in a tight cell past its first (free_space.TIGHT_MARGIN: a
+        turn there sweeps the body into what stands by)."""
+        tight = self._free_space.tight
+        return any(b in tight and (b[0] - a[0], b[1] - a[1]) != (c[0] - b[0], c[1] - b[1])
+                   for a, b, c in zip(path, path[1:], path[2:], strict=False))
+
     def is_free(self, a: Cell, b: Cell) -> bool | None:
         """The belief about one step between neighbouring cells: free, blocked or unknown."""
         return self._free_space.is_free(a, b)
