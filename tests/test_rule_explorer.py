@@ -13,13 +13,16 @@ import pytest
 
 from brainnav.decision.rule import RuleDecisionCenter, RuleSettings
 from brainnav.decision.rule_frontier import FrontierSearch, _planned, path_to_follow
-from brainnav.decision.rule_match import KEEP_SLACK, Matcher
+from brainnav.decision.rule_match import KEEP_SLACK, Matcher, same_room
 from brainnav.decision.rule_semantic import (
+    ELSEWHERE_SHARE,
     NEXT_SHARE,
     SemanticPrior,
     combined,
+    elsewhere_prior,
     evidence_prior,
     queries,
+    rooms_named,
     target_words,
 )
 from brainnav.grounding import Grounder
@@ -111,6 +114,49 @@ def test_a_landmark_or_a_room_the_words_name_draws_the_search_to_what_was_seen()
     assert evidence_prior([]) is None and combined(None, None) is None
     both = combined(prior, lambda at: 2.0)
     assert both is not None and both((4.0, 0.0)) == pytest.approx(4.0)
+
+
+def _in(room: str, category: str, x: float, y: float) -> RememberedObject:
+    return RememberedObject(category, None, None, (x, y), 0, 0.0, 1.0, 0, room=room)
+
+
+def test_the_rooms_named_are_the_places_and_the_hints() -> None:
+    assert rooms_named(parse("Go to the cabinet in the storage room.").subgoals[0]) == \
+        ["storage room"]
+    assert rooms_named(parse("Go to the chair next to the plant.").subgoals[0]) == []
+
+
+def test_a_frontier_in_another_room_than_the_one_named_is_worth_less() -> None:
+    # a kitchen north, a corridor through the middle, the storage room's things south
+    seen = [_in("kitchen", "sink", 0.0, 4.0), _in("", "sign", 0.0, 0.0),
+            _in("store room", "box", 0.0, -4.0)]
+    prior = elsewhere_prior(seen, ["storage room"], same_room)
+    assert prior is not None
+    assert prior((0.0, 3.5)) == pytest.approx(ELSEWHERE_SHARE)  # beside the kitchen's sink
+    assert prior((0.0, 0.5)) == 1.0  # the corridor leads anywhere
+    assert prior((0.0, -3.5)) == 1.0  # the room named, said otherwise ("store room")
+    assert prior((9.0, 9.0)) == 1.0  # beside nothing seen: nothing known
+    # the nearest seen thing tells the room: the corridor's sign, not the sink past it
+    assert prior((0.0, 1.5)) == 1.0
+
+
+def test_no_room_named_or_no_rooms_told_leave_the_frontiers_alone() -> None:
+    kitchen = [_in("kitchen", "sink", 0.0, 4.0)]
+    assert elsewhere_prior(kitchen, [], same_room) is None
+    assert elsewhere_prior([_seen("sink", 0.0, 4.0)], ["office"], same_room) is None
+    assert elsewhere_prior(kitchen, ["office"], same_room, share=1.0) is None
+
+
+def test_the_search_for_a_thing_in_a_room_leaves_the_other_rooms_for_the_corridor() -> None:
+    state = MapState(current=0, heading=0.0, candidates=(), places=(), edges=(),
+                     has_coordinates=True, has_topology=True)
+    # the kitchen's doorway east, a little more to see; the corridor on west
+    kitchen = Frontier((4, 0), 36, tuple((i, 0) for i in range(5)))
+    corridor = Frontier((-4, 0), 30, tuple((-i, 0) for i in range(5)))
+    prior = elsewhere_prior([_in("kitchen", "fridge", 2.5, 0.0), _in("", "sign", -2.5, 0.0)],
+                            ["storage room"], same_room)
+    assert FrontierSearch()._choose([kitchen, corridor], state, None, {}, prior) is corridor
+    assert FrontierSearch()._choose([kitchen, corridor], state, None, {}, None) is kitchen
 
 
 def test_the_one_headed_for_is_kept_while_not_much_farther() -> None:

@@ -32,11 +32,14 @@ from brainnav.decision.rule_match import (
 )
 from brainnav.decision.rule_moves import Moves
 from brainnav.decision.rule_semantic import (
+    ELSEWHERE_SHARE,
     Prior,
     SemanticPrior,
     combined,
+    elsewhere_prior,
     evidence_prior,
     queries,
+    rooms_named,
 )
 from brainnav.decision.rule_tour import bring_forward, choose, group_members
 from brainnav.decision.rule_ways import (
@@ -103,6 +106,9 @@ class RuleSettings:
     #: how much a frontier gains by a seen thing the words place the target by: its
     #: landmark, a thing in the room named (rule_semantic.evidence_prior)
     evidence_weight: float = 1.0
+    #: the share a frontier keeps beside things in another room than the one named
+    #: (rule_semantic.elsewhere_prior; 1.0: off)
+    elsewhere_share: float = ELSEWHERE_SHARE
     #: the best guess for a target whose relation cannot be confirmed yet is headed for once
     #: the steps left are no more than the steps to it and this many to spare (a stop, and
     #: one for a detour): searching on would end the budget with nothing reached
@@ -393,9 +399,12 @@ class RuleDecisionCenter:
         """How much more a frontier is worth for what was seen near it, by meaning: the
         subgoal's targets and room, and the next subgoal's targets (looked for on the way)."""
         following = self._subgoals[self._index + 1:]
-        meaning = self._semantic.prior(queries(subgoal, following), context.recall.objects)
+        objects = context.recall.objects
+        meaning = self._semantic.prior(queries(subgoal, following), objects)
         return combined(meaning, evidence_prior(self._anchors(subgoal, context),
-                                                self.settings.evidence_weight))
+                                                self.settings.evidence_weight),
+                        elsewhere_prior(objects, rooms_named(subgoal), same_room,
+                                        self.settings.elsewhere_share))
 
     def _anchors(self, subgoal: Subgoal, context: DecisionContext
                  ) -> list[tuple[tuple[float, float], float]]:

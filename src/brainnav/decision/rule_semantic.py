@@ -132,3 +132,37 @@ def combined(*priors: Prior | None) -> Prior | None:
     def multiplier(at: tuple[float, float]) -> float:
         return math.prod(p(at) for p in present)
     return multiplier
+
+
+#: A frontier whose nearest seen thing stands in another room than the one the words name
+#: scores this share: that room is not where the target is, the corridor past it may lead
+#: there ("the cabinet in the storage room" is not behind the kitchen's door).
+ELSEWHERE_SHARE = 0.3
+
+
+def rooms_named(subgoal: Subgoal) -> list[str]:
+    """The rooms a subgoal places its targets in ("the cabinet in the storage room") or
+    goes by ("go to the kitchen and find the sink")."""
+    named = [*(t.place for t in subgoal.targets if t.place), *subgoal.hints]
+    return list(dict.fromkeys(n.removeprefix("room:") for n in named if n.startswith("room:")))
+
+
+def elsewhere_prior(objects: Iterable[RememberedObject], rooms: Sequence[str],
+                    same_room: Callable[[str, str], bool],
+                    share: float = ELSEWHERE_SHARE) -> Prior | None:
+    """The multiplier of a frontier by the room its nearest seen thing (within NEAR_RADIUS)
+    stands in, where the perceiver tells rooms: ``share`` in a room none of ``rooms`` names,
+    1.0 in one of them, in a corridor (no room type) or beside nothing seen; None when no
+    room is named or no seen thing has a room (nothing to tell rooms by)."""
+    placed = [(o.position, o.room) for o in objects if o.position is not None and o.credible]
+    if not rooms or share >= 1.0 or not any(room for _, room in placed):
+        return None
+
+    def multiplier(at: tuple[float, float]) -> float:
+        near = [(math.dist(at, position), room) for position, room in placed
+                if math.dist(at, position) < NEAR_RADIUS]
+        if not near:
+            return 1.0
+        _, room = min(near)
+        return share if room and not any(same_room(room, said) for said in rooms) else 1.0
+    return multiplier
