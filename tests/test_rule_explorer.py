@@ -13,7 +13,7 @@ import pytest
 
 from brainnav.decision.rule import RuleDecisionCenter, RuleSettings
 from brainnav.decision.rule_frontier import FrontierSearch, _planned, path_to_follow
-from brainnav.decision.rule_match import KEEP_SLACK, Matcher, same_room
+from brainnav.decision.rule_match import KEEP_SLACK, Matcher
 from brainnav.decision.rule_semantic import (
     ELSEWHERE_SHARE,
     NEXT_SHARE,
@@ -130,7 +130,7 @@ def test_a_frontier_in_another_room_than_the_one_named_is_worth_less() -> None:
     # a kitchen north, a corridor through the middle, the storage room's things south
     seen = [_in("kitchen", "sink", 0.0, 4.0), _in("", "sign", 0.0, 0.0),
             _in("store room", "box", 0.0, -4.0)]
-    prior = elsewhere_prior(seen, ["storage room"], same_room)
+    prior = elsewhere_prior(seen, ["storage room"])
     assert prior is not None
     assert prior((0.0, 3.5)) == pytest.approx(ELSEWHERE_SHARE)  # beside the kitchen's sink
     assert prior((0.0, 0.5)) == 1.0  # the corridor leads anywhere
@@ -142,9 +142,9 @@ def test_a_frontier_in_another_room_than_the_one_named_is_worth_less() -> None:
 
 def test_no_room_named_or_no_rooms_told_leave_the_frontiers_alone() -> None:
     kitchen = [_in("kitchen", "sink", 0.0, 4.0)]
-    assert elsewhere_prior(kitchen, [], same_room) is None
-    assert elsewhere_prior([_seen("sink", 0.0, 4.0)], ["office"], same_room) is None
-    assert elsewhere_prior(kitchen, ["office"], same_room, share=1.0) is None
+    assert elsewhere_prior(kitchen, []) is None
+    assert elsewhere_prior([_seen("sink", 0.0, 4.0)], ["office"]) is None
+    assert elsewhere_prior(kitchen, ["office"], share=1.0) is None
 
 
 def test_the_search_for_a_thing_in_a_room_leaves_the_other_rooms_for_the_corridor() -> None:
@@ -154,7 +154,7 @@ def test_the_search_for_a_thing_in_a_room_leaves_the_other_rooms_for_the_corrido
     kitchen = Frontier((4, 0), 36, tuple((i, 0) for i in range(5)))
     corridor = Frontier((-4, 0), 30, tuple((-i, 0) for i in range(5)))
     prior = elsewhere_prior([_in("kitchen", "fridge", 2.5, 0.0), _in("", "sign", -2.5, 0.0)],
-                            ["storage room"], same_room)
+                            ["storage room"])
     assert FrontierSearch()._choose([kitchen, corridor], state, None, {}, prior) is corridor
     assert FrontierSearch()._choose([kitchen, corridor], state, None, {}, None) is kitchen
 

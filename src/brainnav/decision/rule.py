@@ -403,7 +403,7 @@ class RuleDecisionCenter:
         meaning = self._semantic.prior(queries(subgoal, following), objects)
         return combined(meaning, evidence_prior(self._anchors(subgoal, context),
                                                 self.settings.evidence_weight),
-                        elsewhere_prior(objects, rooms_named(subgoal), same_room,
+                        elsewhere_prior(objects, rooms_named(subgoal),
                                         self.settings.elsewhere_share))
 
     def _anchors(self, subgoal: Subgoal, context: DecisionContext

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Sequence
 
+from brainnav.decision.rule_match import same_room
 from brainnav.grounding import Grounder
 from brainnav.memory import RememberedObject
 from brainnav.ontology import KINDS
@@ -148,7 +149,6 @@ def rooms_named(subgoal: Subgoal) -> list[str]:
 
 
 def elsewhere_prior(objects: Iterable[RememberedObject], rooms: Sequence[str],
-                    same_room: Callable[[str, str], bool],
                     share: float = ELSEWHERE_SHARE) -> Prior | None:
     """The multiplier of a frontier by the room its nearest seen thing (within NEAR_RADIUS)
     stands in, where the perceiver tells rooms: ``share`` in a room none of ``rooms`` names,
@@ -159,10 +159,8 @@ def elsewhere_prior(objects: Iterable[RememberedObject], rooms: Sequence[str],
         return None
 
     def multiplier(at: tuple[float, float]) -> float:
-        near = [(math.dist(at, position), room) for position, room in placed
-                if math.dist(at, position) < NEAR_RADIUS]
-        if not near:
-            return 1.0
-        _, room = min(near)
-        return share if room and not any(same_room(room, said) for said in rooms) else 1.0
+        gap, room = min(((math.dist(at, position), room) for position, room in placed),
+                        default=(math.inf, ""))
+        elsewhere = gap < NEAR_RADIUS and room and not any(same_room(room, r) for r in rooms)
+        return share if elsewhere else 1.0
     return multiplier
